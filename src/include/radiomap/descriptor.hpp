@@ -1,0 +1,63 @@
+#pragma once
+/// @file descriptor.hpp
+/// The LiDAR place-recognition descriptor interface of method.md (A): a range image -> (q, w), both 64-d.
+/// q is orientation-invariant (used to query the k-d tree); w is orientation-specific (its circular
+/// cross-correlation with another w gives the yaw difference). Implementations live in src/reloc/ and are
+/// created by name, so that the store records which extractor (and which parameters) built its descriptors and
+/// queries use the same ones.
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "radiomap/lidar_model.hpp"
+#include "radiomap/types.hpp"
+
+namespace radiomap {
+
+inline constexpr int kDescriptorDim = 64;
+using DescriptorVector = Eigen::Matrix<float, kDescriptorDim, 1>;
+
+struct Descriptor {
+  DescriptorVector q = DescriptorVector::Zero();  ///< orientation-invariant place code
+  DescriptorVector w = DescriptorVector::Zero();  ///< orientation-specific code (yaw regression)
+};
+
+/// Spherical projection of a scan: rows = the sensor's rings (row 0 = highest elevation), columns = azimuth bins
+/// over the model's FOV, column 0 at azimuth +180 deg going clockwise (decreasing azimuth). Empty pixels are
+/// marked by `kEmpty` (never a zero range that would look like an obstacle).
+struct RangeImage {
+  static constexpr float kEmpty = -1.0f;
+  int rows = 0;
+  int cols = 0;
+  std::vector<float> range;  ///< [m] rows * cols, row-major; kEmpty where no return
+  float at(int r, int c) const { return range[static_cast<std::size_t>(r) * cols + c]; }
+  bool empty_at(int r, int c) const { return at(r, c) < 0.0f; }
+};
+
+/// Extracts (q, w) from a scan. Implementations are immutable after construction and thread-safe to call.
+class DescriptorExtractor {
+ public:
+  virtual ~DescriptorExtractor() = default;
+  /// Stable name stored in the map store ("fourier", "scancontext", "onnx", ...).
+  virtual std::string name() const = 0;
+  /// The extractor's parameters as a JSON object (stored in the manifest; make_extractor() accepts it back).
+  virtual std::string params_json() const = 0;
+  /// The range image the extractor works on (exposed for the noise test and for rendering).
+  virtual RangeImage project(const LidarScan& scan) const = 0;
+  /// Descriptor of a range image made by project().
+  virtual Descriptor extract(const RangeImage& image) const = 0;
+  /// Convenience: extract(project(scan)).
+  Descriptor extract(const LidarScan& scan) const { return extract(project(scan)); }
+  /// Yaw [rad] that rotates the scan of `reference` onto the scan of `query` (T_ref_query's yaw), from w.
+  virtual double yaw_between(const Descriptor& reference, const Descriptor& query) const = 0;
+};
+
+/// Creates an extractor by name for a sensor model; `params_json` may be "" (defaults) or the object returned by
+/// params_json(). Throws UsageError for an unknown name or invalid parameters.
+std::unique_ptr<DescriptorExtractor> make_extractor(const std::string& name, const LidarModel& model,
+                                                    const std::string& params_json = "");
+/// Names make_extractor() knows.
+std::vector<std::string> extractor_names();
+
+}  // namespace radiomap

@@ -1,0 +1,36 @@
+#pragma once
+/// @file lidar_model.hpp
+/// The geometry of a spinning LiDAR: what the simulator casts and what the range-image projection bins by.
+#include <string>
+#include <vector>
+
+namespace radiomap {
+
+struct LidarModel {
+  std::string name;                 ///< "vlp16-hires", "os1-32", "planar-180", ...
+  int rings = 16;                   ///< number of lasers (rows of the range image)
+  double elevation_min_deg = -10;   ///< [deg] lowest ring's elevation
+  double elevation_max_deg = 10;    ///< [deg] highest ring's elevation (== min for a single ring)
+  int azimuth_bins = 1024;          ///< columns per 360 deg revolution (horizontal resolution)
+  double azimuth_fov_deg = 360;     ///< [deg] horizontal field of view, centred on +x
+  double min_range_m = 0.3;         ///< [m] returns closer than this are dropped
+  double max_range_m = 100;         ///< [m] returns farther than this are dropped
+  double rate_hz = 10;              ///< [Hz] revolutions per second
+
+  /// Elevation of ring r in degrees, rings spaced uniformly from min to max. Throws UsageError if r is out of range.
+  double ring_elevation_deg(int r) const;
+  /// The ring whose elevation is nearest to `elevation_deg`, or -1 when outside the FOV by more than half a spacing.
+  int ring_of_elevation(double elevation_deg) const;
+
+  /// Velodyne Puck Hi-Res: 16 rings over 20 deg (-10..+10), 100 m.
+  static LidarModel vlp16_hires();
+  /// Ouster OS1-32: 32 rings over 45 deg (-22.5..+22.5), 120 m, 1024 columns.
+  static LidarModel os1_32();
+  /// A single-ring planar scanner (e.g. SICK LMS with 180 beams at 1 deg), `fov_deg` wide, ranges up to max.
+  static LidarModel planar(int beams, double fov_deg, double max_range_m);
+  /// Looks a preset up by name ("vlp16-hires", "os1-32"); throws UsageError naming the known ones otherwise.
+  static LidarModel by_name(const std::string& name);
+  static std::vector<std::string> preset_names();
+};
+
+}  // namespace radiomap

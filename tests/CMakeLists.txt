@@ -1,0 +1,31 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(RADIOMAP_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "shared/ folder with the public test data")
+
+# radiomap_add_test(<name> SOURCES <files...> [LIBS <targets...>] [RENDER] [LABELS <labels...>])
+# One GoogleTest executable; every TEST becomes a CTest test. RENDER links the off-screen renderer.
+function(radiomap_add_test name)
+  cmake_parse_arguments(T "RENDER" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE radiomap::core GTest::gtest GTest::gtest_main ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    RADIOMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    RADIOMAP_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    RADIOMAP_SHARED_DIR="${RADIOMAP_SHARED_DIR}"
+    RADIOMAP_EXE="$<TARGET_FILE:radiomap>")
+  if(T_RENDER)
+    radiomap_enable_rendering(${name})
+  endif()
+  radiomap_set_warnings(${name})
+  add_dependencies(${name} radiomap)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "DISPLAY=" LABELS "${T_LABELS}")
+endfunction()
+
+file(GLOB _radiomap_test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir IN LISTS _radiomap_test_dirs)
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

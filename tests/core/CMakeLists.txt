@@ -1,0 +1,5 @@
+radiomap_add_test(test_core SOURCES test_io_basic.cpp LABELS core)
+add_test(NAME cli_help COMMAND radiomap --help)
+add_test(NAME cli_version COMMAND radiomap --version)
+set_tests_properties(cli_version PROPERTIES PASS_REGULAR_EXPRESSION "radiomap [0-9]+\\.[0-9]+\\.[0-9]+")
+add_test(NAME cli_unknown_command_is_usage_error COMMAND sh -c "$<TARGET_FILE:radiomap> frobnicate; test $? -eq 2")

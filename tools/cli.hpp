@@ -1,0 +1,50 @@
+#pragma once
+/// @file cli.hpp
+/// Shared plumbing of the `radiomap` subcommands. Each subcommand lives in tools/cmd_<name>.cpp and registers
+/// itself with register_<name>(); its runner returns the process exit code.
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "radiomap/progress.hpp"
+
+namespace radiomap::cli {
+
+/// Exit codes of the `radiomap` command (README "Exit codes").
+enum ExitCode : int {
+  kOk = 0,            ///< success
+  kCheckFailed = 1,   ///< the command ran, and a check it was asked to make failed (verify, check)
+  kUsage = 2,         ///< bad command line
+  kBadInput = 3,      ///< bad input file or I/O error; nothing partial was written
+  kInternal = 4,      ///< a bug: an unexpected exception
+};
+
+struct Registry {
+  struct Entry {
+    CLI::App* app;
+    std::function<int()> run;
+  };
+  std::vector<Entry> commands;
+  bool quiet = false;  ///< --quiet: no progress on stderr
+  void add(CLI::App* app, std::function<int()> run) { commands.push_back({app, std::move(run)}); }
+};
+
+/// A ProgressFn that prints "[stage] done/total" lines on stderr (throttled), or nothing when quiet.
+ProgressFn stderr_progress(const Registry& reg);
+/// Prints a one-line message on stderr prefixed with "radiomap: ".
+void say(const std::string& message);
+
+void register_doctor(CLI::App& app, Registry& reg);
+void register_simulate(CLI::App& app, Registry& reg);
+void register_build(CLI::App& app, Registry& reg);
+void register_info(CLI::App& app, Registry& reg);
+void register_verify(CLI::App& app, Registry& reg);
+void register_export(CLI::App& app, Registry& reg);
+void register_query(CLI::App& app, Registry& reg);
+void register_eval(CLI::App& app, Registry& reg);
+void register_render(CLI::App& app, Registry& reg);
+void register_report(CLI::App& app, Registry& reg);
+void register_check(CLI::App& app, Registry& reg);
+
+}  // namespace radiomap::cli
