@@ -14,7 +14,7 @@ add_executable(radiomap
   cmd_check.cpp
 )
 target_link_libraries(radiomap PRIVATE radiomap::core CLI11::CLI11 nlohmann_json::nlohmann_json)
-foreach(lib radiomap_sim radiomap_maps radiomap_reloc radiomap_report)
+foreach(lib radiomap_sim radiomap_maps radiomap_reloc radiomap_check radiomap_report)
   if(TARGET ${lib})
     target_link_libraries(radiomap PRIVATE ${lib})
   endif()
