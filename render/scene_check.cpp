@@ -54,27 +54,37 @@ Image render_check_image(int width, int height) {
   return ctx.render_image();
 }
 
-SceneCheckReport render_check_scene(const std::string& png_path, int width, int height) {
-  OffscreenContext ctx(width, height);
-  build_scene(ctx);
+SceneCheckReport check_scene_pixels(const Image& img) {
   SceneCheckReport rep;
-  rep.gl_renderer = ctx.gl_renderer();
-  rep.gl_version = ctx.gl_version();
-  const Image img = ctx.render_image();
+  const int width = img.width, height = img.height;
+  if (width < 16 || height < 16) {
+    rep.problem = "image too small to check";
+    return rep;
+  }
   const int cx = width / 2, cy = height / 2, q = height / 4;
   const int inside[][2] = {{cx, cy}, {cx - q + 3, cy - q + 3}, {cx + q - 3, cy + q - 3}};
   const int outside[][2] = {{2, 2}, {width - 3, height - 3}, {cx - q - 4, cy}, {cx, cy + q + 4}};
   rep.ok = true;
   for (const auto& p : inside)
-    if (!near(img, p[0], p[1], CheckScene::kSquare)) {
+    if (rep.ok && !near(img, p[0], p[1], CheckScene::kSquare)) {
       rep.ok = false;
       rep.problem = "pixel (" + std::to_string(p[0]) + ", " + std::to_string(p[1]) + ") is not the square's colour";
     }
   for (const auto& p : outside)
-    if (!near(img, p[0], p[1], CheckScene::kBackground)) {
+    if (rep.ok && !near(img, p[0], p[1], CheckScene::kBackground)) {
       rep.ok = false;
       rep.problem = "pixel (" + std::to_string(p[0]) + ", " + std::to_string(p[1]) + ") is not the background";
     }
+  return rep;
+}
+
+SceneCheckReport render_check_scene(const std::string& png_path, int width, int height) {
+  OffscreenContext ctx(width, height);
+  build_scene(ctx);
+  const Image img = ctx.render_image();
+  SceneCheckReport rep = check_scene_pixels(img);
+  rep.gl_renderer = ctx.gl_renderer();
+  rep.gl_version = ctx.gl_version();
   if (!png_path.empty()) write_png(png_path, img);
   return rep;
 }

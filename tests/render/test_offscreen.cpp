@@ -68,3 +68,21 @@ TEST(Offscreen, RejectsBadSizes) {
   EXPECT_THROW(OffscreenContext(0, 10), radiomap::UsageError);
   EXPECT_THROW(OffscreenContext(10, -1), radiomap::UsageError);
 }
+
+// The checker used by `radiomap doctor` must reject what a broken GL stack produces.
+TEST(Offscreen, CheckerRejectsBlankAndWrongImages) {
+  Image blank;
+  blank.width = 320;
+  blank.height = 240;
+  blank.pixels.assign(320 * 240 * 3, 0);
+  EXPECT_FALSE(check_scene_pixels(blank).ok);
+  Image good = render_check_image(320, 240);
+  EXPECT_TRUE(check_scene_pixels(good).ok) << check_scene_pixels(good).problem;
+  // Shift the picture 30 px right, as a wrong camera would: the checker must notice.
+  Image shifted = good;
+  for (int y = 0; y < 240; ++y)
+    for (int x = 0; x < 320; ++x)
+      for (int c = 0; c < 3; ++c)
+        shifted.pixels[(y * 320 + x) * 3 + c] = good.at(x >= 30 ? x - 30 : 0, y, c);
+  EXPECT_FALSE(check_scene_pixels(shifted).ok);
+}

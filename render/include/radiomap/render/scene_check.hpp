@@ -27,6 +27,10 @@ struct SceneCheckReport {
   std::string gl_version;
 };
 
+/// Compares an image of the check scene with the analytic expectation: pixels well inside the square must have
+/// its colour and pixels well outside the background's (tolerance 2 per channel). Fills ok/problem only.
+SceneCheckReport check_scene_pixels(const Image& image);
+
 /// Renders the check scene, compares pixels inside and outside the square with the analytic expectation and
 /// writes the image to `png_path` (unless empty). Throws radiomap::Error when no GL context can be created.
 SceneCheckReport render_check_scene(const std::string& png_path, int width, int height);
