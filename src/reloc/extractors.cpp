@@ -1,0 +1,463 @@
+// The non-learned descriptor extractors ("fourier", "scancontext", "histogram") and make_extractor().
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "radiomap/error.hpp"
+#include "radiomap/reloc/extractors.hpp"
+
+namespace radiomap::reloc {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kDim = kDescriptorDim;
+
+/// Scales v to unit L2 norm (left at zero when it is zero).
+void normalize(DescriptorVector& v) {
+  const float n = v.norm();
+  if (n > 0.0f) v /= n;
+}
+
+/// Column c of a range image -> bin of a 64-bin profile over increasing azimuth [-180, 180).
+std::vector<int> column_to_profile_bin(int cols) {
+  std::vector<int> bin(static_cast<std::size_t>(cols));
+  for (int c = 0; c < cols; ++c) {
+    const double az = 180.0 - 360.0 * (c + 0.5) / cols;  // centre azimuth of column c [deg]
+    int j = static_cast<int>(std::floor((az + 180.0) / 360.0 * kDim));
+    bin[static_cast<std::size_t>(c)] = ((j % kDim) + kDim) % kDim;
+  }
+  return bin;
+}
+
+void check_image(const RangeImage& image, const LidarModel& model, const char* who) {
+  if (image.rows != model.rings || image.cols != model.azimuth_bins ||
+      image.range.size() != static_cast<std::size_t>(image.rows) * image.cols)
+    throw UsageError(std::string(who) + "::extract: range image is " + std::to_string(image.rows) + "x" +
+                     std::to_string(image.cols) + ", the extractor's model '" + model.name + "' makes " +
+                     std::to_string(model.rings) + "x" + std::to_string(model.azimuth_bins));
+}
+
+nlohmann::json parse_params(const std::string& name, const std::string& params_json,
+                            const std::set<std::string>& known) {
+  if (params_json.empty()) return nlohmann::json::object();
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(params_json);
+  } catch (const std::exception& e) {
+    throw UsageError("extractor '" + name + "': parameters are not valid JSON: " + e.what());
+  }
+  if (!j.is_object()) throw UsageError("extractor '" + name + "': parameters must be a JSON object");
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (!known.count(it.key())) throw UsageError("extractor '" + name + "': unknown parameter '" + it.key() + "'");
+  return j;
+}
+
+template <typename T>
+T get_param(const nlohmann::json& j, const std::string& extractor, const char* key, T fallback) {
+  if (!j.contains(key)) return fallback;
+  try {
+    return j.at(key).get<T>();
+  } catch (const std::exception&) {
+    throw UsageError("extractor '" + extractor + "': parameter '" + key + "' has the wrong type");
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+class FourierExtractor final : public DescriptorExtractor {
+ public:
+  FourierExtractor(const LidarModel& model, const FourierConfig& cfg) : model_(model), cfg_(cfg) {
+    if (model.rings < 1 || model.azimuth_bins < 8)
+      throw UsageError("fourier extractor: model '" + model.name + "' needs rings >= 1, azimuth_bins >= 8");
+    static const int kAllowed[] = {1, 2, 4, 8, 16, 32, 64};
+    if (std::find(std::begin(kAllowed), std::end(kAllowed), cfg.bands) == std::end(kAllowed))
+      throw UsageError("fourier extractor: bands must be one of 1, 2, 4, 8, 16, 32, 64 (got " +
+                       std::to_string(cfg.bands) + ")");
+    bands_ = cfg.bands;
+    while (bands_ > model.rings) bands_ /= 2;  // a 16-ring model cannot have 32 bands; a planar one has 1
+    freqs_ = kDim / bands_;
+    if (cfg.sectors < 2 * freqs_)
+      throw UsageError("fourier extractor: sectors must be >= " + std::to_string(2 * freqs_) + " for " +
+                       std::to_string(bands_) + " bands (got " + std::to_string(cfg.sectors) + ")");
+    if (!(cfg.magnitude_power > 0.0 && cfg.magnitude_power <= 2.0))
+      throw UsageError("fourier extractor: magnitude_power must be in (0, 2]");
+    const int cols = model.azimuth_bins;
+    col_sector_.resize(static_cast<std::size_t>(cols));
+    for (int c = 0; c < cols; ++c)
+      col_sector_[static_cast<std::size_t>(c)] = static_cast<int>(static_cast<long long>(c) * cfg.sectors / cols);
+    col_wbin_ = column_to_profile_bin(cols);
+    row_band_.resize(static_cast<std::size_t>(model.rings));
+    for (int r = 0; r < model.rings; ++r) row_band_[static_cast<std::size_t>(r)] = r * bands_ / model.rings;
+    cos_.resize(static_cast<std::size_t>(freqs_) * cfg.sectors);
+    sin_.resize(cos_.size());
+    for (int k = 0; k < freqs_; ++k)
+      for (int s = 0; s < cfg.sectors; ++s) {
+        const double a = 2.0 * kPi * k * s / cfg.sectors;
+        cos_[static_cast<std::size_t>(k) * cfg.sectors + s] = static_cast<float>(std::cos(a));
+        sin_[static_cast<std::size_t>(k) * cfg.sectors + s] = static_cast<float>(std::sin(a));
+      }
+  }
+
+  std::string name() const override { return "fourier"; }
+  std::string params_json() const override {
+    nlohmann::json j;
+    j["bands"] = cfg_.bands;
+    j["sectors"] = cfg_.sectors;
+    j["magnitude_power"] = cfg_.magnitude_power;
+    return j.dump();
+  }
+  RangeImage project(const LidarScan& scan) const override { return project_to_range_image(scan, model_); }
+
+  Descriptor extract(const RangeImage& image) const override {
+    check_image(image, model_, "fourier");
+    const int S = cfg_.sectors;
+    std::vector<float> cell(static_cast<std::size_t>(bands_) * S, 0.0f);
+    std::vector<int> count(cell.size(), 0);
+    std::array<float, kDim> wsum{};
+    std::array<int, kDim> wcount{};
+    for (int r = 0; r < image.rows; ++r) {
+      const float* row = &image.range[static_cast<std::size_t>(r) * image.cols];
+      const std::size_t base = static_cast<std::size_t>(row_band_[static_cast<std::size_t>(r)]) * S;
+      for (int c = 0; c < image.cols; ++c) {
+        const float v = row[c];
+        if (v < 0.0f) continue;
+        const float lv = std::log1p(v);
+        const std::size_t k = base + static_cast<std::size_t>(col_sector_[static_cast<std::size_t>(c)]);
+        cell[k] += lv;
+        ++count[k];
+        const int j = col_wbin_[static_cast<std::size_t>(c)];
+        wsum[static_cast<std::size_t>(j)] += lv;
+        ++wcount[static_cast<std::size_t>(j)];
+      }
+    }
+    for (std::size_t k = 0; k < cell.size(); ++k)
+      if (count[k] > 0) cell[k] /= static_cast<float>(count[k]);
+
+    Descriptor d;
+    // q: |DFT_k| per band (a yaw is a circular shift of the sectors: only the phases change).
+    for (int b = 0; b < bands_; ++b) {
+      const float* x = &cell[static_cast<std::size_t>(b) * S];
+      for (int k = 0; k < freqs_; ++k) {
+        const float* cs = &cos_[static_cast<std::size_t>(k) * S];
+        const float* sn = &sin_[static_cast<std::size_t>(k) * S];
+        float re = 0.0f, im = 0.0f;
+        for (int s = 0; s < S; ++s) {
+          re += x[s] * cs[s];
+          im += x[s] * sn[s];
+        }
+        const float mag = std::sqrt(re * re + im * im) / static_cast<float>(S);
+        d.q[b * freqs_ + k] = static_cast<float>(std::pow(mag, cfg_.magnitude_power));
+      }
+    }
+    normalize(d.q);
+    for (int j = 0; j < kDim; ++j)
+      d.w[j] = wcount[static_cast<std::size_t>(j)] > 0
+                   ? wsum[static_cast<std::size_t>(j)] / static_cast<float>(wcount[static_cast<std::size_t>(j)])
+                   : 0.0f;
+    normalize(d.w);
+    return d;
+  }
+
+  double yaw_between(const Descriptor& reference, const Descriptor& query) const override {
+    return yaw_from_masked_profiles(reference.w, query.w);
+  }
+
+ private:
+  LidarModel model_;
+  FourierConfig cfg_;
+  int bands_ = 1;
+  int freqs_ = kDim;
+  std::vector<int> col_sector_, col_wbin_, row_band_;
+  std::vector<float> cos_, sin_;
+};
+
+// ---------------------------------------------------------------------------------------------------------------
+class ScanContextExtractor final : public DescriptorExtractor {
+ public:
+  ScanContextExtractor(const LidarModel& model, const ScanContextConfig& cfg) : model_(model), cfg_(cfg) {
+    if (cfg.rings < 2 || cfg.rings > kDim) throw UsageError("scancontext extractor: rings must be in [2, 64]");
+    if (!(cfg.max_radius_m > 0.0)) throw UsageError("scancontext extractor: max_radius_m must be > 0");
+    if (model.rings < 1 || model.azimuth_bins < 8)
+      throw UsageError("scancontext extractor: model '" + model.name + "' needs rings >= 1, azimuth_bins >= 8");
+    const int cols = model.azimuth_bins;
+    col_wbin_ = column_to_profile_bin(cols);
+    col_cos_.resize(static_cast<std::size_t>(cols));
+    col_sin_.resize(col_cos_.size());
+    for (int c = 0; c < cols; ++c) {
+      const double az = (180.0 - 360.0 * (c + 0.5) / cols) * kPi / 180.0;
+      col_cos_[static_cast<std::size_t>(c)] = static_cast<float>(std::cos(az));
+      col_sin_[static_cast<std::size_t>(c)] = static_cast<float>(std::sin(az));
+    }
+    row_sin_el_.resize(static_cast<std::size_t>(model.rings));
+    row_cos_el_.resize(row_sin_el_.size());
+    for (int r = 0; r < model.rings; ++r) {
+      const double el = model.ring_elevation_deg(model.rings - 1 - r) * kPi / 180.0;
+      row_sin_el_[static_cast<std::size_t>(r)] = static_cast<float>(std::sin(el));
+      row_cos_el_[static_cast<std::size_t>(r)] = static_cast<float>(std::cos(el));
+    }
+  }
+  std::string name() const override { return "scancontext"; }
+  std::string params_json() const override {
+    nlohmann::json j;
+    j["rings"] = cfg_.rings;
+    j["max_radius_m"] = cfg_.max_radius_m;
+    j["height_offset_m"] = cfg_.height_offset_m;
+    return j.dump();
+  }
+  RangeImage project(const LidarScan& scan) const override { return project_to_range_image(scan, model_); }
+
+  Descriptor extract(const RangeImage& image) const override {
+    check_image(image, model_, "scancontext");
+    const int R = cfg_.rings;
+    const bool planar = model_.rings == 1;
+    std::vector<float> cell(static_cast<std::size_t>(R) * kDim, 0.0f);  // ring-major, the Scan Context matrix
+    const float inv_dr = static_cast<float>(R / cfg_.max_radius_m);
+    for (int r = 0; r < image.rows; ++r) {
+      for (int c = 0; c < image.cols; ++c) {
+        const float v = image.at(r, c);
+        if (v < 0.0f) continue;
+        const float rho = v * row_cos_el_[static_cast<std::size_t>(r)];
+        const int ring = static_cast<int>(rho * inv_dr);
+        if (ring >= R) continue;
+        const float h = planar ? 1.0f
+                               : std::max(0.0f, v * row_sin_el_[static_cast<std::size_t>(r)] +
+                                                    static_cast<float>(cfg_.height_offset_m));
+        float& cv = cell[static_cast<std::size_t>(ring) * kDim +
+                         static_cast<std::size_t>(col_wbin_[static_cast<std::size_t>(c)])];
+        cv = std::max(cv, h);
+      }
+    }
+    Descriptor d;
+    for (int i = 0; i < R; ++i) {  // ring key: yaw-invariant
+      float s = 0.0f;
+      for (int j = 0; j < kDim; ++j) s += cell[static_cast<std::size_t>(i) * kDim + j];
+      d.q[i] = s / kDim;
+    }
+    normalize(d.q);
+    for (int j = 0; j < kDim; ++j) {  // sector key: shifts with yaw
+      float s = 0.0f;
+      for (int i = 0; i < R; ++i) s += cell[static_cast<std::size_t>(i) * kDim + j];
+      d.w[j] = s / static_cast<float>(R);
+    }
+    normalize(d.w);
+    return d;
+  }
+  double yaw_between(const Descriptor& reference, const Descriptor& query) const override {
+    return yaw_from_masked_profiles(reference.w, query.w);
+  }
+
+ private:
+  LidarModel model_;
+  ScanContextConfig cfg_;
+  std::vector<int> col_wbin_;
+  std::vector<float> col_cos_, col_sin_, row_sin_el_, row_cos_el_;
+};
+
+// ---------------------------------------------------------------------------------------------------------------
+/// "histogram": the plain baseline of the evaluation: q = the histogram of ranges (64 bins over
+/// [0, max_range_m], normalised), w = the 64-bin azimuth profile of mean log range (as "fourier").
+class HistogramExtractor final : public DescriptorExtractor {
+ public:
+  HistogramExtractor(const LidarModel& model, double max_range_m) : model_(model), max_range_m_(max_range_m) {
+    if (!(max_range_m > 0.0)) throw UsageError("histogram extractor: max_range_m must be > 0");
+    col_wbin_ = column_to_profile_bin(model.azimuth_bins);
+  }
+  std::string name() const override { return "histogram"; }
+  std::string params_json() const override {
+    nlohmann::json j;
+    j["max_range_m"] = max_range_m_;
+    return j.dump();
+  }
+  RangeImage project(const LidarScan& scan) const override { return project_to_range_image(scan, model_); }
+  Descriptor extract(const RangeImage& image) const override {
+    check_image(image, model_, "histogram");
+    Descriptor d;
+    std::array<float, kDim> wsum{};
+    std::array<int, kDim> wcount{};
+    for (int r = 0; r < image.rows; ++r)
+      for (int c = 0; c < image.cols; ++c) {
+        const float v = image.at(r, c);
+        if (v < 0.0f) continue;
+        const int b = std::min(kDim - 1, static_cast<int>(v / max_range_m_ * kDim));
+        d.q[b] += 1.0f;
+        const int j = col_wbin_[static_cast<std::size_t>(c)];
+        wsum[static_cast<std::size_t>(j)] += std::log1p(v);
+        ++wcount[static_cast<std::size_t>(j)];
+      }
+    normalize(d.q);
+    for (int j = 0; j < kDim; ++j)
+      d.w[j] = wcount[static_cast<std::size_t>(j)] > 0
+                   ? wsum[static_cast<std::size_t>(j)] / static_cast<float>(wcount[static_cast<std::size_t>(j)])
+                   : 0.0f;
+    normalize(d.w);
+    return d;
+  }
+  double yaw_between(const Descriptor& reference, const Descriptor& query) const override {
+    return yaw_from_masked_profiles(reference.w, query.w);
+  }
+
+ private:
+  LidarModel model_;
+  double max_range_m_;
+  std::vector<int> col_wbin_;
+};
+
+}  // namespace
+
+// Circular cross-correlation c(s) = sum_j w_ref[j + s] w_query[j] = (1/N) sum_k W_ref(k) conj(W_q(k)) e^{2 pi i k s/N}:
+// integer argmax, then the band-limited (trigonometric) interpolation of c maximised on a 0.005-bin grid.
+// Masked normalised cross-correlation over the bins valid (> 0) in both profiles; w_ref is read at fractional
+// positions by linear interpolation between two valid bins.
+double yaw_from_masked_profiles(const DescriptorVector& w_ref, const DescriptorVector& w_query) {
+  constexpr int N = kDim;
+  int valid_ref = 0, valid_q = 0;
+  for (int j = 0; j < N; ++j) {
+    valid_ref += w_ref[j] > 0.0f;
+    valid_q += w_query[j] > 0.0f;
+  }
+  const int kMinOverlap = std::max(6, std::min(valid_ref, valid_q) / 2);
+  auto score = [&](double s) {
+    double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+    int n = 0;
+    const double fl = std::floor(s);
+    const double f = s - fl;
+    const int i0 = static_cast<int>(fl);
+    for (int j = 0; j < N; ++j) {
+      const double b = w_query[j];
+      if (!(b > 0.0)) continue;
+      const double r0 = w_ref[(((j + i0) % N) + N) % N], r1 = w_ref[(((j + i0 + 1) % N) + N) % N];
+      if (!(r0 > 0.0) || (f > 0.0 && !(r1 > 0.0))) continue;
+      const double a = r0 + f * (r1 - r0);
+      sa += a;
+      sb += b;
+      saa += a * a;
+      sbb += b * b;
+      sab += a * b;
+      ++n;
+    }
+    if (n < kMinOverlap) return -2.0;
+    const double va = saa - sa * sa / n, vb = sbb - sb * sb / n;
+    if (va <= 1e-12 || vb <= 1e-12) return -2.0;
+    return (sab - sa * sb / n) / std::sqrt(va * vb);
+  };
+  int best_s = 0;
+  double best = -3.0;
+  for (int s = 0; s < N; ++s) {
+    const double c = score(s);
+    if (c > best) {
+      best = c;
+      best_s = s;
+    }
+  }
+  double s_best = best_s;
+  for (double s = best_s - 1.0; s <= best_s + 1.0 + 1e-9; s += 0.02) {
+    const double c = score(s);
+    if (c > best) {
+      best = c;
+      s_best = s;
+    }
+  }
+  double yaw = s_best * 2.0 * kPi / N;
+  while (yaw > kPi) yaw -= 2.0 * kPi;
+  while (yaw <= -kPi) yaw += 2.0 * kPi;
+  return yaw;
+}
+
+double yaw_from_profiles(const DescriptorVector& w_ref, const DescriptorVector& w_query) {
+  constexpr int N = kDim;
+  int best_s = 0;
+  double best = -1e300;
+  for (int s = 0; s < N; ++s) {
+    double c = 0.0;
+    for (int j = 0; j < N; ++j) c += static_cast<double>(w_ref[(j + s) % N]) * w_query[j];
+    if (c > best) {
+      best = c;
+      best_s = s;
+    }
+  }
+  // Cross-power spectrum P_k = W_ref(k) conj(W_q(k)), k = 0..N/2.
+  std::array<double, N / 2 + 1> pre{}, pim{};
+  for (int k = 0; k <= N / 2; ++k) {
+    double ar = 0, ai = 0, br = 0, bi = 0;
+    for (int j = 0; j < N; ++j) {
+      const double a = -2.0 * kPi * k * j / N;
+      ar += w_ref[j] * std::cos(a);
+      ai += w_ref[j] * std::sin(a);
+      br += w_query[j] * std::cos(a);
+      bi += w_query[j] * std::sin(a);
+    }
+    pre[static_cast<std::size_t>(k)] = ar * br + ai * bi;  // (a)(conj b)
+    pim[static_cast<std::size_t>(k)] = ai * br - ar * bi;
+  }
+  auto corr = [&](double s) {
+    double c = pre[0];
+    for (int k = 1; k < N / 2; ++k) {
+      const double a = 2.0 * kPi * k * s / N;
+      c += 2.0 * (pre[static_cast<std::size_t>(k)] * std::cos(a) - pim[static_cast<std::size_t>(k)] * std::sin(a));
+    }
+    c += pre[N / 2] * std::cos(kPi * s);
+    return c;
+  };
+  double s_best = best_s, c_best = corr(best_s);
+  for (double s = best_s - 1.0; s <= best_s + 1.0; s += 0.005) {
+    const double c = corr(s);
+    if (c > c_best) {
+      c_best = c;
+      s_best = s;
+    }
+  }
+  double yaw = s_best * 2.0 * kPi / N;
+  while (yaw > kPi) yaw -= 2.0 * kPi;
+  while (yaw <= -kPi) yaw += 2.0 * kPi;
+  return yaw;
+}
+
+std::unique_ptr<DescriptorExtractor> make_fourier_extractor(const LidarModel& model, const FourierConfig& cfg) {
+  return std::make_unique<FourierExtractor>(model, cfg);
+}
+
+std::unique_ptr<DescriptorExtractor> make_scancontext_extractor(const LidarModel& model, const ScanContextConfig& cfg) {
+  return std::make_unique<ScanContextExtractor>(model, cfg);
+}
+
+}  // namespace radiomap::reloc
+
+namespace radiomap {
+
+std::vector<std::string> extractor_names() { return {"fourier", "histogram", "onnx", "scancontext"}; }
+
+std::unique_ptr<DescriptorExtractor> make_extractor(const std::string& name, const LidarModel& model,
+                                                    const std::string& params_json) {
+  using namespace reloc;
+  if (name == "fourier") {
+    const auto j = parse_params(name, params_json, {"bands", "sectors", "magnitude_power"});
+    FourierConfig cfg;
+    cfg.bands = get_param(j, name, "bands", cfg.bands);
+    cfg.sectors = get_param(j, name, "sectors", cfg.sectors);
+    cfg.magnitude_power = get_param(j, name, "magnitude_power", cfg.magnitude_power);
+    return make_fourier_extractor(model, cfg);
+  }
+  if (name == "scancontext") {
+    const auto j = parse_params(name, params_json, {"rings", "max_radius_m", "height_offset_m"});
+    ScanContextConfig cfg;
+    cfg.rings = get_param(j, name, "rings", cfg.rings);
+    cfg.max_radius_m = get_param(j, name, "max_radius_m", cfg.max_radius_m);
+    cfg.height_offset_m = get_param(j, name, "height_offset_m", cfg.height_offset_m);
+    return make_scancontext_extractor(model, cfg);
+  }
+  if (name == "histogram") {
+    const auto j = parse_params(name, params_json, {"max_range_m"});
+    return std::make_unique<HistogramExtractor>(model, get_param(j, name, "max_range_m", model.max_range_m));
+  }
+  if (name == "onnx") {
+    const auto j = parse_params(name, params_json, {"model_path"});
+    OnnxConfig cfg;
+    cfg.model_path = get_param(j, name, "model_path", std::string());
+    if (cfg.model_path.empty()) throw UsageError("extractor 'onnx' needs the parameter 'model_path'");
+    return make_onnx_extractor(model, cfg);
+  }
+  throw UsageError("unknown descriptor extractor '" + name + "' (known: fourier, histogram, onnx, scancontext)");
+}
+
+}  // namespace radiomap

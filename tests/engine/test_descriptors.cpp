@@ -1,0 +1,128 @@
+// Descriptor extractors against references: the known yaw of ray-cast scans, exact geometry of the projection.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "radiomap/descriptor.hpp"
+#include "radiomap/error.hpp"
+#include "radiomap/reloc/extractors.hpp"
+#include "synthetic.hpp"
+
+namespace radiomap {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double angle_diff_deg(double a, double b) {
+  double d = std::fmod(a - b, 2 * kPi);
+  if (d > kPi) d -= 2 * kPi;
+  if (d < -kPi) d += 2 * kPi;
+  return std::abs(d) * 180.0 / kPi;
+}
+
+TEST(RangeImage, ProjectsKnownPointsToTheirPixels) {
+  LidarModel m = LidarModel::vlp16_hires();
+  m.azimuth_bins = 360;
+  LidarScan scan;
+  // +x at the highest ring: column 180 (azimuth 0 is half-way from +180 going clockwise), row 0.
+  const double el = 10.0 * kPi / 180.0;
+  scan.points.emplace_back(static_cast<float>(5 * std::cos(el)), 0.0f, static_cast<float>(5 * std::sin(el)));
+  // azimuth +90.5 deg on the lowest ring: column 89 (spans (90, 91] deg), row 15.
+  const double az = 90.5 * kPi / 180.0;
+  scan.points.emplace_back(static_cast<float>(7 * std::cos(el) * std::cos(az)),
+                           static_cast<float>(7 * std::cos(el) * std::sin(az)), static_cast<float>(-7 * std::sin(el)));
+  scan.points.emplace_back(0.0f, 0.0f, 0.0f);  // below min range: dropped
+  const RangeImage img = reloc::project_to_range_image(scan, m);
+  ASSERT_EQ(img.rows, 16);
+  ASSERT_EQ(img.cols, 360);
+  EXPECT_NEAR(img.at(0, 180), 5.0f, 1e-4);
+  EXPECT_NEAR(img.at(15, 89), 7.0f, 1e-4);
+  int valid = 0;
+  for (float v : img.range) valid += v >= 0.0f;
+  EXPECT_EQ(valid, 2);
+  EXPECT_TRUE(img.empty_at(3, 3));
+}
+
+TEST(RangeImage, KeepsTheNearestReturnInAPixel) {
+  LidarModel m = LidarModel::planar(180, 180, 80);
+  LidarScan scan;
+  scan.points.emplace_back(9.0f, 0.01f, 0.0f);
+  scan.points.emplace_back(4.0f, 0.01f, 0.0f);
+  const RangeImage img = reloc::project_to_range_image(scan, m);
+  ASSERT_EQ(img.rows, 1);
+  float nearest = -1;
+  for (float v : img.range)
+    if (v >= 0) nearest = v;
+  EXPECT_NEAR(nearest, 4.0f, 1e-3);
+}
+
+class YawFromW : public ::testing::TestWithParam<std::string> {};
+
+// The yaw from two w vectors within 2 deg on scans rotated by known angles (issue 5), 16 and 32 rings, planar.
+TEST_P(YawFromW, RecoversKnownRotations) {
+  const test::Scene scene;
+  for (const LidarModel& model : {LidarModel::vlp16_hires(), LidarModel::os1_32(), LidarModel::planar(360, 360, 80)}) {
+    const auto ex = make_extractor(GetParam(), model);
+    const LidarScan ref_scan = test::cast_scan(scene, model, 1.0, 0.5, 0.0);
+    const Descriptor ref = ex->extract(ref_scan);
+    for (double yaw_deg : {-170.0, -93.3, -45.0, -12.7, 3.1, 30.0, 77.7, 135.0, 179.0}) {
+      const double yaw = yaw_deg * kPi / 180.0;
+      const LidarScan q_scan = test::cast_scan(scene, model, 1.0, 0.5, yaw, 0.37 * kPi / 180.0);
+      const Descriptor q = ex->extract(q_scan);
+      const double est = ex->yaw_between(ref, q);
+      // Scan Context pools by max into 5.6-deg sectors: a coarser w, so it gets 4 deg.
+      EXPECT_LT(angle_diff_deg(est, yaw), GetParam() == "scancontext" ? 4.0 : 2.0)
+          << GetParam() << " " << model.name << " yaw " << yaw_deg << " estimated " << est * 180 / kPi;
+      // q is orientation-invariant: the rotated scan's q is much closer to its own place than to another place.
+      if (GetParam() == "fourier") {
+        const Descriptor other = ex->extract(test::cast_scan(scene, model, -7.0, 6.0, yaw));
+        EXPECT_LT((q.q - ref.q).norm(), 0.5 * (other.q - ref.q).norm()) << model.name << " yaw " << yaw_deg;
+      }
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Extractors, YawFromW, ::testing::Values("fourier", "scancontext", "histogram"));
+
+TEST(Fourier, WorksForTheIntelPlanarScanner) {
+  const LidarModel model = LidarModel::planar(180, 180, 80);
+  const auto ex = make_extractor("fourier", model);
+  const test::Scene scene;
+  const Descriptor a = ex->extract(test::cast_scan(scene, model, 0.0, 0.0, 0.2));
+  EXPECT_NEAR(a.q.norm(), 1.0, 1e-5);
+  EXPECT_NEAR(a.w.norm(), 1.0, 1e-5);
+  // a small rotation keeps most of the half-plane in view: yaw still recovered
+  const Descriptor b = ex->extract(test::cast_scan(scene, model, 0.0, 0.0, 0.2 + 15 * kPi / 180));
+  EXPECT_LT(angle_diff_deg(ex->yaw_between(a, b), 15 * kPi / 180), 2.0);
+}
+
+TEST(Extractor, ParamsRoundTripAndErrors) {
+  const LidarModel model = LidarModel::vlp16_hires();
+  for (const auto& name : {"fourier", "scancontext", "histogram"}) {
+    const auto a = make_extractor(name, model);
+    const auto b = make_extractor(name, model, a->params_json());
+    EXPECT_EQ(a->params_json(), b->params_json());
+    EXPECT_EQ(a->name(), name);
+  }
+  EXPECT_THROW(make_extractor("nope", model), UsageError);
+  EXPECT_THROW(make_extractor("fourier", model, "{\"bands\": 3}"), UsageError);
+  EXPECT_THROW(make_extractor("fourier", model, "{\"typo\": 1}"), UsageError);
+  EXPECT_THROW(make_extractor("fourier", model, "not json"), UsageError);
+  EXPECT_THROW(make_extractor("onnx", model, ""), UsageError);
+  const auto f = make_extractor("fourier", model);
+  RangeImage wrong;
+  wrong.rows = 2;
+  wrong.cols = 8;
+  wrong.range.assign(16, 1.0f);
+  EXPECT_THROW(f->extract(wrong), UsageError);
+}
+
+TEST(Extractor, EmptyScanGivesZeroDescriptor) {
+  const auto ex = make_extractor("fourier", LidarModel::os1_32());
+  const Descriptor d = ex->extract(LidarScan{});
+  EXPECT_EQ(d.q.norm(), 0.0f);
+  EXPECT_EQ(d.w.norm(), 0.0f);
+}
+
+}  // namespace
+}  // namespace radiomap
