@@ -1,1 +1,2 @@
 radiomap_add_test(test_engine_descriptors SOURCES test_descriptors.cpp LIBS radiomap::descriptors LABELS engine)
+radiomap_add_test(test_engine_stages SOURCES test_stages.cpp test_registration.cpp LIBS radiomap::reloc LABELS engine)

@@ -1,0 +1,119 @@
+#pragma once
+/// @file relocalizer.hpp
+/// The online relocalization of method.md (A-D) over plain map data: one LiDAR scan + one Wi-Fi scan ->
+/// T_map_robot, with every modality's candidates, the branch taken and why, the registration and stage times.
+///
+///     descriptor   = extractor.extract(range image)                      (A 1-2)
+///     K_l          = k-d tree top-k over the map's q                      (A 3)
+///     K_w          = Wi-Fi index top-k                                    (B)
+///     noisy, weak  = Immerkaer test on the image, weak-signal test        (C)
+///     K_f          = switching rule / intersection by place              (C)
+///     T_map_robot  = GICP(scan, map around K_f[0], yaw prior from w)      (D)
+///
+/// A Relocalizer is immutable after construction; query() is thread-safe.
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "radiomap/descriptor.hpp"
+#include "radiomap/reloc/place_index.hpp"
+#include "radiomap/reloc/registration.hpp"
+#include "radiomap/reloc/selection.hpp"
+#include "radiomap/reloc/wifi.hpp"
+
+namespace radiomap::reloc {
+
+/// Everything the engine needs from a map, as plain data (a maps::Store is bound by map_data_from_store()).
+struct MapData {
+  LidarModel lidar_model;
+  std::string extractor_name = "fourier";
+  std::string extractor_params_json;              ///< "" = the extractor's defaults
+  std::vector<Eigen::Isometry3d> keyframe_poses;  ///< T_map_robot of each keyframe
+  std::vector<Descriptor> descriptors;            ///< aligned with keyframe_poses
+  std::vector<Fingerprint> fingerprints;
+  std::vector<Eigen::Vector3f> map_cloud;  ///< [m] map frame (registration target); may be empty
+};
+
+struct RelocConfig {
+  std::size_t report_k = 25;   ///< [-] candidates kept per modality (for recall@N up to this N)
+  SelectionConfig selection;   ///< K_l / K_w sizes taken into the intersection, agreement radius
+  WifiConfig wifi;             ///< scorer and its parameters
+  LidarNoiseConfig noise;      ///< max_range_m <= 0 means: the map's LiDAR model max range
+  bool use_noise_test = true;  ///< false: the LiDAR candidates are never discarded
+  WifiWeakConfig weak;
+  bool use_weak_test = true;  ///< false: the Wi-Fi candidates are never discarded
+  RegistrationConfig registration;
+  bool run_registration = true;  ///< false: the pose is the candidate keyframe's pose with the yaw prior
+  RelocConfig() { noise.max_range_m = 0.0; }
+};
+
+struct LidarCandidate {
+  std::size_t keyframe = 0;
+  Eigen::Vector3d position_map = Eigen::Vector3d::Zero();
+  double distance = 0.0;  ///< descriptor distance ||q_map - q_query||; the reported score is -distance
+};
+
+struct WifiCandidate {
+  std::size_t fingerprint = 0;
+  Eigen::Vector3d position_map = Eigen::Vector3d::Zero();
+  double score = 0.0;  ///< the scorer's value (higher = better)
+  int shared_aps = 0;
+};
+
+/// Wall-clock time of each stage of one query [ms] (a "timing" field: not part of deterministic outputs).
+struct StageTimes {
+  double descriptor = 0, lidar_search = 0, wifi_search = 0, selection = 0, registration = 0, total = 0;
+};
+
+struct QueryResult {
+  Descriptor descriptor;              ///< of the query scan
+  std::vector<LidarCandidate> lidar;  ///< K_l (report_k)
+  std::vector<WifiCandidate> wifi;    ///< K_w (report_k)
+  LidarNoiseResult noise;
+  WifiWeakResult weak;
+  SelectionResult selection;        ///< branch, reason, K_f
+  bool has_pose = false;            ///< false when there is no candidate at all
+  std::size_t anchor_keyframe = 0;  ///< the keyframe whose pose seeded the registration
+  double yaw_prior_rad = 0.0;       ///< yaw_between(anchor, query) from w
+  Eigen::Isometry3d T_map_robot_guess = Eigen::Isometry3d::Identity();  ///< anchor pose * R_z(yaw prior)
+  RegistrationResult registration;                                      ///< its T_map_robot is the answer when has_pose
+  StageTimes time_ms;
+};
+
+class Relocalizer {
+ public:
+  /// Creates the extractor named by the map, the k-d tree and the Wi-Fi index. Throws UsageError when the
+  /// descriptors and keyframes are not aligned or the extractor cannot be created.
+  Relocalizer(MapData map, const RelocConfig& cfg);
+  ~Relocalizer();
+  Relocalizer(Relocalizer&&) noexcept;
+  Relocalizer& operator=(Relocalizer&&) noexcept;
+
+  /// Relocalizes one LiDAR scan (sensor = robot frame) + one Wi-Fi scan.
+  QueryResult query(const LidarScan& scan, const WifiScan& wifi) const;
+  /// The same from an already projected (possibly degraded) range image; `scan_points` are the points used for
+  /// registration (robot frame).
+  QueryResult query(const RangeImage& image, const std::vector<Eigen::Vector3f>& scan_points,
+                    const WifiScan& wifi) const;
+  /// Re-runs only the selection of `r` with other switches (used by the evaluation for the "no noise test" row).
+  SelectionResult reselect(const QueryResult& r, bool lidar_noisy, bool wifi_weak) const;
+
+  const MapData& map() const;
+  const RelocConfig& config() const;
+  const DescriptorExtractor& extractor() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Back-projects a range image to points (pixel centres; empty pixels skipped), the inverse of the projection.
+std::vector<Eigen::Vector3f> range_image_points(const RangeImage& image, const LidarModel& model);
+
+/// One query as the JSON object of eval.json's "queries" element, without the ground-truth fields (the CLI's
+/// `radiomap query --json`). `indent` < 0: compact.
+std::string query_to_json(const QueryResult& r, int indent = 2);
+
+}  // namespace radiomap::reloc

@@ -1,0 +1,104 @@
+#pragma once
+/// @file selection.hpp
+/// Method.md (C): candidate evaluation (LiDAR noise, Wi-Fi weak signal) and selection (the switching rule and
+/// the intersection by place). Plain data in, plain data out; thread-safe free functions.
+#include <Eigen/Core>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "radiomap/descriptor.hpp"
+#include "radiomap/types.hpp"
+
+namespace radiomap::reloc {
+
+/// Immerkaer's fast noise variance estimate (J. Immerkaer, "Fast Noise Variance Estimation", CVIU 1996).
+/// Convolves `values` (rows x cols, row-major) with N = [[1,-2,1],[-2,4,-2],[1,-2,1]] over the interior pixels
+/// whose 3x3 window holds no invalid pixel (value < 0), and returns sigma^2 = sum (I*N)^2 / (36 * windows).
+/// Returns 0 when no window is valid. Throws UsageError when values.size() != rows * cols.
+struct NoiseEstimate {
+  double variance = 0.0;    ///< sigma^2 in the units of `values` squared
+  std::size_t windows = 0;  ///< number of 3x3 windows used
+};
+NoiseEstimate immerkaer_variance(const std::vector<float>& values, int rows, int cols);
+
+/// The noise test on a range image: ranges normalised to [0, 1] by `max_range_m` (empty pixels stay invalid).
+struct LidarNoiseConfig {
+  double max_range_m = 100.0;          ///< [m] normalisation of the range image (the sensor's max range)
+  double variance_threshold = 2.0e-3;  ///< sigma^2 on the normalised image at or above which LiDAR is "noisy" [-]
+};
+struct LidarNoiseResult {
+  double variance = 0.0;  ///< Immerkaer sigma^2 of the normalised range image [-]
+  std::size_t windows = 0;
+  bool noisy = false;  ///< variance >= threshold (also true when no window is valid: no usable image)
+};
+LidarNoiseResult lidar_noise_test(const RangeImage& image, const LidarNoiseConfig& cfg);
+
+/// The Wi-Fi weak-signal test. The query is "weak" when any of:
+/// (1) it holds fewer than `min_aps` readings at or above `min_rssi_dbm`;
+/// (2) its strongest reading is below `min_strongest_dbm`;
+/// (3) over the APs it shares with its best fingerprint, the query is on average more than `max_drop_db` below
+///     the fingerprint (the signal is far below the anchor's), or it shares fewer than `min_shared` APs with it.
+struct WifiWeakConfig {
+  int min_aps = 3;              ///< [APs]
+  int min_rssi_dbm = -95;       ///< [dBm] readings weaker than this do not count for (1)
+  int min_strongest_dbm = -85;  ///< [dBm]
+  double max_drop_db = 15.0;    ///< [dB] mean (fingerprint - query) RSSI over shared APs above which weak
+  int min_shared = 2;           ///< [APs] with the best fingerprint
+};
+struct WifiWeakResult {
+  bool weak = false;
+  std::string reason;  ///< "" when not weak, else which clause fired
+  int usable_aps = 0;
+  int strongest_dbm = -127;
+  double mean_drop_db = 0.0;  ///< mean (fingerprint - query) over shared APs with the best fingerprint
+  int shared_with_best = 0;
+};
+/// `best` may be nullptr when there is no Wi-Fi candidate (then weak by clause 3).
+WifiWeakResult wifi_weak_test(const WifiScan& query, const Fingerprint* best, const WifiWeakConfig& cfg);
+
+/// A candidate of either modality, with its map position.
+struct PlaceCandidate {
+  std::size_t id = 0;                                      ///< keyframe index (LiDAR) or fingerprint index (Wi-Fi)
+  Eigen::Vector3d position_map = Eigen::Vector3d::Zero();  ///< [m]
+  double score = 0.0;  ///< the modality's score (LiDAR: -descriptor distance; Wi-Fi: scorer value)
+};
+
+enum class Branch { kFused, kLidarOnly, kWifiOnly, kUnionFallback };
+/// "fused", "lidar_only", "wifi_only", "union_fallback" (the eval.json names).
+const char* branch_name(Branch b);
+
+/// One selected candidate. `source` says where it came from.
+struct FusedCandidate {
+  Eigen::Vector3d position_map = Eigen::Vector3d::Zero();  ///< [m] the LiDAR keyframe's position when there is one
+  long lidar_rank = -1;                                    ///< 0-based rank in K_l, -1 when not from LiDAR
+  long wifi_rank = -1;                                     ///< 0-based rank in K_w, -1 when not from Wi-Fi
+  std::size_t lidar_id = 0, wifi_id = 0;
+};
+
+struct SelectionConfig {
+  double agree_radius_m = 3.0;  ///< [m] a LiDAR and a Wi-Fi candidate agree when their positions are this close
+  std::size_t lidar_k = 10;     ///< [-] |K_l| taken into the intersection (the paper's k)
+  std::size_t wifi_k = 10;      ///< [-] |K_w| taken into the intersection
+};
+
+struct SelectionResult {
+  Branch branch = Branch::kFused;
+  std::string reason;                      ///< why this branch (always set)
+  std::vector<FusedCandidate> candidates;  ///< K_f in rank order (may be empty when both lists are empty)
+};
+
+/// The switching rule of method.md (C):
+/// - LiDAR noisy and Wi-Fi not weak -> K_f = K_w ("wifi_only");
+/// - Wi-Fi weak and LiDAR not noisy -> K_f = K_l ("lidar_only");
+/// - both flagged -> the ranked union ("union_fallback", reason says both were flagged);
+/// - otherwise K_f = K_l intersect K_w by place: each LiDAR candidate of the first lidar_k that has a Wi-Fi
+///   candidate of the first wifi_k within agree_radius_m, ranked by (lidar_rank + best wifi_rank), then by
+///   lidar_rank ("fused"). When that intersection is empty: the ranked union ("union_fallback").
+/// The ranked union interleaves l0, w0, l1, w1, ... (LiDAR first), dropping a Wi-Fi candidate that agrees with
+/// an already listed LiDAR one. An empty modality list makes the rule use the other one ("lidar_only" /
+/// "wifi_only" with the reason "no <modality> candidate").
+SelectionResult select_candidates(const std::vector<PlaceCandidate>& lidar, const std::vector<PlaceCandidate>& wifi,
+                                  bool lidar_noisy, bool wifi_weak, const SelectionConfig& cfg);
+
+}  // namespace radiomap::reloc
