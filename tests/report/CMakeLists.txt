@@ -9,3 +9,9 @@ if(TARGET radiomap_check)
   radiomap_add_test(test_check SOURCES test_check.cpp LIBS radiomap_check nlohmann_json::nlohmann_json LABELS report)
   target_compile_definitions(test_check PRIVATE RADIOMAP_PYTHON3="${RADIOMAP_PYTHON3}")
 endif()
+
+if(TARGET radiomap_report)
+  radiomap_add_test(test_report SOURCES test_report.cpp LIBS radiomap_report nlohmann_json::nlohmann_json RENDER
+                    LABELS report)
+  target_compile_definitions(test_report PRIVATE RADIOMAP_PYTHON3="${RADIOMAP_PYTHON3}")
+endif()

@@ -1,0 +1,107 @@
+#pragma once
+/// @file report.hpp
+/// `radiomap report`: the survey report for a survey engineer, as HTML (self-contained) and PDF (same content).
+///
+/// Layers: summarize_survey() and build_report_document() are pure (plain data in, a Document out) and testable
+/// without a store or a renderer; make_report() opens nothing itself, renders the figures of a store through the
+/// renderer (radiomap/render/views.hpp), and publishes the folder all-or-nothing.
+///
+/// Output folder: index.html, report.pdf, images/figNN.png, report.json (the numbers of the report as JSON).
+/// Thread safety: no shared state; make_report() renders through an off-screen GL context of the calling thread.
+#include <Eigen/Core>
+#include <cstdint>
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <vector>
+
+#include "radiomap/progress.hpp"
+#include "radiomap/report/document.hpp"
+#include "radiomap/types.hpp"
+
+namespace radiomap::maps {
+class Store;
+struct ApInfo;
+struct Keyframe;
+}  // namespace radiomap::maps
+
+namespace radiomap::report {
+
+/// The survey summary of the report's first section.
+struct SurveySummary {
+  std::string store_dir;
+  int store_version = 0;
+  int schema_version = 0;
+  double length_m = 0.0;    ///< [m] travelled distance along the trajectory (sum of segment lengths)
+  double duration_s = 0.0;  ///< [s] last - first trajectory stamp
+  std::size_t runs = 0;     ///< distinct survey sessions among keyframes and fingerprints
+  std::size_t trajectory_poses = 0;
+  std::size_t lidar_frames = 0;  ///< LiDAR keyframes kept in the store
+  std::size_t wifi_scans = 0;    ///< fingerprints
+  std::size_t aps = 0;
+  Eigen::Vector3d extent_min = Eigen::Vector3d::Zero();  ///< [m] map frame: bounding box of the trajectory and
+  Eigen::Vector3d extent_max = Eigen::Vector3d::Zero();  ///< [m] of the fingerprint positions
+  std::string extractor;                                 ///< descriptor extractor name
+};
+
+/// Computes the summary from the store's small layers (no file access).
+SurveySummary summarize_survey(const Trajectory& trajectory, const std::vector<maps::Keyframe>& keyframes,
+                               const std::vector<Fingerprint>& fingerprints, std::size_t num_aps);
+
+/// One coverage gap as the renderer lists it in its sidecar JSON.
+struct CoverageGap {
+  double area_m2 = 0.0;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  ///< [m] map frame
+  Eigen::Vector2d bbox_min = Eigen::Vector2d::Zero();  ///< [m]
+  Eigen::Vector2d bbox_max = Eigen::Vector2d::Zero();  ///< [m]
+  std::string reason;                                  ///< "far from fingerprints", "weak signal", ...
+};
+
+/// The figures of the report (PNG paths) and the gap list, as produced by render_report_figures() or by a caller.
+struct ReportFigures {
+  std::vector<Figure> heatmaps;
+  std::vector<Figure> coverage;
+  std::vector<CoverageGap> gaps;
+  bool gaps_listed = false;  ///< false: the renderer gave no gap list (the report says so)
+  std::vector<Figure> views_3d;
+  std::vector<Figure> relocalization;  ///< recall chart, error chart, trajectory correctness figure
+  std::vector<std::string> notes;      ///< what could not be drawn and why: printed in the report, never silent
+};
+
+struct ReportConfig {
+  std::string title = "radiomap survey report";
+  std::size_t max_ap_rows = 500;  ///< AP inventory rows (strongest first); the report says when it cut
+  std::size_t max_failed_query_rows = 40;
+  std::vector<int> recall_ranks = {1, 2, 3, 5, 10, 15, 20, 25};  ///< N of the recall@N table
+};
+
+/// Builds the report Document. `eval` is the eval.json document or nullptr (no relocalization section).
+/// Throws InputError naming the eval.json field when `eval` lacks what the section needs.
+Document build_report_document(const SurveySummary& survey, const std::vector<maps::ApInfo>& aps,
+                               const nlohmann::json* eval, const ReportFigures& figures, const ReportConfig& cfg,
+                               const std::string& eval_source = "eval.json");
+
+struct ReportResult {
+  std::string out_dir;
+  std::string html_path;
+  std::string pdf_path;
+  std::string json_path;
+  int pdf_pages = 0;
+  std::size_t figures = 0;
+  std::vector<std::string> notes;  ///< copied from ReportFigures::notes
+};
+
+/// Writes index.html, report.pdf, report.json and images/ into `dir` (an existing folder).
+ReportResult write_report_files(const Document& doc, const std::string& dir);
+
+/// The report of a store: renders its figures with the renderer into the staging folder, builds the document,
+/// writes HTML + PDF and publishes `out_dir` atomically. `eval_path` empty = no relocalization section.
+/// Progress stages: "report: figures", "report: html", "report: pdf". Throws InputError / IoError.
+ReportResult make_report(const maps::Store& store, const std::string& eval_path, const std::string& out_dir,
+                         const ReportConfig& cfg = {}, const ProgressFn& progress = {});
+
+/// Renders the report's figures of `store` (and of `eval`, may be nullptr) into `image_dir` through the
+/// renderer. Defined only when the renderer's views are built (render/report.cmake).
+ReportFigures render_report_figures(const maps::Store& store, const nlohmann::json* eval, const std::string& eval_path,
+                                    const std::string& image_dir, const ProgressFn& progress);
+
+}  // namespace radiomap::report

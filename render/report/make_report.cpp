@@ -1,0 +1,182 @@
+// make_report(): the store-level entry of `radiomap report`. Renders the figures through the renderer's views,
+// builds the Document and publishes the output folder all-or-nothing.
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+
+#include "radiomap/check/output_dir.hpp"
+#include "radiomap/error.hpp"
+#include "radiomap/io/text.hpp"
+#include "radiomap/maps/store.hpp"
+#include "radiomap/render/views.hpp"
+#include "radiomap/report/report.hpp"
+
+namespace fs = std::filesystem;
+
+namespace radiomap::report {
+namespace {
+
+using nlohmann::json;
+
+/// One figure to render: a caption and how to draw it into a PNG.
+struct Job {
+  std::vector<Figure>* into;
+  std::string file;
+  std::string caption;
+  std::function<render::ViewResult(const std::string&)> draw;
+};
+
+std::vector<CoverageGap> gaps_from_sidecar(const std::string& sidecar_json, const std::string& source) {
+  const json side = json::parse(sidecar_json);
+  std::vector<CoverageGap> out;
+  const auto it = side.find("gaps");
+  if (it == side.end() || !it->is_array()) throw InputError(source, 0, "gaps", "missing in the renderer's sidecar");
+  for (const auto& g : *it) {
+    CoverageGap c;
+    c.area_m2 = g.at("area_m2").get<double>();
+    c.centroid = {g.at("centroid_m")[0].get<double>(), g.at("centroid_m")[1].get<double>()};
+    c.bbox_min = {g.at("bbox_m").at("min")[0].get<double>(), g.at("bbox_m").at("min")[1].get<double>()};
+    c.bbox_max = {g.at("bbox_m").at("max")[0].get<double>(), g.at("bbox_m").at("max")[1].get<double>()};
+    std::vector<std::string> why;
+    if (g.value("cells_far_from_fingerprints", 0) > 0) why.push_back("far from fingerprints");
+    if (g.value("cells_below_rssi", 0) > 0) why.push_back("weak signal");
+    if (g.value("cells_few_aps", 0) > 0) why.push_back("too few APs");
+    for (std::size_t i = 0; i < why.size(); ++i) c.reason += (i ? ", " : "") + why[i];
+    out.push_back(c);
+  }
+  return out;
+}
+
+}  // namespace
+
+ReportFigures render_report_figures(const maps::Store& store, const json* eval, const std::string& eval_path,
+                                    const std::string& image_dir, const ProgressFn& progress) {
+  ReportFigures figs;
+  report_progress(progress, "report: loading the map", 0, 1);
+  const render::SiteData site = render::site_from_store(store, /*free_space=*/true, /*cloud=*/true);
+  report_progress(progress, "report: loading the map", 1, 1);
+
+  // The most-heard AP gets its own heatmap (ties: the lower MAC, a fixed choice).
+  const maps::ApInfo* most_heard = nullptr;
+  for (const auto& a : store.aps())
+    if (!most_heard || a.times_heard > most_heard->times_heard ||
+        (a.times_heard == most_heard->times_heard && a.mac < most_heard->mac))
+      most_heard = &a;
+
+  auto heatmap = [&](render::HeatmapMode mode, double threshold, const std::string& ap) {
+    render::HeatmapOptions o;
+    o.layer.mode = mode;
+    o.layer.threshold_dbm = threshold;
+    o.layer.ap = ap;
+    return [o, &site](const std::string& png) { return render::render_heatmap(site, o, png); };
+  };
+  std::vector<Job> jobs;
+  jobs.push_back({&figs.heatmaps, "heatmap_strongest.png",
+                  "Strongest RSSI at each place (inverse-distance weighting inside the mapped free space).",
+                  heatmap(render::HeatmapMode::Strongest, -67.0, "")});
+  jobs.push_back({&figs.heatmaps, "heatmap_second.png", "Second-strongest RSSI: where a robot can roam to another AP.",
+                  heatmap(render::HeatmapMode::Second, -67.0, "")});
+  jobs.push_back({&figs.heatmaps, "heatmap_count.png", "Number of APs heard at -75 dBm or stronger.",
+                  heatmap(render::HeatmapMode::Count, -75.0, "")});
+  jobs.push_back({&figs.heatmaps, "heatmap_coverage67.png", "Coverage at -67 dBm (voice/real-time grade).",
+                  heatmap(render::HeatmapMode::Coverage, -67.0, "")});
+  if (most_heard) {
+    const std::string label =
+        (most_heard->ssid.empty() ? std::string("(hidden)") : most_heard->ssid) + " " + format_mac(most_heard->mac);
+    jobs.push_back({&figs.heatmaps, "heatmap_ap.png", "RSSI of the most-heard AP, " + label + ".",
+                    heatmap(render::HeatmapMode::Ap, -67.0, format_mac(most_heard->mac))});
+  }
+  jobs.push_back({&figs.coverage, "coverage_gaps.png",
+                  "Coverage gaps: mapped free space far from every fingerprint or below -75 dBm (numbered as in the "
+                  "table).",
+                  [&](const std::string& png) {
+                    const auto r = render::render_coverage_gaps(site, render::GapOptions{}, png);
+                    figs.gaps = gaps_from_sidecar(r.sidecar_json, r.sidecar_path);
+                    figs.gaps_listed = true;
+                    return r;
+                  }});
+  jobs.push_back({&figs.views_3d, "view3d_oblique.png",
+                  "3D view (oblique): map coloured by height, trajectory "
+                  "coloured by the strongest RSSI, APs as labelled markers.",
+                  [&](const std::string& png) {
+                    render::View3DOptions o;
+                    o.width = 1280;
+                    o.height = 720;
+                    return render::render_3d_view(site, o, png);
+                  }});
+  jobs.push_back({&figs.views_3d, "view3d_top_rssi.png", "3D view from the top, map coloured by the strongest RSSI.",
+                  [&](const std::string& png) {
+                    render::View3DOptions o;
+                    o.preset = render::CameraPreset::Top;
+                    o.color = render::ColorBy::Rssi;
+                    o.width = 1280;
+                    o.height = 720;
+                    return render::render_3d_view(site, o, png);
+                  }});
+  if (eval) {
+    jobs.push_back({&figs.relocalization, "recall_chart.png",
+                    "Recall@N for N = 1..25: LiDAR only, Wi-Fi only and fused (the paper's recall figure).",
+                    [&](const std::string& png) { return render::render_recall_chart(eval_path, png); }});
+    jobs.push_back({&figs.relocalization, "error_chart.png",
+                    "Mean distance to the ground truth per candidate rank, with min/max (the paper's error figure).",
+                    [&](const std::string& png) { return render::render_error_chart(eval_path, png); }});
+    jobs.push_back({&figs.relocalization, "eval_trajectory.png",
+                    "Trajectory correctness: each query green when its fused top-1 is correct, red when wrong.",
+                    [&](const std::string& png) {
+                      render::OverlayOptions o;
+                      o.margin_m = 0.0;  // the whole site
+                      return render::render_eval_trajectory(site, eval_path, png, o);
+                    }});
+  }
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    report_progress(progress, "report: figures", i, jobs.size());
+    const std::string png = (fs::path(image_dir) / jobs[i].file).string();
+    try {
+      jobs[i].draw(png);
+      jobs[i].into->push_back({png, jobs[i].caption});
+    } catch (const UsageError& e) {
+      // A view that has nothing to draw for this store (e.g. no AP above a level): said in the report.
+      figs.notes.push_back(jobs[i].file + " was not drawn: " + e.what());
+    }
+  }
+  report_progress(progress, "report: figures", jobs.size(), jobs.size());
+  return figs;
+}
+
+ReportResult make_report(const maps::Store& store, const std::string& eval_path, const std::string& out_dir,
+                         const ReportConfig& cfg, const ProgressFn& progress) {
+  json eval;
+  const bool have_eval = !eval_path.empty();
+  if (have_eval) {
+    try {
+      eval = json::parse(io::read_file(eval_path));
+    } catch (const json::parse_error& e) {
+      throw InputError(eval_path, std::string("not valid JSON: ") + e.what());
+    }
+  }
+  check::StagedDir staged(out_dir);
+  const std::string scratch = staged.path() + "/.figures";
+  fs::create_directories(scratch);
+  ReportFigures figs = render_report_figures(store, have_eval ? &eval : nullptr, eval_path, scratch, progress);
+
+  SurveySummary survey =
+      summarize_survey(store.trajectory(), store.keyframes(), store.fingerprints(), store.aps().size());
+  survey.store_dir = store.dir();
+  survey.store_version = store.store_version();
+  survey.schema_version = store.schema_version();
+  survey.extractor = store.extractor_name();
+  const Document doc = build_report_document(survey, store.aps(), have_eval ? &eval : nullptr, figs, cfg, eval_path);
+  report_progress(progress, "report: html + pdf", 0, 1);
+  ReportResult r = write_report_files(doc, staged.path());
+  report_progress(progress, "report: html + pdf", 1, 1);
+  fs::remove_all(scratch);
+  staged.commit();
+  r.notes = figs.notes;
+  r.out_dir = staged.final_path();
+  r.html_path = (fs::path(r.out_dir) / "index.html").string();
+  r.pdf_path = (fs::path(r.out_dir) / "report.pdf").string();
+  r.json_path = (fs::path(r.out_dir) / "report.json").string();
+  return r;
+}
+
+}  // namespace radiomap::report

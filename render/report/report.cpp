@@ -1,0 +1,363 @@
+// The survey report's content: the summary, the AP inventory, the radio figures, coverage gaps, 3D views and the
+// relocalization section (Table I of the paper), as a Document; and the writer of the whole output folder.
+#include "radiomap/report/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "radiomap/check/output_dir.hpp"
+#include "radiomap/error.hpp"
+#include "radiomap/maps/store.hpp"
+
+namespace radiomap::report {
+namespace {
+
+using nlohmann::json;
+
+std::string fixed(double v, int prec) {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", prec, v);
+  return buf;
+}
+std::string percent(double fraction) { return std::isfinite(fraction) ? fixed(100.0 * fraction, 1) + " %" : "n/a"; }
+
+std::string duration_text(double s) {
+  const long total = std::lround(s);
+  const long h = total / 3600, m = (total % 3600) / 60, sec = total % 60;
+  std::string out;
+  if (h) out += std::to_string(h) + " h ";
+  if (h || m) out += std::to_string(m) + " min ";
+  out += std::to_string(sec) + " s (" + fixed(s, 1) + " s)";
+  return out;
+}
+
+/// Field access on eval.json that names the dotted path of what is missing.
+struct EvalReader {
+  const std::string& source;
+  const json& get(const json& parent, const std::string& key, const std::string& path) const {
+    const std::string full = path.empty() ? key : path + "." + key;
+    if (!parent.is_object()) throw InputError(source, 0, path, "expected an object");
+    const auto it = parent.find(key);
+    if (it == parent.end()) throw InputError(source, 0, full, "missing");
+    return *it;
+  }
+  /// A number, or NaN for null.
+  double num(const json& parent, const std::string& key, const std::string& path) const {
+    const json& v = get(parent, key, path);
+    if (v.is_null()) return NAN;
+    if (!v.is_number()) throw InputError(source, 0, path.empty() ? key : path + "." + key, "expected a number");
+    return v.get<double>();
+  }
+  /// Optional object member (nullptr when absent or null).
+  static const json* opt(const json& parent, const std::string& key) {
+    if (!parent.is_object()) return nullptr;
+    const auto it = parent.find(key);
+    return it == parent.end() || it->is_null() ? nullptr : &*it;
+  }
+};
+
+const char* const kModeKeys[] = {"lidar", "wifi", "fused"};
+const char* const kModeNames[] = {"LiDAR-based", "Wi-Fi-based", "LiDAR + Wi-Fi"};
+
+Section relocalization_section(const json& eval, const std::vector<Figure>& figures, const ReportConfig& cfg,
+                               const std::string& source) {
+  const EvalReader rd{source};
+  Section s{"relocalization", "Relocalization", {}};
+  std::string intro = "Evaluation of " + std::to_string(rd.get(eval, "queries", "").size()) + " queries";
+  if (const json* q = EvalReader::opt(eval, "queries_dir"); q && q->is_string())
+    intro += " from " + q->get<std::string>();
+  intro += ". A candidate is correct when it lies within ";
+  double radius = NAN;
+  if (const json* c = EvalReader::opt(eval, "config"))
+    if (const json* r = EvalReader::opt(*c, "correct_radius_m"); r && r->is_number()) radius = r->get<double>();
+  intro += (std::isfinite(radius) ? fixed(radius, 1) : std::string("the configured radius")) +
+           " m of the query's ground-truth position (the paper's protocol).";
+  if (const json* c = EvalReader::opt(eval, "config")) {
+    if (const json* nf = EvalReader::opt(*c, "noise_fraction"); nf && nf->is_number() && nf->get<double>() > 0) {
+      intro += " Degradation test: range-image noise of variance ";
+      if (const json* nv = EvalReader::opt(*c, "lidar_noise_var"); nv && nv->is_number())
+        intro += fixed(nv->get<double>(), 4);
+      intro += " on " + percent(nf->get<double>()) + " of the query scans.";
+    }
+  }
+  s.blocks.push_back(Block::paragraph(intro));
+
+  const json& modes = rd.get(eval, "modes", "");
+  // Table I: top-1 recall, mean and std of the top-1 error per mode.
+  Table t1;
+  t1.caption = "Table I. Top-1 relocalization: recall, mean / std / median distance to the ground truth";
+  t1.header = {"Method", "Top-1 recall", "Mean error [m]", "Std error [m]", "Median error [m]"};
+  t1.numeric = {false, true, true, true, true};
+  Table tn;
+  tn.caption = "Recall@N: fraction of queries with a correct candidate among the first N";
+  tn.header = {"Method"};
+  tn.numeric = {false};
+  for (int n : cfg.recall_ranks) {
+    tn.header.push_back("N=" + std::to_string(n));
+    tn.numeric.push_back(true);
+  }
+  for (int m = 0; m < 3; ++m) {
+    const json* mode = EvalReader::opt(modes, kModeKeys[m]);
+    if (!mode) continue;
+    const std::string path = std::string("modes.") + kModeKeys[m];
+    double recall = NAN;
+    const json* at = EvalReader::opt(*mode, "recall_at");
+    if (const json* r1 = EvalReader::opt(*mode, "top1_recall"); r1 && r1->is_number())
+      recall = r1->get<double>();
+    else if (at && at->is_array() && !at->empty() && (*at)[0].is_number())
+      recall = (*at)[0].get<double>();
+    t1.rows.push_back({kModeNames[m], percent(recall), fixed(rd.num(*mode, "mean_error_m", path), 2),
+                       fixed(rd.num(*mode, "std_error_m", path), 2), fixed(rd.num(*mode, "median_error_m", path), 2)});
+    std::vector<std::string> row = {kModeNames[m]};
+    for (int n : cfg.recall_ranks) {
+      const bool have = at && at->is_array() && static_cast<int>(at->size()) >= n && (*at)[n - 1].is_number();
+      row.push_back(have ? percent((*at)[n - 1].get<double>()) : "n/a");
+    }
+    tn.rows.push_back(std::move(row));
+  }
+  s.blocks.push_back(Block::table_of(std::move(t1)));
+  s.blocks.push_back(Block::table_of(std::move(tn)));
+
+  std::vector<std::pair<std::string, std::string>> kv;
+  if (const json* reg = EvalReader::opt(eval, "registration")) {
+    auto stat = [&](const char* key, const char* unit, int prec) {
+      const json* o = EvalReader::opt(*reg, key);
+      if (!o) return std::string("n/a");
+      const std::string p = std::string("registration.") + key;
+      return "mean " + fixed(rd.num(*o, "mean", p), prec) + " " + unit + ", median " +
+             fixed(rd.num(*o, "median", p), prec) + " " + unit + ", max " + fixed(rd.num(*o, "max", p), prec) + " " +
+             unit;
+    };
+    kv.push_back({"Registration translation error", stat("translation_error_m", "m", 3)});
+    kv.push_back({"Registration yaw error", stat("yaw_error_deg", "deg", 2)});
+    if (const json* cf = EvalReader::opt(*reg, "converged_fraction"); cf && cf->is_number())
+      kv.push_back({"Registrations converged", percent(cf->get<double>())});
+  }
+  if (const json* tm = EvalReader::opt(eval, "timing_ms")) {
+    kv.push_back({"Time per query (timing)", "median " + fixed(rd.num(*tm, "median", "timing_ms"), 1) + " ms, max " +
+                                                 fixed(rd.num(*tm, "max", "timing_ms"), 1) + " ms"});
+  }
+  if (!kv.empty()) s.blocks.push_back(Block::key_values(std::move(kv)));
+
+  for (const auto& f : figures) s.blocks.push_back(Block::figure_of(f.image_path, f.caption));
+
+  // The queries whose fused top-1 is wrong.
+  Table wrong;
+  wrong.header = {"Query", "Scan", "Fused error [m]", "Branch", "Reason"};
+  wrong.numeric = {true, false, true, false, false};
+  const json& queries = rd.get(eval, "queries", "");
+  std::size_t n_wrong = 0;
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    const json& q = queries[i];
+    const json* fused = EvalReader::opt(q, "fused");
+    const json* correct = fused ? EvalReader::opt(*fused, "correct") : nullptr;
+    if (correct && correct->is_boolean() && correct->get<bool>()) continue;
+    ++n_wrong;
+    if (wrong.rows.size() >= cfg.max_failed_query_rows) continue;
+    auto str = [](const json* o, const char* k) {
+      const json* v = o ? EvalReader::opt(*o, k) : nullptr;
+      return v && v->is_string() ? v->get<std::string>() : std::string();
+    };
+    const json* idx = EvalReader::opt(q, "index");
+    const json* err = fused ? EvalReader::opt(*fused, "error_m") : nullptr;
+    wrong.rows.push_back({idx && idx->is_number() ? std::to_string(idx->get<long long>()) : std::to_string(i),
+                          str(&q, "scan_file"), err && err->is_number() ? fixed(err->get<double>(), 2) : "n/a",
+                          str(fused, "branch"), fused ? str(fused, "reason") : "no fused candidate"});
+  }
+  wrong.caption = "Queries whose fused top-1 is wrong: " + std::to_string(n_wrong) + " of " +
+                  std::to_string(queries.size()) +
+                  (n_wrong > wrong.rows.size() ? " (first " + std::to_string(wrong.rows.size()) + " listed)" : "");
+  if (n_wrong > 0)
+    s.blocks.push_back(Block::table_of(std::move(wrong)));
+  else
+    s.blocks.push_back(Block::paragraph("Every query's fused top-1 is correct."));
+  return s;
+}
+
+}  // namespace
+
+SurveySummary summarize_survey(const Trajectory& trajectory, const std::vector<maps::Keyframe>& keyframes,
+                               const std::vector<Fingerprint>& fingerprints, std::size_t num_aps) {
+  SurveySummary s;
+  s.trajectory_poses = trajectory.size();
+  s.lidar_frames = keyframes.size();
+  s.wifi_scans = fingerprints.size();
+  s.aps = num_aps;
+  bool any = false;
+  auto grow = [&](const Eigen::Vector3d& p) {
+    if (!any) {
+      s.extent_min = s.extent_max = p;
+      any = true;
+    }
+    s.extent_min = s.extent_min.cwiseMin(p);
+    s.extent_max = s.extent_max.cwiseMax(p);
+  };
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+    grow(trajectory[i].T_map_robot.translation());
+    if (i > 0)
+      s.length_m += (trajectory[i].T_map_robot.translation() - trajectory[i - 1].T_map_robot.translation()).norm();
+  }
+  if (trajectory.size() >= 2) s.duration_s = trajectory.back().stamp - trajectory.front().stamp;
+  for (const auto& f : fingerprints) grow(f.position_map);
+  std::set<std::uint32_t> sessions;
+  for (const auto& k : keyframes) sessions.insert(k.session);
+  for (const auto& f : fingerprints) sessions.insert(f.session);
+  s.runs = sessions.size();
+  return s;
+}
+
+Document build_report_document(const SurveySummary& survey, const std::vector<maps::ApInfo>& aps_in, const json* eval,
+                               const ReportFigures& figures, const ReportConfig& cfg, const std::string& eval_source) {
+  Document doc;
+  doc.title = cfg.title;
+  doc.subtitle = "Store " + survey.store_dir + " (version " + std::to_string(survey.store_version) + ")";
+
+  // 1. Site and survey summary.
+  Section sum{"summary", "Site and survey summary", {}};
+  const Eigen::Vector3d size = survey.extent_max - survey.extent_min;
+  sum.blocks.push_back(Block::key_values({
+      {"Store", survey.store_dir},
+      {"Store version",
+       std::to_string(survey.store_version) + " (schema " + std::to_string(survey.schema_version) + ")"},
+      {"Survey length", fixed(survey.length_m, 1) + " m"},
+      {"Survey duration", duration_text(survey.duration_s)},
+      {"Runs (survey sessions)", std::to_string(survey.runs)},
+      {"Trajectory poses", std::to_string(survey.trajectory_poses)},
+      {"LiDAR frames (keyframes)", std::to_string(survey.lidar_frames)},
+      {"Wi-Fi scans (fingerprints)", std::to_string(survey.wifi_scans)},
+      {"Access points", std::to_string(survey.aps)},
+      {"Map extent (map frame)", "x " + fixed(survey.extent_min.x(), 1) + " .. " + fixed(survey.extent_max.x(), 1) +
+                                     " m, y " + fixed(survey.extent_min.y(), 1) + " .. " +
+                                     fixed(survey.extent_max.y(), 1) + " m, z " + fixed(survey.extent_min.z(), 1) +
+                                     " .. " + fixed(survey.extent_max.z(), 1) + " m (" + fixed(size.x(), 1) + " x " +
+                                     fixed(size.y(), 1) + " x " + fixed(size.z(), 1) + " m)"},
+      {"LiDAR descriptor", survey.extractor.empty() ? "n/a" : survey.extractor},
+  }));
+  for (const auto& n : figures.notes) sum.blocks.push_back(Block::paragraph("Note: " + n));
+  doc.sections.push_back(std::move(sum));
+
+  // 2. AP inventory, strongest first (ties by MAC: a fixed order).
+  std::vector<maps::ApInfo> aps = aps_in;
+  std::sort(aps.begin(), aps.end(), [](const maps::ApInfo& a, const maps::ApInfo& b) {
+    return a.strongest_rssi_dbm != b.strongest_rssi_dbm ? a.strongest_rssi_dbm > b.strongest_rssi_dbm : a.mac < b.mac;
+  });
+  Section inv{"aps", "Access point inventory", {}};
+  Table t;
+  t.header = {"MAC",        "SSID", "Channel", "Times heard", "Strongest RSSI [dBm]", "Estimated position x, y, z [m]",
+              "1-sigma [m]"};
+  t.numeric = {false, false, true, true, true, false, true};
+  for (std::size_t i = 0; i < aps.size() && i < cfg.max_ap_rows; ++i) {
+    const auto& a = aps[i];
+    const auto& p = a.position_map;
+    t.rows.push_back({format_mac(a.mac), a.ssid.empty() ? "(hidden)" : a.ssid,
+                      a.channel > 0 ? std::to_string(a.channel) : "?", std::to_string(a.times_heard),
+                      std::to_string(a.strongest_rssi_dbm),
+                      a.position_valid ? fixed(p.x(), 1) + ", " + fixed(p.y(), 1) + ", " + fixed(p.z(), 1)
+                                       : "not estimated (too few scans)",
+                      a.position_valid ? fixed(a.position_sigma_m, 1) : "-"});
+  }
+  t.caption = std::to_string(aps.size()) + " access points" +
+              (aps.size() > t.rows.size() ? " (the " + std::to_string(t.rows.size()) + " strongest listed)" : "");
+  inv.blocks.push_back(Block::table_of(std::move(t)));
+  doc.sections.push_back(std::move(inv));
+
+  // 3. Heatmaps.
+  Section heat{"heatmaps", "Radio heatmaps", {}};
+  heat.blocks.push_back(Block::paragraph(
+      "RSSI interpolated inside the mapped free space only (never through walls nor into unsurveyed space), over the "
+      "map's top-down view with the survey trajectory."));
+  for (const auto& f : figures.heatmaps) heat.blocks.push_back(Block::figure_of(f.image_path, f.caption));
+  if (figures.heatmaps.empty()) heat.blocks.push_back(Block::paragraph("No heatmap was rendered."));
+  doc.sections.push_back(std::move(heat));
+
+  // 4. Coverage gaps.
+  Section gaps{"coverage", "Coverage gaps", {}};
+  for (const auto& f : figures.coverage) gaps.blocks.push_back(Block::figure_of(f.image_path, f.caption));
+  if (figures.gaps_listed) {
+    double total = 0.0;
+    Table g;
+    g.header = {"Gap", "Area [m2]", "Centroid x, y [m]", "Bounding box [m]", "Why"};
+    g.numeric = {true, true, false, false, false};
+    for (std::size_t i = 0; i < figures.gaps.size(); ++i) {
+      const auto& gp = figures.gaps[i];
+      total += gp.area_m2;
+      g.rows.push_back({std::to_string(i + 1), fixed(gp.area_m2, 1),
+                        fixed(gp.centroid.x(), 1) + ", " + fixed(gp.centroid.y(), 1),
+                        "x " + fixed(gp.bbox_min.x(), 1) + " .. " + fixed(gp.bbox_max.x(), 1) + ", y " +
+                            fixed(gp.bbox_min.y(), 1) + " .. " + fixed(gp.bbox_max.y(), 1),
+                        gp.reason});
+    }
+    g.caption = std::to_string(figures.gaps.size()) + " coverage gaps, " + fixed(total, 1) + " m2 in total";
+    if (figures.gaps.empty())
+      gaps.blocks.push_back(Block::paragraph("No coverage gap: every part of the mapped free space is covered."));
+    else
+      gaps.blocks.push_back(Block::table_of(std::move(g)));
+  } else {
+    gaps.blocks.push_back(Block::paragraph("The renderer gave no list of coverage gaps for this store."));
+  }
+  doc.sections.push_back(std::move(gaps));
+
+  // 5. 3D views.
+  Section views{"views", "3D views", {}};
+  for (const auto& f : figures.views_3d) views.blocks.push_back(Block::figure_of(f.image_path, f.caption));
+  if (figures.views_3d.empty()) views.blocks.push_back(Block::paragraph("No 3D view was rendered."));
+  doc.sections.push_back(std::move(views));
+
+  // 6. Relocalization, when an evaluation is given.
+  if (eval) doc.sections.push_back(relocalization_section(*eval, figures.relocalization, cfg, eval_source));
+  return doc;
+}
+
+ReportResult write_report_files(const Document& doc, const std::string& dir) {
+  ReportResult r;
+  r.out_dir = dir;
+  const auto html = write_html(doc, dir, "index.html", "report.pdf");
+  r.html_path = html.html_path;
+  r.figures = html.images.size();
+  const auto pdf = write_pdf(doc, dir + "/report.pdf");
+  r.pdf_path = pdf.pdf_path;
+  r.pdf_pages = pdf.pages;
+  // report.json: the document's text content for machines (tables and key-values; figures by file name).
+  nlohmann::ordered_json j;
+  j["title"] = doc.title;
+  j["subtitle"] = doc.subtitle;
+  j["pdf_pages"] = r.pdf_pages;
+  auto& secs = j["sections"] = nlohmann::ordered_json::array();
+  std::size_t fig = 0;
+  for (const auto& s : doc.sections) {
+    nlohmann::ordered_json o;
+    o["id"] = s.id;
+    o["title"] = s.title;
+    auto& blocks = o["blocks"] = nlohmann::ordered_json::array();
+    for (const auto& b : s.blocks) {
+      nlohmann::ordered_json bj;
+      switch (b.kind) {
+        case Block::Kind::kParagraph:
+          bj["paragraph"] = b.text;
+          break;
+        case Block::Kind::kKeyValues:
+          bj["key_values"] = nlohmann::ordered_json::object();
+          for (const auto& [k, v] : b.items) bj["key_values"][k] = v;
+          break;
+        case Block::Kind::kTable:
+          bj["table"] = {{"caption", b.table.caption}, {"header", b.table.header}, {"rows", b.table.rows}};
+          break;
+        case Block::Kind::kFigure:
+          bj["figure"] = {{"file", html.images.at(fig++)}, {"caption", b.figure.caption}};
+          break;
+      }
+      blocks.push_back(std::move(bj));
+    }
+    secs.push_back(std::move(o));
+  }
+  r.json_path = dir + "/report.json";
+  check::write_file_atomic(r.json_path, j.dump(2) + "\n");
+  return r;
+}
+
+}  // namespace radiomap::report

@@ -1,0 +1,338 @@
+// The survey report on plain data and images made here: the PDF is real (pdftoppm renders its pages, pdftotext
+// finds the AP table), the HTML is self-contained (every src/href resolves, nothing on the network), the survey
+// summary matches analytic values, and the eval section follows Table I of the paper.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "radiomap/error.hpp"
+#include "radiomap/maps/store.hpp"
+#include "radiomap/render/offscreen.hpp"
+#include "radiomap/report/report.hpp"
+
+using namespace radiomap;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("radiomap_test_report_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// Runs a command and returns its exit status (0 = success).
+int sh(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+}
+
+/// A w x h test image: a colour gradient with a dark square (any PNG would do; the report only places it).
+std::string make_png(const fs::path& dir, const std::string& name, int w, int h) {
+  render::Image img;
+  img.width = w;
+  img.height = h;
+  img.channels = 3;
+  img.pixels.resize(std::size_t(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const bool sq = x > w / 3 && x < 2 * w / 3 && y > h / 3 && y < 2 * h / 3;
+      std::uint8_t* p = &img.pixels[(std::size_t(y) * w + x) * 3];
+      p[0] = sq ? 20 : std::uint8_t(255 * x / w);
+      p[1] = sq ? 20 : std::uint8_t(255 * y / h);
+      p[2] = 160;
+    }
+  const std::string path = (dir / name).string();
+  render::write_png(path, img);
+  return path;
+}
+
+/// A 10 m x 5 m rectangle driven once at 1 m/s, sampled every 0.5 s: 30 m in 30 s.
+Trajectory rectangle() {
+  Trajectory t;
+  const Eigen::Vector2d corners[] = {{0, 0}, {10, 0}, {10, 5}, {0, 5}, {0, 0}};
+  double stamp = 100.0;
+  for (int s = 0; s < 4; ++s) {
+    const Eigen::Vector2d a = corners[s], b = corners[s + 1];
+    const int n = int(std::lround((b - a).norm() / 0.5));
+    for (int i = 0; i < n; ++i) {
+      StampedPose p;
+      p.stamp = stamp;
+      const Eigen::Vector2d q = a + (b - a) * (double(i) / n);
+      p.T_map_robot.translation() = Eigen::Vector3d(q.x(), q.y(), 0.4);
+      t.push_back(p);
+      stamp += 0.5;
+    }
+  }
+  StampedPose last;
+  last.stamp = stamp;
+  last.T_map_robot.translation() = Eigen::Vector3d(0, 0, 0.4);
+  t.push_back(last);
+  return t;
+}
+
+std::vector<maps::ApInfo> make_aps(int n) {
+  std::vector<maps::ApInfo> aps;
+  for (int i = 0; i < n; ++i) {
+    maps::ApInfo a;
+    a.mac = 0x024f1a000000ULL + std::uint64_t(i) * 0x101;
+    a.ssid = i % 3 == 0 ? "" : "corridor-net-" + std::to_string(i);
+    a.channel = 1 + i % 13;
+    a.times_heard = 10 + i;
+    a.strongest_rssi_dbm = -40 - i;
+    a.position_valid = i % 4 != 3;
+    a.position_map = Eigen::Vector3d(1.5 * i, 2.0, 2.5);
+    a.position_sigma_m = 1.25;
+    aps.push_back(a);
+  }
+  return aps;
+}
+
+/// A hand-written eval.json with the paper's corridor numbers (Table I).
+json make_eval() {
+  auto mode = [](double r1, double mean, double std, double median) {
+    json at = json::array();
+    for (int n = 1; n <= 25; ++n) at.push_back(std::min(1.0, r1 + 0.01 * (n - 1)));
+    return json{{"recall_at", at},
+                {"top1_recall", r1},
+                {"mean_error_m", mean},
+                {"std_error_m", std},
+                {"median_error_m", median}};
+  };
+  json queries = json::array();
+  for (int i = 0; i < 5; ++i)
+    queries.push_back({{"index", i},
+                       {"scan_file", "run1/lidar/" + std::to_string(1000 + i) + ".pcd"},
+                       {"fused",
+                        {{"error_m", i == 3 ? 42.5 : 0.8},
+                         {"correct", i != 3},
+                         {"branch", "intersection"},
+                         {"reason", i == 3 ? "aliased corridor" : ""}}},
+                       {"time_ms", 12.0}});
+  return {{"store", "corridors.store"},
+          {"queries_dir", "survey/run1"},
+          {"config", {{"correct_radius_m", 3.0}, {"noise_fraction", 0.4}, {"lidar_noise_var", 0.015}}},
+          {"modes",
+           {{"lidar", mode(0.887, 6.8, 16.2, 1.1)},
+            {"wifi", mode(0.798, 4.2, 13.1, 2.2)},
+            {"fused", mode(0.969, 3.3, 9.5, 0.9)}}},
+          {"registration",
+           {{"translation_error_m", {{"mean", 0.12}, {"median", 0.08}, {"max", 0.9}}},
+            {"yaw_error_deg", {{"mean", 0.4}, {"median", 0.3}, {"max", 2.0}}},
+            {"converged_fraction", 0.98}}},
+          {"timing_ms", {{"median", 12.0}, {"max", 12.0}}},
+          {"queries", queries}};
+}
+
+struct Fixture {
+  fs::path dir;
+  report::SurveySummary survey;
+  std::vector<maps::ApInfo> aps;
+  report::ReportFigures figs;
+  json eval = make_eval();
+};
+
+Fixture make_fixture(const std::string& name, int n_aps) {
+  Fixture f;
+  f.dir = temp_dir(name);
+  const fs::path img = f.dir / "src_images";
+  fs::create_directories(img);
+  std::vector<maps::Keyframe> kfs(7);
+  kfs[5].session = 1;
+  std::vector<Fingerprint> fps(20);
+  f.survey = report::summarize_survey(rectangle(), kfs, fps, std::size_t(n_aps));
+  f.survey.store_dir = "corridors.store";
+  f.survey.store_version = 2;
+  f.survey.schema_version = 1;
+  f.aps = make_aps(n_aps);
+  f.figs.heatmaps.push_back({make_png(img, "heat.png", 640, 400), "Strongest RSSI"});
+  f.figs.coverage.push_back({make_png(img, "gaps.png", 640, 400), "Coverage gaps"});
+  f.figs.gaps = {{12.5, {3, 4}, {1, 2}, {5, 6}, "far from fingerprints"},
+                 {2.25, {8, 1}, {7.5, 0.5}, {9, 2}, "weak signal"}};
+  f.figs.gaps_listed = true;
+  f.figs.views_3d.push_back({make_png(img, "view.png", 1280, 720), "Oblique 3D view"});
+  f.figs.relocalization.push_back({make_png(img, "recall.png", 800, 500), "Recall@N"});
+  f.figs.relocalization.push_back({make_png(img, "traj.png", 800, 800), "Trajectory correctness"});
+  return f;
+}
+
+std::string script(const std::string& name) { return std::string(RADIOMAP_SOURCE_DIR) + "/tests/report/" + name; }
+
+}  // namespace
+
+TEST(ReportSummary, RectangleSurveyMatchesAnalyticValues) {
+  std::vector<maps::Keyframe> kfs(3);
+  kfs[2].session = 1;
+  std::vector<Fingerprint> fps(2);
+  fps[1].position_map = Eigen::Vector3d(12.0, -1.0, 1.0);  // outside the trajectory: grows the extent
+  fps[1].session = 2;
+  const auto s = report::summarize_survey(rectangle(), kfs, fps, 4);
+  EXPECT_NEAR(s.length_m, 30.0, 1e-9);
+  EXPECT_NEAR(s.duration_s, 30.0, 1e-9);
+  EXPECT_EQ(s.trajectory_poses, 61u);
+  EXPECT_EQ(s.lidar_frames, 3u);
+  EXPECT_EQ(s.wifi_scans, 2u);
+  EXPECT_EQ(s.runs, 3u);  // sessions 0, 1, 2
+  EXPECT_EQ(s.aps, 4u);
+  EXPECT_TRUE(s.extent_min.isApprox(Eigen::Vector3d(0, -1, 0.0)));
+  EXPECT_TRUE(s.extent_max.isApprox(Eigen::Vector3d(12, 5, 1.0)));
+  const auto empty = report::summarize_survey({}, {}, {}, 0);
+  EXPECT_EQ(empty.length_m, 0.0);
+  EXPECT_EQ(empty.runs, 0u);
+}
+
+TEST(ReportFiles, PdfIsRealAndCarriesTheApTable) {
+  const Fixture f = make_fixture("pdf", 12);
+  const auto doc = report::build_report_document(f.survey, f.aps, &f.eval, f.figs, report::ReportConfig{});
+  const fs::path out = f.dir / "out";
+  fs::create_directories(out);
+  const auto r = report::write_report_files(doc, out.string());
+  ASSERT_GE(r.pdf_pages, 2);
+  // pdftoppm turns every page into an image.
+  ASSERT_EQ(sh("pdftoppm -r 30 -png " + r.pdf_path + " " + (f.dir / "page").string()), 0);
+  int pngs = 0;
+  for (const auto& e : fs::directory_iterator(f.dir))
+    if (e.path().filename().string().rfind("page", 0) == 0 && e.path().extension() == ".png") ++pngs;
+  EXPECT_EQ(pngs, r.pdf_pages);
+  // pdfinfo agrees on the page count.
+  ASSERT_EQ(sh("pdfinfo " + r.pdf_path + " > " + (f.dir / "info.txt").string()), 0);
+  const std::string info = slurp(f.dir / "info.txt");
+  const auto at = info.find("Pages:");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_EQ(std::stoi(info.substr(at + 6)), r.pdf_pages);
+  // pdftotext finds every MAC of the AP table, the SSIDs, and Table I's rows.
+  ASSERT_EQ(sh("pdftotext -layout " + r.pdf_path + " " + (f.dir / "text.txt").string()), 0);
+  const std::string text = slurp(f.dir / "text.txt");
+  for (const auto& a : f.aps) EXPECT_NE(text.find(format_mac(a.mac)), std::string::npos) << format_mac(a.mac);
+  EXPECT_NE(text.find("corridor-net-1"), std::string::npos);
+  EXPECT_NE(text.find("(hidden)"), std::string::npos);
+  EXPECT_NE(text.find("Table I"), std::string::npos);
+  EXPECT_NE(text.find("LiDAR + Wi-Fi"), std::string::npos);
+  EXPECT_NE(text.find("96.9 %"), std::string::npos);
+  EXPECT_NE(text.find("30.0 m"), std::string::npos);          // survey length
+  EXPECT_NE(text.find("12.5"), std::string::npos);            // a gap's area
+  if (!::testing::Test::HasFailure()) fs::remove_all(f.dir);  // kept for inspection on failure
+}
+
+TEST(ReportFiles, LongApTablePaginatesWithEveryRow) {
+  const Fixture f = make_fixture("long", 150);
+  const auto doc = report::build_report_document(f.survey, f.aps, nullptr, f.figs, report::ReportConfig{});
+  const fs::path out = f.dir / "out";
+  fs::create_directories(out);
+  const auto r = report::write_report_files(doc, out.string());
+  ASSERT_EQ(sh("pdftotext " + r.pdf_path + " " + (f.dir / "text.txt").string()), 0);
+  const std::string text = slurp(f.dir / "text.txt");
+  for (const auto& a : f.aps) EXPECT_NE(text.find(format_mac(a.mac)), std::string::npos) << format_mac(a.mac);
+  EXPECT_EQ(text.find("Table I"), std::string::npos);         // no eval, no relocalization section
+  if (!::testing::Test::HasFailure()) fs::remove_all(f.dir);  // kept for inspection on failure
+}
+
+TEST(ReportFiles, HtmlIsSelfContained) {
+  const Fixture f = make_fixture("html", 6);
+  const auto doc = report::build_report_document(f.survey, f.aps, &f.eval, f.figs, report::ReportConfig{});
+  const fs::path out = f.dir / "out";
+  fs::create_directories(out);
+  const auto r = report::write_report_files(doc, out.string());
+  EXPECT_EQ(r.figures, 5u);
+  std::string macs;
+  for (const auto& a : f.aps) macs += " " + format_mac(a.mac);
+  EXPECT_EQ(sh(std::string(RADIOMAP_PYTHON3) + " " + script("check_html.py") + " " + r.html_path + macs +
+               " 'Table I' 'LiDAR + Wi-Fi'"),
+            0);
+  // The source folder of the images can go away: the report keeps its own copies.
+  fs::remove_all(f.dir / "src_images");
+  EXPECT_EQ(sh(std::string(RADIOMAP_PYTHON3) + " " + script("check_html.py") + " " + r.html_path), 0);
+  // The checker fails on a missing image and on a network reference (so the test above can fail).
+  fs::remove(out / "images" / "fig01.png");
+  EXPECT_NE(sh(std::string(RADIOMAP_PYTHON3) + " " + script("check_html.py") + " " + r.html_path + " 2>/dev/null"), 0);
+  std::ofstream(out / "net.html") << "<html><body><img src=\"https://example.org/x.png\"></body></html>";
+  EXPECT_NE(sh(std::string(RADIOMAP_PYTHON3) + " " + script("check_html.py") + " " + (out / "net.html").string() +
+               " 2>/dev/null"),
+            0);
+  // report.json carries Table I for machines.
+  const json rj = json::parse(slurp(out / "report.json"));
+  bool found = false;
+  for (const auto& s : rj["sections"])
+    for (const auto& b : s["blocks"])
+      if (b.contains("table") && b["table"]["caption"].get<std::string>().rfind("Table I.", 0) == 0) {
+        found = true;
+        EXPECT_EQ(b["table"]["rows"][2], json::array({"LiDAR + Wi-Fi", "96.9 %", "3.30", "9.50", "0.90"}));
+      }
+  EXPECT_TRUE(found);
+  if (!::testing::Test::HasFailure()) fs::remove_all(f.dir);  // kept for inspection on failure
+}
+
+TEST(ReportFiles, SameInputsGiveIdenticalFiles) {
+  const Fixture f = make_fixture("det", 5);
+  const auto doc = report::build_report_document(f.survey, f.aps, &f.eval, f.figs, report::ReportConfig{});
+  for (const char* d : {"a", "b"}) {
+    fs::create_directories(f.dir / d);
+    report::write_report_files(doc, (f.dir / d).string());
+  }
+  for (const char* file : {"index.html", "report.pdf", "report.json", "images/fig01.png"})
+    EXPECT_TRUE(slurp(f.dir / "a" / file) == slurp(f.dir / "b" / file)) << file << " differs";
+  if (!::testing::Test::HasFailure()) fs::remove_all(f.dir);  // kept for inspection on failure
+}
+
+TEST(ReportFiles, MissingFigureIsAnInputErrorAndWritesNothing) {
+  Fixture f = make_fixture("missing", 3);
+  f.figs.views_3d.push_back({(f.dir / "nope.png").string(), "gone"});
+  const auto doc = report::build_report_document(f.survey, f.aps, nullptr, f.figs, report::ReportConfig{});
+  const fs::path out = f.dir / "out";
+  fs::create_directories(out);
+  try {
+    report::write_pdf(doc, (out / "report.pdf").string());
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("nope.png"), std::string::npos);
+  }
+  EXPECT_TRUE(fs::is_empty(out));
+  std::ofstream(f.dir / "bad.png") << "not a png";
+  f.figs.views_3d.back().image_path = (f.dir / "bad.png").string();
+  const auto doc2 = report::build_report_document(f.survey, f.aps, nullptr, f.figs, report::ReportConfig{});
+  EXPECT_THROW(report::write_pdf(doc2, (out / "report.pdf").string()), InputError);
+  EXPECT_TRUE(fs::is_empty(out));
+  if (!::testing::Test::HasFailure()) fs::remove_all(f.dir);  // kept for inspection on failure
+}
+
+TEST(ReportDocument, EvalSectionFollowsTableOneAndNamesMissingFields) {
+  const Fixture f = make_fixture("eval", 2);
+  const auto doc = report::build_report_document(f.survey, f.aps, &f.eval, f.figs, report::ReportConfig{});
+  ASSERT_EQ(doc.sections.back().id, "relocalization");
+  const auto& blocks = doc.sections.back().blocks;
+  const report::Table* t1 = nullptr;
+  const report::Table* wrong = nullptr;
+  for (const auto& b : blocks)
+    if (b.kind == report::Block::Kind::kTable) (t1 ? wrong : t1) = t1 ? wrong : &b.table;
+  for (const auto& b : blocks)
+    if (b.kind == report::Block::Kind::kTable && b.table.caption.rfind("Queries whose", 0) == 0) wrong = &b.table;
+  ASSERT_TRUE(t1 && wrong);
+  ASSERT_EQ(t1->rows.size(), 3u);
+  EXPECT_EQ(t1->rows[0], (std::vector<std::string>{"LiDAR-based", "88.7 %", "6.80", "16.20", "1.10"}));
+  EXPECT_EQ(t1->rows[1], (std::vector<std::string>{"Wi-Fi-based", "79.8 %", "4.20", "13.10", "2.20"}));
+  ASSERT_EQ(wrong->rows.size(), 1u);  // only query 3 is wrong
+  EXPECT_EQ(wrong->rows[0][0], "3");
+  EXPECT_EQ(wrong->rows[0][2], "42.50");
+  EXPECT_NE(wrong->caption.find("1 of 5"), std::string::npos);
+
+  json bad = make_eval();
+  bad["modes"]["fused"].erase("mean_error_m");
+  try {
+    report::build_report_document(f.survey, f.aps, &bad, f.figs, report::ReportConfig{}, "run/eval.json");
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("run/eval.json: field 'modes.fused.mean_error_m': missing"), std::string::npos)
+        << e.what();
+  }
+  if (!::testing::Test::HasFailure()) fs::remove_all(f.dir);  // kept for inspection on failure
+}
