@@ -1,6 +1,307 @@
-// radiomap render (not yet available: registered by its issue).
+// radiomap render <kind>: off-screen views of a store (argument parsing only; radiomap::render draws).
+#include <cstdio>
+#include <memory>
+
 #include "cli.hpp"
+#include "radiomap/error.hpp"
+#include "radiomap/io/esp32_log.hpp"
+#include "radiomap/maps/store.hpp"
+#include "radiomap/render/views.hpp"
 
 namespace radiomap::cli {
-void register_render(CLI::App&, Registry&) {}
+namespace {
+
+using namespace radiomap::render;
+
+struct Common {
+  std::string store, out, title;
+};
+
+struct RadioArgs {
+  std::string method = "idw";
+  double reach_m = InterpolationConfig{}.max_distance_m;
+  double idw_power = InterpolationConfig{}.idw_power;
+  double gp_length_m = InterpolationConfig{}.gp_length_scale_m;
+  double gp_sigma_db = InterpolationConfig{}.gp_signal_sigma_db;
+  double gp_noise_db = InterpolationConfig{}.gp_noise_sigma_db;
+  double missing_dbm = InterpolationConfig{}.missing_rssi_dbm;
+  double resolution_m = FreeSpaceConfig{}.resolution_m;
+  std::string free_space = "auto";
+  std::size_t min_heard = 1;
+
+  void add(CLI::App* s) {
+    s->add_option("--method", method, "Interpolation: idw (inverse-distance weighting) or gp (Gaussian process)")
+        ->check(CLI::IsMember({"idw", "gp"}))
+        ->capture_default_str();
+    s->add_option("--resolution", resolution_m, "Cell size of the free-space grid and the heatmap [m/px]")
+        ->capture_default_str();
+    s->add_option("--reach", reach_m, "Geodesic reach of one fingerprint through free space [m]")->capture_default_str();
+    s->add_option("--idw-power", idw_power, "IDW exponent p")->capture_default_str();
+    s->add_option("--gp-length", gp_length_m, "GP squared-exponential length scale [m]")->capture_default_str();
+    s->add_option("--gp-sigma", gp_sigma_db, "GP signal standard deviation [dB]")->capture_default_str();
+    s->add_option("--gp-noise", gp_noise_db, "GP noise standard deviation [dB]")->capture_default_str();
+    s->add_option("--missing", missing_dbm, "RSSI assumed where a fingerprint did not hear an AP [dBm]")
+        ->capture_default_str();
+    s->add_option("--free-space", free_space, "Free space from: auto (OctoMap when the store has one), octomap, cloud")
+        ->check(CLI::IsMember({"auto", "octomap", "cloud"}))
+        ->capture_default_str();
+    s->add_option("--min-heard", min_heard, "strongest/second/count: ignore APs heard in fewer fingerprints")
+        ->capture_default_str();
+  }
+  InterpolationConfig interpolation() const {
+    InterpolationConfig c;
+    c.method = interpolation_method_from_string(method);
+    c.max_distance_m = reach_m;
+    c.idw_power = idw_power;
+    c.gp_length_scale_m = gp_length_m;
+    c.gp_signal_sigma_db = gp_sigma_db;
+    c.gp_noise_sigma_db = gp_noise_db;
+    c.missing_rssi_dbm = missing_dbm;
+    return c;
+  }
+  FreeSpaceSource source() const {
+    return free_space == "octomap" ? FreeSpaceSource::Octomap
+                                   : (free_space == "cloud" ? FreeSpaceSource::MapCloud : FreeSpaceSource::Auto);
+  }
+  FreeSpaceConfig free_space_config() const {
+    FreeSpaceConfig c;
+    c.resolution_m = resolution_m;
+    return c;
+  }
+};
+
+// "voice" = -67 dBm, "data" = -75 dBm, or a number.
+double parse_threshold(const std::string& s, const std::string& option) {
+  if (s == "voice") return -67.0;
+  if (s == "data") return -75.0;
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(s, &used);
+    if (used == s.size()) return v;
+  } catch (const std::exception&) {
+  }
+  throw UsageError(option + " '" + s + "': expected a number of dBm, voice (-67) or data (-75)");
+}
+
+void add_store_out(CLI::App* s, Common& c) {
+  s->add_option("store", c.store, "The map store directory")->required();
+  s->add_option("--out", c.out, "Output image (.png); the sidecar JSON is written beside it")->required();
+  s->add_option("--title", c.title, "Title (default: names the kind and the site)");
+}
+
+void report(const ViewResult& r) {
+  std::printf("%s: %s (%dx%d), sidecar %s\n", r.kind.c_str(), r.png_path.c_str(), r.width, r.height,
+              r.sidecar_path.c_str());
+}
+
+void register_heatmap(CLI::App* render, Registry& reg) {
+  auto* s = render->add_subcommand(
+      "heatmap",
+      "Radio heatmap over the map's top-down free space (walls dark, unmapped white, trajectory and fingerprints "
+      "drawn): RSSI of one AP (--ap MAC|SSID), the strongest AP (default), the second strongest (roaming), the "
+      "number of APs at or above --threshold, or a coverage mask at --threshold. Interpolation never crosses walls "
+      "or leaves the mapped free space (geodesic reach). Example: radiomap render heatmap site.store --mode coverage "
+      "--threshold voice --out cov.png");
+  auto c = std::make_shared<Common>();
+  auto r = std::make_shared<RadioArgs>();
+  auto mode = std::make_shared<std::string>("strongest");
+  auto ap = std::make_shared<std::string>();
+  auto thr = std::make_shared<std::string>("-67");
+  auto range = std::make_shared<std::vector<double>>(std::vector<double>{-95, -35});
+  add_store_out(s, *c);
+  s->add_option("--mode", *mode, "strongest, second, count, coverage or ap")
+      ->check(CLI::IsMember({"strongest", "second", "count", "coverage", "ap"}))
+      ->capture_default_str();
+  s->add_option("--ap", *ap, "One AP by MAC (aa:bb:cc:dd:ee:ff) or SSID (its strongest MAC); implies --mode ap");
+  s->add_option("--threshold", *thr, "count/coverage level [dBm]: a number, voice (-67) or data (-75)")
+      ->capture_default_str();
+  s->add_option("--color-range", *range, "Colour scale of RSSI layers: MIN MAX [dBm]")->expected(2);
+  r->add(s);
+  reg.add(s, [c, r, mode, ap, thr, range]() {
+    HeatmapOptions o;
+    o.layer.mode = ap->empty() ? heatmap_mode_from_string(*mode) : HeatmapMode::Ap;
+    o.layer.ap = *ap;
+    if (o.layer.mode == HeatmapMode::Ap && ap->empty()) throw UsageError("--mode ap needs --ap MAC|SSID");
+    o.layer.threshold_dbm = parse_threshold(*thr, "--threshold");
+    o.layer.min_times_heard = r->min_heard;
+    o.layer.interpolation = r->interpolation();
+    o.free_space = r->source();
+    o.free_space_config = r->free_space_config();
+    o.color_min_dbm = (*range)[0];
+    o.color_max_dbm = (*range)[1];
+    o.style.title = c->title;
+    report(render_heatmap(maps::Store::open(c->store), o, c->out));
+    return kOk;
+  });
+}
+
+void register_gaps(CLI::App* render, Registry& reg) {
+  auto* s = render->add_subcommand(
+      "gaps",
+      "Coverage gaps: free space farther than --max-distance from any fingerprint, or whose strongest RSSI is "
+      "below --min-rssi, or heard by fewer than --min-aps APs at --count-rssi. Drawn, and listed in the sidecar "
+      "(area m^2, centroid, bounding box), largest first.");
+  auto c = std::make_shared<Common>();
+  auto r = std::make_shared<RadioArgs>();
+  auto g = std::make_shared<GapConfig>();
+  auto min_rssi = std::make_shared<std::string>("-75");
+  add_store_out(s, *c);
+  s->add_option("--max-distance", g->max_fingerprint_distance_m, "[m] geodesic distance to the nearest fingerprint (0 = off)")
+      ->capture_default_str();
+  s->add_option("--min-rssi", *min_rssi, "[dBm] strongest-AP level: a number, voice, data, or off")->capture_default_str();
+  s->add_option("--min-aps", g->min_aps, "Fewest APs a cell must hear at --count-rssi (0 = off)")->capture_default_str();
+  s->add_option("--count-rssi", g->count_rssi_dbm, "[dBm] level an AP must reach to count for --min-aps")
+      ->capture_default_str();
+  s->add_option("--min-area", g->min_area_m2, "[m^2] smaller gaps are not listed")->capture_default_str();
+  r->add(s);
+  reg.add(s, [c, r, g, min_rssi]() {
+    GapOptions o;
+    o.gaps = *g;
+    o.gaps.min_rssi_dbm = *min_rssi == "off" ? NAN : parse_threshold(*min_rssi, "--min-rssi");
+    o.gaps.radio.interpolation = r->interpolation();
+    o.gaps.radio.min_times_heard = r->min_heard;
+    o.free_space = r->source();
+    o.free_space_config = r->free_space_config();
+    o.style.title = c->title;
+    report(render_coverage_gaps(maps::Store::open(c->store), o, c->out));
+    return kOk;
+  });
+}
+
+void register_view3d(CLI::App* render, Registry& reg) {
+  auto* s = render->add_subcommand(
+      "view3d",
+      "3D view (VTK, off-screen): the map cloud coloured by height or by RSSI (--ap, or the strongest AP), the "
+      "trajectory coloured by the strongest RSSI, estimated AP positions as labelled markers, metric axes, colour "
+      "bar and an axis marker. Camera presets: top, oblique, follow (behind the robot at --follow-at).");
+  auto c = std::make_shared<Common>();
+  auto o = std::make_shared<View3DOptions>();
+  auto preset = std::make_shared<std::string>("oblique");
+  auto color = std::make_shared<std::string>("height");
+  auto size = std::make_shared<std::string>("1280x720");
+  add_store_out(s, *c);
+  s->add_option("--preset", *preset, "top, oblique or follow")->check(CLI::IsMember({"top", "oblique", "follow"}))
+      ->capture_default_str();
+  s->add_option("--color", *color, "height or rssi")->check(CLI::IsMember({"height", "rssi"}))->capture_default_str();
+  s->add_option("--ap", o->ap, "--color rssi: one AP by MAC or SSID (default: the strongest AP at each point)");
+  s->add_option("--size", *size, "Image size WxH [px]")->capture_default_str();
+  s->add_option("--follow-at", o->follow_at, "follow: position on the trajectory, 0 (start) .. 1 (end)")
+      ->capture_default_str();
+  s->add_option("--point-size", o->point_size_px, "Point size [px]")->capture_default_str();
+  reg.add(s, [c, o, preset, color, size]() {
+    View3DOptions v = *o;
+    v.preset = camera_preset_from_string(*preset);
+    v.color = color_by_from_string(*color);
+    const auto x = size->find('x');
+    try {
+      if (x == std::string::npos) throw std::invalid_argument("x");
+      v.width = std::stoi(size->substr(0, x));
+      v.height = std::stoi(size->substr(x + 1));
+    } catch (const std::exception&) {
+      throw UsageError("--size '" + *size + "': expected WxH, e.g. 1920x1080");
+    }
+    v.title = c->title;
+    report(render_3d_view(maps::Store::open(c->store), v, c->out));
+    return kOk;
+  });
+}
+
+void register_overlay(CLI::App* render, Registry& reg) {
+  auto* s = render->add_subcommand(
+      "overlay",
+      "Relocalization of one query over the map: ground truth (with the 3 m circle), LiDAR top-k, Wi-Fi top-k, the "
+      "fused choice and the query scan registered by T_map_robot. --query-json is one element of eval.json "
+      "\"queries\" or the output of `radiomap query --json`.");
+  auto c = std::make_shared<Common>();
+  auto q = std::make_shared<std::string>();
+  auto o = std::make_shared<OverlayOptions>();
+  add_store_out(s, *c);
+  s->add_option("--query-json", *q, "The query document (file)")->required();
+  s->add_option("--top-k", o->top_k, "Candidates drawn per branch")->capture_default_str();
+  s->add_option("--margin", o->margin_m, "[m] view around the drawn items (0 = the whole site)")->capture_default_str();
+  reg.add(s, [c, q, o]() {
+    OverlayOptions v = *o;
+    v.style.title = c->title;
+    report(render_query_overlay(maps::Store::open(c->store), *q, c->out, v));
+    return kOk;
+  });
+}
+
+void register_trajectory(CLI::App* render, Registry& reg) {
+  auto* s = render->add_subcommand(
+      "trajectory",
+      "A whole evaluation over the map: each query at its ground truth, green when the fused top-1 is correct "
+      "(within 3 m), red when wrong (the paper's trajectory figure).");
+  auto c = std::make_shared<Common>();
+  auto e = std::make_shared<std::string>();
+  add_store_out(s, *c);
+  s->add_option("--eval-json", *e, "eval.json written by `radiomap eval`")->required();
+  reg.add(s, [c, e]() {
+    OverlayOptions v;
+    v.style.title = c->title;
+    report(render_eval_trajectory(maps::Store::open(c->store), *e, c->out, v));
+    return kOk;
+  });
+}
+
+void register_chart(CLI::App* render, Registry& reg, const std::string& name, const std::string& help, bool recall) {
+  auto* s = render->add_subcommand(name, help);
+  auto e = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  s->add_option("--eval-json", *e, "eval.json written by `radiomap eval`")->required();
+  s->add_option("--out", *out, "Output image (.png); the sidecar JSON is written beside it")->required();
+  reg.add(s, [e, out, recall]() {
+    report(recall ? render_recall_chart(*e, *out) : render_error_chart(*e, *out));
+    return kOk;
+  });
+}
+
+void register_correlation(CLI::App* render, Registry& reg) {
+  auto* s = render->add_subcommand(
+      "correlation",
+      "The paper's Wi-Fi correlation matrix C_ij = log2(-S_t,i - S_k,j) (equal MACs, else 0) between one query "
+      "scan of an ESP32 log and a store fingerprint (default: the fingerprint with the largest H = sum C_ij).");
+  auto c = std::make_shared<Common>();
+  auto wifi = std::make_shared<std::string>();
+  auto scan = std::make_shared<std::size_t>(0);
+  auto fp = std::make_shared<long>(-1);
+  auto o = std::make_shared<CorrelationOptions>();
+  add_store_out(s, *c);
+  s->add_option("--wifi", *wifi, "ESP32 log holding the query scan")->required();
+  s->add_option("--scan", *scan, "Index of the query scan in the log")->capture_default_str();
+  s->add_option("--fingerprint", *fp, "Store fingerprint index (default: the best-matching one)");
+  s->add_option("--max-aps", o->max_aps, "Strongest APs kept per scan")->capture_default_str();
+  reg.add(s, [c, wifi, scan, fp, o]() {
+    const auto scans = io::read_esp32_log(*wifi);
+    if (*scan >= scans.size())
+      throw UsageError("--scan " + std::to_string(*scan) + ": the log has " + std::to_string(scans.size()) + " scans");
+    const auto store = maps::Store::open(c->store);
+    const std::size_t k = *fp >= 0 ? static_cast<std::size_t>(*fp)
+                                   : best_correlated_fingerprint(scans[*scan], store.fingerprints(), o->max_aps);
+    CorrelationOptions v = *o;
+    v.title = c->title;
+    report(render_correlation_matrix(store, scans[*scan], k, v, c->out));
+    return kOk;
+  });
+}
+
+}  // namespace
+
+void register_render(CLI::App& app, Registry& reg) {
+  auto* render = app.add_subcommand(
+      "render",
+      "Off-screen views (PNG + sidecar JSON, byte-identical for the same inputs; no X server): heatmap, gaps, "
+      "view3d, overlay, trajectory, recall, errors, correlation. 'radiomap render <kind> --help' for each.");
+  render->require_subcommand(1);
+  register_heatmap(render, reg);
+  register_gaps(render, reg);
+  register_view3d(render, reg);
+  register_overlay(render, reg);
+  register_trajectory(render, reg);
+  register_chart(render, reg, "recall", "recall@N curves (N = 1..25) of the LiDAR, Wi-Fi and fused modes", true);
+  register_chart(render, reg, "errors",
+                 "Mean distance to the ground truth per candidate rank with min/max bars, for the three modes", false);
+  register_correlation(render, reg);
+}
+
 }  // namespace radiomap::cli

@@ -1,0 +1,386 @@
+// 2-D drawing helpers (OpenCV) shared by the map views and the charts.
+#include "canvas.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "radiomap/error.hpp"
+
+namespace radiomap::render::detail {
+namespace {
+// Viridis anchors at t = k/8 (matplotlib's table), interpolated linearly.
+constexpr double kViridis[9][3] = {{68, 1, 84},    {71, 44, 122},  {59, 81, 139},  {44, 113, 142}, {33, 144, 141},
+                                   {39, 173, 129}, {92, 200, 99},  {170, 220, 50}, {253, 231, 37}};
+
+std::array<Rgb, 256> make_lut() {
+  std::array<Rgb, 256> lut{};
+  for (int k = 0; k < 256; ++k) {
+    const double t = k / 255.0 * 8.0;
+    const int a = std::min(7, static_cast<int>(t));
+    const double f = t - a;
+    for (int c = 0; c < 3; ++c)
+      lut[k][c] = static_cast<std::uint8_t>(std::lround(kViridis[a][c] * (1 - f) + kViridis[a + 1][c] * f));
+  }
+  return lut;
+}
+const std::array<Rgb, 256>& lut() {
+  static const auto l = make_lut();
+  return l;
+}
+}  // namespace
+
+}  // namespace radiomap::render::detail
+
+namespace radiomap::render {
+using detail::lut;
+Rgb viridis(double t) {
+  if (!(t >= 0)) t = 0;
+  if (t > 1) t = 1;
+  return lut()[static_cast<std::size_t>(std::lround(t * 255.0))];
+}
+
+double viridis_inverse(const Rgb& rgb, double lo, double hi) {
+  int best = 0;
+  long best_d = -1;
+  for (int k = 0; k < 256; ++k) {
+    long d = 0;
+    for (int c = 0; c < 3; ++c) d += (long(lut()[k][c]) - rgb[c]) * (long(lut()[k][c]) - rgb[c]);
+    if (best_d < 0 || d < best_d) {
+      best_d = d;
+      best = k;
+    }
+  }
+  return lo + (hi - lo) * best / 255.0;
+}
+
+Rgb category(int k) {
+  static const Rgb c[] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44},  {214, 39, 40}, {148, 103, 189},
+                          {140, 86, 75},  {227, 119, 194}, {127, 127, 127}, {188, 189, 34}, {23, 190, 207}};
+  return c[((k % 10) + 10) % 10];
+}
+}  // namespace radiomap::render
+
+namespace radiomap::render::detail {
+
+cv::Scalar bgr(const Rgb& c) { return cv::Scalar(c[2], c[1], c[0]); }
+
+double nice_step(double span, int wanted) {
+  if (!(span > 0)) return 1.0;
+  const double raw = span / std::max(1, wanted);
+  const double p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (m * p >= raw) return m * p;
+  return 10 * p;
+}
+
+std::string fmt(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  std::string s = buf;
+  if (s == "-0" || s == "-0.0" || s == "-0.00") s = s.substr(1);
+  return s;
+}
+
+void text(cv::Mat& img, const std::string& s, cv::Point org, double scale, cv::Scalar colour, int thickness) {
+  cv::putText(img, s, org, cv::FONT_HERSHEY_SIMPLEX, scale, colour, thickness, cv::LINE_AA);
+}
+
+cv::Size text_size(const std::string& s, double scale, int thickness) {
+  int base = 0;
+  return cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, scale, thickness, &base);
+}
+
+MapCanvas::MapCanvas(const Eigen::Vector2d& min, const Eigen::Vector2d& max, double resolution_m,
+                     const MapStyle& style)
+    : min_(min), max_(max) {
+  if (!(resolution_m > 0)) throw UsageError("map view: resolution must be > 0");
+  const double w_m = std::max(max.x() - min.x(), resolution_m), h_m = std::max(max.y() - min.y(), resolution_m);
+  const double cells = std::max(w_m, h_m) / resolution_m;
+  double px_per_cell = 1.0;
+  if (cells < style.min_map_px) px_per_cell = std::ceil(style.min_map_px / cells);
+  if (cells * px_per_cell > style.max_map_px) px_per_cell = style.max_map_px / cells;
+  ppm_ = px_per_cell / resolution_m;
+  const int pw = std::max(1, static_cast<int>(std::lround(w_m * ppm_)));
+  const int ph = std::max(1, static_cast<int>(std::lround(h_m * ppm_)));
+  panel_ = cv::Rect(kLeft, kTop, pw, ph);
+  const int height = std::max(kTop + ph + kBottom, 480);
+  img_ = cv::Mat(height, kLeft + pw + kRight, CV_8UC3, cv::Scalar(255, 255, 255));
+}
+
+cv::Point2d MapCanvas::to_px(double x, double y) const {
+  return {panel_.x + (x - min_.x()) * ppm_, panel_.y + (max_.y() - y) * ppm_};
+}
+cv::Point MapCanvas::to_pxi(double x, double y) const {
+  const auto p = to_px(x, y);
+  return {static_cast<int>(std::floor(p.x)), static_cast<int>(std::floor(p.y))};
+}
+Eigen::Vector2d MapCanvas::to_map(int u, int v) const {
+  return {min_.x() + (u - panel_.x + 0.5) / ppm_, max_.y() - (v - panel_.y + 0.5) / ppm_};
+}
+
+void MapCanvas::draw_free_space(const FreeSpaceGrid& grid) {
+  const auto& g = grid.geometry;
+  for (int v = panel_.y; v < panel_.y + panel_.height; ++v)
+    for (int u = panel_.x; u < panel_.x + panel_.width; ++u) {
+      const Eigen::Vector2d p = to_map(u, v);
+      const int i = g.col_of(p.x()), j = g.row_of(p.y());
+      cv::Vec3b c(250, 250, 250);
+      if (g.contains(i, j)) {
+        const CellState s = grid.at(i, j);
+        if (s == CellState::Free) c = cv::Vec3b(214, 214, 214);
+        if (s == CellState::Occupied) c = cv::Vec3b(60, 60, 60);
+      }
+      img_.at<cv::Vec3b>(v, u) = c;
+    }
+}
+
+void MapCanvas::draw_cloud(const std::vector<Eigen::Vector3f>& pts, cv::Scalar colour) {
+  const cv::Vec3b c(static_cast<uchar>(colour[0]), static_cast<uchar>(colour[1]), static_cast<uchar>(colour[2]));
+  for (const auto& p : pts) {
+    const cv::Point q = to_pxi(p.x(), p.y());
+    if (panel_.contains(q)) img_.at<cv::Vec3b>(q) = c;
+  }
+}
+
+void MapCanvas::draw_trajectory(const Trajectory& t, cv::Scalar colour, int thickness) {
+  std::vector<cv::Point> pts;
+  for (const auto& p : t) {
+    const auto q = to_px(p.T_map_robot.translation().x(), p.T_map_robot.translation().y());
+    const cv::Point qi(static_cast<int>(std::lround(q.x * 16)), static_cast<int>(std::lround(q.y * 16)));
+    if (pts.empty() || pts.back() != qi) pts.push_back(qi);
+  }
+  if (pts.size() < 2) return;
+  cv::Mat roi = img_;
+  cv::polylines(roi, std::vector<std::vector<cv::Point>>{pts}, false, colour, thickness, cv::LINE_AA, 4);
+}
+
+void MapCanvas::draw_points(const std::vector<Eigen::Vector2d>& pts, cv::Scalar colour, int radius) {
+  for (const auto& p : pts) {
+    const cv::Point q = to_pxi(p.x(), p.y());
+    if (panel_.contains(q)) cv::circle(img_, q, radius, colour, cv::FILLED, cv::LINE_AA);
+  }
+}
+
+void marker(cv::Mat& img, cv::Point p, char shape, int size, cv::Scalar colour) {
+  switch (shape) {
+    case 'o':
+      cv::circle(img, p, size, colour, 2, cv::LINE_AA);
+      break;
+    case '^': {
+      std::vector<cv::Point> tri = {{p.x, p.y - size}, {p.x - size, p.y + size}, {p.x + size, p.y + size}};
+      cv::fillConvexPoly(img, tri, colour, cv::LINE_AA);
+      cv::polylines(img, std::vector<std::vector<cv::Point>>{tri}, true, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      break;
+    }
+    case '*': {
+      std::vector<cv::Point> star;
+      for (int k = 0; k < 10; ++k) {
+        const double a = -M_PI / 2 + k * M_PI / 5, r = k % 2 ? size * 0.45 : size;
+        star.emplace_back(p.x + static_cast<int>(std::lround(r * std::cos(a))),
+                          p.y + static_cast<int>(std::lround(r * std::sin(a))));
+      }
+      cv::fillPoly(img, std::vector<std::vector<cv::Point>>{star}, colour, cv::LINE_AA);
+      cv::polylines(img, std::vector<std::vector<cv::Point>>{star}, true, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      break;
+    }
+    case 'x':
+      cv::line(img, {p.x - size, p.y - size}, {p.x + size, p.y + size}, colour, 3, cv::LINE_AA);
+      cv::line(img, {p.x - size, p.y + size}, {p.x + size, p.y - size}, colour, 3, cv::LINE_AA);
+      break;
+    case 'l':
+      cv::line(img, {p.x - size, p.y}, {p.x + size, p.y}, colour, 3, cv::LINE_AA);
+      break;
+    case '.':
+      cv::circle(img, p, std::max(2, size / 3), colour, cv::FILLED, cv::LINE_AA);
+      break;
+    default:
+      cv::rectangle(img, {p.x - size, p.y - size}, {p.x + size, p.y + size}, colour, cv::FILLED);
+      cv::rectangle(img, {p.x - size, p.y - size}, {p.x + size, p.y + size}, cv::Scalar(0, 0, 0), 1);
+  }
+}
+
+void MapCanvas::draw_frame(const std::string& title, const std::string& subtitle) {
+  const cv::Scalar black(0, 0, 0), grey(90, 90, 90);
+  // Clear the margins (data may have been drawn beyond the panel).
+  const cv::Scalar white(255, 255, 255);
+  cv::rectangle(img_, {0, 0}, {img_.cols - 1, panel_.y - 1}, white, cv::FILLED);
+  cv::rectangle(img_, {0, 0}, {panel_.x - 1, img_.rows - 1}, white, cv::FILLED);
+  cv::rectangle(img_, {0, panel_.y + panel_.height}, {img_.cols - 1, img_.rows - 1}, white, cv::FILLED);
+  cv::rectangle(img_, {panel_.x + panel_.width, 0}, {img_.cols - 1, img_.rows - 1}, white, cv::FILLED);
+  text(img_, title, {10, 24}, 0.65, black, 2);
+  if (!subtitle.empty()) text(img_, subtitle, {10, 46}, 0.42, grey, 1);
+  cv::rectangle(img_, panel_, black, 1);
+  // Axes in metres.
+  const double w_m = max_.x() - min_.x(), h_m = max_.y() - min_.y();
+  const double step = nice_step(std::max(w_m, h_m), std::max(3, std::max(panel_.width, panel_.height) / 110));
+  const int dec = step < 1 ? (step < 0.1 ? 2 : 1) : 0;
+  for (double x = std::ceil(min_.x() / step) * step; x <= max_.x() + 1e-9; x += step) {
+    const int u = to_pxi(x, 0).x;
+    cv::line(img_, {u, panel_.y + panel_.height}, {u, panel_.y + panel_.height + 6}, black, 1);
+    const std::string s = fmt(x, dec);
+    const auto ts = text_size(s, 0.42);
+    text(img_, s, {u - ts.width / 2, panel_.y + panel_.height + 8 + ts.height + 2}, 0.42, black);
+  }
+  for (double y = std::ceil(min_.y() / step) * step; y <= max_.y() + 1e-9; y += step) {
+    const int v = to_pxi(0, y).y;
+    cv::line(img_, {panel_.x - 6, v}, {panel_.x, v}, black, 1);
+    const std::string s = fmt(y, dec);
+    const auto ts = text_size(s, 0.42);
+    text(img_, s, {panel_.x - 9 - ts.width, v + ts.height / 2}, 0.42, black);
+  }
+  text(img_, "x [m]", {panel_.x + panel_.width / 2 - 20, panel_.y + panel_.height + 48}, 0.5, black);
+  text(img_, "y [m]", {8, panel_.y + panel_.height / 2}, 0.5, black);
+  // Scale bar (bottom-left inside the panel).
+  const double bar_m = nice_step(w_m / 5.0, 1);
+  const int bar_px = static_cast<int>(std::lround(bar_m * ppm_));
+  if (bar_px > 4 && bar_px < panel_.width - 20) {
+    const cv::Point o(panel_.x + 12, panel_.y + panel_.height - 14);
+    cv::rectangle(img_, {o.x - 6, o.y - 24}, {o.x + bar_px + 6, o.y + 6}, white, cv::FILLED);
+    cv::rectangle(img_, {o.x, o.y - 4}, {o.x + bar_px, o.y}, black, cv::FILLED);
+    cv::line(img_, {o.x, o.y - 8}, {o.x, o.y}, black, 1);
+    cv::line(img_, {o.x + bar_px, o.y - 8}, {o.x + bar_px, o.y}, black, 1);
+    text(img_, fmt(bar_m, bar_m < 1 ? 1 : 0) + " m", {o.x, o.y - 10}, 0.42, black);
+  }
+  // North arrow (top-right inside the panel): +y of the map frame.
+  const cv::Point n(panel_.x + panel_.width - 26, panel_.y + 16);
+  cv::rectangle(img_, {n.x - 18, n.y - 6}, {n.x + 18, n.y + 44}, white, cv::FILLED);
+  std::vector<cv::Point> arrow = {{n.x, n.y}, {n.x - 8, n.y + 20}, {n.x, n.y + 15}, {n.x + 8, n.y + 20}};
+  cv::fillConvexPoly(img_, arrow, black, cv::LINE_AA);
+  cv::line(img_, {n.x, n.y + 15}, {n.x, n.y + 26}, black, 2);
+  text(img_, "N", {n.x - 6, n.y + 41}, 0.45, black, 1);
+}
+
+void MapCanvas::draw_colorbar(const std::string& label, double lo, double hi, int y_top) {
+  const int x0 = panel_.x + panel_.width + 20, w = 22;
+  const int h = std::min(260, std::max(120, img_.rows - y_top - 160));
+  text(img_, label, {x0, y_top}, 0.45, {0, 0, 0});
+  const int top = y_top + 10;
+  for (int k = 0; k < h; ++k) {
+    const Rgb c = viridis(1.0 - static_cast<double>(k) / (h - 1));
+    cv::line(img_, {x0, top + k}, {x0 + w, top + k}, bgr(c), 1);
+  }
+  cv::rectangle(img_, {x0, top}, {x0 + w, top + h - 1}, {0, 0, 0}, 1);
+  const double step = nice_step(hi - lo, 5);
+  const int dec = step < 1 ? 1 : 0;
+  for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9; v += step) {
+    const int y = top + static_cast<int>(std::lround((hi - v) / (hi - lo) * (h - 1)));
+    cv::line(img_, {x0 + w, y}, {x0 + w + 5, y}, {0, 0, 0}, 1);
+    text(img_, fmt(v, dec), {x0 + w + 8, y + 5}, 0.42, {0, 0, 0});
+  }
+}
+
+int MapCanvas::draw_legend(const std::vector<LegendItem>& items, int y_top) {
+  const int x0 = panel_.x + panel_.width + 20;
+  int y = y_top;
+  for (const auto& it : items) {
+    marker(img_, {x0 + 8, y}, it.shape, 6, it.colour);
+    text(img_, it.label, {x0 + 22, y + 5}, 0.42, {0, 0, 0});
+    y += 22;
+  }
+  return y;
+}
+
+void write_text_atomic(const std::string& path, const std::string& body) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  const fs::path tmp = p.parent_path() / ("." + p.filename().string() + ".tmp" + std::to_string(::getpid()));
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw IoError(path + ": cannot open for writing");
+    out << body;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw IoError(path + ": write failed");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, p, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw IoError(path + ": cannot rename the temporary file into place");
+  }
+}
+
+ViewResult publish(const cv::Mat& bgr_image, nlohmann::json sidecar, const std::string& png_path,
+                   const std::string& kind) {
+  namespace fs = std::filesystem;
+  const fs::path p(png_path);
+  if (p.extension() != ".png") throw UsageError("output '" + png_path + "': the image must end in .png");
+  if (!p.parent_path().empty() && !fs::is_directory(p.parent_path()))
+    throw IoError(png_path + ": directory " + p.parent_path().string() + " does not exist");
+  ViewResult res;
+  res.kind = kind;
+  res.png_path = png_path;
+  res.sidecar_path = sidecar_path_for(png_path);
+  res.width = bgr_image.cols;
+  res.height = bgr_image.rows;
+  sidecar["kind"] = kind;
+  sidecar["image"] = {{"file", p.filename().string()}, {"width_px", res.width}, {"height_px", res.height}};
+  res.sidecar_json = sidecar.dump(2) + "\n";
+  const fs::path tmp = p.parent_path() / ("." + p.stem().string() + ".tmp" + std::to_string(::getpid()) + ".png");
+  if (!cv::imwrite(tmp.string(), bgr_image, {cv::IMWRITE_PNG_COMPRESSION, 6})) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw IoError(png_path + ": cannot write PNG");
+  }
+  try {
+    write_text_atomic(res.sidecar_path, res.sidecar_json);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+  std::error_code ec;
+  fs::rename(tmp, p, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw IoError(png_path + ": cannot rename the temporary PNG into place");
+  }
+  return res;
+}
+
+nlohmann::json to_json(const InterpolationConfig& c) {
+  nlohmann::json j;
+  j["method"] = to_string(c.method);
+  j["max_distance_m"] = c.max_distance_m;
+  j["distance"] = "geodesic over free space (16-connected Dijkstra, no corner cutting)";
+  j["missing_rssi_dbm"] = c.missing_rssi_dbm;
+  j["snap_m"] = c.snap_m;
+  if (c.method == InterpolationMethod::Idw) {
+    j["idw_power"] = c.idw_power;
+    j["idw_min_distance_m"] = c.idw_min_distance_m;
+  } else {
+    j["kernel"] = "squared exponential x Wendland C2 taper (support max_distance_m), on geodesic distance";
+    j["mean"] = "constant = missing_rssi_dbm";
+    j["gp_length_scale_m"] = c.gp_length_scale_m;
+    j["gp_signal_sigma_db"] = c.gp_signal_sigma_db;
+    j["gp_noise_sigma_db"] = c.gp_noise_sigma_db;
+  }
+  return j;
+}
+
+nlohmann::json to_json(const GridGeometry& g) {
+  return {{"origin_m", {g.origin_x, g.origin_y}},
+          {"resolution_m", g.resolution},
+          {"size_cells", {g.width, g.height}},
+          {"extent_m", {{g.origin_x, g.origin_y}, {g.max_x(), g.max_y()}}}};
+}
+
+}  // namespace radiomap::render::detail
+
+namespace radiomap::render {
+std::string sidecar_path_for(const std::string& png_path) {
+  std::filesystem::path p(png_path);
+  p.replace_extension(".json");
+  return p.string();
+}
+}  // namespace radiomap::render

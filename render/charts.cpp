@@ -1,0 +1,316 @@
+// Charts of an evaluation (recall@N, per-rank error) and the Wi-Fi correlation matrix, drawn with OpenCV.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <opencv2/imgproc.hpp>
+
+#include "canvas.hpp"
+#include "radiomap/error.hpp"
+#include "radiomap/render/views.hpp"
+
+namespace radiomap::render {
+namespace {
+
+using nlohmann::json;
+const cv::Scalar kBlack(0, 0, 0), kGrid(225, 225, 225), kWhite(255, 255, 255);
+
+// An x-y plot area with linear axes, ticks, grid and labels.
+class Chart {
+ public:
+  static constexpr int W = 960, H = 600, L = 90, R = 40, T = 70, B = 70;
+  Chart(double x0, double x1, double y0, double y1) : x0_(x0), x1_(x1), y0_(y0), y1_(y1) {
+    img_ = cv::Mat(H, W, CV_8UC3, kWhite);
+  }
+  cv::Point px(double x, double y) const {
+    return {static_cast<int>(std::lround(L + (x - x0_) / (x1_ - x0_) * (W - L - R))),
+            static_cast<int>(std::lround(H - B - (y - y0_) / (y1_ - y0_) * (H - T - B)))};
+  }
+  void axes(const std::string& title, const std::string& subtitle, const std::string& xlabel,
+            const std::string& ylabel, double xstep, double ystep) {
+    for (double y = std::ceil(y0_ / ystep) * ystep; y <= y1_ + 1e-9; y += ystep) {
+      cv::line(img_, px(x0_, y), px(x1_, y), kGrid, 1);
+      const std::string s = detail::fmt(y, ystep < 1 ? 1 : 0);
+      const auto ts = detail::text_size(s, 0.45);
+      detail::text(img_, s, {L - 10 - ts.width, px(x0_, y).y + 5}, 0.45, kBlack);
+    }
+    for (double x = std::ceil(x0_ / xstep) * xstep; x <= x1_ + 1e-9; x += xstep) {
+      cv::line(img_, px(x, y0_), px(x, y0_) + cv::Point(0, 6), kBlack, 1);
+      const std::string s = detail::fmt(x, xstep < 1 ? 1 : 0);
+      const auto ts = detail::text_size(s, 0.45);
+      detail::text(img_, s, {px(x, y0_).x - ts.width / 2, H - B + 24}, 0.45, kBlack);
+    }
+    cv::rectangle(img_, px(x0_, y1_), px(x1_, y0_), kBlack, 1);
+    detail::text(img_, title, {20, 30}, 0.7, kBlack, 2);
+    if (!subtitle.empty()) detail::text(img_, subtitle, {20, 54}, 0.45, cv::Scalar(90, 90, 90));
+    const auto xs = detail::text_size(xlabel, 0.55);
+    detail::text(img_, xlabel, {L + (W - L - R - xs.width) / 2, H - 20}, 0.55, kBlack);
+    // Vertical y label: draw horizontally on a small image and rotate.
+    const auto ys = detail::text_size(ylabel, 0.55);
+    cv::Mat lab(ys.height + 10, ys.width + 4, CV_8UC3, kWhite);
+    detail::text(lab, ylabel, {2, ys.height + 3}, 0.55, kBlack);
+    cv::Mat rot;
+    cv::rotate(lab, rot, cv::ROTATE_90_COUNTERCLOCKWISE);
+    const int y_at = std::max(0, T + (H - T - B - rot.rows) / 2);
+    if (y_at + rot.rows <= H) rot.copyTo(img_(cv::Rect(8, y_at, rot.cols, rot.rows)));
+  }
+  void legend(const std::vector<std::pair<std::string, cv::Scalar>>& items, char shape, bool top_right) {
+    int w = 0;
+    for (const auto& it : items) w = std::max(w, detail::text_size(it.first, 0.5).width);
+    const int x = top_right ? W - R - w - 50 : L + 12, y0 = top_right ? T + 12 : H - B - 12 - 24 * int(items.size());
+    cv::rectangle(img_, {x - 8, y0 - 4}, {x + w + 40, y0 + 24 * int(items.size()) + 2}, kWhite, cv::FILLED);
+    cv::rectangle(img_, {x - 8, y0 - 4}, {x + w + 40, y0 + 24 * int(items.size()) + 2}, cv::Scalar(160, 160, 160), 1);
+    for (std::size_t k = 0; k < items.size(); ++k) {
+      const int y = y0 + 12 + 24 * static_cast<int>(k);
+      cv::line(img_, {x, y}, {x + 22, y}, items[k].second, 2, cv::LINE_AA);
+      detail::marker(img_, {x + 11, y}, shape, 4, items[k].second);
+      detail::text(img_, items[k].first, {x + 30, y + 5}, 0.5, kBlack);
+    }
+  }
+  cv::Mat& image() { return img_; }
+
+ private:
+  double x0_, x1_, y0_, y1_;
+  cv::Mat img_;
+};
+
+const char* mode_label(const std::string& m) {
+  if (m == "lidar") return "LiDAR-based";
+  if (m == "wifi") return "Wi-Fi-based";
+  if (m == "fused") return "LiDAR + Wi-Fi";
+  return "?";
+}
+cv::Scalar mode_colour(const std::string& m) {
+  if (m == "lidar") return detail::bgr(detail::category(0));
+  if (m == "wifi") return detail::bgr(detail::category(1));
+  return detail::bgr(detail::category(2));
+}
+char mode_shape(const std::string& m) { return m == "lidar" ? 's' : (m == "wifi" ? '^' : 'o'); }
+
+EvalDoc load_eval(const std::string& eval_json, std::string& source) {
+  const std::string text = json_argument_text(eval_json, &source);
+  return parse_eval_doc(text, source);
+}
+
+}  // namespace
+
+ViewResult render_recall_chart(const std::string& eval_json, const std::string& png_path) {
+  std::string source;
+  const EvalDoc e = load_eval(eval_json, source);
+  std::size_t n = 0;
+  bool percent = false;
+  for (const auto& [name, m] : e.modes) {
+    n = std::max(n, m.recall_at.size());
+    for (double v : m.recall_at) percent |= v > 1.0 + 1e-9;
+  }
+  if (n == 0) throw InputError(source, 0, "modes.*.recall_at", "no recall values to draw");
+  const double scale = percent ? 1.0 : 100.0;
+  Chart c(1, std::max<double>(2, n), 0, 100);
+  c.axes("Recall@N", "candidate correct within 3 m of the ground truth; " + source, "N (number of candidates)",
+         "recall [%]", n > 12 ? 2 : 1, 10);
+  std::vector<std::pair<std::string, cv::Scalar>> leg;
+  json modes = json::object();
+  for (const auto& [name, m] : e.modes) {
+    if (m.recall_at.empty()) continue;
+    std::vector<cv::Point> pts;
+    json vals = json::array();
+    for (std::size_t k = 0; k < m.recall_at.size(); ++k) {
+      pts.push_back(c.px(double(k + 1), m.recall_at[k] * scale));
+      vals.push_back(m.recall_at[k] * scale);
+    }
+    cv::polylines(c.image(), std::vector<std::vector<cv::Point>>{pts}, false, mode_colour(name), 2, cv::LINE_AA);
+    for (const auto& p : pts) detail::marker(c.image(), p, mode_shape(name), 4, mode_colour(name));
+    leg.push_back({std::string(mode_label(name)) + "  (R@1 " + detail::fmt(m.recall_at[0] * scale, 1) + " %)",
+                   mode_colour(name)});
+    modes[name] = vals;
+  }
+  c.legend(leg, 'o', false);
+  json side;
+  side["source"] = source;
+  side["drawn"] = {"recall@N curves per mode"};
+  side["recall_percent"] = modes;
+  side["axes"] = {{"x", "N"}, {"y", "recall [%]"}, {"y_range", {0, 100}}};
+  side["colour_scale"] = {{"type", "categorical"}, {"lidar", "tab:blue"}, {"wifi", "tab:orange"}, {"fused", "tab:green"}};
+  return detail::publish(c.image(), side, png_path, "recall");
+}
+
+ViewResult render_error_chart(const std::string& eval_json, const std::string& png_path) {
+  std::string source;
+  const EvalDoc e = load_eval(eval_json, source);
+  int max_rank = 0;
+  double ymax = 0;
+  for (const auto& [name, m] : e.modes)
+    for (const auto& r : m.rank_error) {
+      max_rank = std::max(max_rank, r.rank);
+      ymax = std::max({ymax, r.max, r.mean + r.std});
+    }
+  if (max_rank == 0) throw InputError(source, 0, "modes.*.rank_error", "no per-rank errors to draw");
+  ymax = std::max(1.0, ymax * 1.08);
+  const double ystep = detail::nice_step(ymax, 8);
+  ymax = std::ceil(ymax / ystep) * ystep;
+  Chart c(0.5, max_rank + 0.5, 0, ymax);
+  c.axes("Distance to ground truth per candidate rank", "mean (line), min..max (bar); " + source,
+         "candidate rank", "error [m]", max_rank > 12 ? 2 : 1, ystep);
+  std::vector<std::pair<std::string, cv::Scalar>> leg;
+  json modes = json::object();
+  const int nm = static_cast<int>(e.modes.size());
+  for (int mi = 0; mi < nm; ++mi) {
+    const auto& [name, m] = e.modes[mi];
+    if (m.rank_error.empty()) continue;
+    const double off = (mi - (nm - 1) / 2.0) * 0.18;
+    std::vector<cv::Point> pts;
+    json vals = json::array();
+    for (const auto& r : m.rank_error) {
+      const double x = r.rank + off;
+      cv::line(c.image(), c.px(x, r.min), c.px(x, r.max), mode_colour(name), 1, cv::LINE_AA);
+      cv::line(c.image(), c.px(x - 0.06, r.min), c.px(x + 0.06, r.min), mode_colour(name), 1);
+      cv::line(c.image(), c.px(x - 0.06, r.max), c.px(x + 0.06, r.max), mode_colour(name), 1);
+      pts.push_back(c.px(x, r.mean));
+      vals.push_back({{"rank", r.rank}, {"mean", r.mean}, {"std", r.std}, {"min", r.min}, {"max", r.max}});
+    }
+    cv::polylines(c.image(), std::vector<std::vector<cv::Point>>{pts}, false, mode_colour(name), 2, cv::LINE_AA);
+    for (const auto& p : pts) detail::marker(c.image(), p, mode_shape(name), 4, mode_colour(name));
+    leg.push_back({std::string(mode_label(name)) + "  (top-1 mean " + detail::fmt(m.rank_error[0].mean, 1) + " m)",
+                   mode_colour(name)});
+    modes[name] = vals;
+  }
+  c.legend(leg, 'o', true);
+  json side;
+  side["source"] = source;
+  side["drawn"] = {"per-rank mean error with min/max bars per mode"};
+  side["rank_error_m"] = modes;
+  side["axes"] = {{"x", "rank"}, {"y", "error [m]"}, {"y_range", {0, ymax}}};
+  side["colour_scale"] = {{"type", "categorical"}, {"lidar", "tab:blue"}, {"wifi", "tab:orange"}, {"fused", "tab:green"}};
+  return detail::publish(c.image(), side, png_path, "errors");
+}
+
+namespace {
+std::vector<ApReading> strongest(const std::vector<ApReading>& r, std::size_t n) {
+  std::vector<ApReading> s = r;
+  std::stable_sort(s.begin(), s.end(), [](const ApReading& a, const ApReading& b) {
+    return a.rssi_dbm != b.rssi_dbm ? a.rssi_dbm > b.rssi_dbm : a.mac < b.mac;
+  });
+  if (s.size() > n) s.resize(n);
+  return s;
+}
+}  // namespace
+
+namespace {
+// C_ij = log2(-S_t,i - S_k,j) where A_t,i = A_k,j, else 0 (paper, section B).
+std::vector<std::vector<double>> correlation(const std::vector<ApReading>& q, const std::vector<ApReading>& k) {
+  std::vector<std::vector<double>> C(q.size(), std::vector<double>(k.size(), 0.0));
+  for (std::size_t i = 0; i < q.size(); ++i)
+    for (std::size_t j = 0; j < k.size(); ++j)
+      if (q[i].mac == k[j].mac) {
+        const double arg = -static_cast<double>(q[i].rssi_dbm) - k[j].rssi_dbm;
+        C[i][j] = arg > 0 ? std::log2(arg) : 0.0;
+      }
+  return C;
+}
+}  // namespace
+
+double correlation_score(const WifiScan& query, const Fingerprint& fingerprint, std::size_t max_aps) {
+  double h = 0;
+  for (const auto& row : correlation(strongest(query.readings, max_aps), strongest(fingerprint.readings, max_aps)))
+    for (double v : row) h += v;
+  return h;
+}
+
+std::size_t best_correlated_fingerprint(const WifiScan& query, const std::vector<Fingerprint>& fingerprints,
+                                        std::size_t max_aps) {
+  if (fingerprints.empty()) throw UsageError("correlation: there is no fingerprint");
+  std::size_t best = 0;
+  double best_h = -1;
+  for (std::size_t k = 0; k < fingerprints.size(); ++k) {
+    const double h = correlation_score(query, fingerprints[k], max_aps);
+    if (h > best_h) {
+      best_h = h;
+      best = k;
+    }
+  }
+  return best;
+}
+
+ViewResult render_correlation_matrix(const WifiScan& query, const Fingerprint& fp, const CorrelationOptions& o,
+                                     const std::string& png_path) {
+  const auto q = strongest(query.readings, o.max_aps), k = strongest(fp.readings, o.max_aps);
+  if (q.empty() || k.empty()) throw UsageError("correlation: the query scan and the fingerprint must hear an AP");
+  const auto C = correlation(q, k);
+  double H = 0, cmax = 0;
+  int shared = 0;
+  for (std::size_t i = 0; i < q.size(); ++i)
+    for (std::size_t j = 0; j < k.size(); ++j)
+      if (q[i].mac == k[j].mac) {
+        H += C[i][j];
+        cmax = std::max(cmax, C[i][j]);
+        ++shared;
+      }
+  const int cell = std::clamp(560 / static_cast<int>(std::max(q.size(), k.size())), 14, 40);
+  const int left = 230, top = 90, right = 170, bottom = 230;
+  const int W = left + cell * static_cast<int>(k.size()) + right, Hh = top + cell * static_cast<int>(q.size()) + bottom;
+  cv::Mat img(std::max(Hh, 420), std::max(W, 760), CV_8UC3, kWhite);
+  const double hi = std::max(1.0, std::ceil(cmax));
+  for (std::size_t i = 0; i < q.size(); ++i)
+    for (std::size_t j = 0; j < k.size(); ++j) {
+      const cv::Rect r(left + int(j) * cell, top + int(i) * cell, cell, cell);
+      const cv::Scalar col = C[i][j] > 0 ? detail::bgr(viridis(C[i][j] / hi)) : cv::Scalar(245, 245, 245);
+      cv::rectangle(img, r, col, cv::FILLED);
+      cv::rectangle(img, r, cv::Scalar(200, 200, 200), 1);
+      if (C[i][j] > 0 && cell >= 28)
+        detail::text(img, detail::fmt(C[i][j], 1), {r.x + 3, r.y + cell / 2 + 4}, 0.35,
+                     C[i][j] / hi > 0.6 ? kBlack : kWhite);
+    }
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const std::string s = format_mac(q[i].mac) + " " + std::to_string(q[i].rssi_dbm);
+    detail::text(img, s, {8, top + int(i) * cell + cell / 2 + 4}, 0.38, kBlack);
+  }
+  for (std::size_t j = 0; j < k.size(); ++j) {
+    const std::string s = format_mac(k[j].mac) + " " + std::to_string(k[j].rssi_dbm);
+    const auto ts = detail::text_size(s, 0.38);
+    cv::Mat lab(ts.height + 8, ts.width + 4, CV_8UC3, kWhite);
+    detail::text(lab, s, {2, ts.height + 2}, 0.38, kBlack);
+    cv::Mat rot;
+    cv::rotate(lab, rot, cv::ROTATE_90_COUNTERCLOCKWISE);
+    const int x = left + int(j) * cell + (cell - rot.cols) / 2, y = top + int(q.size()) * cell + 6;
+    if (x >= 0 && y + rot.rows <= img.rows && x + rot.cols <= img.cols) rot.copyTo(img(cv::Rect(x, y, rot.cols, rot.rows)));
+  }
+  const std::string title = o.title.empty() ? "Wi-Fi correlation C_ij = log2(-S_t,i - S_k,j)" : o.title;
+  detail::text(img, title, {12, 28}, 0.65, kBlack, 2);
+  detail::text(img,
+               "rows: query APs (MAC, dBm), columns: fingerprint APs; " + std::to_string(shared) +
+                   " shared MACs, H = sum C_ij = " + detail::fmt(H, 2) + "; fingerprint at (" +
+                   detail::fmt(fp.position_map.x(), 1) + ", " + detail::fmt(fp.position_map.y(), 1) + ") m",
+               {12, 52}, 0.42, cv::Scalar(90, 90, 90));
+  detail::text(img, "query scan AP (rows)", {8, top - 10}, 0.42, kBlack);
+  // Colour bar.
+  const int bx = left + cell * int(k.size()) + 30, bh = 200;
+  detail::text(img, "C_ij [log2 dB]", {bx - 10, top - 10}, 0.42, kBlack);
+  for (int y = 0; y < bh; ++y)
+    cv::line(img, {bx, top + y}, {bx + 20, top + y}, detail::bgr(viridis(1.0 - double(y) / (bh - 1))), 1);
+  cv::rectangle(img, {bx, top}, {bx + 20, top + bh - 1}, kBlack, 1);
+  for (double v = 0; v <= hi + 1e-9; v += detail::nice_step(hi, 5)) {
+    const int y = top + static_cast<int>(std::lround((hi - v) / hi * (bh - 1)));
+    detail::text(img, detail::fmt(v, 1), {bx + 26, y + 5}, 0.4, kBlack);
+  }
+  cv::rectangle(img, {bx, top + bh + 14}, {bx + 20, top + bh + 30}, cv::Scalar(245, 245, 245), cv::FILLED);
+  cv::rectangle(img, {bx, top + bh + 14}, {bx + 20, top + bh + 30}, cv::Scalar(200, 200, 200), 1);
+  detail::text(img, "0: MAC differs", {bx + 26, top + bh + 27}, 0.4, kBlack);
+
+  json side;
+  side["drawn"] = {"correlation matrix of a query scan against a fingerprint"};
+  side["formula"] = "C_ij = log2(-S_t,i - S_k,j) if MAC_t,i == MAC_k,j else 0; H = sum_ij C_ij";
+  json rows = json::array(), cols = json::array(), mat = json::array();
+  for (const auto& r : q) rows.push_back({{"mac", format_mac(r.mac)}, {"rssi_dbm", r.rssi_dbm}});
+  for (const auto& r : k) cols.push_back({{"mac", format_mac(r.mac)}, {"rssi_dbm", r.rssi_dbm}});
+  for (const auto& row : C) mat.push_back(row);
+  side["rows_query"] = rows;
+  side["columns_fingerprint"] = cols;
+  side["matrix"] = mat;
+  side["H"] = H;
+  side["shared_macs"] = shared;
+  side["max_aps"] = o.max_aps;
+  side["fingerprint_position_m"] = {fp.position_map.x(), fp.position_map.y(), fp.position_map.z()};
+  side["colour_scale"] = {{"type", "viridis"}, {"min", 0}, {"max", hi}, {"unit", "log2(dB)"}};
+  return detail::publish(img, side, png_path, "correlation");
+}
+
+}  // namespace radiomap::render

@@ -1,0 +1,197 @@
+// The map's free space seen from above: from the map cloud (ray carving from the trajectory) or the OctoMap.
+#include <nanoflann.hpp>
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "radiomap/error.hpp"
+#include "radiomap/render/radio_map.hpp"
+
+namespace radiomap::render {
+namespace {
+
+// Height of the sensor near a map point: z of the nearest trajectory pose in xy (poses thinned to 0.5 m).
+class SensorHeight {
+ public:
+  explicit SensorHeight(const Trajectory& trajectory) {
+    if (trajectory.empty()) throw UsageError("free space: the trajectory is empty");
+    for (const auto& p : trajectory) {
+      const Eigen::Vector3d t = p.T_map_robot.translation();
+      if (!pts_.empty() && (t.head<2>() - pts_.back().head<2>()).norm() < 0.5) continue;
+      pts_.push_back(t);
+    }
+    tree_ = std::make_unique<Tree>(2, *this, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    tree_->buildIndex();
+  }
+  double at(double x, double y) const {
+    const double q[2] = {x, y};
+    unsigned int idx = 0;
+    double d2 = 0;
+    tree_->knnSearch(q, 1, &idx, &d2);
+    return pts_[idx].z();
+  }
+  const std::vector<Eigen::Vector3d>& points() const { return pts_; }
+
+  // nanoflann dataset adaptor
+  std::size_t kdtree_get_point_count() const { return pts_.size(); }
+  double kdtree_get_pt(std::size_t i, std::size_t dim) const { return pts_[i][static_cast<int>(dim)]; }
+  template <class B>
+  bool kdtree_get_bbox(B&) const {
+    return false;
+  }
+
+ private:
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, SensorHeight>, SensorHeight, 2>;
+  std::vector<Eigen::Vector3d> pts_;
+  std::unique_ptr<Tree> tree_;
+};
+
+GridGeometry bounds_geometry(double x0, double y0, double x1, double y1, double res) {
+  if (!(res > 0)) throw UsageError("free space: resolution_m must be > 0");
+  GridGeometry g;
+  g.resolution = res;
+  g.origin_x = std::floor(x0 / res) * res;
+  g.origin_y = std::floor(y0 / res) * res;
+  g.width = std::max(1, static_cast<int>(std::ceil((x1 - g.origin_x) / res)));
+  g.height = std::max(1, static_cast<int>(std::ceil((y1 - g.origin_y) / res)));
+  if (static_cast<double>(g.width) * g.height > 4.0e8)
+    throw UsageError("free space: a " + std::to_string(g.width) + "x" + std::to_string(g.height) +
+                     " grid is too large; use a coarser resolution");
+  return g;
+}
+
+}  // namespace
+
+FreeSpaceGrid free_space_from_cloud(const std::vector<Eigen::Vector3f>& map_cloud, const Trajectory& trajectory,
+                                    const FreeSpaceConfig& config) {
+  const SensorHeight height(trajectory);
+  // Extent: the trajectory grown by the carving range, clipped to the in-band cloud (grown by the margin).
+  double tx0 = 1e300, ty0 = 1e300, tx1 = -1e300, ty1 = -1e300;
+  for (const auto& p : height.points()) {
+    tx0 = std::min(tx0, p.x());
+    ty0 = std::min(ty0, p.y());
+    tx1 = std::max(tx1, p.x());
+    ty1 = std::max(ty1, p.y());
+  }
+  std::vector<Eigen::Vector2d> band;
+  band.reserve(map_cloud.size());
+  double cx0 = 1e300, cy0 = 1e300, cx1 = -1e300, cy1 = -1e300;
+  for (const auto& p : map_cloud) {
+    if (!p.allFinite()) continue;
+    const double zr = height.at(p.x(), p.y());
+    if (p.z() < zr - config.band_below_m || p.z() > zr + config.band_above_m) continue;
+    band.emplace_back(p.x(), p.y());
+    cx0 = std::min(cx0, double(p.x()));
+    cy0 = std::min(cy0, double(p.y()));
+    cx1 = std::max(cx1, double(p.x()));
+    cy1 = std::max(cy1, double(p.y()));
+  }
+  const double grow = config.max_range_m + config.margin_m;
+  double x0 = tx0 - grow, y0 = ty0 - grow, x1 = tx1 + grow, y1 = ty1 + grow;
+  if (!band.empty()) {
+    x0 = std::max(x0, std::min(cx0, tx0) - config.margin_m);
+    y0 = std::max(y0, std::min(cy0, ty0) - config.margin_m);
+    x1 = std::min(x1, std::max(cx1, tx1) + config.margin_m);
+    y1 = std::min(y1, std::max(cy1, ty1) + config.margin_m);
+  }
+  FreeSpaceGrid grid;
+  grid.geometry = bounds_geometry(x0, y0, x1, y1, config.resolution_m);
+  grid.cells.assign(grid.geometry.size(), CellState::Unknown);
+  grid.source = "map_cloud";
+  const auto& g = grid.geometry;
+
+  std::vector<std::uint8_t> occ(g.size(), 0);
+  for (const auto& p : band) {
+    const int i = g.col_of(p.x()), j = g.row_of(p.y());
+    if (g.contains(i, j)) occ[g.index(i, j)] = 1;
+  }
+  for (int it = 0; it < config.occupied_dilation; ++it) {
+    std::vector<std::uint8_t> grown = occ;
+    for (int j = 0; j < g.height; ++j)
+      for (int i = 0; i < g.width; ++i) {
+        if (!occ[g.index(i, j)]) continue;
+        for (int dj = -1; dj <= 1; ++dj)
+          for (int di = -1; di <= 1; ++di)
+            if (g.contains(i + di, j + dj)) grown[g.index(i + di, j + dj)] = 1;
+      }
+    occ.swap(grown);
+  }
+  for (std::size_t c = 0; c < g.size(); ++c)
+    if (occ[c]) grid.cells[c] = CellState::Occupied;
+
+  // Carve free space with rays from poses spaced pose_step_m along the trajectory.
+  const double step = 0.5 * g.resolution;
+  const int n_rays = std::max(8, config.rays);
+  double since = 1e300;
+  Eigen::Vector2d last(0, 0);
+  for (std::size_t k = 0; k < trajectory.size(); ++k) {
+    const Eigen::Vector2d o = trajectory[k].T_map_robot.translation().head<2>();
+    if (k > 0) since += (o - last).norm();
+    last = o;
+    if (since < config.pose_step_m && k + 1 != trajectory.size()) continue;
+    since = 0;
+    for (int r = 0; r < n_rays; ++r) {
+      const double a = 2.0 * M_PI * r / n_rays;
+      const double dx = std::cos(a), dy = std::sin(a);
+      for (double t = 0; t <= config.max_range_m; t += step) {
+        const int i = g.col_of(o.x() + t * dx), j = g.row_of(o.y() + t * dy);
+        if (!g.contains(i, j)) break;
+        CellState& c = grid.cells[g.index(i, j)];
+        if (c == CellState::Occupied) break;
+        c = CellState::Free;
+      }
+    }
+  }
+  return grid;
+}
+
+FreeSpaceGrid free_space_from_octomap(const std::string& bt_path, const Trajectory& trajectory,
+                                      const FreeSpaceConfig& config) {
+  if (!std::filesystem::is_regular_file(bt_path)) throw InputError(bt_path, "OctoMap file not found");
+  octomap::OcTree tree(0.1);
+  if (!tree.readBinary(bt_path)) throw InputError(bt_path, "not a readable binary OctoMap (.bt)");
+  const SensorHeight height(trajectory);
+  struct Leaf {
+    double x, y, half;
+    bool occupied;
+  };
+  std::vector<Leaf> leaves;
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    const double half = 0.5 * it.getSize();
+    const double x = it.getX(), y = it.getY(), z = it.getZ();
+    const double zr = height.at(x, y);
+    if (z + half < zr - config.band_below_m || z - half > zr + config.band_above_m) continue;
+    leaves.push_back({x, y, half, tree.isNodeOccupied(*it)});
+    x0 = std::min(x0, x - half);
+    y0 = std::min(y0, y - half);
+    x1 = std::max(x1, x + half);
+    y1 = std::max(y1, y + half);
+  }
+  if (leaves.empty()) throw InputError(bt_path, "no OctoMap leaf in the sensor-height band of the trajectory");
+  FreeSpaceGrid grid;
+  grid.geometry = bounds_geometry(x0 - config.margin_m, y0 - config.margin_m, x1 + config.margin_m,
+                                  y1 + config.margin_m, config.resolution_m);
+  grid.cells.assign(grid.geometry.size(), CellState::Unknown);
+  grid.source = "octomap";
+  const auto& g = grid.geometry;
+  for (int pass = 0; pass < 2; ++pass)  // free first, then occupied on top (occupied wins)
+    for (const auto& l : leaves) {
+      if (l.occupied != (pass == 1)) continue;
+      const int i0 = std::max(0, g.col_of(l.x - l.half + 0.5 * g.resolution));
+      const int i1 = std::min(g.width - 1, g.col_of(l.x + l.half - 0.5 * g.resolution));
+      const int j0 = std::max(0, g.row_of(l.y - l.half + 0.5 * g.resolution));
+      const int j1 = std::min(g.height - 1, g.row_of(l.y + l.half - 0.5 * g.resolution));
+      // a leaf smaller than a cell still marks the cell containing its centre
+      const int ia = std::min(i0, g.col_of(l.x)), ib = std::max(i1, g.col_of(l.x));
+      const int ja = std::min(j0, g.row_of(l.y)), jb = std::max(j1, g.row_of(l.y));
+      for (int j = std::max(0, ja); j <= std::min(g.height - 1, jb); ++j)
+        for (int i = std::max(0, ia); i <= std::min(g.width - 1, ib); ++i)
+          grid.cells[g.index(i, j)] = l.occupied ? CellState::Occupied : CellState::Free;
+    }
+  return grid;
+}
+
+}  // namespace radiomap::render

@@ -1,0 +1,235 @@
+#pragma once
+/// @file views.hpp
+/// The images of `radiomap render <kind>`: radio heatmaps, coverage gaps, 3D views, relocalization overlays and
+/// charts, each a PNG a person can read (title, axes in metres, scale bar, colour legend with units, north/axis
+/// marker) with a sidecar JSON beside it (`<name>.json` next to `<name>.png`: kind, what was drawn, parameters
+/// including the interpolation method and its parameters, data extent, colour scale). docs/render.md shows them.
+///
+/// Two layers of API:
+/// - Store overloads (`render_heatmap(store, ...)`): read what they need from a map store (maps::Store) and call
+///   the plain-data versions. They exist when radiomap_maps is built.
+/// - Plain-data versions (`render_heatmap(site, ...)`) take a SiteData, so tests and callers without a store can
+///   draw synthetic maps.
+///
+/// Contract of every render_* function:
+/// - Output: the PNG at png_path and its sidecar, both written to a temporary name in the same directory and
+///   renamed into place (a failure leaves nothing partial). Same inputs => byte-identical PNG and sidecar (no
+///   timestamps; timings are not recorded).
+/// - 2-D views (heatmaps, gaps, overlays, charts) are drawn with OpenCV; 3-D views with VTK through an
+///   OffscreenContext (OSMesa, DISPLAY ignored).
+/// - Throws UsageError on bad options (unknown AP, size out of range), InputError on malformed JSON documents
+///   (message names the file and the field), IoError when the output cannot be written.
+/// - Not thread-safe with respect to the same output path; otherwise calls are independent (the 3D view creates
+///   its own GL context on the calling thread).
+///
+/// JSON documents (written by the engine, read here; see docs/render.md):
+/// - a query: `{"gt_position":[x,y,z]?, "lidar_candidates":[{"keyframe":k,"position":[x,y,z],"score":f}..],
+///   "wifi_candidates":[{"fingerprint":k,"position":[..],"score":f}..], "fused":{"position":[..],"branch":s,
+///   "reason":s,"correct":b}, "registration":{"T_map_robot":[16 row-major],"converged":b,"fitness":f},
+///   "scan_file":s}`; every field but "fused" is optional.
+/// - an evaluation: `{"modes":{"lidar"|"wifi"|"fused":{"recall_at":[..],"rank_error":[{"rank","mean","std",
+///   "min","max"}..]}}, "queries":[query..]}`.
+/// A `*_json` argument is a file path, or the JSON text itself when its first non-blank character is '{'.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "radiomap/render/offscreen.hpp"
+#include "radiomap/render/radio_map.hpp"
+#include "radiomap/types.hpp"
+
+namespace radiomap::maps {
+class Store;
+}
+
+namespace radiomap::render {
+
+/// An access point drawn as a labelled marker.
+struct ApMarker {
+  Mac mac = 0;
+  std::string label;                                       ///< e.g. "mine-net 02:4f:1a:00:00:07"
+  Eigen::Vector3d position_map = Eigen::Vector3d::Zero();  ///< [m]
+};
+
+/// What the views draw, as plain data (a Store overload fills it from a store).
+struct SiteData {
+  std::string name;                        ///< shown in titles (e.g. the store's directory name)
+  FreeSpaceGrid free_space;                ///< top-down free space; empty cells => computed from map_cloud
+  std::vector<Eigen::Vector3f> map_cloud;  ///< [m] map frame
+  Trajectory trajectory;                   ///< survey trajectory
+  std::vector<Fingerprint> fingerprints;
+  std::vector<ApMarker> aps;               ///< APs with a valid estimated position
+};
+
+/// What a render call produced.
+struct ViewResult {
+  std::string kind;          ///< "heatmap", "gaps", "view3d", "overlay", "trajectory", "recall", "errors", ...
+  std::string png_path, sidecar_path;
+  int width = 0, height = 0; ///< [px]
+  Eigen::Vector2d extent_min = Eigen::Vector2d::Zero();  ///< [m] map extent drawn (2-D map views)
+  Eigen::Vector2d extent_max = Eigen::Vector2d::Zero();
+  std::string sidecar_json;  ///< the sidecar as written
+};
+
+enum class FreeSpaceSource { Auto, Octomap, MapCloud };
+
+/// Common look of the top-down map views.
+struct MapStyle {
+  std::string title;         ///< empty => a title naming the kind and the site
+  int min_map_px = 720;      ///< [px] the map panel's longer side is scaled up (integer factor) to at least this
+  int max_map_px = 4096;     ///< [px] ... and never beyond this (a cell may then be smaller than a pixel)
+  bool draw_cloud = false;   ///< every map-cloud point as a dark pixel (useful for 2-D scans; 3-D clouds cover all)
+  bool draw_trajectory = true;
+  bool draw_fingerprints = true;
+};
+
+struct HeatmapOptions {
+  RadioLayerConfig layer;                         ///< mode (default strongest), AP, threshold, interpolation
+  FreeSpaceSource free_space = FreeSpaceSource::Auto;
+  FreeSpaceConfig free_space_config;              ///< resolution_m (default 0.25 m/px) and the height band
+  double color_min_dbm = -95.0;                   ///< [dBm] colour scale of RSSI layers
+  double color_max_dbm = -35.0;                   ///< [dBm]
+  MapStyle style;
+};
+
+struct GapOptions {
+  GapConfig gaps;
+  FreeSpaceSource free_space = FreeSpaceSource::Auto;
+  FreeSpaceConfig free_space_config;
+  MapStyle style;
+};
+
+enum class CameraPreset { Top, Oblique, Follow };
+enum class ColorBy { Height, Rssi };
+CameraPreset camera_preset_from_string(const std::string& s);  ///< "top", "oblique", "follow"; else UsageError
+ColorBy color_by_from_string(const std::string& s);            ///< "height", "rssi"; else UsageError
+
+/// An explicit camera (overrides the preset): VTK conventions, map frame.
+struct Camera3D {
+  Eigen::Vector3d position = Eigen::Vector3d(0, 0, 10);  ///< [m]
+  Eigen::Vector3d focal_point = Eigen::Vector3d::Zero();  ///< [m]
+  Eigen::Vector3d view_up = Eigen::Vector3d::UnitY();
+  double view_angle_deg = 30.0;   ///< vertical field of view (perspective)
+  bool parallel = false;          ///< orthographic
+  double parallel_scale_m = 10.0; ///< [m] half the view's height (orthographic)
+  double near_m = 0.1, far_m = 1000.0;  ///< [m] clipping range
+};
+
+struct View3DOptions {
+  CameraPreset preset = CameraPreset::Oblique;
+  ColorBy color = ColorBy::Height;
+  std::string ap;                   ///< ColorBy::Rssi: MAC or SSID; empty = strongest AP at each point
+  int width = 1280, height = 720;   ///< [px]
+  double point_size_px = 2.0;
+  bool draw_trajectory = true;      ///< coloured by the strongest RSSI of the nearest fingerprint (in time)
+  bool draw_aps = true;             ///< labelled markers at the estimated AP positions
+  bool draw_annotations = true;     ///< title, colour bar, metric axes, axis marker
+  double follow_at = 0.5;           ///< Follow: where on the trajectory (0 = start, 1 = end)
+  double follow_back_m = 10.0;      ///< Follow: camera this far behind the robot
+  double follow_up_m = 4.0;         ///< Follow: ... and this far above it
+  std::optional<Camera3D> camera;   ///< explicit camera; overrides the preset
+  std::string title;
+  InterpolationConfig rssi_interpolation;  ///< ColorBy::Rssi: the radio raster used to colour the points
+  double rssi_resolution_m = 0.5;          ///< [m] its cell size
+  double color_min_dbm = -95.0, color_max_dbm = -35.0;
+};
+
+struct OverlayOptions {
+  int top_k = 10;                   ///< candidates drawn per branch
+  double margin_m = 15.0;           ///< [m] around the drawn items (0 = the whole site)
+  MapStyle style;
+};
+
+struct CorrelationOptions {
+  std::size_t max_aps = 20;         ///< strongest APs of each scan kept (rows/columns)
+  std::string title;
+};
+
+// ---- plain data in ------------------------------------------------------------------------------------------
+
+ViewResult render_heatmap(const SiteData& site, const HeatmapOptions& options, const std::string& png_path);
+/// Also lists the gaps (area [m^2], centroid, bounding box) in the sidecar under "gaps".
+ViewResult render_coverage_gaps(const SiteData& site, const GapOptions& options, const std::string& png_path);
+ViewResult render_3d_view(const SiteData& site, const View3DOptions& options, const std::string& png_path);
+/// The 3D view as an image (no file), and the camera that was used.
+Image render_3d_image(const SiteData& site, const View3DOptions& options, Camera3D* camera_used = nullptr);
+ViewResult render_query_overlay(const SiteData& site, const std::string& query_json, const std::string& png_path,
+                                const OverlayOptions& options = {});
+ViewResult render_eval_trajectory(const SiteData& site, const std::string& eval_json, const std::string& png_path,
+                                  const OverlayOptions& options = {});
+/// recall@N for N = 1..25 of the three modes (lidar, wifi, fused).
+ViewResult render_recall_chart(const std::string& eval_json, const std::string& png_path);
+/// Mean distance to ground truth per candidate rank, with min/max bars, for the three modes.
+ViewResult render_error_chart(const std::string& eval_json, const std::string& png_path);
+/// The paper's Wi-Fi correlation matrix between a query scan and a map fingerprint:
+/// C_ij = log2(-S_t,i - S_k,j) where MAC_t,i == MAC_k,j, else 0 (both scans' APs ordered by RSSI, strongest
+/// first, at most max_aps each); the sidecar holds the matrix and H = sum_ij C_ij.
+ViewResult render_correlation_matrix(const WifiScan& query, const Fingerprint& fingerprint,
+                                     const CorrelationOptions& options, const std::string& png_path);
+
+/// H = sum_ij C_ij of the paper's correlation (as above) between a scan and a fingerprint.
+double correlation_score(const WifiScan& query, const Fingerprint& fingerprint, std::size_t max_aps = 20);
+/// Index of the fingerprint with the largest correlation_score (ties: the lowest index). UsageError when empty.
+std::size_t best_correlated_fingerprint(const WifiScan& query, const std::vector<Fingerprint>& fingerprints,
+                                        std::size_t max_aps = 20);
+
+// ---- store in (defined when radiomap_maps is built) ---------------------------------------------------------
+
+/// What a view needs from a store. `free_space`: build the top-down grid (OctoMap if the store has one and
+/// source allows, else the map cloud); `cloud`: load the map cloud.
+SiteData site_from_store(const maps::Store& store, bool free_space, bool cloud, FreeSpaceSource source = FreeSpaceSource::Auto,
+                         const FreeSpaceConfig& config = {});
+
+ViewResult render_heatmap(const maps::Store& store, const HeatmapOptions& options, const std::string& png_path);
+ViewResult render_coverage_gaps(const maps::Store& store, const GapOptions& options, const std::string& png_path);
+ViewResult render_3d_view(const maps::Store& store, const View3DOptions& options, const std::string& png_path);
+ViewResult render_query_overlay(const maps::Store& store, const std::string& query_json,
+                                const std::string& png_path, const OverlayOptions& options = {});
+ViewResult render_eval_trajectory(const maps::Store& store, const std::string& eval_json,
+                                  const std::string& png_path, const OverlayOptions& options = {});
+/// Correlation of a query scan with the store's fingerprint `fingerprint_index`.
+ViewResult render_correlation_matrix(const maps::Store& store, const WifiScan& query, std::size_t fingerprint_index,
+                                     const CorrelationOptions& options, const std::string& png_path);
+
+// ---- the engine's JSON documents, parsed ---------------------------------------------------------------------
+
+struct CandidateDoc {
+  long index = -1;                   ///< keyframe or fingerprint index
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  double score = 0.0;
+};
+struct QueryDoc {
+  std::optional<Eigen::Vector3d> gt_position;
+  std::vector<CandidateDoc> lidar, wifi;
+  std::optional<Eigen::Vector3d> fused_position;
+  std::string fused_branch, fused_reason;
+  std::optional<bool> correct;
+  std::optional<Eigen::Matrix4d> T_map_robot;
+  bool registration_converged = false;
+  double registration_fitness = 0.0;
+  std::string scan_file;
+};
+struct ModeDoc {
+  std::vector<double> recall_at;     ///< recall@N, N = 1.. (fractions 0..1 or percent, as written)
+  struct RankError {
+    int rank = 0;
+    double mean = 0, std = 0, min = 0, max = 0;
+  };
+  std::vector<RankError> rank_error;
+};
+struct EvalDoc {
+  std::vector<std::pair<std::string, ModeDoc>> modes;  ///< in the order lidar, wifi, fused (those present)
+  std::vector<QueryDoc> queries;
+};
+/// Parse the documents; `source` names the input in errors. Throw InputError naming the field.
+QueryDoc parse_query_doc(const std::string& json_text, const std::string& source);
+EvalDoc parse_eval_doc(const std::string& json_text, const std::string& source);
+/// Reads `arg` as a file, or returns it when it is JSON text (first non-blank character '{').
+std::string json_argument_text(const std::string& arg, std::string* source_name = nullptr);
+
+/// The sidecar path of a PNG: "<dir>/<stem>.json".
+std::string sidecar_path_for(const std::string& png_path);
+
+}  // namespace radiomap::render

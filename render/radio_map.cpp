@@ -1,0 +1,603 @@
+// Radio rasters on the free-space grid: geodesic reach, IDW and GP interpolation, layers and coverage gaps.
+#include "radiomap/render/radio_map.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <queue>
+#include <utility>
+
+#include "radiomap/error.hpp"
+
+namespace radiomap::render {
+
+void GridGeometry::validate(const std::string& what) const {
+  if (!(resolution > 0.0) || !std::isfinite(resolution))
+    throw UsageError(what + ": grid resolution must be > 0 (got " + std::to_string(resolution) + ")");
+  if (width <= 0 || height <= 0)
+    throw UsageError(what + ": grid size must be positive (got " + std::to_string(width) + "x" +
+                     std::to_string(height) + ")");
+}
+
+std::size_t FreeSpaceGrid::free_count() const {
+  return static_cast<std::size_t>(std::count(cells.begin(), cells.end(), CellState::Free));
+}
+
+FreeSpaceGrid FreeSpaceGrid::filled(const GridGeometry& geometry, CellState state) {
+  geometry.validate("FreeSpaceGrid::filled");
+  FreeSpaceGrid g;
+  g.geometry = geometry;
+  g.cells.assign(geometry.size(), state);
+  g.source = "synthetic";
+  return g;
+}
+
+void FreeSpaceGrid::fill_rect(double x0, double y0, double x1, double y1, CellState state) {
+  for (int j = 0; j < geometry.height; ++j) {
+    const double y = geometry.cell_y(j);
+    if (y < y0 || y > y1) continue;
+    for (int i = 0; i < geometry.width; ++i) {
+      const double x = geometry.cell_x(i);
+      if (x >= x0 && x <= x1) cells[geometry.index(i, j)] = state;
+    }
+  }
+}
+
+float Raster::sample(double x, double y) const {
+  const int i = geometry.col_of(x), j = geometry.row_of(y);
+  if (!geometry.contains(i, j)) return NAN;
+  return at(i, j);
+}
+
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// GP covariance: squared exponential tapered by Wendland's C2 function of support c (covariance tapering:
+// the product of two positive-definite kernels is positive definite, and it reaches 0 smoothly at d = c, so the
+// truncation to the geodesic reach does not break K).
+//   k(d) = sf2 exp(-d^2 / (2 l^2)) (1 - d/c)^4 (4 d/c + 1)   for d < c, else 0
+inline double gp_kernel(double d, double sf2, double two_l2, double c) {
+  if (!(d < c)) return 0.0;
+  const double r = d / c, t = 1.0 - r;
+  return sf2 * std::exp(-d * d / two_l2) * (t * t) * (t * t) * (4.0 * r + 1.0);
+}
+
+struct Move {
+  int dx, dy;
+  float cost;  // [cells]
+  // cells (relative) the segment crosses besides the two end cells; must all be free
+  int n_req;
+  int req[2][2];
+};
+
+// 16-connected neighbourhood: 4 axial, 4 diagonal, 8 knight moves. A move is allowed only when the cells its
+// segment passes through are free, so no path cuts a wall's corner.
+std::vector<Move> make_moves() {
+  std::vector<Move> m;
+  const float s2 = std::sqrt(2.0f), s5 = std::sqrt(5.0f);
+  for (int sx : {-1, 1}) {
+    m.push_back({sx, 0, 1.0f, 0, {{0, 0}, {0, 0}}});
+    m.push_back({0, sx, 1.0f, 0, {{0, 0}, {0, 0}}});
+  }
+  for (int sx : {-1, 1})
+    for (int sy : {-1, 1}) {
+      m.push_back({sx, sy, s2, 2, {{sx, 0}, {0, sy}}});
+      m.push_back({2 * sx, sy, s5, 2, {{sx, 0}, {sx, sy}}});
+      m.push_back({sx, 2 * sy, s5, 2, {{0, sy}, {sx, sy}}});
+    }
+  return m;
+}
+
+const std::vector<Move>& moves() {
+  static const std::vector<Move> m = make_moves();
+  return m;
+}
+
+// The free cell nearest to p within snap_m, with the distance [m] from p to its centre; -1 when none.
+long nearest_free_cell(const FreeSpaceGrid& grid, const Eigen::Vector2d& p, double snap_m, double& offset_m) {
+  const auto& g = grid.geometry;
+  const int ci = g.col_of(p.x()), cj = g.row_of(p.y());
+  if (grid.is_free(ci, cj)) {
+    offset_m = std::hypot(p.x() - g.cell_x(ci), p.y() - g.cell_y(cj));
+    return static_cast<long>(g.index(ci, cj));
+  }
+  const int r = static_cast<int>(std::ceil(snap_m / g.resolution));
+  long best = -1;
+  double best_d = snap_m;
+  for (int j = cj - r; j <= cj + r; ++j)
+    for (int i = ci - r; i <= ci + r; ++i) {
+      if (!grid.is_free(i, j)) continue;
+      const double d = std::hypot(p.x() - g.cell_x(i), p.y() - g.cell_y(j));
+      if (d <= best_d && (best < 0 || d < best_d)) {
+        best_d = d;
+        best = static_cast<long>(g.index(i, j));
+      }
+    }
+  offset_m = best_d;
+  return best;
+}
+
+// Dijkstra over free cells from several (cell, initial distance [m]) seeds, bounded by max_m.
+// dist must be pre-filled with kInf; every cell it sets is appended to touched (when non-null).
+void dijkstra(const FreeSpaceGrid& grid, const std::vector<std::pair<long, float>>& seeds, double max_m,
+              std::vector<float>& dist, std::vector<std::uint32_t>* touched) {
+  const auto& g = grid.geometry;
+  const float res = static_cast<float>(g.resolution);
+  using Item = std::pair<float, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  for (const auto& [cell, d0] : seeds) {
+    if (cell < 0 || d0 > max_m) continue;
+    if (d0 < dist[cell]) {
+      if (dist[cell] == kInf && touched) touched->push_back(static_cast<std::uint32_t>(cell));
+      dist[cell] = d0;
+      open.push({d0, static_cast<std::uint32_t>(cell)});
+    }
+  }
+  const auto& mv = moves();
+  while (!open.empty()) {
+    const auto [d, c] = open.top();
+    open.pop();
+    if (d > dist[c]) continue;
+    const int i = static_cast<int>(c % g.width), j = static_cast<int>(c / g.width);
+    for (const Move& m : mv) {
+      const int ni = i + m.dx, nj = j + m.dy;
+      if (!grid.is_free(ni, nj)) continue;
+      bool ok = true;
+      for (int r = 0; r < m.n_req && ok; ++r) ok = grid.is_free(i + m.req[r][0], j + m.req[r][1]);
+      if (!ok) continue;
+      const float nd = d + m.cost * res;
+      if (nd > max_m) continue;
+      const std::size_t n = g.index(ni, nj);
+      if (nd < dist[n]) {
+        if (dist[n] == kInf && touched) touched->push_back(static_cast<std::uint32_t>(n));
+        dist[n] = nd;
+        open.push({nd, static_cast<std::uint32_t>(n)});
+      }
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<float> geodesic_distance(const FreeSpaceGrid& grid, const std::vector<Eigen::Vector2d>& seeds,
+                                     double max_distance_m, double snap_m) {
+  grid.geometry.validate("geodesic_distance");
+  std::vector<float> dist(grid.geometry.size(), kInf);
+  std::vector<std::pair<long, float>> s;
+  for (const auto& p : seeds) {
+    double off = 0;
+    const long c = nearest_free_cell(grid, p, snap_m, off);
+    if (c >= 0) s.push_back({c, static_cast<float>(off)});
+  }
+  dijkstra(grid, s, max_distance_m, dist, nullptr);
+  return dist;
+}
+
+std::string to_string(InterpolationMethod m) { return m == InterpolationMethod::Idw ? "idw" : "gp"; }
+
+InterpolationMethod interpolation_method_from_string(const std::string& s) {
+  if (s == "idw") return InterpolationMethod::Idw;
+  if (s == "gp" || s == "kriging") return InterpolationMethod::Gp;
+  throw UsageError("interpolation method '" + s + "': expected idw or gp");
+}
+
+RadioSamples RadioSamples::from_fingerprints(const std::vector<Fingerprint>& fingerprints) {
+  RadioSamples out;
+  std::map<Mac, std::string> ssid;
+  for (const auto& fp : fingerprints)
+    for (const auto& r : fp.readings) {
+      auto& s = ssid[r.mac];
+      if (s.empty()) s = r.ssid;
+    }
+  for (const auto& [mac, s] : ssid) {
+    out.macs.push_back(mac);
+    out.ssids.push_back(s);
+  }
+  out.rssi.assign(out.macs.size(), std::vector<float>(fingerprints.size(), NAN));
+  for (std::size_t k = 0; k < fingerprints.size(); ++k) {
+    out.positions.emplace_back(fingerprints[k].position_map.x(), fingerprints[k].position_map.y());
+    for (const auto& r : fingerprints[k].readings) {
+      const int a = out.find(r.mac);
+      float& v = out.rssi[a][k];
+      v = std::isnan(v) ? static_cast<float>(r.rssi_dbm) : std::max(v, static_cast<float>(r.rssi_dbm));
+    }
+  }
+  return out;
+}
+
+int RadioSamples::find(Mac mac) const {
+  const auto it = std::lower_bound(macs.begin(), macs.end(), mac);
+  return it != macs.end() && *it == mac ? static_cast<int>(it - macs.begin()) : -1;
+}
+
+RadioInterpolator::RadioInterpolator(const FreeSpaceGrid& grid, const RadioSamples& samples,
+                                     const InterpolationConfig& config)
+    : grid_(&grid), samples_(&samples), config_(config) {
+  const auto& g = grid.geometry;
+  g.validate("RadioInterpolator");
+  if (!(config.max_distance_m > 0)) throw UsageError("interpolation: max_distance_m must be > 0");
+  if (!(config.idw_power > 0) || !(config.idw_min_distance_m > 0))
+    throw UsageError("interpolation: idw_power and idw_min_distance_m must be > 0");
+  if (!(config.gp_length_scale_m > 0) || !(config.gp_signal_sigma_db > 0) || !(config.gp_noise_sigma_db >= 0))
+    throw UsageError("interpolation: gp_length_scale_m and gp_signal_sigma_db must be > 0, noise >= 0");
+
+  // Geodesic reach of each fingerprint.
+  std::vector<float> dist(g.size(), kInf);
+  std::vector<long> sample_cell(samples.positions.size(), -1);
+  sample_used_.assign(samples.positions.size(), -1);
+  reached_.assign(g.size(), 0);
+  for (std::size_t s = 0; s < samples.positions.size(); ++s) {
+    double off = 0;
+    const long c = nearest_free_cell(grid, samples.positions[s], config.snap_m, off);
+    if (c < 0) {
+      ++result_.samples_dropped;
+      continue;
+    }
+    Reach r;
+    dijkstra(grid, {{c, static_cast<float>(off)}}, config.max_distance_m, dist, &r.cells);
+    std::sort(r.cells.begin(), r.cells.end());
+    r.dist.reserve(r.cells.size());
+    for (auto cell : r.cells) {
+      r.dist.push_back(dist[cell]);
+      dist[cell] = kInf;
+      reached_[cell] = 1;
+    }
+    sample_cell[s] = c;
+    sample_used_[s] = static_cast<int>(reach_.size());
+    reach_.push_back(std::move(r));
+  }
+  result_.samples_used = reach_.size();
+  result_.cells_reached = static_cast<std::size_t>(std::count(reached_.begin(), reached_.end(), 1));
+
+  if (config.method == InterpolationMethod::Idw) {
+    idw_den_.assign(g.size(), 0.0f);
+    for (const auto& r : reach_)
+      for (std::size_t k = 0; k < r.cells.size(); ++k)
+        idw_den_[r.cells[k]] += static_cast<float>(
+            1.0 / std::pow(std::max<double>(r.dist[k], config.idw_min_distance_m), config.idw_power));
+    return;
+  }
+
+  // GP: K_ij = k(d_ij) between used fingerprints (geodesic, symmetrised), factorised once.
+  const std::size_t n = reach_.size();
+  std::vector<long> used_cell;
+  for (std::size_t s = 0; s < sample_cell.size(); ++s)
+    if (sample_used_[s] >= 0) used_cell.push_back(sample_cell[s]);
+  Eigen::MatrixXd D = Eigen::MatrixXd::Constant(n, n, std::numeric_limits<double>::infinity());
+  for (std::size_t a = 0; a < n; ++a) {
+    const auto& r = reach_[a];
+    for (std::size_t k = 0; k < r.cells.size(); ++k) dist[r.cells[k]] = r.dist[k];
+    for (std::size_t b = 0; b < n; ++b) D(a, b) = dist[used_cell[b]];
+    for (auto cell : r.cells) dist[cell] = kInf;
+  }
+  const double l2 = 2.0 * config.gp_length_scale_m * config.gp_length_scale_m;
+  const double sf2 = config.gp_signal_sigma_db * config.gp_signal_sigma_db;
+  Eigen::MatrixXd K(n, n);
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = 0; b < n; ++b) {
+      const double dab = D(a, b), dba = D(b, a);
+      const double d = std::isfinite(dab) && std::isfinite(dba) ? 0.5 * (dab + dba) : std::min(dab, dba);
+      K(a, b) = gp_kernel(d, sf2, l2, config.max_distance_m);
+    }
+  const double sn2 = config.gp_noise_sigma_db * config.gp_noise_sigma_db;
+  double jitter = 0.0;
+  for (int attempt = 0; attempt < 12; ++attempt) {
+    Eigen::MatrixXd A = K;
+    A.diagonal().array() += sn2 + jitter;
+    Eigen::LLT<Eigen::MatrixXd> llt(A);
+    if (llt.info() == Eigen::Success) {
+      gp_chol_ = llt.matrixL();
+      result_.gp_jitter = jitter;
+      return;
+    }
+    jitter = jitter == 0.0 ? 1e-6 * sf2 : jitter * 10.0;
+  }
+  throw Error("GP interpolation: the kernel matrix of " + std::to_string(n) +
+              " fingerprints is not positive definite even with jitter; use --method idw");
+}
+
+Raster RadioInterpolator::interpolate_ap(std::size_t ap) const {
+  if (ap >= samples_->macs.size()) throw UsageError("interpolate_ap: AP index out of range");
+  const auto& g = grid_->geometry;
+  const auto& values = samples_->rssi[ap];
+  const float floor_dbm = static_cast<float>(config_.missing_rssi_dbm);
+  Raster out;
+  out.geometry = g;
+  out.values.assign(g.size(), NAN);
+  std::vector<float> acc(g.size(), 0.0f);
+
+  if (config_.method == InterpolationMethod::Idw) {
+    // v = floor + sum_{heard} w_i (s_i - floor) / sum_i w_i  (not heard: s_i = floor, contributes 0)
+    for (std::size_t s = 0; s < values.size(); ++s) {
+      if (sample_used_[s] < 0 || std::isnan(values[s])) continue;
+      const auto& r = reach_[sample_used_[s]];
+      const float ds = values[s] - floor_dbm;
+      for (std::size_t k = 0; k < r.cells.size(); ++k)
+        acc[r.cells[k]] += ds / static_cast<float>(std::pow(
+                                    std::max<double>(r.dist[k], config_.idw_min_distance_m), config_.idw_power));
+    }
+    for (std::size_t c = 0; c < g.size(); ++c)
+      if (reached_[c]) out.values[c] = floor_dbm + acc[c] / idw_den_[c];
+    return out;
+  }
+
+  // GP: alpha = (K + sn^2 I)^-1 (s - mu); v(c) = mu + sum_i k(d_ic) alpha_i.
+  const std::size_t n = reach_.size();
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(n);
+  bool any = false;
+  for (std::size_t s = 0; s < values.size(); ++s)
+    if (sample_used_[s] >= 0 && !std::isnan(values[s])) {
+      y(sample_used_[s]) = values[s] - config_.missing_rssi_dbm;
+      any = true;
+    }
+  if (any) {
+    const auto L = gp_chol_.triangularView<Eigen::Lower>();
+    Eigen::VectorXd alpha = L.solve(y);
+    L.transpose().solveInPlace(alpha);
+    const double l2 = 2.0 * config_.gp_length_scale_m * config_.gp_length_scale_m;
+    const double sf2 = config_.gp_signal_sigma_db * config_.gp_signal_sigma_db;
+    const double amax = alpha.cwiseAbs().maxCoeff();
+    for (std::size_t a = 0; a < n; ++a) {
+      if (std::abs(alpha(a)) <= 1e-9 * amax) continue;  // contributes < 1e-9 of the largest term
+      const auto& r = reach_[a];
+      for (std::size_t k = 0; k < r.cells.size(); ++k) {
+        const double d = r.dist[k];
+        acc[r.cells[k]] += static_cast<float>(gp_kernel(d, sf2, l2, config_.max_distance_m) * alpha(a));
+      }
+    }
+  }
+  for (std::size_t c = 0; c < g.size(); ++c)
+    if (reached_[c]) out.values[c] = floor_dbm + acc[c];
+  return out;
+}
+
+std::string to_string(HeatmapMode m) {
+  switch (m) {
+    case HeatmapMode::Ap: return "ap";
+    case HeatmapMode::Strongest: return "strongest";
+    case HeatmapMode::Second: return "second";
+    case HeatmapMode::Count: return "count";
+    case HeatmapMode::Coverage: return "coverage";
+  }
+  return "?";
+}
+
+HeatmapMode heatmap_mode_from_string(const std::string& s) {
+  if (s == "ap") return HeatmapMode::Ap;
+  if (s == "strongest") return HeatmapMode::Strongest;
+  if (s == "second") return HeatmapMode::Second;
+  if (s == "count") return HeatmapMode::Count;
+  if (s == "coverage") return HeatmapMode::Coverage;
+  throw UsageError("heatmap mode '" + s + "': expected ap, strongest, second, count or coverage");
+}
+
+namespace {
+
+int resolve_ap(const RadioSamples& samples, const std::string& ap) {
+  Mac mac = 0;
+  if (parse_mac(ap, mac)) {
+    const int a = samples.find(mac);
+    if (a < 0) throw UsageError("AP " + ap + " is not heard in any fingerprint");
+    return a;
+  }
+  int best = -1;
+  float best_rssi = -1e9f;
+  for (std::size_t a = 0; a < samples.macs.size(); ++a) {
+    if (samples.ssids[a] != ap) continue;
+    float m = -1e9f;
+    for (float v : samples.rssi[a])
+      if (!std::isnan(v)) m = std::max(m, v);
+    if (best < 0 || m > best_rssi) {
+      best = static_cast<int>(a);
+      best_rssi = m;
+    }
+  }
+  if (best < 0) throw UsageError("AP '" + ap + "': no MAC or SSID of that name in the fingerprints");
+  return best;
+}
+
+std::size_t times_heard(const RadioSamples& s, std::size_t a) {
+  std::size_t n = 0;
+  for (float v : s.rssi[a]) n += !std::isnan(v);
+  return n;
+}
+
+struct Accumulated {
+  std::vector<float> max1, max2, count;
+  std::vector<Mac> aps;
+};
+
+// One pass over the APs: strongest, second strongest and the number of APs at or above count_dbm, per cell.
+Accumulated accumulate(const RadioInterpolator& interp, const RadioSamples& samples, std::size_t min_heard,
+                       double count_dbm) {
+  const auto& g = interp.geometry();
+  Accumulated acc;
+  acc.max1.assign(g.size(), -kInf);
+  acc.max2.assign(g.size(), -kInf);
+  acc.count.assign(g.size(), 0.0f);
+  for (std::size_t a = 0; a < samples.macs.size(); ++a) {
+    if (times_heard(samples, a) < std::max<std::size_t>(min_heard, 1)) continue;
+    acc.aps.push_back(samples.macs[a]);
+    const Raster r = interp.interpolate_ap(a);
+    for (std::size_t c = 0; c < g.size(); ++c) {
+      const float v = r.values[c];
+      if (std::isnan(v)) continue;
+      if (v > acc.max1[c]) {
+        acc.max2[c] = acc.max1[c];
+        acc.max1[c] = v;
+      } else if (v > acc.max2[c]) {
+        acc.max2[c] = v;
+      }
+      if (v >= count_dbm) acc.count[c] += 1.0f;
+    }
+  }
+  const auto& reached = interp.reached();
+  const float floor_dbm = static_cast<float>(interp.config().missing_rssi_dbm);
+  for (std::size_t c = 0; c < g.size(); ++c) {
+    if (!reached[c]) {
+      acc.max1[c] = acc.max2[c] = acc.count[c] = NAN;
+      continue;
+    }
+    if (acc.max1[c] == -kInf) acc.max1[c] = floor_dbm;
+    if (acc.max2[c] == -kInf) acc.max2[c] = floor_dbm;
+  }
+  return acc;
+}
+
+void finish(RadioLayerResult& res, const FreeSpaceGrid& grid) {
+  res.cells_free = grid.free_count();
+  res.cells_interpolated = 0;
+  for (float v : res.raster.values) {
+    if (std::isnan(v)) continue;
+    ++res.cells_interpolated;
+    if (std::isnan(res.value_min) || v < res.value_min) res.value_min = v;
+    if (std::isnan(res.value_max) || v > res.value_max) res.value_max = v;
+  }
+}
+
+}  // namespace
+
+RadioLayerResult compute_radio_layer(const FreeSpaceGrid& grid, const RadioSamples& samples,
+                                     const RadioLayerConfig& config) {
+  if (grid.free_count() == 0) throw UsageError("radio layer: the free-space grid has no free cell");
+  const RadioInterpolator interp(grid, samples, config.interpolation);
+  RadioLayerResult res;
+  res.interpolation = interp.result();
+  res.raster.geometry = grid.geometry;
+  if (config.mode == HeatmapMode::Ap) {
+    const int a = resolve_ap(samples, config.ap);
+    res.raster = interp.interpolate_ap(static_cast<std::size_t>(a));
+    res.aps_used = {samples.macs[a]};
+    res.ap_label = (samples.ssids[a].empty() ? std::string("<hidden>") : samples.ssids[a]) + " (" +
+                   format_mac(samples.macs[a]) + ")";
+    res.quantity = "rssi";
+    res.unit = "dBm";
+    finish(res, grid);
+    return res;
+  }
+  Accumulated acc = accumulate(interp, samples, config.min_times_heard, config.threshold_dbm);
+  res.aps_used = acc.aps;
+  switch (config.mode) {
+    case HeatmapMode::Strongest:
+      res.raster.values = std::move(acc.max1);
+      res.quantity = "rssi";
+      res.unit = "dBm";
+      break;
+    case HeatmapMode::Second:
+      res.raster.values = std::move(acc.max2);
+      res.quantity = "rssi";
+      res.unit = "dBm";
+      break;
+    case HeatmapMode::Count:
+      res.raster.values = std::move(acc.count);
+      res.quantity = "ap_count";
+      res.unit = "APs";
+      break;
+    case HeatmapMode::Coverage:
+      res.raster.values = std::move(acc.max1);
+      for (float& v : res.raster.values)
+        if (!std::isnan(v)) v = v >= config.threshold_dbm ? 1.0f : 0.0f;
+      res.quantity = "coverage";
+      res.unit = "";
+      break;
+    case HeatmapMode::Ap: break;
+  }
+  finish(res, grid);
+  return res;
+}
+
+GapResult find_coverage_gaps(const FreeSpaceGrid& grid, const RadioSamples& samples, const GapConfig& config) {
+  const auto& g = grid.geometry;
+  g.validate("find_coverage_gaps");
+  GapResult out;
+  out.geometry = g;
+  out.mask.assign(g.size(), 0);
+  const double cell_area = g.resolution * g.resolution;
+  out.free_area_m2 = static_cast<double>(grid.free_count()) * cell_area;
+
+  std::vector<std::uint8_t> far(g.size(), 0), weak(g.size(), 0), few(g.size(), 0);
+  if (config.max_fingerprint_distance_m > 0) {
+    const auto d = geodesic_distance(grid, samples.positions, config.max_fingerprint_distance_m * 1.5,
+                                     config.radio.interpolation.snap_m);
+    for (std::size_t c = 0; c < g.size(); ++c)
+      far[c] = grid.cells[c] == CellState::Free && !(d[c] <= config.max_fingerprint_distance_m);
+  }
+  const bool use_rssi = !std::isnan(config.min_rssi_dbm);
+  if ((use_rssi || config.min_aps > 0) && !samples.positions.empty()) {
+    const RadioInterpolator interp(grid, samples, config.radio.interpolation);
+    Accumulated acc = accumulate(interp, samples, config.radio.min_times_heard, config.count_rssi_dbm);
+    for (std::size_t c = 0; c < g.size(); ++c) {
+      if (grid.cells[c] != CellState::Free) continue;
+      weak[c] = use_rssi && !(acc.max1[c] >= config.min_rssi_dbm);
+      few[c] = config.min_aps > 0 && !(acc.count[c] >= config.min_aps);
+    }
+    out.strongest.raster.geometry = g;
+    out.strongest.raster.values = std::move(acc.max1);
+    out.strongest.aps_used = acc.aps;
+    out.strongest.interpolation = interp.result();
+    out.strongest.quantity = "rssi";
+    out.strongest.unit = "dBm";
+    finish(out.strongest, grid);
+  } else if (use_rssi || config.min_aps > 0) {
+    for (std::size_t c = 0; c < g.size(); ++c)
+      weak[c] = few[c] = grid.cells[c] == CellState::Free;
+  }
+  for (std::size_t c = 0; c < g.size(); ++c) out.mask[c] = far[c] || weak[c] || few[c];
+
+  // 8-connected components, scanned in row-major order.
+  std::vector<std::uint8_t> seen(g.size(), 0);
+  std::vector<std::uint32_t> stack;
+  for (std::size_t start = 0; start < g.size(); ++start) {
+    if (!out.mask[start] || seen[start]) continue;
+    Gap gap;
+    double sx = 0, sy = 0;
+    int imin = g.width, imax = -1, jmin = g.height, jmax = -1;
+    stack.assign(1, static_cast<std::uint32_t>(start));
+    seen[start] = 1;
+    while (!stack.empty()) {
+      const std::uint32_t c = stack.back();
+      stack.pop_back();
+      const int i = static_cast<int>(c % g.width), j = static_cast<int>(c / g.width);
+      ++gap.cells;
+      gap.cells_far += far[c];
+      gap.cells_weak += weak[c];
+      gap.cells_few_aps += few[c];
+      sx += g.cell_x(i);
+      sy += g.cell_y(j);
+      imin = std::min(imin, i);
+      imax = std::max(imax, i);
+      jmin = std::min(jmin, j);
+      jmax = std::max(jmax, j);
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const int ni = i + di, nj = j + dj;
+          if (!g.contains(ni, nj)) continue;
+          const std::size_t n = g.index(ni, nj);
+          if (out.mask[n] && !seen[n]) {
+            seen[n] = 1;
+            stack.push_back(static_cast<std::uint32_t>(n));
+          }
+        }
+    }
+    gap.area_m2 = static_cast<double>(gap.cells) * cell_area;
+    if (gap.area_m2 < config.min_area_m2) {
+      ++out.unlisted_small;
+      continue;
+    }
+    gap.centroid = {sx / gap.cells, sy / gap.cells};
+    gap.min = {g.origin_x + imin * g.resolution, g.origin_y + jmin * g.resolution};
+    gap.max = {g.origin_x + (imax + 1) * g.resolution, g.origin_y + (jmax + 1) * g.resolution};
+    out.gap_area_m2 += gap.area_m2;
+    out.gaps.push_back(gap);
+  }
+  std::stable_sort(out.gaps.begin(), out.gaps.end(), [](const Gap& a, const Gap& b) {
+    if (a.cells != b.cells) return a.cells > b.cells;
+    if (a.centroid.x() != b.centroid.x()) return a.centroid.x() < b.centroid.x();
+    return a.centroid.y() < b.centroid.y();
+  });
+  return out;
+}
+
+}  // namespace radiomap::render

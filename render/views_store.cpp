@@ -1,0 +1,76 @@
+// The Store overloads of the views: read what a view needs from a map store, then draw from plain data.
+#include <filesystem>
+
+#include "radiomap/error.hpp"
+#include "radiomap/maps/store.hpp"
+#include "radiomap/render/views.hpp"
+
+namespace radiomap::render {
+
+SiteData site_from_store(const maps::Store& store, bool free_space, bool cloud, FreeSpaceSource source,
+                         const FreeSpaceConfig& config) {
+  SiteData site;
+  std::filesystem::path dir(store.dir());
+  if (dir.filename().empty()) dir = dir.parent_path();
+  site.name = dir.filename().string();
+  site.trajectory = store.trajectory();
+  site.fingerprints = store.fingerprints();
+  for (const auto& ap : store.aps()) {
+    if (!ap.position_valid) continue;
+    ApMarker m;
+    m.mac = ap.mac;
+    m.label = (ap.ssid.empty() ? std::string("<hidden>") : ap.ssid) + " " + format_mac(ap.mac);
+    m.position_map = ap.position_map;
+    site.aps.push_back(m);
+  }
+  bool has_octomap = false;
+  for (const auto& l : store.layers()) has_octomap |= l.name == "octomap";
+  const bool use_octomap =
+      free_space && (source == FreeSpaceSource::Octomap || (source == FreeSpaceSource::Auto && has_octomap));
+  if (source == FreeSpaceSource::Octomap && !has_octomap)
+    throw InputError(store.dir(), 0, "layers", "the store has no octomap layer (use --free-space cloud)");
+  if (cloud || (free_space && !use_octomap)) site.map_cloud = store.load_map_cloud();
+  if (use_octomap)
+    site.free_space = free_space_from_octomap(store.octomap_path(), site.trajectory, config);
+  else if (free_space)
+    site.free_space = free_space_from_cloud(site.map_cloud, site.trajectory, config);
+  return site;
+}
+
+ViewResult render_heatmap(const maps::Store& store, const HeatmapOptions& o, const std::string& png_path) {
+  return render_heatmap(site_from_store(store, true, o.style.draw_cloud, o.free_space, o.free_space_config), o,
+                        png_path);
+}
+
+ViewResult render_coverage_gaps(const maps::Store& store, const GapOptions& o, const std::string& png_path) {
+  return render_coverage_gaps(site_from_store(store, true, o.style.draw_cloud, o.free_space, o.free_space_config), o,
+                              png_path);
+}
+
+ViewResult render_3d_view(const maps::Store& store, const View3DOptions& o, const std::string& png_path) {
+  FreeSpaceConfig fc;
+  fc.resolution_m = o.rssi_resolution_m;
+  return render_3d_view(site_from_store(store, o.color == ColorBy::Rssi, true, FreeSpaceSource::Auto, fc), o,
+                        png_path);
+}
+
+ViewResult render_query_overlay(const maps::Store& store, const std::string& query_json, const std::string& png_path,
+                                const OverlayOptions& o) {
+  return render_query_overlay(site_from_store(store, true, o.style.draw_cloud), query_json, png_path, o);
+}
+
+ViewResult render_eval_trajectory(const maps::Store& store, const std::string& eval_json,
+                                  const std::string& png_path, const OverlayOptions& o) {
+  return render_eval_trajectory(site_from_store(store, true, o.style.draw_cloud), eval_json, png_path, o);
+}
+
+ViewResult render_correlation_matrix(const maps::Store& store, const WifiScan& query, std::size_t fingerprint_index,
+                                     const CorrelationOptions& o, const std::string& png_path) {
+  const auto& fps = store.fingerprints();
+  if (fingerprint_index >= fps.size())
+    throw UsageError("correlation: fingerprint " + std::to_string(fingerprint_index) + " out of range (the store has " +
+                     std::to_string(fps.size()) + ")");
+  return render_correlation_matrix(query, fps[fingerprint_index], o, png_path);
+}
+
+}  // namespace radiomap::render

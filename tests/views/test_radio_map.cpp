@@ -1,0 +1,274 @@
+// Radio rasters on plain data against analytic references: the log-distance model, walls, gap areas.
+#include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+
+#include <cmath>
+
+#include "fixtures.hpp"
+#include "radiomap/error.hpp"
+
+using namespace fixtures;
+
+namespace {
+const Mac kAp = 0x024f1a000007ULL;
+const Eigen::Vector2d kApPos(10.0, 6.0);
+
+RadioLayerConfig ap_layer(InterpolationMethod m) {
+  RadioLayerConfig c;
+  c.mode = HeatmapMode::Ap;
+  c.ap = format_mac(kAp);
+  c.interpolation.method = m;
+  return c;
+}
+}  // namespace
+
+TEST(Geodesic, OpenSpaceMatchesEuclideanWithinThreePercent) {
+  const FreeSpaceGrid g = room(20, 20, 0.25);
+  const auto d = geodesic_distance(g, {{10.125, 10.125}});
+  for (auto [x, y] : {std::pair{18.125, 10.125}, {16.125, 16.125}, {18.125, 14.125}, {2.125, 7.125}, {13.125, 1.125}}) {
+    const double truth = std::hypot(x - 10.125, y - 10.125);
+    const float got = d[g.geometry.index(g.geometry.col_of(x), g.geometry.row_of(y))];
+    EXPECT_GE(got, truth - 1e-4) << x << "," << y;
+    EXPECT_LE(got, 1.03 * truth)
+        << x << "," << y;
+  }
+}
+
+TEST(Geodesic, GoesAroundAWall) {
+  FreeSpaceGrid g = room(20, 10, 0.25);
+  g.fill_rect(9.8, 0, 10.2, 8.0, CellState::Occupied);  // wall at x = 10 with an opening for y in (8, 10)
+  const auto d = geodesic_distance(g, {{5.125, 1.125}});
+  const double x = 15.125, y = 1.125;
+  // Shortest path: to the wall's top end (10, 8) and down again.
+  const double via = std::hypot(10.0 - 5.125, 8.0 - 1.125) + std::hypot(x - 10.0, 8.0 - y);
+  const float got = d[g.geometry.index(g.geometry.col_of(x), g.geometry.row_of(y))];
+  EXPECT_GT(got, 0.97 * via);
+  EXPECT_LT(got, 1.05 * via);
+}
+
+// A single AP in an empty room: the interpolated raster matches the log-distance model.
+class SingleAp : public ::testing::TestWithParam<InterpolationMethod> {};
+
+TEST_P(SingleAp, RasterMatchesLogDistanceModel) {
+  const FreeSpaceGrid g = room(20, 12, 0.25);
+  const auto fps = grid_survey(0.5, 0.5, 19.5, 11.5, 1.0, kApPos);
+  const auto samples = RadioSamples::from_fingerprints(fps);
+  const auto layer = compute_radio_layer(g, samples, ap_layer(GetParam()));
+  EXPECT_EQ(layer.cells_interpolated, g.free_count());
+  double worst = 0;
+  for (auto [x, y] : {std::pair{14.0, 9.0}, {4.0, 3.0}, {16.0, 2.0}, {10.0, 10.0}, {2.0, 9.5}, {13.0, 6.0}}) {
+    const double model = log_distance((Eigen::Vector2d(x, y) - kApPos).norm());
+    const double got = layer.raster.sample(x, y);
+    worst = std::max(worst, std::abs(got - model));
+    // 2 dB: both methods smooth the log-distance peak a little (measured worst: IDW 0.5 dB, GP 1.5 dB).
+    EXPECT_NEAR(got, model, 2.0) << "at (" << x << ", " << y << ") method " << to_string(GetParam());
+  }
+  RecordProperty("worst_error_db", std::to_string(worst));
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, SingleAp, ::testing::Values(InterpolationMethod::Idw, InterpolationMethod::Gp),
+                         [](const auto& tp) { return to_string(tp.param); });
+
+// A wall: cells behind it are never interpolated from the other side.
+class Wall : public ::testing::TestWithParam<InterpolationMethod> {};
+
+TEST_P(Wall, PixelsBehindAWallIgnoreTheOtherSide) {
+  FreeSpaceGrid g = room(20, 10, 0.25);
+  g.fill_rect(9.8, 0, 10.2, 10, CellState::Occupied);  // closed wall at x = 10
+  std::vector<Fingerprint> fps;
+  for (double y = 0.5; y < 10; y += 1.0)
+    for (double x = 0.5; x < 20; x += 1.0)
+      fps.push_back(fingerprint(x, y, {reading(kAp, x < 10 ? -40 : -90)}));
+  const auto samples = RadioSamples::from_fingerprints(fps);
+  auto cfg = ap_layer(GetParam());
+  const auto layer = compute_radio_layer(g, samples, cfg);
+  // Right next to the wall on the right: only -90 samples may contribute. A Euclidean interpolator gives ~-65.
+  for (double y : {1.0, 5.0, 9.0}) {
+    const double v = layer.raster.sample(10.3, y);
+    if (GetParam() == InterpolationMethod::Idw)
+      EXPECT_NEAR(v, -90.0, 1e-3) << "y " << y;
+    else
+      EXPECT_LT(v, -85.0) << "y " << y;  // the GP smooths but never sees the -40 side
+    EXPECT_GT(layer.raster.sample(9.6, y), GetParam() == InterpolationMethod::Idw ? -40.01 : -55.0)
+        << "left side near the wall, y " << y;
+  }
+  // Remove the right-side fingerprints: the right side is not interpolated at all (NaN), not filled from the left.
+  std::vector<Fingerprint> left;
+  for (const auto& f : fps)
+    if (f.position_map.x() < 10) left.push_back(f);
+  const auto only_left = compute_radio_layer(g, RadioSamples::from_fingerprints(left), cfg);
+  for (double x : {10.2, 12.0, 19.0}) EXPECT_TRUE(std::isnan(only_left.raster.sample(x, 5.0))) << x;
+  EXPECT_FALSE(std::isnan(only_left.raster.sample(9.6, 5.0)));
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, Wall, ::testing::Values(InterpolationMethod::Idw, InterpolationMethod::Gp),
+                         [](const auto& tp) { return to_string(tp.param); });
+
+TEST(Wall, DoorFarAwayKeepsTheFarSideOutOfReach) {
+  FreeSpaceGrid g = room(20, 10, 0.25);
+  g.fill_rect(9.8, 0, 10.2, 8.5, CellState::Occupied);  // opening at the top
+  std::vector<Fingerprint> fps;
+  for (double y = 0.5; y < 4; y += 1.0)
+    for (double x = 0.5; x < 10; x += 1.0) fps.push_back(fingerprint(x, y, {reading(kAp, -40)}));
+  RadioLayerConfig cfg = ap_layer(InterpolationMethod::Idw);
+  cfg.interpolation.max_distance_m = 6.0;
+  const auto layer = compute_radio_layer(g, RadioSamples::from_fingerprints(fps), cfg);
+  // (10.5, 1) is 1 m from (9.5, 1) through the wall but > 14 m around it.
+  EXPECT_TRUE(std::isnan(layer.raster.sample(10.5, 1.0)));
+  EXPECT_NEAR(layer.raster.sample(9.5, 1.0), -40.0, 1e-3);
+}
+
+TEST(Layers, StrongestSecondCountAndCoverage) {
+  const FreeSpaceGrid g = room(20, 6, 0.25);
+  const Mac a = 1, b = 2;
+  std::vector<Fingerprint> fps;
+  for (double x = 0.5; x < 20; x += 1.0)
+    for (double y = 0.5; y < 6; y += 1.0)
+      fps.push_back(fingerprint(x, y, {reading(a, x < 10 ? -50 : -80), reading(b, x < 10 ? -70 : -60)}));
+  const auto s = RadioSamples::from_fingerprints(fps);
+  RadioLayerConfig c;
+  c.interpolation.max_distance_m = 1.2;  // only the nearest samples: values are exact away from x = 10
+  c.mode = HeatmapMode::Strongest;
+  EXPECT_NEAR(compute_radio_layer(g, s, c).raster.sample(3, 3), -50, 1e-3);
+  EXPECT_NEAR(compute_radio_layer(g, s, c).raster.sample(17, 3), -60, 1e-3);
+  c.mode = HeatmapMode::Second;
+  EXPECT_NEAR(compute_radio_layer(g, s, c).raster.sample(3, 3), -70, 1e-3);
+  EXPECT_NEAR(compute_radio_layer(g, s, c).raster.sample(17, 3), -80, 1e-3);
+  c.mode = HeatmapMode::Count;
+  c.threshold_dbm = -75;
+  EXPECT_EQ(compute_radio_layer(g, s, c).raster.sample(3, 3), 2.0f);
+  EXPECT_EQ(compute_radio_layer(g, s, c).raster.sample(17, 3), 1.0f);
+  c.mode = HeatmapMode::Coverage;
+  c.threshold_dbm = -55;
+  EXPECT_EQ(compute_radio_layer(g, s, c).raster.sample(3, 3), 1.0f);
+  EXPECT_EQ(compute_radio_layer(g, s, c).raster.sample(17, 3), 0.0f);
+  // SSID lookup picks the strongest AP of that SSID; an unknown AP is a usage error.
+  c.mode = HeatmapMode::Ap;
+  c.ap = "net";
+  EXPECT_EQ(compute_radio_layer(g, s, c).aps_used.at(0), a);
+  c.ap = "nope";
+  EXPECT_THROW(compute_radio_layer(g, s, c), radiomap::UsageError);
+}
+
+TEST(Gaps, FingerprintFreeRegionHasTheRightArea) {
+  const double res = 0.1;
+  const FreeSpaceGrid g = room(30, 20, res);
+  // Fingerprints on a 0.5 m grid everywhere except the 10 m x 8 m rectangle R = [10, 20] x [6, 14], plus a dense
+  // ring just outside R so that the distance from inside R to the nearest fingerprint is the distance to R's edge.
+  std::vector<Eigen::Vector2d> pts;
+  auto in_r = [](double x, double y) { return x > 10 && x < 20 && y > 6 && y < 14; };
+  for (double y = 0.25; y < 20; y += 0.5)
+    for (double x = 0.25; x < 30; x += 0.5)
+      if (!in_r(x, y)) pts.push_back({x, y});
+  for (double t = 9.95; t <= 20.05; t += 0.1) {
+    pts.push_back({t, 5.95});
+    pts.push_back({t, 14.05});
+  }
+  for (double t = 5.95; t <= 14.05; t += 0.1) {
+    pts.push_back({9.95, t});
+    pts.push_back({20.05, t});
+  }
+  std::vector<Fingerprint> fps;
+  for (const auto& p : pts) fps.push_back(fingerprint(p.x(), p.y(), {}));
+  GapConfig cfg;
+  cfg.max_fingerprint_distance_m = 0.95;  // between cell-centre distances (multiples of 0.1 m): no ties
+  cfg.min_rssi_dbm = NAN;
+  const auto res_gaps = find_coverage_gaps(g, RadioSamples::from_fingerprints(fps), cfg);
+  ASSERT_EQ(res_gaps.gaps.size(), 1u);
+  const Gap& gap = res_gaps.gaps[0];
+  // R's fingerprint ring lies 0.05 m outside R: the gap is R grown by 0.05 m and eroded by the distance.
+  const double expected = (10.1 - 2 * 0.95) * (8.1 - 2 * 0.95);
+  EXPECT_NEAR(gap.area_m2, expected, 0.05 * expected);
+  EXPECT_NEAR(gap.centroid.x(), 15.0, 0.1);
+  EXPECT_NEAR(gap.centroid.y(), 10.0, 0.1);
+  EXPECT_NEAR(gap.min.x(), 10.9, 0.15);
+  EXPECT_NEAR(gap.max.x(), 19.1, 0.15);
+  EXPECT_NEAR(gap.min.y(), 6.9, 0.15);
+  EXPECT_NEAR(gap.max.y(), 13.1, 0.15);
+}
+
+TEST(Gaps, WeakSignalAndTooFewApsHalves) {
+  const FreeSpaceGrid g = room(20, 10, 0.25);
+  std::vector<Fingerprint> fps;
+  for (double y = 0.25; y < 10; y += 0.5)
+    for (double x = 0.25; x < 20; x += 0.5) {
+      std::vector<ApReading> r;
+      if (x < 10) r.push_back(reading(1, -50));
+      fps.push_back(fingerprint(x, y, r));
+    }
+  GapConfig cfg;
+  cfg.max_fingerprint_distance_m = 0;
+  cfg.min_rssi_dbm = -75;  // -50 on the left, the floor (-100) on the right: the crossing is at x = 10
+  cfg.radio.interpolation.max_distance_m = 2.0;
+  const auto weak = find_coverage_gaps(g, RadioSamples::from_fingerprints(fps), cfg);
+  ASSERT_EQ(weak.gaps.size(), 1u);
+  EXPECT_NEAR(weak.gaps[0].area_m2, 100.0, 5.0);
+  EXPECT_NEAR(weak.gaps[0].centroid.x(), 15.0, 0.3);
+  cfg.min_rssi_dbm = NAN;
+  cfg.min_aps = 1;
+  cfg.count_rssi_dbm = -75;
+  const auto few = find_coverage_gaps(g, RadioSamples::from_fingerprints(fps), cfg);
+  ASSERT_EQ(few.gaps.size(), 1u);
+  EXPECT_NEAR(few.gaps[0].area_m2, 100.0, 5.0);
+  EXPECT_EQ(few.gaps[0].cells_weak, 0u);
+  EXPECT_EQ(few.gaps[0].cells_few_aps, few.gaps[0].cells);
+}
+
+TEST(FreeSpace, FromCloudCarvesTheRoomInside) {
+  // A 10 m x 6 m room: wall points every 5 cm at sensor height (z = 0.5), floor points (z = -0.4) are ignored.
+  std::vector<Eigen::Vector3f> cloud;
+  for (double t = 0; t <= 10; t += 0.05) {
+    cloud.emplace_back(t, 0, 0.5);
+    cloud.emplace_back(t, 6, 0.5);
+    cloud.emplace_back(t, 3, -0.4);
+  }
+  for (double t = 0; t <= 6; t += 0.05) {
+    cloud.emplace_back(0, t, 0.5);
+    cloud.emplace_back(10, t, 0.5);
+  }
+  Trajectory traj;
+  for (int k = 0; k <= 10; ++k) {
+    StampedPose p;
+    p.stamp = k;
+    p.T_map_robot.translation() = Eigen::Vector3d(2 + 0.6 * k, 3, 0.5);
+    traj.push_back(p);
+  }
+  FreeSpaceConfig cfg;
+  cfg.resolution_m = 0.1;
+  cfg.occupied_dilation = 0;
+  const auto g = free_space_from_cloud(cloud, traj, cfg);
+  const double free_area = g.free_count() * 0.01;
+  EXPECT_NEAR(free_area, 10.0 * 6.0, 0.05 * 60.0);
+  EXPECT_TRUE(g.is_free(g.geometry.col_of(5), g.geometry.row_of(3)));  // floor points do not block
+  EXPECT_EQ(g.at(g.geometry.col_of(5), g.geometry.row_of(6.02)), CellState::Occupied);
+  EXPECT_FALSE(g.is_free(g.geometry.col_of(5), g.geometry.row_of(7.5)));  // behind the wall: not seen
+}
+
+TEST(FreeSpace, FromOctomapTakesTheSensorBand) {
+  octomap::OcTree tree(0.2);
+  // Free box [0, 8] x [0, 4] at z in [0, 1]; occupied walls at x = 8.1 and x = -0.1; a free cell high up (z = 3)
+  // outside the band at x = 12 that must not appear.
+  for (double x = 0.1; x < 8; x += 0.2)
+    for (double y = 0.1; y < 4; y += 0.2)
+      for (double z = 0.1; z < 1; z += 0.2) tree.updateNode(octomap::point3d(x, y, z), false);
+  for (double y = 0.1; y < 4; y += 0.2)
+    for (double z = 0.1; z < 1; z += 0.2) {
+      tree.updateNode(octomap::point3d(8.1, y, z), true);
+      tree.updateNode(octomap::point3d(-0.1, y, z), true);
+    }
+  tree.updateNode(octomap::point3d(12.1, 2.1, 3.1), false);
+  const auto dir = temp_dir("octomap");
+  const std::string path = dir + "/room.bt";
+  ASSERT_TRUE(tree.writeBinary(path));
+  Trajectory traj(1);
+  traj[0].T_map_robot.translation() = Eigen::Vector3d(4, 2, 0.5);
+  FreeSpaceConfig cfg;
+  cfg.resolution_m = 0.2;
+  const auto g = free_space_from_octomap(path, traj, cfg);
+  EXPECT_EQ(g.source, "octomap");
+  EXPECT_NEAR(g.free_count() * 0.04, 8.0 * 4.0, 0.05 * 32.0);
+  EXPECT_TRUE(g.is_free(g.geometry.col_of(4.0), g.geometry.row_of(2.0)));
+  EXPECT_EQ(g.at(g.geometry.col_of(8.1), g.geometry.row_of(2.0)), CellState::Occupied);
+  EXPECT_LT(g.geometry.max_x(), 11.0);  // the high free leaf is outside the band
+  EXPECT_THROW(free_space_from_octomap(dir + "/missing.bt", traj, cfg), radiomap::InputError);
+}

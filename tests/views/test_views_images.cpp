@@ -1,0 +1,261 @@
+// The PNG views: pixel values decoded through the inverse colour map against the analytic model, sidecars,
+// byte-identical outputs, the engine's JSON documents and their errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "fixtures.hpp"
+#include "radiomap/error.hpp"
+#include "radiomap/io/text.hpp"
+#include "radiomap/render/colormap.hpp"
+
+using namespace fixtures;
+using nlohmann::json;
+
+namespace {
+const Mac kAp = 0x024f1a000007ULL;
+const Eigen::Vector2d kApPos(10.0, 6.0);
+
+SiteData empty_room_site() {
+  SiteData s;
+  s.name = "room";
+  s.free_space = room(20, 12, 0.25);
+  s.fingerprints = grid_survey(0.5, 0.5, 19.5, 11.5, 1.0, kApPos);
+  for (int k = 0; k <= 19; ++k) {
+    StampedPose p;
+    p.stamp = k;
+    p.T_map_robot.translation() = Eigen::Vector3d(0.5 + k, 0.5, 0);
+    s.trajectory.push_back(p);
+  }
+  return s;
+}
+
+json read_json(const std::string& path) { return json::parse(radiomap::io::read_file(path)); }
+
+std::string bytes(const std::string& path) { return radiomap::io::read_file(path); }
+
+// Image pixel of map point (x, y) from the sidecar's pixel transform.
+std::pair<int, int> pixel_of(const json& side, double x, double y) {
+  const auto& t = side["pixel_transform"];
+  const double ppm = t["px_per_m"];
+  const double u = t["panel_px"][0].get<double>() + (x - side["extent_m"]["min"][0].get<double>()) * ppm;
+  const double v = t["panel_px"][1].get<double>() + (side["extent_m"]["max"][1].get<double>() - y) * ppm;
+  return {static_cast<int>(std::floor(u)), static_cast<int>(std::floor(v))};
+}
+
+Rgb rgb_at(const Image& img, int x, int y) { return {img.at(x, y, 0), img.at(x, y, 1), img.at(x, y, 2)}; }
+}  // namespace
+
+TEST(HeatmapImage, SingleApPixelsDecodeToTheModel) {
+  const auto dir = temp_dir("heatmap_px");
+  SiteData site = empty_room_site();
+  HeatmapOptions o;
+  o.layer.mode = HeatmapMode::Ap;
+  o.layer.ap = format_mac(kAp);
+  o.style.draw_trajectory = false;
+  o.style.draw_fingerprints = false;
+  const auto r = render_heatmap(site, o, dir + "/ap.png");
+  ASSERT_TRUE(std::filesystem::exists(r.png_path));
+  const json side = read_json(r.sidecar_path);
+  EXPECT_EQ(side["kind"], "heatmap");
+  EXPECT_EQ(side["interpolation"]["method"], "idw");
+  EXPECT_EQ(side["colour_scale"]["min"], o.color_min_dbm);
+  const Image img = read_png(r.png_path);
+  for (auto [x, y] : {std::pair{14.0, 9.0}, {4.0, 3.0}, {16.0, 2.0}, {10.0, 10.0}, {13.0, 6.0}}) {
+    const auto [u, v] = pixel_of(side, x, y);
+    const double decoded = viridis_inverse(rgb_at(img, u, v), o.color_min_dbm, o.color_max_dbm);
+    const double model = log_distance((Eigen::Vector2d(x, y) - kApPos).norm());
+    EXPECT_NEAR(decoded, model, 2.0 + 0.25) << "(" << x << ", " << y << ") pixel " << u << "," << v;
+  }
+  // Outside the room (the occupied border) the pixel is the wall colour, not a heatmap colour.
+  const auto [u, v] = pixel_of(side, -0.1, 5.0);
+  EXPECT_EQ(rgb_at(img, u, v), MapColours::kOccupied);
+}
+
+TEST(HeatmapImage, WallKeepsTheFarSideUninterpolated) {
+  const auto dir = temp_dir("heatmap_wall");
+  SiteData site;
+  site.free_space = room(20, 10, 0.25);
+  site.free_space.fill_rect(9.8, 0, 10.2, 10, CellState::Occupied);
+  for (double y = 0.5; y < 10; y += 1.0)
+    for (double x = 0.5; x < 10; x += 1.0) site.fingerprints.push_back(fingerprint(x, y, {reading(kAp, -50)}));
+  HeatmapOptions o;
+  o.style.draw_fingerprints = false;
+  const auto r = render_heatmap(site, o, dir + "/wall.png");
+  const json side = read_json(r.sidecar_path);
+  const Image img = read_png(r.png_path);
+  const auto [u1, v1] = pixel_of(side, 12.0, 5.0);
+  EXPECT_EQ(rgb_at(img, u1, v1), MapColours::kFree);  // free but not interpolated
+  const auto [u0, v0] = pixel_of(side, 8.0, 5.0);
+  EXPECT_NEAR(viridis_inverse(rgb_at(img, u0, v0), o.color_min_dbm, o.color_max_dbm), -50.0, 0.5);
+}
+
+TEST(HeatmapImage, ByteIdenticalForTheSameInputs) {
+  const auto dir = temp_dir("heatmap_det");
+  SiteData site = empty_room_site();
+  for (auto method : {InterpolationMethod::Idw, InterpolationMethod::Gp}) {
+    HeatmapOptions o;
+    o.layer.interpolation.method = method;
+    const auto a = render_heatmap(site, o, dir + "/a.png");
+    const auto b = render_heatmap(site, o, dir + "/b.png");
+    EXPECT_EQ(bytes(a.png_path), bytes(b.png_path));
+    json ja = read_json(a.sidecar_path), jb = read_json(b.sidecar_path);
+    ja["image"].erase("file");
+    jb["image"].erase("file");
+    EXPECT_EQ(ja, jb);
+  }
+  // No temporary file is left behind.
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    EXPECT_NE(e.path().filename().string()[0], '.') << e.path();
+}
+
+TEST(HeatmapImage, CoverageAndCountModesAndSidecarParameters) {
+  const auto dir = temp_dir("heatmap_modes");
+  SiteData site = empty_room_site();
+  HeatmapOptions o;
+  o.layer.mode = HeatmapMode::Coverage;
+  o.layer.threshold_dbm = -67;
+  o.layer.interpolation.method = InterpolationMethod::Gp;
+  o.style.draw_trajectory = o.style.draw_fingerprints = false;
+  const auto r = render_heatmap(site, o, dir + "/cov.png");
+  const json side = read_json(r.sidecar_path);
+  EXPECT_EQ(side["interpolation"]["method"], "gp");
+  EXPECT_EQ(side["interpolation"]["gp_length_scale_m"], o.layer.interpolation.gp_length_scale_m);
+  EXPECT_EQ(side["layer"]["threshold_dbm"], -67.0);
+  const Image img = read_png(r.png_path);
+  // Model: -40 - 25 log10(d) >= -67  <=>  d <= 10^(27/25) = 12.0 m. (12, 6) is 2 m away: covered; (19.5, 11.5)
+  // is 11 m away: covered; nothing in the room is farther than 12 m... so use a stricter threshold below.
+  auto [u, v] = pixel_of(side, 12.0, 6.0);
+  EXPECT_EQ(rgb_at(img, u, v), MapColours::kCovered);
+  o.layer.threshold_dbm = -60;  // d <= 10^(20/25) = 6.3 m
+  const auto r2 = render_heatmap(site, o, dir + "/cov60.png");
+  const Image img2 = read_png(r2.png_path);
+  std::tie(u, v) = pixel_of(read_json(r2.sidecar_path), 12.0, 6.0);
+  EXPECT_EQ(rgb_at(img2, u, v), MapColours::kCovered);
+  std::tie(u, v) = pixel_of(read_json(r2.sidecar_path), 19.0, 11.0);  // 10.3 m
+  EXPECT_EQ(rgb_at(img2, u, v), MapColours::kNotCovered);
+  EXPECT_THROW(render_heatmap(site, o, dir + "/bad.jpg"), radiomap::UsageError);
+}
+
+TEST(GapsImage, SidecarListsTheGapWithItsArea) {
+  const auto dir = temp_dir("gaps");
+  SiteData site;
+  site.name = "hall";
+  site.free_space = room(30, 10, 0.1);
+  // Fingerprints every 0.5 m for x < 20 and a dense column at x = 19.95; none beyond: the gap is the free space
+  // farther than 1.95 m from x = 19.95, i.e. x in [21.9, 30]: 8.1 m x 10 m.
+  for (double y = 0.25; y < 10; y += 0.5)
+    for (double x = 0.25; x < 20; x += 0.5) site.fingerprints.push_back(fingerprint(x, y, {reading(kAp, -50)}));
+  for (double y = 0.05; y < 10; y += 0.1) site.fingerprints.push_back(fingerprint(19.95, y, {reading(kAp, -50)}));
+  GapOptions o;
+  o.gaps.max_fingerprint_distance_m = 1.95;
+  o.gaps.min_rssi_dbm = NAN;
+  const auto r = render_coverage_gaps(site, o, dir + "/gaps.png");
+  const json side = read_json(r.sidecar_path);
+  ASSERT_EQ(side["gaps"].size(), 1u);
+  const double expected = (30.0 - 19.95 - 1.95) * 10.0;
+  EXPECT_NEAR(side["gaps"][0]["area_m2"].get<double>(), expected, 0.05 * expected);
+  EXPECT_NEAR(side["gaps"][0]["centroid_m"][0].get<double>(), 25.95, 0.1);
+  EXPECT_NEAR(side["gaps"][0]["bbox_m"]["min"][0].get<double>(), 21.9, 0.11);
+  EXPECT_NEAR(side["gaps"][0]["bbox_m"]["max"][0].get<double>(), 30.0, 0.2);
+  const Image img = read_png(r.png_path);
+  const auto [u, v] = pixel_of(side, 27.0, 2.0);
+  EXPECT_EQ(rgb_at(img, u, v), MapColours::kGap);
+}
+
+namespace {
+const char* kQuery = R"({
+  "gt_position": [5.0, 3.0, 0.0],
+  "lidar_candidates": [{"keyframe": 3, "position": [5.5, 3.0, 0.0], "score": 0.9},
+                       {"keyframe": 9, "position": [15.0, 8.0, 0.0], "score": 0.5}],
+  "wifi_candidates": [{"fingerprint": 2, "position": [4.0, 2.5, 0.0], "score": 12.0}],
+  "fused": {"position": [5.5, 3.0, 0.0], "branch": "intersection", "reason": "both confident", "correct": true},
+  "registration": {"T_map_robot": [1,0,0,5.2, 0,1,0,3.1, 0,0,1,0, 0,0,0,1], "converged": true, "fitness": 0.04}
+})";
+}
+
+TEST(OverlayImage, DrawsTheQueryAndRecordsIt) {
+  const auto dir = temp_dir("overlay");
+  SiteData site = empty_room_site();
+  OverlayOptions o;
+  o.margin_m = 0;
+  const auto r = render_query_overlay(site, kQuery, dir + "/q.png", o);
+  const json side = read_json(r.sidecar_path);
+  EXPECT_EQ(side["query"]["branch"], "intersection");
+  EXPECT_EQ(side["query"]["lidar_drawn"], 2);
+  EXPECT_EQ(side["query"]["correct"], true);
+  const Image img = read_png(r.png_path);
+  // The fused star (green) covers the pixel of its position.
+  const auto [u, v] = pixel_of(side, 5.5, 3.0);
+  EXPECT_EQ(rgb_at(img, u, v), (Rgb{44, 160, 44}));
+  // A malformed document names the field.
+  try {
+    render_query_overlay(site, R"({"fused": {"position": [1, "a", 0]}})", dir + "/bad.png", o);
+    FAIL() << "no error";
+  } catch (const radiomap::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fused.position[1]"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/bad.png"));
+  EXPECT_THROW(render_query_overlay(site, R"({"lidar_candidates": []})", dir + "/bad.png", o), radiomap::InputError);
+}
+
+namespace {
+std::string eval_doc() {
+  json e;
+  for (const char* m : {"lidar", "wifi", "fused"}) {
+    json rec = json::array(), err = json::array();
+    const double base = std::string(m) == "fused" ? 0.9 : (std::string(m) == "lidar" ? 0.8 : 0.7);
+    for (int n = 1; n <= 25; ++n) rec.push_back(std::min(1.0, base + 0.004 * n));
+    for (int k = 1; k <= 10; ++k) err.push_back({{"rank", k}, {"mean", 2.0 * k}, {"std", 1.0}, {"min", 0.5}, {"max", 3.0 * k}});
+    e["modes"][m] = {{"recall_at", rec}, {"rank_error", err}};
+  }
+  e["queries"] = json::array();
+  for (int k = 0; k < 10; ++k)
+    e["queries"].push_back({{"gt_position", {1.0 + 2 * k, 6.0, 0.0}},
+                            {"fused", {{"position", {1.0 + 2 * k, 6.0, 0.0}}, {"correct", k % 3 != 0}}}});
+  return e.dump();
+}
+}  // namespace
+
+TEST(EvalImages, TrajectoryRecallAndErrorCharts) {
+  const auto dir = temp_dir("eval");
+  std::ofstream(dir + "/eval.json") << eval_doc();
+  SiteData site = empty_room_site();
+  const auto t = render_eval_trajectory(site, dir + "/eval.json", dir + "/traj.png");
+  const json ts = read_json(t.sidecar_path);
+  EXPECT_EQ(ts["queries"]["correct"], 6);
+  EXPECT_EQ(ts["queries"]["wrong"], 4);
+  const Image ti = read_png(t.png_path);
+  auto [u, v] = pixel_of(ts, 3.0, 6.0);  // query 1: correct
+  EXPECT_EQ(rgb_at(ti, u, v), (Rgb{44, 160, 44}));
+  std::tie(u, v) = pixel_of(ts, 7.0, 6.0);  // query 3: wrong
+  EXPECT_EQ(rgb_at(ti, u, v), (Rgb{214, 39, 40}));
+
+  const auto rc = render_recall_chart(dir + "/eval.json", dir + "/recall.png");
+  const json rs = read_json(rc.sidecar_path);
+  EXPECT_NEAR(rs["recall_percent"]["fused"][0].get<double>(), 90.4, 1e-9);  // fractions become percent
+  EXPECT_EQ(rs["recall_percent"]["lidar"].size(), 25u);
+  const auto ec = render_error_chart(dir + "/eval.json", dir + "/errors.png");
+  const json es = read_json(ec.sidecar_path);
+  EXPECT_EQ(es["rank_error_m"]["wifi"][9]["max"], 30.0);
+  EXPECT_THROW(render_recall_chart(R"({"modes": {}})", dir + "/x.png"), radiomap::InputError);
+}
+
+TEST(CorrelationImage, MatrixFollowsThePaperFormula) {
+  const auto dir = temp_dir("corr");
+  WifiScan q;
+  q.readings = {reading(1, -50), reading(2, -60), reading(3, -70)};
+  Fingerprint f = fingerprint(1, 2, {reading(2, -62), reading(1, -54), reading(9, -40)});
+  const auto r = render_correlation_matrix(q, f, {}, dir + "/c.png");
+  const json s = read_json(r.sidecar_path);
+  // rows (query, strongest first): mac1 -50, mac2 -60, mac3 -70; columns: mac9 -40, mac1 -54, mac2 -62.
+  EXPECT_NEAR(s["matrix"][0][1].get<double>(), std::log2(50.0 + 54.0), 1e-12);
+  EXPECT_NEAR(s["matrix"][1][2].get<double>(), std::log2(60.0 + 62.0), 1e-12);
+  EXPECT_EQ(s["matrix"][0][0].get<double>(), 0.0);
+  EXPECT_NEAR(s["H"].get<double>(), std::log2(104.0) + std::log2(122.0), 1e-12);
+  EXPECT_EQ(s["shared_macs"], 2);
+  Fingerprint other = fingerprint(0, 0, {reading(3, -70)});
+  EXPECT_EQ(best_correlated_fingerprint(q, {other, f}), 1u);
+}
