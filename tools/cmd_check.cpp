@@ -1,6 +1,110 @@
-// radiomap check (not yet available: registered by its issue).
+// radiomap check: the CI gate. Runs the evaluation (or reads one), applies the thresholds, writes JUnit XML, the
+// check summary and image artifacts; exit 0 when every threshold holds, 1 when one fails (argument parsing only).
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
 #include "cli.hpp"
+#include "radiomap/check/check.hpp"
+#include "radiomap/check/output_dir.hpp"
+#include "radiomap/check/thresholds.hpp"
+#include "radiomap/error.hpp"
+#include "radiomap/io/text.hpp"
+
+#if defined(RADIOMAP_REPORT_HAS_STORE) && __has_include("radiomap/reloc/eval.hpp")
+#define RADIOMAP_CHECK_AVAILABLE 1
+#include "radiomap/maps/store.hpp"
+#include "radiomap/reloc/eval.hpp"
+#include "radiomap/report/report.hpp"
+#endif
 
 namespace radiomap::cli {
-void register_check(CLI::App&, Registry&) {}
+
+void register_check(CLI::App& app, Registry& reg) {
+  auto* sub = app.add_subcommand(
+      "check",
+      "CI gate: evaluate relocalization on a query traversal and compare with thresholds (docs/check.md).\n"
+      "Writes OUT/junit.xml (one test case per threshold and per query), OUT/check.json, OUT/eval/ (eval.json,\n"
+      "eval.csv, table.md) and OUT/artifacts/ (an overlay for every failing query and the worst passing ones).\n"
+      "Exit 0: every threshold holds; 1: one failed (one line per failure on stderr); 3: bad input.");
+  struct Opts {
+    std::string store, queries, thresholds, out, eval, scorer = "sorensen";
+    int worst = 3;
+    bool no_registration = false, no_artifacts = false;
+#ifdef RADIOMAP_CHECK_AVAILABLE
+    reloc::EvalConfig cfg;
+#endif
+  };
+  auto o = std::make_shared<Opts>();
+  sub->add_option("STORE", o->store, "Map store directory")->required();
+  sub->add_option("--queries", o->queries, "Query run directory (trajectory_gt.tum, lidar/, wifi.log)");
+  sub->add_option("--thresholds", o->thresholds, "Thresholds JSON file (docs/check.md)")->required();
+  sub->add_option("--out", o->out, "Output folder (replaced as a whole; nothing partial on failure)")->required();
+  sub->add_option("--eval", o->eval, "Check this eval.json instead of running the evaluation");
+  sub->add_option("--worst", o->worst, "Overlays for this many of the worst passing queries")->capture_default_str();
+  sub->add_flag("--no-artifacts", o->no_artifacts, "Do not render overlay images");
+#ifdef RADIOMAP_CHECK_AVAILABLE
+  sub->add_option("--stride", o->cfg.query_stride, "Every n-th Wi-Fi scan is a query")->capture_default_str();
+  sub->add_option("--radius", o->cfg.correct_radius_m, "A candidate is correct within this distance [m]")
+      ->capture_default_str();
+  sub->add_option("--lidar-noise", o->cfg.lidar_noise_var, "Noise variance on the normalised range image")
+      ->capture_default_str();
+  sub->add_option("--noise-fraction", o->cfg.noise_fraction, "Fraction of queries degraded")->capture_default_str();
+  sub->add_option("--seed", o->cfg.seed, "Seed of the degradation")->capture_default_str();
+  sub->add_option("--scorer", o->scorer, "Wi-Fi scorer: paper, wknn, sorensen, gaussian")->capture_default_str();
+  sub->add_flag("--no-registration", o->no_registration, "Skip GICP (no registration error is measured)");
+#endif
+  reg.add(sub, [o, &reg]() -> int {
+    // Thresholds first: a bad file fails before any work.
+    const check::Thresholds thr = check::load_thresholds(o->thresholds);
+#ifndef RADIOMAP_CHECK_AVAILABLE
+    (void)reg;
+    throw UsageError("radiomap check needs the store, the engine and the renderer, which this build lacks");
+#else
+    if (o->eval.empty() && o->queries.empty()) throw UsageError("check: give --queries DIR (or --eval eval.json)");
+    const auto progress = stderr_progress(reg);
+    const maps::Store store = maps::Store::open(o->store);
+    std::string eval_text, eval_source;
+    reloc::EvalResult evaluated;
+    const bool ran = o->eval.empty();
+    if (ran) {
+      reloc::EvalConfig cfg = o->cfg;
+      cfg.reloc.wifi.scorer = o->scorer;
+      cfg.reloc.run_registration = !o->no_registration;
+      evaluated = reloc::evaluate(store, o->queries, cfg, progress);
+      eval_text = reloc::eval_to_json(evaluated);
+      eval_source = "eval.json (evaluation of " + o->queries + ")";
+    } else {
+      eval_text = io::read_file(o->eval);
+      eval_source = o->eval;
+    }
+    check::CheckConfig ccfg;
+    ccfg.worst_passing_artifacts = o->worst;
+    const check::CheckResult res = check::run_check_text(eval_text, thr, ccfg, eval_source);
+
+    check::StagedDir staged(o->out);
+    const std::filesystem::path dir(staged.path());
+    std::filesystem::create_directories(dir / "eval");
+    if (ran)
+      reloc::write_eval_outputs(evaluated, (dir / "eval").string());
+    else
+      check::write_file_atomic((dir / "eval" / "eval.json").string(), eval_text);
+    check::write_file_atomic((dir / "junit.xml").string(), check::to_junit_xml(res));
+    check::write_file_atomic((dir / "check.json").string(), check::to_summary_json(res));
+    std::size_t n_art = 0;
+    if (!o->no_artifacts) {
+      std::filesystem::create_directories(dir / "artifacts");
+      n_art = report::render_check_artifacts(store, eval_text, res, (dir / "artifacts").string(), progress).size();
+    }
+    staged.commit();
+
+    for (const auto& t : res.thresholds) std::printf("%s %s\n", t.passed ? "PASS" : "FAIL", t.message.c_str());
+    std::printf("queries: %zu of %zu pass; %zu artifacts; outputs in %s\n", res.queries.size() - res.queries_failed,
+                res.queries.size(), n_art, staged.final_path().c_str());
+    for (const auto& line : check::failure_lines(res)) say("check failed: " + line);
+    return res.passed ? kOk : kCheckFailed;
+#endif
+  });
+}
+
 }  // namespace radiomap::cli

@@ -1,6 +1,47 @@
-// radiomap report (not yet available: registered by its issue).
+// radiomap report: the survey report of a store as self-contained HTML and PDF (argument parsing only).
+#include <cstdio>
+#include <memory>
+
 #include "cli.hpp"
+#include "radiomap/error.hpp"
+
+#ifdef RADIOMAP_REPORT_HAS_STORE
+#include "radiomap/maps/store.hpp"
+#include "radiomap/report/report.hpp"
+#endif
 
 namespace radiomap::cli {
-void register_report(CLI::App&, Registry&) {}
+
+void register_report(CLI::App& app, Registry& reg) {
+  auto* sub = app.add_subcommand(
+      "report",
+      "Survey report for a survey engineer (docs/report.md): site and survey summary, AP inventory, heatmaps,\n"
+      "coverage gaps with their areas, 3D views and, with --eval, the relocalization section (Table I, recall and\n"
+      "error charts, trajectory correctness). Writes OUT/index.html (opens offline), OUT/report.pdf (same content),\n"
+      "OUT/images/ and OUT/report.json. Progress on stderr.");
+  struct Opts {
+    std::string store, out, eval, title;
+  };
+  auto o = std::make_shared<Opts>();
+  sub->add_option("STORE", o->store, "Map store directory")->required();
+  sub->add_option("--out", o->out, "Output folder (replaced as a whole; nothing partial on failure)")->required();
+  sub->add_option("--eval", o->eval, "eval.json of `radiomap eval --out` or `radiomap check` (OUT/eval/eval.json)");
+  sub->add_option("--title", o->title, "Report title");
+  reg.add(sub, [o, &reg]() -> int {
+#ifndef RADIOMAP_REPORT_HAS_STORE
+    (void)reg;
+    throw UsageError("radiomap report needs the store and the renderer, which this build lacks");
+#else
+    const maps::Store store = maps::Store::open(o->store);
+    report::ReportConfig cfg;
+    if (!o->title.empty()) cfg.title = o->title;
+    const auto r = report::make_report(store, o->eval, o->out, cfg, stderr_progress(reg));
+    for (const auto& n : r.notes) say("note: " + n);
+    std::printf("report: %s\n        %s (%d pages, %zu figures)\n", r.html_path.c_str(), r.pdf_path.c_str(),
+                r.pdf_pages, r.figures);
+    return kOk;
+#endif
+  });
+}
+
 }  // namespace radiomap::cli

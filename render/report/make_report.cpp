@@ -1,9 +1,11 @@
 // make_report(): the store-level entry of `radiomap report`. Renders the figures through the renderer's views,
 // builds the Document and publishes the output folder all-or-nothing.
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
 
+#include "radiomap/check/check.hpp"
 #include "radiomap/check/output_dir.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/text.hpp"
@@ -177,6 +179,38 @@ ReportResult make_report(const maps::Store& store, const std::string& eval_path,
   r.pdf_path = (fs::path(r.out_dir) / "report.pdf").string();
   r.json_path = (fs::path(r.out_dir) / "report.json").string();
   return r;
+}
+
+}  // namespace radiomap::report
+
+namespace radiomap::report {
+
+std::vector<std::string> render_check_artifacts(const maps::Store& store, const std::string& eval_json_text,
+                                                const check::CheckResult& result, const std::string& dir,
+                                                const ProgressFn& progress) {
+  const json eval = json::parse(eval_json_text);
+  const json& queries = eval.at("queries");
+  const render::SiteData site = render::site_from_store(store, /*free_space=*/true, /*cloud=*/true);
+  std::vector<std::string> out;
+  const std::size_t total = result.artifact_queries.size() + 1;
+  for (std::size_t k = 0; k < result.artifact_queries.size(); ++k) {
+    report_progress(progress, "check: artifacts", k, total);
+    const std::size_t i = result.artifact_queries[k];
+    const auto& q = result.queries.at(i);
+    char name[64];
+    std::snprintf(name, sizeof name, "query_%04zu_%s.png", q.index, q.passed ? "worst" : "fail");
+    const std::string png = (fs::path(dir) / name).string();
+    render::render_query_overlay(site, queries.at(i).dump(), png);
+    out.push_back(png);
+  }
+  report_progress(progress, "check: artifacts", total - 1, total);
+  render::OverlayOptions whole;
+  whole.margin_m = 0.0;
+  const std::string traj = (fs::path(dir) / "trajectory.png").string();
+  render::render_eval_trajectory(site, eval_json_text, traj, whole);
+  out.push_back(traj);
+  report_progress(progress, "check: artifacts", total, total);
+  return out;
 }
 
 }  // namespace radiomap::report
