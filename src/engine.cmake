@@ -36,13 +36,20 @@ radiomap_set_warnings(radiomap_reloc)
 # Store-bound parts (pipeline, evaluation): only when the store library exists.
 function(_radiomap_reloc_bind_store)
   if(TARGET radiomap_maps)
-    foreach(_f IN ITEMS pipeline.cpp eval.cpp)
+    foreach(_f IN ITEMS eval.cpp store_binding.cpp)
       if(EXISTS ${PROJECT_SOURCE_DIR}/src/reloc/${_f})
         target_sources(radiomap_reloc PRIVATE ${PROJECT_SOURCE_DIR}/src/reloc/${_f})
       endif()
     endforeach()
     target_link_libraries(radiomap_reloc PUBLIC radiomap_maps)
+    if(TARGET radiomap_cloud_io)
+      target_link_libraries(radiomap_reloc PUBLIC radiomap_cloud_io)
+    endif()
     target_compile_definitions(radiomap_reloc PUBLIC RADIOMAP_HAVE_STORE=1)
   endif()
 endfunction()
 cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL _radiomap_reloc_bind_store)
+# GCC 12 reports -Warray-bounds inside Eigen's SSE loads as instantiated by PCL's GICP (a false positive in
+# system headers that the pragma cannot reach after inlining).
+set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/reloc/registration.cpp PROPERTIES COMPILE_OPTIONS
+                            "-Wno-array-bounds")

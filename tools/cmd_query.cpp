@@ -1,6 +1,91 @@
-// radiomap query (not yet available: registered by its issue).
+// radiomap query: relocalize one LiDAR scan + one Wi-Fi scan against a store (argument parsing only).
+#include <cstdio>
+#include <memory>
+
 #include "cli.hpp"
+#include "radiomap/error.hpp"
+#include "radiomap/io/cloud.hpp"
+#include "radiomap/io/esp32_log.hpp"
+#include "radiomap/maps/store.hpp"
+#include "radiomap/reloc/eval.hpp"
+#include "radiomap/reloc/relocalizer.hpp"
 
 namespace radiomap::cli {
-void register_query(CLI::App&, Registry&) {}
+
+void register_query(CLI::App& app, Registry& reg) {
+  auto* sub = app.add_subcommand("query",
+                                 "Relocalize one LiDAR scan + one Wi-Fi scan against a store: the pose, each "
+                                 "modality's candidates, the branch taken and why, the registration, stage times.");
+  struct Opts {
+    std::string store, scan, wifi, scorer = "sorensen";
+    std::size_t wifi_index = 0;
+    bool json = false, no_registration = false, no_noise_test = false, no_weak_test = false;
+    int top = 5;
+  };
+  auto o = std::make_shared<Opts>();
+  sub->add_option("STORE", o->store, "Map store directory")->required();
+  sub->add_option("--scan", o->scan, "LiDAR scan (.pcd, .ply or KITTI .bin), sensor = robot frame")->required();
+  sub->add_option("--wifi", o->wifi, "Wi-Fi scan: an ESP32 log (radiomap-esp32-log v1)")->required();
+  sub->add_option("--wifi-index", o->wifi_index, "Which scan of the log to use (0 = first)")->capture_default_str();
+  sub->add_option("--scorer", o->scorer, "Wi-Fi scorer: paper, wknn, sorensen, gaussian")->capture_default_str();
+  sub->add_option("--top", o->top, "Candidates printed per modality (text output)")->capture_default_str();
+  sub->add_flag("--json", o->json, "Print the result as JSON (one element of eval.json's \"queries\")");
+  sub->add_flag("--no-registration", o->no_registration, "Skip GICP: the pose is the candidate's with the yaw prior");
+  sub->add_flag("--no-noise-test", o->no_noise_test, "Never discard the LiDAR candidates");
+  sub->add_flag("--no-weak-test", o->no_weak_test, "Never discard the Wi-Fi candidates");
+  reg.add(sub, [o]() {
+    const maps::Store store = maps::Store::open(o->store);
+    const LidarScan scan = io::read_scan(o->scan);
+    const auto scans = io::read_esp32_log(o->wifi);
+    if (o->wifi_index >= scans.size())
+      throw UsageError("--wifi-index " + std::to_string(o->wifi_index) + ": the log has " +
+                       std::to_string(scans.size()) + " scans");
+    reloc::RelocConfig cfg;
+    cfg.wifi.scorer = o->scorer;
+    cfg.run_registration = !o->no_registration;
+    cfg.use_noise_test = !o->no_noise_test;
+    cfg.use_weak_test = !o->no_weak_test;
+    const reloc::Relocalizer engine(reloc::map_data_from_store(store), cfg);
+    const reloc::QueryResult r = engine.query(scan, scans[o->wifi_index]);
+    if (o->json) {
+      std::printf("%s\n", reloc::query_to_json(r).c_str());
+      return kOk;
+    }
+    if (!r.has_pose) {
+      std::printf("no pose: %s\n", r.selection.reason.c_str());
+      return kOk;
+    }
+    const Eigen::Isometry3d& T = r.registration.T_map_robot;
+    const Eigen::Vector3d x = T.linear().col(0);
+    std::printf("pose T_map_robot: x %.3f y %.3f z %.3f yaw %.2f deg (registration %s, fitness %.4f m^2, %d it%s%s)\n",
+                T.translation().x(), T.translation().y(), T.translation().z(),
+                std::atan2(x.y(), x.x()) * 180.0 / 3.14159265358979323846,
+                r.registration.converged ? "converged" : "not converged", r.registration.fitness_m2,
+                r.registration.iterations, r.registration.reason.empty() ? "" : ": ", r.registration.reason.c_str());
+    std::printf("branch: %s (%s)\n", reloc::branch_name(r.selection.branch), r.selection.reason.c_str());
+    std::printf("LiDAR noise variance %.3g (%s); Wi-Fi %s%s%s\n", r.noise.variance, r.noise.noisy ? "noisy" : "ok",
+                r.weak.weak ? "weak: " : "ok", r.weak.reason.c_str(), "");
+    const std::size_t top = static_cast<std::size_t>(std::max(0, o->top));
+    for (std::size_t i = 0; i < r.lidar.size() && i < top; ++i)
+      std::printf("  lidar #%zu keyframe %zu at (%.2f, %.2f, %.2f) distance %.4f\n", i + 1, r.lidar[i].keyframe,
+                  r.lidar[i].position_map.x(), r.lidar[i].position_map.y(), r.lidar[i].position_map.z(),
+                  r.lidar[i].distance);
+    for (std::size_t i = 0; i < r.wifi.size() && i < top; ++i)
+      std::printf("  wifi  #%zu fingerprint %zu at (%.2f, %.2f, %.2f) score %.4f (%d shared APs)\n", i + 1,
+                  r.wifi[i].fingerprint, r.wifi[i].position_map.x(), r.wifi[i].position_map.y(),
+                  r.wifi[i].position_map.z(), r.wifi[i].score, r.wifi[i].shared_aps);
+    for (std::size_t i = 0; i < r.selection.candidates.size() && i < top; ++i) {
+      const auto& c = r.selection.candidates[i];
+      std::printf("  fused #%zu at (%.2f, %.2f, %.2f) lidar rank %ld wifi rank %ld\n", i + 1, c.position_map.x(),
+                  c.position_map.y(), c.position_map.z(), c.lidar_rank + 1, c.wifi_rank + 1);
+    }
+    std::printf(
+        "time [ms]: descriptor %.2f, lidar search %.3f, wifi search %.3f, selection %.3f, registration %.2f, "
+        "total %.2f\n",
+        r.time_ms.descriptor, r.time_ms.lidar_search, r.time_ms.wifi_search, r.time_ms.selection,
+        r.time_ms.registration, r.time_ms.total);
+    return kOk;
+  });
+}
+
 }  // namespace radiomap::cli

@@ -105,6 +105,8 @@ class FourierExtractor final : public DescriptorExtractor {
     j["bands"] = cfg_.bands;
     j["sectors"] = cfg_.sectors;
     j["magnitude_power"] = cfg_.magnitude_power;
+    j["max_pool"] = cfg_.max_pool;
+    j["log_range"] = cfg_.log_range;
     return j.dump();
   }
   RangeImage project(const LidarScan& scan) const override { return project_to_range_image(scan, model_); }
@@ -123,16 +125,21 @@ class FourierExtractor final : public DescriptorExtractor {
         const float v = row[c];
         if (v < 0.0f) continue;
         const float lv = std::log1p(v);
+        const float cv = cfg_.log_range ? lv : v;
         const std::size_t k = base + static_cast<std::size_t>(col_sector_[static_cast<std::size_t>(c)]);
-        cell[k] += lv;
+        if (cfg_.max_pool)
+          cell[k] = std::max(cell[k], cv);
+        else
+          cell[k] += cv;
         ++count[k];
         const int j = col_wbin_[static_cast<std::size_t>(c)];
         wsum[static_cast<std::size_t>(j)] += lv;
         ++wcount[static_cast<std::size_t>(j)];
       }
     }
-    for (std::size_t k = 0; k < cell.size(); ++k)
-      if (count[k] > 0) cell[k] /= static_cast<float>(count[k]);
+    if (!cfg_.max_pool)
+      for (std::size_t k = 0; k < cell.size(); ++k)
+        if (count[k] > 0) cell[k] /= static_cast<float>(count[k]);
 
     Descriptor d;
     // q: |DFT_k| per band (a yaw is a circular shift of the sectors: only the phases change).
@@ -431,11 +438,13 @@ std::unique_ptr<DescriptorExtractor> make_extractor(const std::string& name, con
                                                     const std::string& params_json) {
   using namespace reloc;
   if (name == "fourier") {
-    const auto j = parse_params(name, params_json, {"bands", "sectors", "magnitude_power"});
+    const auto j = parse_params(name, params_json, {"bands", "sectors", "magnitude_power", "max_pool", "log_range"});
     FourierConfig cfg;
     cfg.bands = get_param(j, name, "bands", cfg.bands);
     cfg.sectors = get_param(j, name, "sectors", cfg.sectors);
     cfg.magnitude_power = get_param(j, name, "magnitude_power", cfg.magnitude_power);
+    cfg.max_pool = get_param(j, name, "max_pool", cfg.max_pool);
+    cfg.log_range = get_param(j, name, "log_range", cfg.log_range);
     return make_fourier_extractor(model, cfg);
   }
   if (name == "scancontext") {

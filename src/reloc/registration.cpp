@@ -1,9 +1,6 @@
 // Method.md (D): GICP (PCL) of the query scan against the map around the chosen candidate.
 #include "radiomap/reloc/registration.hpp"
 
-// GCC 12 reports -Warray-bounds inside Eigen's SSE loads instantiated by PCL's GICP (a known false positive).
-#pragma GCC diagnostic ignored "-Warray-bounds"
-
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/gicp.h>

@@ -32,6 +32,8 @@ struct FourierConfig {
   int bands = 4;                 ///< elevation bands (1, 2, 4, 8, 16, 32 or 64; clamped to the model's rings)
   int sectors = 128;             ///< azimuth sectors for q (>= 2 * 64 / bands, power of two not required)
   double magnitude_power = 0.5;  ///< exponent on |X_k| (0.5 = square root: tames the DC term) [-]
+  bool max_pool = false;         ///< q cells: the max instead of the mean of the valid pixels
+  bool log_range = true;         ///< q cells pool log(1 + range) (true) or the range in metres (false)
 };
 std::unique_ptr<DescriptorExtractor> make_fourier_extractor(const LidarModel& model, const FourierConfig& cfg = {});
 

@@ -1,0 +1,405 @@
+// The evaluation protocol of method.md (Table I): queries with ground truth against a store.
+#include "radiomap/reloc/eval.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "json_detail.hpp"
+#include "radiomap/error.hpp"
+#include "radiomap/interpolate.hpp"
+#include "radiomap/io/cloud.hpp"
+#include "radiomap/io/esp32_log.hpp"
+#include "radiomap/io/scan_dir.hpp"
+#include "radiomap/io/tum.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace radiomap::reloc {
+namespace {
+
+/// Standard normal from two uniforms (Box-Muller): fixed algorithm, identical on every standard library.
+double normal(std::mt19937_64& rng) {
+  const double u1 = (static_cast<double>(rng() >> 11) + 0.5) / 9007199254740992.0;
+  const double u2 = (static_cast<double>(rng() >> 11) + 0.5) / 9007199254740992.0;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// The candidate positions of one mode for one query, in rank order.
+std::vector<Eigen::Vector3d> positions(const EvalQuery& q, const std::string& mode) {
+  std::vector<Eigen::Vector3d> p;
+  if (mode == "lidar")
+    for (const auto& c : q.result.lidar) p.push_back(c.position_map);
+  else if (mode == "wifi")
+    for (const auto& c : q.result.wifi) p.push_back(c.position_map);
+  else if (mode == "fused")
+    for (const auto& c : q.result.selection.candidates) p.push_back(c.position_map);
+  else
+    for (const auto& c : q.without_noise_test.candidates) p.push_back(c.position_map);
+  return p;
+}
+
+ModeStats mode_stats(const std::vector<EvalQuery>& queries, const std::string& mode, int max_rank, double radius) {
+  ModeStats s;
+  const std::size_t R = static_cast<std::size_t>(max_rank);
+  s.recall_at.assign(R, 0.0);
+  std::vector<std::vector<double>> err(R);
+  for (const auto& q : queries) {
+    const auto p = positions(q, mode);
+    const Eigen::Vector3d gt = q.T_map_robot_gt.translation();
+    std::size_t first_correct = R;
+    for (std::size_t i = 0; i < p.size() && i < R; ++i) {
+      const double e = (p[i] - gt).norm();
+      err[i].push_back(e);
+      if (e <= radius && first_correct == R) first_correct = i;
+    }
+    for (std::size_t n = first_correct; n < R; ++n) s.recall_at[n] += 1.0;
+  }
+  const double nq = static_cast<double>(std::max<std::size_t>(1, queries.size()));
+  for (auto& v : s.recall_at) v /= nq;
+  for (std::size_t i = 0; i < R; ++i) {
+    ModeStats::RankError re;
+    re.rank = static_cast<int>(i + 1);
+    re.count = err[i].size();
+    if (!err[i].empty()) {
+      double sum = 0, sq = 0;
+      re.min = 1e300;
+      re.max = 0;
+      for (double e : err[i]) {
+        sum += e;
+        re.min = std::min(re.min, e);
+        re.max = std::max(re.max, e);
+      }
+      re.mean = sum / static_cast<double>(err[i].size());
+      for (double e : err[i]) sq += (e - re.mean) * (e - re.mean);
+      re.std = std::sqrt(sq / static_cast<double>(err[i].size()));
+    }
+    s.rank_error.push_back(re);
+  }
+  s.top1_recall = s.recall_at.empty() ? 0.0 : s.recall_at[0];
+  if (!s.rank_error.empty()) {
+    s.mean_error_m = s.rank_error[0].mean;
+    s.std_error_m = s.rank_error[0].std;
+    s.median_error_m = median_of(err[0]);
+  }
+  return s;
+}
+
+void write_atomically(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw IoError("cannot write " + tmp.string());
+    f << text;
+    f.flush();
+    if (!f) throw IoError("write failed: " + tmp.string());
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw IoError("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+}  // namespace
+
+MapData map_data_from_store(const maps::Store& store, const std::string& extractor_name,
+                            const std::string& extractor_params_json) {
+  MapData m;
+  m.lidar_model = store.lidar_model();
+  m.extractor_name = store.extractor_name();
+  m.extractor_params_json = store.extractor_params_json();
+  for (const auto& k : store.keyframes()) m.keyframe_poses.push_back(k.T_map_robot);
+  m.descriptors = store.descriptors();
+  m.fingerprints = store.fingerprints();
+  bool has_cloud = false;
+  for (const auto& l : store.layers()) has_cloud = has_cloud || l.name == "map_cloud";
+  if (has_cloud) m.map_cloud = store.load_map_cloud();
+  if (m.extractor_name.empty()) m.extractor_name = "fourier";
+  if (!extractor_name.empty()) {
+    m.extractor_name = extractor_name;
+    m.extractor_params_json = extractor_params_json;
+    const auto ex = make_extractor(extractor_name, m.lidar_model, extractor_params_json);
+    m.extractor_params_json = ex->params_json();
+    for (std::size_t i = 0; i < m.descriptors.size(); ++i) m.descriptors[i] = ex->extract(store.load_keyframe_cloud(i));
+  }
+  return m;
+}
+
+std::vector<EvalInput> load_queries(const std::string& queries_dir, int query_stride) {
+  if (query_stride < 1) throw UsageError("query_stride must be >= 1");
+  const fs::path dir(queries_dir);
+  if (!fs::is_directory(dir)) throw InputError(queries_dir, "not a directory (expected a run directory)");
+  const fs::path wifi_path = dir / "wifi.log", gt_path = dir / "trajectory_gt.tum", wgt_path = dir / "wifi_gt.tum";
+  if (!fs::exists(wifi_path)) throw InputError(wifi_path.string(), "missing (the query Wi-Fi scans)");
+  if (!fs::exists(gt_path)) throw InputError(gt_path.string(), "missing (the queries' ground truth)");
+  const std::vector<WifiScan> scans = io::read_esp32_log(wifi_path.string());
+  const Trajectory gt = io::read_tum(gt_path.string());
+  Trajectory wifi_gt;
+  if (fs::exists(wgt_path)) {
+    wifi_gt = io::read_tum(wgt_path.string());
+    if (wifi_gt.size() != scans.size())
+      throw InputError(wgt_path.string(), "has " + std::to_string(wifi_gt.size()) + " poses for " +
+                                              std::to_string(scans.size()) + " scans in wifi.log");
+  }
+  const io::ScanDirectory lidar = io::list_scans((dir / "lidar").string());
+  std::vector<EvalInput> out;
+  for (std::size_t i = 0; i < scans.size(); i += static_cast<std::size_t>(query_stride)) {
+    const double t = scans[i].stamp;
+    // LiDAR frame nearest in time.
+    const auto it = std::lower_bound(lidar.files.begin(), lidar.files.end(), t,
+                                     [](const io::ScanFile& f, double s) { return f.stamp < s; });
+    std::size_t j = static_cast<std::size_t>(it - lidar.files.begin());
+    if (j == lidar.files.size() || (j > 0 && t - lidar.files[j - 1].stamp < lidar.files[j].stamp - t)) --j;
+    EvalInput in;
+    in.index = i;
+    in.stamp = lidar.files[j].stamp;
+    in.scan_file = lidar.files[j].path;
+    in.wifi = scans[i];
+    const auto pose = interpolate_pose(gt, in.stamp);
+    if (pose) {
+      in.T_map_robot_gt = *pose;
+    } else if (!wifi_gt.empty()) {
+      in.T_map_robot_gt = wifi_gt[i].T_map_robot;
+    } else {
+      throw InputError(gt_path.string(), "no ground truth at the LiDAR stamp " + fmt("%.6f", in.stamp) +
+                                             " (outside the trajectory) and no wifi_gt.tum");
+    }
+    in.scan = io::read_scan(in.scan_file);
+    in.scan.stamp = in.stamp;
+    out.push_back(std::move(in));
+  }
+  if (out.empty()) throw InputError(wifi_path.string(), "no query");
+  return out;
+}
+
+void summarize(EvalResult& r) {
+  const EvalConfig& cfg = r.config;
+  r.num_queries = r.queries.size();
+  r.modes.clear();
+  for (const char* m : {"lidar", "wifi", "fused", "fused_no_noise_test"})
+    r.modes[m] = mode_stats(r.queries, m, cfg.max_rank, cfg.correct_radius_m);
+  std::vector<double> te, ye, tt, sd, sl, sw, ss, sr;
+  std::size_t with_pose = 0, converged = 0;
+  for (const auto& q : r.queries) {
+    tt.push_back(q.result.time_ms.total);
+    sd.push_back(q.result.time_ms.descriptor);
+    sl.push_back(q.result.time_ms.lidar_search);
+    sw.push_back(q.result.time_ms.wifi_search);
+    ss.push_back(q.result.time_ms.selection);
+    sr.push_back(q.result.time_ms.registration);
+    if (!q.result.has_pose) continue;
+    ++with_pose;
+    converged += q.result.registration.converged;
+    te.push_back((q.result.registration.T_map_robot.translation() - q.T_map_robot_gt.translation()).norm());
+    ye.push_back(detail::yaw_error_deg(q.T_map_robot_gt, q.result.registration.T_map_robot));
+  }
+  auto stat = [](const std::vector<double>& v) {
+    EvalResult::Stat s;
+    if (v.empty()) return s;
+    double sum = 0;
+    for (double x : v) {
+      sum += x;
+      s.max = std::max(s.max, x);
+    }
+    s.mean = sum / static_cast<double>(v.size());
+    s.median = median_of(v);
+    return s;
+  };
+  r.translation_error_m = stat(te);
+  r.yaw_error_deg = stat(ye);
+  r.converged_fraction = with_pose ? static_cast<double>(converged) / static_cast<double>(with_pose) : 0.0;
+  r.timing_median_ms = median_of(tt);
+  r.timing_max_ms = tt.empty() ? 0.0 : *std::max_element(tt.begin(), tt.end());
+  r.stage_median_ms.descriptor = median_of(sd);
+  r.stage_median_ms.lidar_search = median_of(sl);
+  r.stage_median_ms.wifi_search = median_of(sw);
+  r.stage_median_ms.selection = median_of(ss);
+  r.stage_median_ms.registration = median_of(sr);
+  r.stage_median_ms.total = r.timing_median_ms;
+}
+
+EvalResult evaluate_queries(const Relocalizer& engine, const std::vector<EvalInput>& inputs, const EvalConfig& cfg,
+                            const ProgressFn& progress) {
+  if (cfg.max_rank < 1) throw UsageError("EvalConfig::max_rank must be >= 1");
+  if (cfg.noise_fraction < 0 || cfg.noise_fraction > 1)
+    throw UsageError("EvalConfig::noise_fraction must be in [0, 1]");
+  if (cfg.lidar_noise_var < 0) throw UsageError("EvalConfig::lidar_noise_var must be >= 0");
+  EvalResult r;
+  r.config = cfg;
+  std::mt19937_64 rng(cfg.seed);
+  const LidarModel& model = engine.map().lidar_model;
+  const double max_r = model.max_range_m, min_r = model.min_range_m;
+  const double sigma = std::sqrt(cfg.lidar_noise_var);
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const EvalInput& in = inputs[i];
+    EvalQuery q;
+    q.index = in.index;
+    q.stamp = in.stamp;
+    q.scan_file = in.scan_file;
+    q.T_map_robot_gt = in.T_map_robot_gt;
+    // One draw per query, in order, whatever the fraction: the degraded set is a prefix-stable function of seed.
+    const double u = static_cast<double>(rng() >> 11) / 9007199254740992.0;
+    q.degraded = cfg.noise_fraction > 0 && sigma > 0 && u < cfg.noise_fraction;
+    if (q.degraded) {
+      RangeImage img = engine.extractor().project(in.scan);
+      for (float& v : img.range) {
+        if (v < 0.0f) continue;
+        const double n = v / max_r + sigma * normal(rng);
+        v = static_cast<float>(std::clamp(n, min_r / max_r, 1.0) * max_r);
+      }
+      q.result = engine.query(img, range_image_points(img, model), in.wifi);
+    } else {
+      q.result = engine.query(in.scan, in.wifi);
+    }
+    const bool weak = engine.config().use_weak_test && q.result.weak.weak;
+    q.without_noise_test = engine.reselect(q.result, false, weak);
+    r.queries.push_back(std::move(q));
+    report_progress(progress, "eval", i + 1, inputs.size());
+  }
+  summarize(r);
+  return r;
+}
+
+EvalResult evaluate(const maps::Store& store, const std::string& queries_dir, const EvalConfig& cfg,
+                    const ProgressFn& progress) {
+  EvalConfig c = cfg;
+  c.reloc.report_k = std::max<std::size_t>(c.reloc.report_k, static_cast<std::size_t>(std::max(1, cfg.max_rank)));
+  const std::vector<EvalInput> inputs = load_queries(queries_dir, cfg.query_stride);
+  const Relocalizer engine(map_data_from_store(store, c.extractor, c.extractor_params), c.reloc);
+  EvalResult r = evaluate_queries(engine, inputs, c, progress);
+  r.store = store.dir();
+  r.queries_dir = queries_dir;
+  return r;
+}
+
+std::string eval_to_json(const EvalResult& r) {
+  json j;
+  j["store"] = r.store;
+  j["queries_dir"] = r.queries_dir;
+  j["num_queries"] = r.num_queries;
+  const EvalConfig& c = r.config;
+  j["config"] = {{"correct_radius_m", c.correct_radius_m},
+                 {"max_rank", c.max_rank},
+                 {"lidar_noise_var", c.lidar_noise_var},
+                 {"noise_fraction", c.noise_fraction},
+                 {"seed", c.seed},
+                 {"query_stride", c.query_stride},
+                 {"extractor", c.extractor},
+                 {"extractor_params", c.extractor_params},
+                 {"wifi_scorer", c.reloc.wifi.scorer},
+                 {"lidar_k", c.reloc.selection.lidar_k},
+                 {"wifi_k", c.reloc.selection.wifi_k},
+                 {"agree_radius_m", c.reloc.selection.agree_radius_m},
+                 {"noise_variance_threshold", c.reloc.noise.variance_threshold},
+                 {"use_noise_test", c.reloc.use_noise_test},
+                 {"use_weak_test", c.reloc.use_weak_test},
+                 {"run_registration", c.reloc.run_registration}};
+  json modes = json::object();
+  for (const auto& [name, s] : r.modes) {
+    json re = json::array();
+    for (const auto& e : s.rank_error)
+      re.push_back(
+          {{"rank", e.rank}, {"mean", e.mean}, {"std", e.std}, {"min", e.min}, {"max", e.max}, {"count", e.count}});
+    modes[name] = {{"recall_at", s.recall_at},     {"rank_error", re},
+                   {"top1_recall", s.top1_recall}, {"mean_error_m", s.mean_error_m},
+                   {"std_error_m", s.std_error_m}, {"median_error_m", s.median_error_m}};
+  }
+  j["modes"] = modes;
+  j["registration"] = {
+      {"translation_error_m",
+       {{"mean", r.translation_error_m.mean},
+        {"median", r.translation_error_m.median},
+        {"max", r.translation_error_m.max}}},
+      {"yaw_error_deg",
+       {{"mean", r.yaw_error_deg.mean}, {"median", r.yaw_error_deg.median}, {"max", r.yaw_error_deg.max}}},
+      {"converged_fraction", r.converged_fraction}};
+  j["timing_ms"] = {{"median", r.timing_median_ms},
+                    {"max", r.timing_max_ms},
+                    {"stages",
+                     {{"descriptor", r.stage_median_ms.descriptor},
+                      {"lidar_search", r.stage_median_ms.lidar_search},
+                      {"wifi_search", r.stage_median_ms.wifi_search},
+                      {"selection", r.stage_median_ms.selection},
+                      {"registration", r.stage_median_ms.registration}}}};
+  json qs = json::array();
+  for (const auto& q : r.queries) {
+    detail::QueryTruth gt;
+    gt.index = q.index;
+    gt.stamp = q.stamp;
+    gt.scan_file = q.scan_file;
+    gt.T_map_robot = q.T_map_robot_gt;
+    gt.correct_radius_m = c.correct_radius_m;
+    json e = detail::query_json(q.result, &gt);
+    e["degraded"] = q.degraded;
+    qs.push_back(e);
+  }
+  j["queries"] = qs;
+  return j.dump(1);
+}
+
+std::string eval_table_markdown(const EvalResult& r) {
+  std::ostringstream o;
+  o << "| | top-1 recall | mean error | std error | median error | recall@5 | recall@10 |\n";
+  o << "|---|---|---|---|---|---|---|\n";
+  const std::pair<const char*, const char*> rows[] = {{"lidar", "LiDAR-based"},
+                                                      {"wifi", "Wi-Fi-based"},
+                                                      {"fused", "LiDAR + Wi-Fi"},
+                                                      {"fused_no_noise_test", "LiDAR + Wi-Fi, no noise test"}};
+  for (const auto& [key, label] : rows) {
+    const auto it = r.modes.find(key);
+    if (it == r.modes.end()) continue;
+    const ModeStats& s = it->second;
+    auto rec = [&](std::size_t n) { return n <= s.recall_at.size() ? fmt("%.1f %%", 100 * s.recall_at[n - 1]) : "-"; };
+    o << "| " << label << " | " << fmt("%.1f %%", 100 * s.top1_recall) << " | " << fmt("%.2f m", s.mean_error_m)
+      << " | " << fmt("%.2f m", s.std_error_m) << " | " << fmt("%.2f m", s.median_error_m) << " | " << rec(5) << " | "
+      << rec(10) << " |\n";
+  }
+  o << "\n" << r.num_queries << " queries, correct within " << fmt("%.1f", r.config.correct_radius_m) << " m";
+  if (r.config.noise_fraction > 0)
+    o << ", noise variance " << fmt("%g", r.config.lidar_noise_var) << " on "
+      << fmt("%.0f", 100 * r.config.noise_fraction) << " % of the scans";
+  o << ". Registration: translation error median " << fmt("%.3f", r.translation_error_m.median)
+    << " m, yaw error median " << fmt("%.2f", r.yaw_error_deg.median) << " deg, converged "
+    << fmt("%.1f", 100 * r.converged_fraction) << " %. Query time median " << fmt("%.1f", r.timing_median_ms)
+    << " ms.\n";
+  return o.str();
+}
+
+void write_eval_outputs(const EvalResult& r, const std::string& out_dir) {
+  const fs::path dir(out_dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw IoError("cannot create " + out_dir + ": " + ec.message());
+  std::ostringstream csv;
+  csv << "mode,rank,recall_at,mean_error_m,std_error_m,min_error_m,max_error_m,count\n";
+  for (const auto& [name, s] : r.modes)
+    for (std::size_t i = 0; i < s.rank_error.size(); ++i) {
+      const auto& e = s.rank_error[i];
+      csv << name << ',' << e.rank << ',' << fmt("%.6f", s.recall_at[i]) << ',' << fmt("%.6f", e.mean) << ','
+          << fmt("%.6f", e.std) << ',' << fmt("%.6f", e.min) << ',' << fmt("%.6f", e.max) << ',' << e.count << '\n';
+    }
+  // All three are rendered first, then published; a failure leaves no partial file under the final names.
+  const std::string js = eval_to_json(r), md = eval_table_markdown(r);
+  write_atomically(dir / "eval.csv", csv.str());
+  write_atomically(dir / "table.md", md);
+  write_atomically(dir / "eval.json", js);
+}
+
+}  // namespace radiomap::reloc

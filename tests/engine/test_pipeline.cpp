@@ -1,0 +1,198 @@
+// The pipeline and the evaluation against references: known poses of an exactly ray-cast scene, and recall /
+// rank statistics computed by hand for a hand-made set of candidates.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "radiomap/reloc/eval.hpp"
+#include "radiomap/reloc/relocalizer.hpp"
+#include "synthetic.hpp"
+
+namespace radiomap {
+namespace {
+
+using namespace reloc;
+constexpr double kPi = 3.14159265358979323846;
+
+Eigen::Isometry3d pose(double x, double y, double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(x, y, 0);
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return T;
+}
+
+// Log-distance path loss from a few APs: an analytic radio map.
+WifiScan radio(double x, double y) {
+  const double aps[][2] = {{-10, -4}, {-4, 8}, {2, 0}, {9, -4}, {14, 8}, {5, 6}};
+  WifiScan s;
+  for (int i = 0; i < 6; ++i) {
+    const double d = std::max(1.0, std::hypot(x - aps[i][0], y - aps[i][1]));
+    ApReading r;
+    r.mac = 0x0a0000000000ull + static_cast<Mac>(i);
+    r.rssi_dbm = static_cast<int>(std::lround(-35.0 - 25.0 * std::log10(d)));
+    s.readings.push_back(r);
+  }
+  return s;
+}
+
+struct World {
+  test::Scene scene;
+  LidarModel model = LidarModel::vlp16_hires();
+  MapData map;
+  World() {
+    model.azimuth_bins = 900;
+    map.lidar_model = model;
+    map.extractor_name = "fourier";
+    const auto ex = make_extractor("fourier", model);
+    for (double x = -10; x <= 13.5; x += 1.5) {
+      for (double y : {-2.0, 2.0, 6.0}) {
+        const double yaw = 0.2 * x;
+        const Eigen::Isometry3d T = pose(x, y, yaw);
+        const LidarScan s = test::cast_scan(scene, model, x, y, yaw);
+        map.keyframe_poses.push_back(T);
+        map.descriptors.push_back(ex->extract(s));
+        for (std::size_t i = 0; i < s.points.size(); i += 3) map.map_cloud.push_back(T.cast<float>() * s.points[i]);
+        Fingerprint f;
+        f.position_map = T.translation();
+        f.readings = radio(x, y).readings;
+        map.fingerprints.push_back(f);
+      }
+    }
+  }
+};
+
+TEST(Relocalizer, FindsKnownPosesOfARayCastScene) {
+  const World w;
+  RelocConfig cfg;
+  cfg.registration.voxel_m = 0.3;
+  const Relocalizer engine(w.map, cfg);
+  int correct = 0, n = 0;
+  for (const auto& [x, y, yaw] : std::vector<std::tuple<double, double, double>>{
+           {-7.3, -1.5, 2.0}, {0.8, 2.6, -1.0}, {5.2, 5.1, 0.3}, {11.0, -1.4, -2.8}}) {
+    const Eigen::Isometry3d T_true = pose(x, y, yaw);
+    const QueryResult r = engine.query(test::cast_scan(w.scene, w.model, x, y, yaw, 0.2 * kPi / 180), radio(x, y));
+    ++n;
+    ASSERT_TRUE(r.has_pose);
+    ASSERT_FALSE(r.lidar.empty());
+    ASSERT_FALSE(r.wifi.empty());
+    EXPECT_FALSE(r.noise.noisy) << r.noise.variance;
+    EXPECT_FALSE(r.weak.weak) << r.weak.reason;
+    const double cand_err = (r.selection.candidates.front().position_map - T_true.translation()).norm();
+    correct += cand_err <= 3.0;
+    // The yaw prior from w is within a few degrees of the truth relative to the anchor keyframe.
+    const double yaw_anchor = std::atan2(w.map.keyframe_poses[r.anchor_keyframe].linear()(1, 0),
+                                         w.map.keyframe_poses[r.anchor_keyframe].linear()(0, 0));
+    double d = yaw_anchor + r.yaw_prior_rad - yaw;
+    d = std::atan2(std::sin(d), std::cos(d));
+    EXPECT_LT(std::abs(d) * 180 / kPi, 10.0);
+    if (cand_err <= 3.0) {
+      EXPECT_TRUE(r.registration.converged) << r.registration.reason;
+      EXPECT_LT((r.registration.T_map_robot.translation() - T_true.translation()).norm(), 0.15);
+    }
+    EXPECT_GT(r.time_ms.total, 0.0);
+  }
+  EXPECT_EQ(correct, n);
+}
+
+TEST(Relocalizer, RejectsMisalignedMapData) {
+  World w;
+  w.map.descriptors.pop_back();
+  EXPECT_THROW(Relocalizer(w.map, RelocConfig{}), UsageError);
+}
+
+TEST(Eval, RecallAndRankErrorsMatchAHandComputation) {
+  // Three queries at the origin. LiDAR candidates at distances: q0 {1, 10}, q1 {10, 2}, q2 {10, 20}.
+  EvalResult r;
+  r.config.max_rank = 3;
+  r.config.correct_radius_m = 3.0;
+  const double d[3][2] = {{1, 10}, {10, 2}, {10, 20}};
+  for (const auto& row : d) {
+    EvalQuery q;
+    for (double e : row) {
+      LidarCandidate c;
+      c.position_map = Eigen::Vector3d(e, 0, 0);
+      q.result.lidar.push_back(c);
+    }
+    r.queries.push_back(q);
+  }
+  summarize(r);
+  const ModeStats& s = r.modes.at("lidar");
+  ASSERT_EQ(s.recall_at.size(), 3u);
+  EXPECT_DOUBLE_EQ(s.recall_at[0], 1.0 / 3);
+  EXPECT_DOUBLE_EQ(s.recall_at[1], 2.0 / 3);
+  EXPECT_DOUBLE_EQ(s.recall_at[2], 2.0 / 3);
+  EXPECT_DOUBLE_EQ(s.rank_error[0].mean, 7.0);
+  EXPECT_DOUBLE_EQ(s.rank_error[0].min, 1.0);
+  EXPECT_DOUBLE_EQ(s.rank_error[0].max, 10.0);
+  EXPECT_NEAR(s.rank_error[0].std, std::sqrt((36.0 + 9 + 9) / 3), 1e-12);
+  EXPECT_DOUBLE_EQ(s.median_error_m, 10.0);
+  EXPECT_DOUBLE_EQ(s.rank_error[1].mean, 32.0 / 3);
+  EXPECT_EQ(s.rank_error[2].count, 0u);
+  EXPECT_DOUBLE_EQ(r.modes.at("wifi").top1_recall, 0.0);
+}
+
+TEST(Eval, EvaluatesPlainQueriesAndWritesTheDocuments) {
+  const World w;
+  EvalConfig cfg;
+  cfg.reloc.run_registration = false;
+  cfg.reloc.report_k = 25;
+  const Relocalizer engine(w.map, cfg.reloc);
+  std::vector<EvalInput> in;
+  for (int i = 0; i < 4; ++i) {
+    EvalInput e;
+    e.index = static_cast<std::size_t>(i);
+    const double x = -8.0 + 5.5 * i, y = 1.0, yaw = 0.7 * i;
+    e.scan = test::cast_scan(w.scene, w.model, x, y, yaw);
+    e.wifi = radio(x, y);
+    e.T_map_robot_gt = pose(x, y, yaw);
+    in.push_back(e);
+  }
+  cfg.noise_fraction = 0.5;
+  cfg.lidar_noise_var = 0.015;
+  const EvalResult r = evaluate_queries(engine, in, cfg);
+  EXPECT_EQ(r.num_queries, 4u);
+  int degraded = 0;
+  for (const auto& q : r.queries) {
+    degraded += q.degraded;
+    if (q.degraded) {
+      EXPECT_TRUE(q.result.noise.noisy) << q.result.noise.variance;  // 0.015 on the normalised image is flagged
+      EXPECT_EQ(q.result.selection.branch, Branch::kWifiOnly);
+    } else {
+      EXPECT_FALSE(q.result.noise.noisy) << q.result.noise.variance;
+    }
+  }
+  EXPECT_GT(degraded, 0);
+  EXPECT_EQ(r.modes.at("fused").recall_at.size(), 25u);
+  // Same inputs + seed -> the same degraded set and identical JSON except the timing fields.
+  const EvalResult r2 = evaluate_queries(engine, in, cfg);
+  for (std::size_t i = 0; i < r.queries.size(); ++i) EXPECT_EQ(r.queries[i].degraded, r2.queries[i].degraded);
+  auto strip = [](nlohmann::json j) {
+    j.erase("timing_ms");
+    for (auto& q : j["queries"]) {
+      q.erase("time_ms");
+      q.erase("stage_time_ms");
+    }
+    return j;
+  };
+  EXPECT_EQ(strip(nlohmann::json::parse(eval_to_json(r))), strip(nlohmann::json::parse(eval_to_json(r2))));
+  const auto j = nlohmann::json::parse(eval_to_json(r));
+  for (const char* k :
+       {"store", "queries_dir", "num_queries", "config", "modes", "registration", "timing_ms", "queries"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  for (const char* m : {"lidar", "wifi", "fused"}) {
+    EXPECT_EQ(j["modes"][m]["recall_at"].size(), 25u);
+    EXPECT_EQ(j["modes"][m]["rank_error"][0]["rank"], 1);
+  }
+  EXPECT_EQ(j["queries"][0]["fused"].count("branch"), 1u);
+  EXPECT_EQ(j["queries"][0]["registration"]["T_map_robot"].size(), 16u);
+  const std::string out = std::string(RADIOMAP_BINARY_DIR) + "/test-engine-eval-out";
+  std::filesystem::remove_all(out);
+  write_eval_outputs(r, out);
+  for (const char* f : {"eval.json", "eval.csv", "table.md"}) EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  std::filesystem::remove_all(out);
+}
+
+}  // namespace
+}  // namespace radiomap
