@@ -179,21 +179,31 @@ CheckResult run_check(const json& eval, const Thresholds& thr, const CheckConfig
                                  false, it->second,
                                  rd.number_or_null(mode, "mean_error_m", std::string("modes.") + m)));
   }
-  if (thr.max_registration_error_m || thr.max_registration_yaw_deg || thr.min_converged_fraction) {
+  // Registration refines a correct place: its errors are measured over the queries whose fused top-1 is correct
+  // (a wrong place is already counted by the recall thresholds and would swamp the mean).
+  auto mean_over_correct = [&](double QueryOutcome::*field) {
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (const auto& q : r.queries)
+      if (q.correct && q.has_registration && !std::isnan(q.*field)) {
+        sum += q.*field;
+        ++n;
+      }
+    return n ? sum / double(n) : kNaN;
+  };
+  if (thr.max_registration_error_m)
+    r.thresholds.push_back(
+        judge("max_registration_error_m", "mean registration translation error (correctly placed queries)", "m", false,
+              *thr.max_registration_error_m, mean_over_correct(&QueryOutcome::registration_error_m)));
+  if (thr.max_registration_yaw_deg)
+    r.thresholds.push_back(judge("max_registration_yaw_deg", "mean registration yaw error (correctly placed queries)",
+                                 "deg", false, *thr.max_registration_yaw_deg,
+                                 mean_over_correct(&QueryOutcome::registration_yaw_deg)));
+  if (thr.min_converged_fraction) {
     const json& reg = rd.get(eval, "registration", "");
-    if (thr.max_registration_error_m)
-      r.thresholds.push_back(judge("max_registration_error_m", "mean registration translation error", "m", false,
-                                   *thr.max_registration_error_m,
-                                   rd.number_or_null(rd.get(reg, "translation_error_m", "registration"), "mean",
-                                                     "registration.translation_error_m")));
-    if (thr.max_registration_yaw_deg)
-      r.thresholds.push_back(
-          judge("max_registration_yaw_deg", "mean registration yaw error", "deg", false, *thr.max_registration_yaw_deg,
-                rd.number_or_null(rd.get(reg, "yaw_error_deg", "registration"), "mean", "registration.yaw_error_deg")));
-    if (thr.min_converged_fraction)
-      r.thresholds.push_back(judge("min_converged_fraction", "fraction of converged registrations", "", true,
-                                   *thr.min_converged_fraction,
-                                   rd.number_or_null(reg, "converged_fraction", "registration")));
+    r.thresholds.push_back(judge("min_converged_fraction", "fraction of converged registrations", "", true,
+                                 *thr.min_converged_fraction,
+                                 rd.number_or_null(reg, "converged_fraction", "registration")));
   }
   if (thr.max_query_time_ms || thr.max_median_query_time_ms) {
     // Measured from the queries themselves, so that the check and its per-query cases agree.

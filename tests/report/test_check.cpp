@@ -118,8 +118,10 @@ TEST(CheckThresholds, WifiRecallFallsBackToRecallAtOne) {
 TEST(CheckThresholds, MaxErrorJustBelowFailsJustAboveHolds) {
   EXPECT_FALSE(run(make_eval(), R"({"max_mean_error_m": {"fused": 8.49}})").passed);
   EXPECT_TRUE(run(make_eval(), R"({"max_mean_error_m": {"fused": 8.51}})").passed);
-  EXPECT_FALSE(run(make_eval(), R"({"max_registration_error_m": 1.14})").passed);
-  EXPECT_TRUE(run(make_eval(), R"({"max_registration_error_m": 1.16})").passed);
+  // Over the correctly placed queries 0, 1, 3: (0.1 + 0.2 + 0.3) / 3 = 0.2 (query 2's 4 m is a wrong place).
+  EXPECT_NEAR(run(make_eval(), R"({"max_registration_error_m": 1})").thresholds[0].measured, 0.2, 1e-12);
+  EXPECT_FALSE(run(make_eval(), R"({"max_registration_error_m": 0.199})").passed);
+  EXPECT_TRUE(run(make_eval(), R"({"max_registration_error_m": 0.201})").passed);
   EXPECT_FALSE(run(make_eval(), R"({"max_registration_yaw_deg": 0.49})").passed);
   EXPECT_TRUE(run(make_eval(), R"({"max_registration_yaw_deg": 0.51, "min_converged_fraction": 1.0})").passed);
 }
@@ -152,6 +154,12 @@ TEST(CheckThresholds, FixedOrderAndEveryThreshold) {
   EXPECT_TRUE(r.passed);
 }
 
+TEST(CheckThresholds, RegistrationWithoutCorrectQueriesIsNotMeasured) {
+  const auto r = run(make_eval({{false, 9.0, 10, 0.1}, {false, 8.0, 10, 0.1}}), R"({"max_registration_error_m": 5})");
+  EXPECT_FALSE(r.passed);
+  EXPECT_NE(r.thresholds[0].message.find("not measured"), std::string::npos);
+}
+
 TEST(CheckThresholds, QueriesFailIndividuallyWithoutFailingTheCheck) {
   const auto r = run(make_eval(), R"({"min_recall_at_1": {"fused": 0.5}, "max_registration_error_m": 2})");
   EXPECT_TRUE(r.passed);
@@ -177,8 +185,8 @@ TEST(CheckThresholds, ArtifactsAreFailingThenWorstPassing) {
 
 TEST(CheckThresholds, NullStatisticFailsAsNotMeasured) {
   json e = make_eval();
-  e["registration"]["translation_error_m"]["mean"] = nullptr;
-  const auto r = run(e, R"({"max_registration_error_m": 100})");
+  e["registration"]["converged_fraction"] = nullptr;
+  const auto r = run(e, R"({"min_converged_fraction": 0.1})");
   EXPECT_FALSE(r.passed);
   EXPECT_NE(r.thresholds[0].message.find("not measured"), std::string::npos);
 }

@@ -6,12 +6,12 @@
 ///   {"description": "free text",
 ///    "min_recall_at_1": {"lidar": 0.5, "wifi": 0.5, "fused": 0.9},   // fraction in [0, 1]
 ///    "max_mean_error_m": {"fused": 5.0},                             // [m] mean top-1 error of the mode
-///    "max_registration_error_m": 0.5,                                // [m] mean registration translation error
-///    "max_registration_yaw_deg": 2.0,                                // [deg] mean registration yaw error
+///    "max_registration_error_m": 0.5,                                // [m] mean registration translation error*
+///    "max_registration_yaw_deg": 2.0,                                // [deg] mean registration yaw error*
 ///    "min_converged_fraction": 0.9,                                  // fraction of registrations that converged
 ///    "max_query_time_ms": 200,                                       // [ms] slowest query
 ///    "max_median_query_time_ms": 100}                                // [ms] median query time
-/// Modes are "lidar", "wifi" and "fused". Thread safety: plain data.
+/// (*) over the queries whose fused top-1 is correct. Modes are "lidar", "wifi" and "fused". Thread safety: plain data.
 #include <map>
 #include <optional>
 #include <string>
