@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 #include "radiomap/error.hpp"
@@ -107,6 +108,12 @@ const char* branch_name(Branch b) {
 
 namespace {
 
+std::string fmt_m(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g m", v);
+  return buf;
+}
+
 FusedCandidate from_lidar(const std::vector<PlaceCandidate>& l, std::size_t i) {
   FusedCandidate f;
   f.position_map = l[i].position_map;
@@ -123,19 +130,19 @@ FusedCandidate from_wifi(const std::vector<PlaceCandidate>& w, std::size_t i) {
 }
 
 std::vector<FusedCandidate> ranked_union(const std::vector<PlaceCandidate>& l, const std::vector<PlaceCandidate>& w,
-                                         double radius) {
+                                         double radius, bool wifi_first) {
   std::vector<FusedCandidate> out;
+  auto agrees = [&](const Eigen::Vector3d& p, bool other_is_lidar) {
+    for (const auto& f : out)
+      if ((other_is_lidar ? f.lidar_rank >= 0 : f.wifi_rank >= 0) && (f.position_map - p).norm() <= radius) return true;
+    return false;
+  };
   const std::size_t n = std::max(l.size(), w.size());
   for (std::size_t i = 0; i < n; ++i) {
-    if (i < l.size()) out.push_back(from_lidar(l, i));
-    if (i < w.size()) {
-      bool dup = false;
-      for (const auto& f : out)
-        if (f.lidar_rank >= 0 && (f.position_map - w[i].position_map).norm() <= radius) {
-          dup = true;
-          break;
-        }
-      if (!dup) out.push_back(from_wifi(w, i));
+    for (int pass = 0; pass < 2; ++pass) {
+      const bool lidar_turn = (pass == 0) != wifi_first;
+      if (lidar_turn && i < l.size() && !agrees(l[i].position_map, false)) out.push_back(from_lidar(l, i));
+      if (!lidar_turn && i < w.size() && !agrees(w[i].position_map, true)) out.push_back(from_wifi(w, i));
     }
   }
   return out;
@@ -171,7 +178,7 @@ SelectionResult select_candidates(const std::vector<PlaceCandidate>& lidar, cons
   if (lidar_noisy && wifi_weak) {
     r.branch = Branch::kUnionFallback;
     r.reason = "LiDAR noisy and Wi-Fi weak: ranked union of both";
-    r.candidates = ranked_union(lidar, wifi, cfg.agree_radius_m);
+    r.candidates = ranked_union(lidar, wifi, cfg.agree_radius_m, cfg.wifi_first);
     return r;
   }
   if (lidar_noisy) {
@@ -202,11 +209,14 @@ SelectionResult select_candidates(const std::vector<PlaceCandidate>& lidar, cons
   if (hits.empty()) {
     r.branch = Branch::kUnionFallback;
     r.reason = "the top-" + std::to_string(nl) + " LiDAR and top-" + std::to_string(nw) +
-               " Wi-Fi candidates share no place within " + std::to_string(cfg.agree_radius_m) + " m: ranked union";
-    r.candidates = ranked_union(lidar, wifi, cfg.agree_radius_m);
+               " Wi-Fi candidates share no place within " + fmt_m(cfg.agree_radius_m) + ": ranked union";
+    r.candidates = ranked_union(lidar, wifi, cfg.agree_radius_m, cfg.wifi_first);
     return r;
   }
-  std::stable_sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) { return a.l + a.w < b.l + b.w; });
+  if (cfg.wifi_first)
+    std::stable_sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) { return a.w < b.w; });
+  else
+    std::stable_sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) { return a.l + a.w < b.l + b.w; });
   for (const Hit& h : hits) {
     FusedCandidate f = from_lidar(lidar, h.l);
     f.wifi_rank = static_cast<long>(h.w);
@@ -215,7 +225,7 @@ SelectionResult select_candidates(const std::vector<PlaceCandidate>& lidar, cons
   }
   r.branch = Branch::kFused;
   r.reason = std::to_string(hits.size()) + " of the top-" + std::to_string(nl) + " LiDAR candidates agree with a top-" +
-             std::to_string(nw) + " Wi-Fi candidate within " + std::to_string(cfg.agree_radius_m) + " m";
+             std::to_string(nw) + " Wi-Fi candidate within " + fmt_m(cfg.agree_radius_m);
   return r;
 }
 

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "radiomap/error.hpp"
 #include "radiomap/reloc/eval.hpp"
 #include "radiomap/reloc/relocalizer.hpp"
 #include "synthetic.hpp"
@@ -69,8 +70,9 @@ TEST(Relocalizer, FindsKnownPosesOfARayCastScene) {
   cfg.registration.voxel_m = 0.3;
   const Relocalizer engine(w.map, cfg);
   int correct = 0, n = 0;
+  // Query poses within 0.4 m of a keyframe, headings far from the keyframes' (the yaw prior must bridge them).
   for (const auto& [x, y, yaw] : std::vector<std::tuple<double, double, double>>{
-           {-7.3, -1.5, 2.0}, {0.8, 2.6, -1.0}, {5.2, 5.1, 0.3}, {11.0, -1.4, -2.8}}) {
+           {-7.2, -1.7, 2.0}, {0.7, 2.3, -1.0}, {5.1, 5.8, 0.3}, {11.2, -1.8, -2.8}}) {
     const Eigen::Isometry3d T_true = pose(x, y, yaw);
     const QueryResult r = engine.query(test::cast_scan(w.scene, w.model, x, y, yaw, 0.2 * kPi / 180), radio(x, y));
     ++n;
@@ -99,7 +101,7 @@ TEST(Relocalizer, FindsKnownPosesOfARayCastScene) {
 TEST(Relocalizer, RejectsMisalignedMapData) {
   World w;
   w.map.descriptors.pop_back();
-  EXPECT_THROW(Relocalizer(w.map, RelocConfig{}), UsageError);
+  EXPECT_THROW({ const Relocalizer e(w.map, RelocConfig{}); }, UsageError);
 }
 
 TEST(Eval, RecallAndRankErrorsMatchAHandComputation) {

@@ -201,6 +201,7 @@ TEST(Selection, SwitchingRuleAndIntersectionByPlace) {
   const std::vector<PlaceCandidate> l = {cand(0, 0), cand(1, 50), cand(2, 100), cand(3, 200)};
   const std::vector<PlaceCandidate> w = {cand(10, 101), cand(11, 49), cand(12, 300)};
   SelectionConfig cfg;
+  cfg.wifi_first = false;
   auto r = select_candidates(l, w, false, false, cfg);
   EXPECT_EQ(r.branch, Branch::kFused);
   ASSERT_EQ(r.candidates.size(), 2u);
@@ -222,6 +223,19 @@ TEST(Selection, SwitchingRuleAndIntersectionByPlace) {
   EXPECT_EQ(r.candidates[1].wifi_id, 20u);
   EXPECT_EQ(r.candidates[2].lidar_id, 1u);
   EXPECT_FALSE(r.reason.empty());
+  // Wi-Fi first: the intersection is ranked by Wi-Fi rank (l2~w0 before l1~w1), the union starts with w0.
+  cfg.wifi_first = true;
+  cfg.agree_radius_m = 3.0;
+  r = select_candidates(l, w, false, false, cfg);
+  ASSERT_EQ(r.candidates.size(), 2u);
+  EXPECT_EQ(r.candidates[0].lidar_id, 2u);
+  EXPECT_EQ(r.candidates[0].wifi_id, 10u);
+  cfg.agree_radius_m = 1.0;
+  r = select_candidates(l, w_far, false, false, cfg);
+  EXPECT_EQ(r.branch, Branch::kUnionFallback);
+  ASSERT_EQ(r.candidates.size(), 6u);  // w0 l0 w1 l1 l2 l3
+  EXPECT_EQ(r.candidates[0].wifi_id, 20u);
+  EXPECT_EQ(r.candidates[1].lidar_id, 0u);
   EXPECT_EQ(select_candidates({}, w, false, false, cfg).branch, Branch::kWifiOnly);
   EXPECT_EQ(select_candidates(l, {}, false, false, cfg).branch, Branch::kLidarOnly);
   EXPECT_TRUE(select_candidates({}, {}, false, false, cfg).candidates.empty());

@@ -22,18 +22,19 @@ namespace radiomap::reloc {
 RangeImage project_to_range_image(const LidarScan& scan, const LidarModel& model);
 
 /// "fourier": the non-learned (q, w) extractor of method.md (A).
-/// The range image is pooled into `bands` elevation bands x `sectors` azimuth sectors (mean of log(1 + range) of
-/// the valid pixels; 0 where a cell is empty). q = for each band, the magnitudes |X_k| / sectors of the discrete
-/// Fourier transform along azimuth for k = 0 .. 64/bands - 1 (a yaw is a circular shift, which only changes the
-/// phases), raised to `magnitude_power`, then the whole q scaled to unit L2 norm. w = the per-column profile
-/// (mean log(1 + range) over all rows) pooled to 64 bins of increasing azimuth over 360 deg, 0 where a bin has
-/// no return, scaled to unit L2 norm. yaw_between() = yaw_from_masked_profiles(w_ref, w_query).
+/// The range image is pooled into `bands` elevation bands x `sectors` azimuth sectors (by default the max range of
+/// the valid pixels; 0 where a cell is empty; defaults chosen on the simulated corridors, docs/evaluation.md). q = for
+/// each band, the magnitudes |X_k| / sectors of the discrete Fourier transform along azimuth for k = 0 .. 64/bands - 1
+/// (a yaw is a circular shift, which only changes the phases), raised to `magnitude_power`, then the whole q scaled to
+/// unit L2 norm. w = the per-column profile (mean log(1 + range) over all rows) pooled to 64 bins of increasing azimuth
+/// over 360 deg, 0 where a bin has no return, scaled to unit L2 norm. yaw_between() = yaw_from_masked_profiles(w_ref,
+/// w_query).
 struct FourierConfig {
-  int bands = 4;                 ///< elevation bands (1, 2, 4, 8, 16, 32 or 64; clamped to the model's rings)
+  int bands = 8;                 ///< elevation bands (1, 2, 4, 8, 16, 32 or 64; clamped to the model's rings)
   int sectors = 128;             ///< azimuth sectors for q (>= 2 * 64 / bands, power of two not required)
-  double magnitude_power = 0.5;  ///< exponent on |X_k| (0.5 = square root: tames the DC term) [-]
-  bool max_pool = false;         ///< q cells: the max instead of the mean of the valid pixels
-  bool log_range = true;         ///< q cells pool log(1 + range) (true) or the range in metres (false)
+  double magnitude_power = 1.0;  ///< exponent on |X_k| (0.5 = square root tames the DC term) [-]
+  bool max_pool = true;          ///< q cells: the max (default: keeps the far end of a corridor) or the mean
+  bool log_range = false;        ///< q cells pool log(1 + range) (true) or the range in metres (false, default)
 };
 std::unique_ptr<DescriptorExtractor> make_fourier_extractor(const LidarModel& model, const FourierConfig& cfg = {});
 

@@ -80,6 +80,8 @@ struct SelectionConfig {
   double agree_radius_m = 3.0;  ///< [m] a LiDAR and a Wi-Fi candidate agree when their positions are this close
   std::size_t lidar_k = 10;     ///< [-] |K_l| taken into the intersection (the paper's k)
   std::size_t wifi_k = 10;      ///< [-] |K_w| taken into the intersection
+  bool wifi_first = true;       ///< intersection ranked by (wifi_rank, lidar_rank) and union interleaved w0, l0, ...
+                                ///< (default, measured: docs/evaluation.md); false: by rank sum, union l0, w0, ...
 };
 
 struct SelectionResult {
@@ -93,11 +95,12 @@ struct SelectionResult {
 /// - Wi-Fi weak and LiDAR not noisy -> K_f = K_l ("lidar_only");
 /// - both flagged -> the ranked union ("union_fallback", reason says both were flagged);
 /// - otherwise K_f = K_l intersect K_w by place: each LiDAR candidate of the first lidar_k that has a Wi-Fi
-///   candidate of the first wifi_k within agree_radius_m, ranked by (lidar_rank + best wifi_rank), then by
-///   lidar_rank ("fused"). When that intersection is empty: the ranked union ("union_fallback").
-/// The ranked union interleaves l0, w0, l1, w1, ... (LiDAR first), dropping a Wi-Fi candidate that agrees with
-/// an already listed LiDAR one. An empty modality list makes the rule use the other one ("lidar_only" /
-/// "wifi_only" with the reason "no <modality> candidate").
+///   candidate of the first wifi_k within agree_radius_m (its best = lowest Wi-Fi rank), ranked by
+///   (wifi_rank, lidar_rank) when wifi_first, else by (lidar_rank + wifi_rank, lidar_rank) ("fused").
+///   When that intersection is empty: the ranked union ("union_fallback").
+/// The ranked union interleaves w0, l0, w1, l1, ... (l0, w0, ... when !wifi_first), dropping a candidate that
+/// agrees (within agree_radius_m) with one already listed of the other modality. An empty modality list makes the rule
+/// use the other one ("lidar_only" / "wifi_only" with the reason "no <modality> candidate").
 SelectionResult select_candidates(const std::vector<PlaceCandidate>& lidar, const std::vector<PlaceCandidate>& wifi,
                                   bool lidar_noisy, bool wifi_weak, const SelectionConfig& cfg);
 
