@@ -16,8 +16,8 @@
 namespace radiomap::render::detail {
 namespace {
 // Viridis anchors at t = k/8 (matplotlib's table), interpolated linearly.
-constexpr double kViridis[9][3] = {{68, 1, 84},    {71, 44, 122},  {59, 81, 139},  {44, 113, 142}, {33, 144, 141},
-                                   {39, 173, 129}, {92, 200, 99},  {170, 220, 50}, {253, 231, 37}};
+constexpr double kViridis[9][3] = {{68, 1, 84},    {71, 44, 122}, {59, 81, 139},  {44, 113, 142}, {33, 144, 141},
+                                   {39, 173, 129}, {92, 200, 99}, {170, 220, 50}, {253, 231, 37}};
 
 std::array<Rgb, 256> make_lut() {
   std::array<Rgb, 256> lut{};
@@ -61,7 +61,7 @@ double viridis_inverse(const Rgb& rgb, double lo, double hi) {
 }
 
 Rgb category(int k) {
-  static const Rgb c[] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44},  {214, 39, 40}, {148, 103, 189},
+  static const Rgb c[] = {{31, 119, 180}, {255, 127, 14},  {44, 160, 44},   {214, 39, 40},  {148, 103, 189},
                           {140, 86, 75},  {227, 119, 194}, {127, 127, 127}, {188, 189, 34}, {23, 190, 207}};
   return c[((k % 10) + 10) % 10];
 }
@@ -97,8 +97,7 @@ cv::Size text_size(const std::string& s, double scale, int thickness) {
   return cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, scale, thickness, &base);
 }
 
-MapCanvas::MapCanvas(const Eigen::Vector2d& min, const Eigen::Vector2d& max, double resolution_m,
-                     const MapStyle& style)
+MapCanvas::MapCanvas(const Eigen::Vector2d& min, const Eigen::Vector2d& max, double resolution_m, const MapStyle& style)
     : min_(min), max_(max) {
   if (!(resolution_m > 0)) throw UsageError("map view: resolution must be > 0");
   const double w_m = std::max(max.x() - min.x(), resolution_m), h_m = std::max(max.y() - min.y(), resolution_m);

@@ -35,7 +35,7 @@ cv::Size text_size(const std::string& s, double scale = 0.5, int thickness = 1);
 /// A top-down map panel with margins for title, axes and legends.
 class MapCanvas {
  public:
-  static constexpr int kLeft = 80, kRight = 200, kTop = 56, kBottom = 64;
+  static constexpr int kLeft = 80, kRight = 270, kTop = 56, kBottom = 64;
   /// The panel shows [min, max] (map metres). The scale is an integer multiple (or fraction) of the grid's
   /// pixels so that the panel's longer side is within [min_px, max_px].
   MapCanvas(const Eigen::Vector2d& min, const Eigen::Vector2d& max, double resolution_m, const MapStyle& style);

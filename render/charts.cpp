@@ -25,8 +25,8 @@ class Chart {
     return {static_cast<int>(std::lround(L + (x - x0_) / (x1_ - x0_) * (W - L - R))),
             static_cast<int>(std::lround(H - B - (y - y0_) / (y1_ - y0_) * (H - T - B)))};
   }
-  void axes(const std::string& title, const std::string& subtitle, const std::string& xlabel,
-            const std::string& ylabel, double xstep, double ystep) {
+  void axes(const std::string& title, const std::string& subtitle, const std::string& xlabel, const std::string& ylabel,
+            double xstep, double ystep) {
     for (double y = std::ceil(y0_ / ystep) * ystep; y <= y1_ + 1e-9; y += ystep) {
       cv::line(img_, px(x0_, y), px(x1_, y), kGrid, 1);
       const std::string s = detail::fmt(y, ystep < 1 ? 1 : 0);
@@ -53,7 +53,12 @@ class Chart {
     const int y_at = std::max(0, T + (H - T - B - rot.rows) / 2);
     if (y_at + rot.rows <= H) rot.copyTo(img_(cv::Rect(8, y_at, rot.cols, rot.rows)));
   }
-  void legend(const std::vector<std::pair<std::string, cv::Scalar>>& items, char shape, bool top_right) {
+  struct Item {
+    std::string first;
+    cv::Scalar second;
+    char shape;
+  };
+  void legend(const std::vector<Item>& items, bool top_right) {
     int w = 0;
     for (const auto& it : items) w = std::max(w, detail::text_size(it.first, 0.5).width);
     const int x = top_right ? W - R - w - 50 : L + 12, y0 = top_right ? T + 12 : H - B - 12 - 24 * int(items.size());
@@ -62,7 +67,7 @@ class Chart {
     for (std::size_t k = 0; k < items.size(); ++k) {
       const int y = y0 + 12 + 24 * static_cast<int>(k);
       cv::line(img_, {x, y}, {x + 22, y}, items[k].second, 2, cv::LINE_AA);
-      detail::marker(img_, {x + 11, y}, shape, 4, items[k].second);
+      detail::marker(img_, {x + 11, y}, items[k].shape, 4, items[k].second);
       detail::text(img_, items[k].first, {x + 30, y + 5}, 0.5, kBlack);
     }
   }
@@ -105,9 +110,9 @@ ViewResult render_recall_chart(const std::string& eval_json, const std::string& 
   if (n == 0) throw InputError(source, 0, "modes.*.recall_at", "no recall values to draw");
   const double scale = percent ? 1.0 : 100.0;
   Chart c(1, std::max<double>(2, n), 0, 100);
-  c.axes("Recall@N", "candidate correct within 3 m of the ground truth; " + source, "N (number of candidates)",
-         "recall [%]", n > 12 ? 2 : 1, 10);
-  std::vector<std::pair<std::string, cv::Scalar>> leg;
+  c.axes("Recall at N candidates", "candidate correct within 3 m of the ground truth; " + source,
+         "N (number of candidates)", "recall [%]", n > 12 ? 2 : 1, 10);
+  std::vector<Chart::Item> leg;
   json modes = json::object();
   for (const auto& [name, m] : e.modes) {
     if (m.recall_at.empty()) continue;
@@ -120,16 +125,17 @@ ViewResult render_recall_chart(const std::string& eval_json, const std::string& 
     cv::polylines(c.image(), std::vector<std::vector<cv::Point>>{pts}, false, mode_colour(name), 2, cv::LINE_AA);
     for (const auto& p : pts) detail::marker(c.image(), p, mode_shape(name), 4, mode_colour(name));
     leg.push_back({std::string(mode_label(name)) + "  (R@1 " + detail::fmt(m.recall_at[0] * scale, 1) + " %)",
-                   mode_colour(name)});
+                   mode_colour(name), mode_shape(name)});
     modes[name] = vals;
   }
-  c.legend(leg, 'o', false);
+  c.legend(leg, false);
   json side;
   side["source"] = source;
   side["drawn"] = {"recall@N curves per mode"};
   side["recall_percent"] = modes;
   side["axes"] = {{"x", "N"}, {"y", "recall [%]"}, {"y_range", {0, 100}}};
-  side["colour_scale"] = {{"type", "categorical"}, {"lidar", "tab:blue"}, {"wifi", "tab:orange"}, {"fused", "tab:green"}};
+  side["colour_scale"] = {
+      {"type", "categorical"}, {"lidar", "tab:blue"}, {"wifi", "tab:orange"}, {"fused", "tab:green"}};
   return detail::publish(c.image(), side, png_path, "recall");
 }
 
@@ -148,9 +154,9 @@ ViewResult render_error_chart(const std::string& eval_json, const std::string& p
   const double ystep = detail::nice_step(ymax, 8);
   ymax = std::ceil(ymax / ystep) * ystep;
   Chart c(0.5, max_rank + 0.5, 0, ymax);
-  c.axes("Distance to ground truth per candidate rank", "mean (line), min..max (bar); " + source,
-         "candidate rank", "error [m]", max_rank > 12 ? 2 : 1, ystep);
-  std::vector<std::pair<std::string, cv::Scalar>> leg;
+  c.axes("Distance to ground truth per candidate rank", "mean (line), min..max (bar); " + source, "candidate rank",
+         "error [m]", max_rank > 12 ? 2 : 1, ystep);
+  std::vector<Chart::Item> leg;
   json modes = json::object();
   const int nm = static_cast<int>(e.modes.size());
   for (int mi = 0; mi < nm; ++mi) {
@@ -170,16 +176,17 @@ ViewResult render_error_chart(const std::string& eval_json, const std::string& p
     cv::polylines(c.image(), std::vector<std::vector<cv::Point>>{pts}, false, mode_colour(name), 2, cv::LINE_AA);
     for (const auto& p : pts) detail::marker(c.image(), p, mode_shape(name), 4, mode_colour(name));
     leg.push_back({std::string(mode_label(name)) + "  (top-1 mean " + detail::fmt(m.rank_error[0].mean, 1) + " m)",
-                   mode_colour(name)});
+                   mode_colour(name), mode_shape(name)});
     modes[name] = vals;
   }
-  c.legend(leg, 'o', true);
+  c.legend(leg, true);
   json side;
   side["source"] = source;
   side["drawn"] = {"per-rank mean error with min/max bars per mode"};
   side["rank_error_m"] = modes;
   side["axes"] = {{"x", "rank"}, {"y", "error [m]"}, {"y_range", {0, ymax}}};
-  side["colour_scale"] = {{"type", "categorical"}, {"lidar", "tab:blue"}, {"wifi", "tab:orange"}, {"fused", "tab:green"}};
+  side["colour_scale"] = {
+      {"type", "categorical"}, {"lidar", "tab:blue"}, {"wifi", "tab:orange"}, {"fused", "tab:green"}};
   return detail::publish(c.image(), side, png_path, "errors");
 }
 
@@ -247,7 +254,7 @@ ViewResult render_correlation_matrix(const WifiScan& query, const Fingerprint& f
   const int cell = std::clamp(560 / static_cast<int>(std::max(q.size(), k.size())), 14, 40);
   const int left = 230, top = 90, right = 170, bottom = 230;
   const int W = left + cell * static_cast<int>(k.size()) + right, Hh = top + cell * static_cast<int>(q.size()) + bottom;
-  cv::Mat img(std::max(Hh, 420), std::max(W, 760), CV_8UC3, kWhite);
+  cv::Mat img(std::max(Hh, 440), std::max(W, 900), CV_8UC3, kWhite);
   const double hi = std::max(1.0, std::ceil(cmax));
   for (std::size_t i = 0; i < q.size(); ++i)
     for (std::size_t j = 0; j < k.size(); ++j) {
@@ -271,15 +278,19 @@ ViewResult render_correlation_matrix(const WifiScan& query, const Fingerprint& f
     cv::Mat rot;
     cv::rotate(lab, rot, cv::ROTATE_90_COUNTERCLOCKWISE);
     const int x = left + int(j) * cell + (cell - rot.cols) / 2, y = top + int(q.size()) * cell + 6;
-    if (x >= 0 && y + rot.rows <= img.rows && x + rot.cols <= img.cols) rot.copyTo(img(cv::Rect(x, y, rot.cols, rot.rows)));
+    if (x >= 0 && y + rot.rows <= img.rows && x + rot.cols <= img.cols)
+      rot.copyTo(img(cv::Rect(x, y, rot.cols, rot.rows)));
   }
   const std::string title = o.title.empty() ? "Wi-Fi correlation C_ij = log2(-S_t,i - S_k,j)" : o.title;
   detail::text(img, title, {12, 28}, 0.65, kBlack, 2);
   detail::text(img,
                "rows: query APs (MAC, dBm), columns: fingerprint APs; " + std::to_string(shared) +
-                   " shared MACs, H = sum C_ij = " + detail::fmt(H, 2) + "; fingerprint at (" +
-                   detail::fmt(fp.position_map.x(), 1) + ", " + detail::fmt(fp.position_map.y(), 1) + ") m",
-               {12, 52}, 0.42, cv::Scalar(90, 90, 90));
+                   " shared MACs, H = sum C_ij = " + detail::fmt(H, 2),
+               {12, 50}, 0.42, cv::Scalar(90, 90, 90));
+  detail::text(img,
+               "fingerprint at (" + detail::fmt(fp.position_map.x(), 1) + ", " + detail::fmt(fp.position_map.y(), 1) +
+                   ") m; cells: 0 where the MACs differ",
+               {12, 68}, 0.42, cv::Scalar(90, 90, 90));
   detail::text(img, "query scan AP (rows)", {8, top - 10}, 0.42, kBlack);
   // Colour bar.
   const int bx = left + cell * int(k.size()) + 30, bh = 200;

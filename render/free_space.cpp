@@ -1,6 +1,6 @@
 // The map's free space seen from above: from the map cloud (ray carving from the trajectory) or the OctoMap.
-#include <nanoflann.hpp>
 #include <octomap/OcTree.h>
+#include <nanoflann.hpp>
 
 #include <algorithm>
 #include <cmath>

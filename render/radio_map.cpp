@@ -315,8 +315,8 @@ Raster RadioInterpolator::interpolate_ap(std::size_t ap) const {
       const auto& r = reach_[sample_used_[s]];
       const float ds = values[s] - floor_dbm;
       for (std::size_t k = 0; k < r.cells.size(); ++k)
-        acc[r.cells[k]] += ds / static_cast<float>(std::pow(
-                                    std::max<double>(r.dist[k], config_.idw_min_distance_m), config_.idw_power));
+        acc[r.cells[k]] += ds / static_cast<float>(std::pow(std::max<double>(r.dist[k], config_.idw_min_distance_m),
+                                                            config_.idw_power));
     }
     for (std::size_t c = 0; c < g.size(); ++c)
       if (reached_[c]) out.values[c] = floor_dbm + acc[c] / idw_den_[c];
@@ -355,11 +355,16 @@ Raster RadioInterpolator::interpolate_ap(std::size_t ap) const {
 
 std::string to_string(HeatmapMode m) {
   switch (m) {
-    case HeatmapMode::Ap: return "ap";
-    case HeatmapMode::Strongest: return "strongest";
-    case HeatmapMode::Second: return "second";
-    case HeatmapMode::Count: return "count";
-    case HeatmapMode::Coverage: return "coverage";
+    case HeatmapMode::Ap:
+      return "ap";
+    case HeatmapMode::Strongest:
+      return "strongest";
+    case HeatmapMode::Second:
+      return "second";
+    case HeatmapMode::Count:
+      return "count";
+    case HeatmapMode::Coverage:
+      return "coverage";
   }
   return "?";
 }
@@ -502,7 +507,8 @@ RadioLayerResult compute_radio_layer(const FreeSpaceGrid& grid, const RadioSampl
       res.quantity = "coverage";
       res.unit = "";
       break;
-    case HeatmapMode::Ap: break;
+    case HeatmapMode::Ap:
+      break;
   }
   finish(res, grid);
   return res;
@@ -541,8 +547,7 @@ GapResult find_coverage_gaps(const FreeSpaceGrid& grid, const RadioSamples& samp
     out.strongest.unit = "dBm";
     finish(out.strongest, grid);
   } else if (use_rssi || config.min_aps > 0) {
-    for (std::size_t c = 0; c < g.size(); ++c)
-      weak[c] = few[c] = grid.cells[c] == CellState::Free;
+    for (std::size_t c = 0; c < g.size(); ++c) weak[c] = few[c] = grid.cells[c] == CellState::Free;
   }
   for (std::size_t c = 0; c < g.size(); ++c) out.mask[c] = far[c] || weak[c] || few[c];
 

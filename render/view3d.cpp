@@ -325,6 +325,10 @@ Image render_3d_image(const SiteData& site, const View3DOptions& o, Camera3D* ca
     axes->SetYTitle("y [m]");
     axes->SetZTitle("z [m]");
     axes->SetFlyModeToOuterEdges();
+    axes->SetXLabelFormat("%.0f");
+    axes->SetYLabelFormat("%.0f");
+    axes->SetZLabelFormat("%.0f");
+    axes->SetScreenSize(std::max(8.0, o.height / 60.0));
     axes->SetGridLineLocation(vtkCubeAxesActor::VTK_GRID_LINES_FURTHEST);
     for (int k = 0; k < 3; ++k) {
       axes->GetTitleTextProperty(k)->SetColor(0.9, 0.9, 0.9);
@@ -338,8 +342,8 @@ Image render_3d_image(const SiteData& site, const View3DOptions& o, Camera3D* ca
 
     vtkNew<vtkTextActor> title;
     const std::string t = o.title.empty() ? (site.name.empty() ? std::string("site") : site.name) + ": 3D map, " +
-                                                (o.color == ColorBy::Height ? "coloured by height" : bar_title) +
-                                                " (" + preset_name(o.preset) + " view)"
+                                                (o.color == ColorBy::Height ? "coloured by height" : bar_title) + " (" +
+                                                preset_name(o.preset) + " view)"
                                           : o.title;
     title->SetInput(t.c_str());
     title->GetTextProperty()->SetFontSize(std::max(14, o.height / 40));

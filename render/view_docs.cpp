@@ -136,8 +136,8 @@ EvalDoc parse_eval_doc(const std::string& json_text, const std::string& source) 
         if (!r.is_object()) bad(source, fk, "expected an object");
         ModeDoc::RankError e;
         e.rank = r.contains("rank") ? static_cast<int>(num(r["rank"], source, fk + ".rank")) : static_cast<int>(k + 1);
-        for (auto [key, dst] : {std::pair<const char*, double*>{"mean", &e.mean}, {"std", &e.std}, {"min", &e.min},
-                                {"max", &e.max}})
+        for (auto [key, dst] :
+             {std::pair<const char*, double*>{"mean", &e.mean}, {"std", &e.std}, {"min", &e.min}, {"max", &e.max}})
           if (r.contains(key) && !r[key].is_null()) *dst = num(r[key], source, fk + "." + key);
         md.rank_error.push_back(e);
       }

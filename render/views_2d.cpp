@@ -32,8 +32,8 @@ std::string site_title(const SiteData& site) { return site.name.empty() ? std::s
 json common_sidecar(const SiteData& site, const FreeSpaceGrid& grid, const MapCanvas& canvas) {
   json j;
   j["site"] = site.name;
-  j["free_space"] = {{"source", grid.source}, {"grid", detail::to_json(grid.geometry)},
-                     {"free_cells", grid.free_count()}};
+  j["free_space"] = {
+      {"source", grid.source}, {"grid", detail::to_json(grid.geometry)}, {"free_cells", grid.free_count()}};
   j["extent_m"] = {{"min", {canvas.min().x(), canvas.min().y()}}, {"max", {canvas.max().x(), canvas.max().y()}}};
   // u = panel_px[0] + (x - min.x) * px_per_m ; v = panel_px[1] + (max.y - y) * px_per_m  (image pixels)
   j["pixel_transform"] = {{"panel_px", {canvas.panel().x, canvas.panel().y}},
@@ -80,9 +80,9 @@ void background_legend(std::vector<MapCanvas::LegendItem>& legend, bool interpol
 std::string interp_label(const InterpolationConfig& c) {
   if (c.method == InterpolationMethod::Idw)
     return "IDW p=" + detail::fmt(c.idw_power, 1) + ", geodesic reach " + detail::fmt(c.max_distance_m, 1) + " m";
-  return "GP (SE kernel, l=" + detail::fmt(c.gp_length_scale_m, 1) + " m, sf=" + detail::fmt(c.gp_signal_sigma_db, 0) +
-         " dB, sn=" + detail::fmt(c.gp_noise_sigma_db, 1) + " dB), geodesic reach " +
-         detail::fmt(c.max_distance_m, 1) + " m";
+  return "GP (SE x Wendland, l=" + detail::fmt(c.gp_length_scale_m, 1) +
+         " m, sf=" + detail::fmt(c.gp_signal_sigma_db, 0) + " dB, sn=" + detail::fmt(c.gp_noise_sigma_db, 1) +
+         " dB), geodesic reach " + detail::fmt(c.max_distance_m, 1) + " m";
 }
 
 // Bounding box of points grown by margin and clipped to the grid; the whole grid when margin <= 0 or no point.
@@ -125,7 +125,8 @@ ViewResult render_heatmap(const SiteData& site, const HeatmapOptions& o, const s
   if (mode == HeatmapMode::Count)
     c.draw_raster(layer.raster, grid, [&](float v) { return viridis(v / max_count); });
   else if (mode == HeatmapMode::Coverage)
-    c.draw_raster(layer.raster, grid, [&](float v) { return v > 0.5f ? MapColours::kCovered : MapColours::kNotCovered; });
+    c.draw_raster(layer.raster, grid,
+                  [&](float v) { return v > 0.5f ? MapColours::kCovered : MapColours::kNotCovered; });
   else
     c.draw_raster(layer.raster, grid, [&](float v) { return viridis((v - lo) / (hi - lo)); });
   side["drawn"].push_back("free-space background (" + grid.source + ")");
@@ -137,11 +138,25 @@ ViewResult render_heatmap(const SiteData& site, const HeatmapOptions& o, const s
   std::string what, bar_label;
   const std::string thr = detail::fmt(o.layer.threshold_dbm, 0);
   switch (mode) {
-    case HeatmapMode::Ap: what = "RSSI of " + layer.ap_label; bar_label = "RSSI [dBm]"; break;
-    case HeatmapMode::Strongest: what = "strongest AP RSSI"; bar_label = "RSSI [dBm]"; break;
-    case HeatmapMode::Second: what = "second-strongest AP RSSI (roaming)"; bar_label = "RSSI [dBm]"; break;
-    case HeatmapMode::Count: what = "APs at or above " + thr + " dBm"; bar_label = "APs [count]"; break;
-    case HeatmapMode::Coverage: what = "coverage at " + thr + " dBm"; break;
+    case HeatmapMode::Ap:
+      what = "RSSI of " + layer.ap_label;
+      bar_label = "RSSI [dBm]";
+      break;
+    case HeatmapMode::Strongest:
+      what = "strongest AP RSSI";
+      bar_label = "RSSI [dBm]";
+      break;
+    case HeatmapMode::Second:
+      what = "second-strongest AP RSSI (roaming)";
+      bar_label = "RSSI [dBm]";
+      break;
+    case HeatmapMode::Count:
+      what = "APs at or above " + thr + " dBm";
+      bar_label = "APs [count]";
+      break;
+    case HeatmapMode::Coverage:
+      what = "coverage at " + thr + " dBm";
+      break;
   }
   const std::string title = o.style.title.empty() ? site_title(site) + ": " + what : o.style.title;
   const std::string sub = interp_label(o.layer.interpolation) + "; " + detail::fmt(g.resolution, 2) +
@@ -178,13 +193,14 @@ ViewResult render_heatmap(const SiteData& site, const HeatmapOptions& o, const s
   side["interpolation"]["samples_dropped"] = layer.interpolation.samples_dropped;
   side["interpolation"]["gp_jitter"] = layer.interpolation.gp_jitter;
   if (mode == HeatmapMode::Coverage)
-    side["colour_scale"] = {{"type", "binary"}, {"covered_rgb", MapColours::kCovered},
-                            {"not_covered_rgb", MapColours::kNotCovered}};
+    side["colour_scale"] = {
+        {"type", "binary"}, {"covered_rgb", MapColours::kCovered}, {"not_covered_rgb", MapColours::kNotCovered}};
   else if (mode == HeatmapMode::Count)
     side["colour_scale"] = {{"type", "viridis"}, {"min", 0}, {"max", max_count}, {"unit", "APs"}};
   else
     side["colour_scale"] = {{"type", "viridis"}, {"min", lo}, {"max", hi}, {"unit", "dBm"}, {"clamped", true}};
-  side["background_rgb"] = {{"unknown", MapColours::kUnknown}, {"free_not_interpolated", MapColours::kFree},
+  side["background_rgb"] = {{"unknown", MapColours::kUnknown},
+                            {"free_not_interpolated", MapColours::kFree},
                             {"occupied", MapColours::kOccupied}};
   ViewResult r = detail::publish(c.image(), side, png_path, "heatmap");
   r.extent_min = c.min();
@@ -235,12 +251,12 @@ ViewResult render_coverage_gaps(const SiteData& site, const GapOptions& o, const
   if (!std::isnan(o.gaps.min_rssi_dbm))
     crit += std::string(crit.empty() ? "" : " or ") + "strongest < " + detail::fmt(o.gaps.min_rssi_dbm, 0) + " dBm";
   if (o.gaps.min_aps > 0)
-    crit += std::string(crit.empty() ? "" : " or ") + "< " + std::to_string(o.gaps.min_aps) + " APs >= " +
-            detail::fmt(o.gaps.count_rssi_dbm, 0) + " dBm";
-  const std::string title = o.style.title.empty() ? site_title(site) + ": coverage gaps (" +
-                                                        std::to_string(gaps.gaps.size()) + ", " +
-                                                        detail::fmt(gaps.gap_area_m2, 1) + " m^2)"
-                                                  : o.style.title;
+    crit += std::string(crit.empty() ? "" : " or ") + "< " + std::to_string(o.gaps.min_aps) +
+            " APs >= " + detail::fmt(o.gaps.count_rssi_dbm, 0) + " dBm";
+  const std::string title = o.style.title.empty()
+                                ? site_title(site) + ": coverage gaps (" + std::to_string(gaps.gaps.size()) + ", " +
+                                      detail::fmt(gaps.gap_area_m2, 1) + " m2)"
+                                : o.style.title;
   c.draw_frame(title, "gap = free space " + crit + "; " + interp_label(o.gaps.radio.interpolation));
   legend.insert(legend.begin(), {detail::bgr(MapColours::kGap), "coverage gap (#id)", 's'});
   legend.insert(legend.begin() + 1, {detail::bgr(covered), "covered free space", 's'});
@@ -320,8 +336,8 @@ ViewResult render_query_overlay(const SiteData& site, const std::string& query_j
     legend.push_back({cv::Scalar(150, 150, 150), "survey trajectory", 'l'});
     side["drawn"].push_back("survey trajectory");
   }
-  const cv::Scalar red = detail::bgr(214, 39, 40), blue = detail::bgr(31, 119, 180),
-                   orange = detail::bgr(255, 127, 14), green = detail::bgr(44, 160, 44);
+  const cv::Scalar red = detail::bgr(214, 39, 40), blue = detail::bgr(31, 119, 180), orange = detail::bgr(255, 127, 14),
+                   green = detail::bgr(44, 160, 44);
   if (!scan_map.empty()) {
     for (const auto& p : scan_map) {
       const cv::Point px = c.to_pxi(p.x(), p.y());
@@ -343,13 +359,15 @@ ViewResult render_query_overlay(const SiteData& site, const std::string& query_j
     detail::marker(c.image(), c.to_pxi(q.wifi[k].position.x(), q.wifi[k].position.y()), '^', 6, orange);
     label(q.wifi[k].position, "W" + std::to_string(k + 1), orange, -24);
   }
-  if (!q.lidar.empty()) legend.push_back({blue, "LiDAR top-" + std::to_string(std::min<int>(k_max, q.lidar.size())), 'o'});
-  if (!q.wifi.empty()) legend.push_back({orange, "Wi-Fi top-" + std::to_string(std::min<int>(k_max, q.wifi.size())), '^'});
+  if (!q.lidar.empty())
+    legend.push_back({blue, "LiDAR top-" + std::to_string(std::min<int>(k_max, q.lidar.size())), 'o'});
+  if (!q.wifi.empty())
+    legend.push_back({orange, "Wi-Fi top-" + std::to_string(std::min<int>(k_max, q.wifi.size())), '^'});
   if (q.gt_position) {
     const cv::Point px = c.to_pxi(q.gt_position->x(), q.gt_position->y());
     cv::circle(c.image(), px, std::max(3, static_cast<int>(std::lround(3.0 * c.px_per_m()))), kBlack, 1, cv::LINE_AA);
     detail::marker(c.image(), px, 'x', 7, kBlack);
-    legend.push_back({kBlack, "ground truth (3 m circle)", 'x'});
+    legend.push_back({kBlack, "ground truth, 3 m circle", 'x'});
     side["drawn"].push_back("ground truth with the 3 m correctness circle");
   }
   if (q.fused_position) {
@@ -362,16 +380,16 @@ ViewResult render_query_overlay(const SiteData& site, const std::string& query_j
     const cv::Point a = c.to_pxi(t.x(), t.y());
     const cv::Point b = c.to_pxi(t.x() + 2.0 * fwd.x(), t.y() + 2.0 * fwd.y());
     cv::arrowedLine(c.image(), a, b, red, 2, cv::LINE_AA, 0, 0.3);
-    legend.push_back({red, "registered pose (2 m heading)", 'l'});
+    legend.push_back({red, "registered pose + heading", 'l'});
   }
   std::string verdict = q.correct ? (*q.correct ? "correct" : "WRONG") : "unknown";
-  const std::string title = o.style.title.empty() ? site_title(site) + ": relocalization of one query (" + verdict + ")"
-                                                  : o.style.title;
+  const std::string title =
+      o.style.title.empty() ? site_title(site) + ": relocalization of one query (" + verdict + ")" : o.style.title;
   std::string sub = "branch: " + (q.fused_branch.empty() ? std::string("?") : q.fused_branch);
   if (!q.fused_reason.empty()) sub += " (" + q.fused_reason + ")";
   if (q.T_map_robot)
-    sub += "; registration " + std::string(q.registration_converged ? "converged" : "NOT converged") +
-           ", fitness " + detail::fmt(q.registration_fitness, 3);
+    sub += "; registration " + std::string(q.registration_converged ? "converged" : "NOT converged") + ", fitness " +
+           detail::fmt(q.registration_fitness, 3);
   c.draw_frame(title, sub);
   background_legend(legend, false);
   c.draw_legend(legend, MapCanvas::kTop + 14);
@@ -440,8 +458,8 @@ ViewResult render_eval_trajectory(const SiteData& site, const std::string& eval_
   c.draw_legend(legend, MapCanvas::kTop + 14);
   side["drawn"].push_back("survey trajectory");
   side["drawn"].push_back("queries at ground truth: green = fused top-1 correct, red = wrong");
-  side["queries"] = {{"source", source}, {"correct", n_ok}, {"wrong", n_bad}, {"no_verdict", n_unknown},
-                     {"no_position", n_nopos}};
+  side["queries"] = {
+      {"source", source}, {"correct", n_ok}, {"wrong", n_bad}, {"no_verdict", n_unknown}, {"no_position", n_nopos}};
   side["colour_scale"] = {{"type", "categorical"}, {"correct_rgb", {44, 160, 44}}, {"wrong_rgb", {214, 39, 40}}};
   ViewResult r = detail::publish(c.image(), side, png_path, "trajectory");
   r.extent_min = c.min();

@@ -50,8 +50,7 @@ ViewResult render_coverage_gaps(const maps::Store& store, const GapOptions& o, c
 ViewResult render_3d_view(const maps::Store& store, const View3DOptions& o, const std::string& png_path) {
   FreeSpaceConfig fc;
   fc.resolution_m = o.rssi_resolution_m;
-  return render_3d_view(site_from_store(store, o.color == ColorBy::Rssi, true, FreeSpaceSource::Auto, fc), o,
-                        png_path);
+  return render_3d_view(site_from_store(store, o.color == ColorBy::Rssi, true, FreeSpaceSource::Auto, fc), o, png_path);
 }
 
 ViewResult render_query_overlay(const maps::Store& store, const std::string& query_json, const std::string& png_path,
@@ -59,8 +58,8 @@ ViewResult render_query_overlay(const maps::Store& store, const std::string& que
   return render_query_overlay(site_from_store(store, true, o.style.draw_cloud), query_json, png_path, o);
 }
 
-ViewResult render_eval_trajectory(const maps::Store& store, const std::string& eval_json,
-                                  const std::string& png_path, const OverlayOptions& o) {
+ViewResult render_eval_trajectory(const maps::Store& store, const std::string& eval_json, const std::string& png_path,
+                                  const OverlayOptions& o) {
   return render_eval_trajectory(site_from_store(store, true, o.style.draw_cloud), eval_json, png_path, o);
 }
 

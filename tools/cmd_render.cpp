@@ -35,7 +35,8 @@ struct RadioArgs {
         ->capture_default_str();
     s->add_option("--resolution", resolution_m, "Cell size of the free-space grid and the heatmap [m/px]")
         ->capture_default_str();
-    s->add_option("--reach", reach_m, "Geodesic reach of one fingerprint through free space [m]")->capture_default_str();
+    s->add_option("--reach", reach_m, "Geodesic reach of one fingerprint through free space [m]")
+        ->capture_default_str();
     s->add_option("--idw-power", idw_power, "IDW exponent p")->capture_default_str();
     s->add_option("--gp-length", gp_length_m, "GP squared-exponential length scale [m]")->capture_default_str();
     s->add_option("--gp-sigma", gp_sigma_db, "GP signal standard deviation [dB]")->capture_default_str();
@@ -146,10 +147,13 @@ void register_gaps(CLI::App* render, Registry& reg) {
   auto g = std::make_shared<GapConfig>();
   auto min_rssi = std::make_shared<std::string>("-75");
   add_store_out(s, *c);
-  s->add_option("--max-distance", g->max_fingerprint_distance_m, "[m] geodesic distance to the nearest fingerprint (0 = off)")
+  s->add_option("--max-distance", g->max_fingerprint_distance_m,
+                "[m] geodesic distance to the nearest fingerprint (0 = off)")
       ->capture_default_str();
-  s->add_option("--min-rssi", *min_rssi, "[dBm] strongest-AP level: a number, voice, data, or off")->capture_default_str();
-  s->add_option("--min-aps", g->min_aps, "Fewest APs a cell must hear at --count-rssi (0 = off)")->capture_default_str();
+  s->add_option("--min-rssi", *min_rssi, "[dBm] strongest-AP level: a number, voice, data, or off")
+      ->capture_default_str();
+  s->add_option("--min-aps", g->min_aps, "Fewest APs a cell must hear at --count-rssi (0 = off)")
+      ->capture_default_str();
   s->add_option("--count-rssi", g->count_rssi_dbm, "[dBm] level an AP must reach to count for --min-aps")
       ->capture_default_str();
   s->add_option("--min-area", g->min_area_m2, "[m^2] smaller gaps are not listed")->capture_default_str();
@@ -180,7 +184,8 @@ void register_view3d(CLI::App* render, Registry& reg) {
   auto color = std::make_shared<std::string>("height");
   auto size = std::make_shared<std::string>("1280x720");
   add_store_out(s, *c);
-  s->add_option("--preset", *preset, "top, oblique or follow")->check(CLI::IsMember({"top", "oblique", "follow"}))
+  s->add_option("--preset", *preset, "top, oblique or follow")
+      ->check(CLI::IsMember({"top", "oblique", "follow"}))
       ->capture_default_str();
   s->add_option("--color", *color, "height or rssi")->check(CLI::IsMember({"height", "rssi"}))->capture_default_str();
   s->add_option("--ap", o->ap, "--color rssi: one AP by MAC or SSID (default: the strongest AP at each point)");

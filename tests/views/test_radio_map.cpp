@@ -29,8 +29,7 @@ TEST(Geodesic, OpenSpaceMatchesEuclideanWithinThreePercent) {
     const double truth = std::hypot(x - 10.125, y - 10.125);
     const float got = d[g.geometry.index(g.geometry.col_of(x), g.geometry.row_of(y))];
     EXPECT_GE(got, truth - 1e-4) << x << "," << y;
-    EXPECT_LE(got, 1.03 * truth)
-        << x << "," << y;
+    EXPECT_LE(got, 1.03 * truth) << x << "," << y;
   }
 }
 
@@ -77,8 +76,7 @@ TEST_P(Wall, PixelsBehindAWallIgnoreTheOtherSide) {
   g.fill_rect(9.8, 0, 10.2, 10, CellState::Occupied);  // closed wall at x = 10
   std::vector<Fingerprint> fps;
   for (double y = 0.5; y < 10; y += 1.0)
-    for (double x = 0.5; x < 20; x += 1.0)
-      fps.push_back(fingerprint(x, y, {reading(kAp, x < 10 ? -40 : -90)}));
+    for (double x = 0.5; x < 20; x += 1.0) fps.push_back(fingerprint(x, y, {reading(kAp, x < 10 ? -40 : -90)}));
   const auto samples = RadioSamples::from_fingerprints(fps);
   auto cfg = ap_layer(GetParam());
   const auto layer = compute_radio_layer(g, samples, cfg);

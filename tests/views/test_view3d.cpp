@@ -49,8 +49,8 @@ void expect_corners(const Image& img, const Camera3D& cam, const std::vector<Eig
     ASSERT_TRUE(u >= 10 && v >= 10 && u < img.width - 10 && v < img.height - 10) << u << "," << v;
     EXPECT_FALSE(is_background(img, u, v)) << "corner " << c.transpose() << " expected at " << u << "," << v;
     for (auto [du, dv] : {std::pair{8, 0}, {-8, 0}, {0, 8}, {0, -8}})
-      EXPECT_TRUE(is_background(img, u + du, v + dv)) << "corner " << c.transpose() << " spills to " << u + du << ","
-                                                      << v + dv;
+      EXPECT_TRUE(is_background(img, u + du, v + dv))
+          << "corner " << c.transpose() << " spills to " << u + du << "," << v + dv;
   }
 }
 

@@ -208,7 +208,8 @@ std::string eval_doc() {
     json rec = json::array(), err = json::array();
     const double base = std::string(m) == "fused" ? 0.9 : (std::string(m) == "lidar" ? 0.8 : 0.7);
     for (int n = 1; n <= 25; ++n) rec.push_back(std::min(1.0, base + 0.004 * n));
-    for (int k = 1; k <= 10; ++k) err.push_back({{"rank", k}, {"mean", 2.0 * k}, {"std", 1.0}, {"min", 0.5}, {"max", 3.0 * k}});
+    for (int k = 1; k <= 10; ++k)
+      err.push_back({{"rank", k}, {"mean", 2.0 * k}, {"std", 1.0}, {"min", 0.5}, {"max", 3.0 * k}});
     e["modes"][m] = {{"recall_at", rec}, {"rank_error", err}};
   }
   e["queries"] = json::array();

@@ -27,11 +27,11 @@ namespace radiomap::render {
 
 /// Where a raster lies in the map frame.
 struct GridGeometry {
-  double origin_x = 0.0;    ///< [m] map x of the left edge of column 0
-  double origin_y = 0.0;    ///< [m] map y of the bottom edge of row 0
-  double resolution = 0.25; ///< [m] cell side, > 0
-  int width = 0;            ///< columns (x)
-  int height = 0;           ///< rows (y)
+  double origin_x = 0.0;     ///< [m] map x of the left edge of column 0
+  double origin_y = 0.0;     ///< [m] map y of the bottom edge of row 0
+  double resolution = 0.25;  ///< [m] cell side, > 0
+  int width = 0;             ///< columns (x)
+  int height = 0;            ///< rows (y)
 
   std::size_t size() const { return static_cast<std::size_t>(width) * static_cast<std::size_t>(height); }
   std::size_t index(int i, int j) const { return static_cast<std::size_t>(j) * width + i; }
@@ -149,11 +149,11 @@ class RadioInterpolator {
   const RadioSamples* samples_;
   InterpolationConfig config_;
   Result result_;
-  std::vector<int> sample_used_;      ///< per sample: index into reach_, or -1
+  std::vector<int> sample_used_;  ///< per sample: index into reach_, or -1
   std::vector<Reach> reach_;
   std::vector<std::uint8_t> reached_;
-  std::vector<float> idw_den_;        ///< IDW: sum_i w_i per cell
-  Eigen::MatrixXd gp_chol_;           ///< GP: lower Cholesky factor of K + (sigma_n^2 + jitter) I
+  std::vector<float> idw_den_;  ///< IDW: sum_i w_i per cell
+  Eigen::MatrixXd gp_chol_;     ///< GP: lower Cholesky factor of K + (sigma_n^2 + jitter) I
 };
 
 // ---- heatmap layers -----------------------------------------------------------------------------------------
@@ -172,11 +172,11 @@ struct RadioLayerConfig {
 };
 
 struct RadioLayerResult {
-  Raster raster;                 ///< dBm (Ap/Strongest/Second), count (Count) or 0/1 (Coverage); NaN = none
-  std::string quantity;          ///< "rssi", "ap_count", "coverage"
-  std::string unit;              ///< "dBm", "APs", ""
-  std::vector<Mac> aps_used;     ///< the APs interpolated
-  std::string ap_label;          ///< Ap mode: "ssid (mac)"
+  Raster raster;              ///< dBm (Ap/Strongest/Second), count (Count) or 0/1 (Coverage); NaN = none
+  std::string quantity;       ///< "rssi", "ap_count", "coverage"
+  std::string unit;           ///< "dBm", "APs", ""
+  std::vector<Mac> aps_used;  ///< the APs interpolated
+  std::string ap_label;       ///< Ap mode: "ssid (mac)"
   RadioInterpolator::Result interpolation;
   std::size_t cells_free = 0;
   std::size_t cells_interpolated = 0;
@@ -213,7 +213,7 @@ struct Gap {
 struct GapResult {
   std::vector<std::uint8_t> mask;  ///< per cell: 1 = gap (listed or not)
   GridGeometry geometry;
-  std::vector<Gap> gaps;           ///< 8-connected regions >= min_area_m2, largest first (ties: by centroid)
+  std::vector<Gap> gaps;  ///< 8-connected regions >= min_area_m2, largest first (ties: by centroid)
   double free_area_m2 = 0.0;
   double gap_area_m2 = 0.0;        ///< of the listed gaps
   std::size_t unlisted_small = 0;  ///< regions below min_area_m2
@@ -225,14 +225,14 @@ GapResult find_coverage_gaps(const FreeSpaceGrid& grid, const RadioSamples& samp
 // ---- free space from map data -------------------------------------------------------------------------------
 
 struct FreeSpaceConfig {
-  double resolution_m = 0.25;   ///< [m] cell side
-  double band_below_m = 0.3;    ///< [m] map points lower than (sensor height - this) are floor, ignored
-  double band_above_m = 1.0;    ///< [m] map points higher than (sensor height + this) are ceiling, ignored
-  double margin_m = 2.0;        ///< [m] grid margin around the data
-  double max_range_m = 15.0;    ///< [m] map cloud: free space is carved by rays from the trajectory up to this
-  int rays = 720;               ///< map cloud: rays per carving pose over 360 deg
-  double pose_step_m = 1.0;     ///< [m] map cloud: trajectory spacing of the carving poses
-  int occupied_dilation = 1;    ///< [cells] map cloud: occupied cells grown by this (closes sparse walls)
+  double resolution_m = 0.25;  ///< [m] cell side
+  double band_below_m = 0.3;   ///< [m] map points lower than (sensor height - this) are floor, ignored
+  double band_above_m = 1.0;   ///< [m] map points higher than (sensor height + this) are ceiling, ignored
+  double margin_m = 2.0;       ///< [m] grid margin around the data
+  double max_range_m = 15.0;   ///< [m] map cloud: free space is carved by rays from the trajectory up to this
+  int rays = 720;              ///< map cloud: rays per carving pose over 360 deg
+  double pose_step_m = 1.0;    ///< [m] map cloud: trajectory spacing of the carving poses
+  int occupied_dilation = 1;   ///< [cells] map cloud: occupied cells grown by this (closes sparse walls)
 };
 
 /// Free space from a map cloud: cells holding a point in the sensor-height band (relative to the nearest

@@ -60,14 +60,14 @@ struct SiteData {
   std::vector<Eigen::Vector3f> map_cloud;  ///< [m] map frame
   Trajectory trajectory;                   ///< survey trajectory
   std::vector<Fingerprint> fingerprints;
-  std::vector<ApMarker> aps;               ///< APs with a valid estimated position
+  std::vector<ApMarker> aps;  ///< APs with a valid estimated position
 };
 
 /// What a render call produced.
 struct ViewResult {
-  std::string kind;          ///< "heatmap", "gaps", "view3d", "overlay", "trajectory", "recall", "errors", ...
+  std::string kind;  ///< "heatmap", "gaps", "view3d", "overlay", "trajectory", "recall", "errors", ...
   std::string png_path, sidecar_path;
-  int width = 0, height = 0; ///< [px]
+  int width = 0, height = 0;                             ///< [px]
   Eigen::Vector2d extent_min = Eigen::Vector2d::Zero();  ///< [m] map extent drawn (2-D map views)
   Eigen::Vector2d extent_max = Eigen::Vector2d::Zero();
   std::string sidecar_json;  ///< the sidecar as written
@@ -77,20 +77,20 @@ enum class FreeSpaceSource { Auto, Octomap, MapCloud };
 
 /// Common look of the top-down map views.
 struct MapStyle {
-  std::string title;         ///< empty => a title naming the kind and the site
-  int min_map_px = 720;      ///< [px] the map panel's longer side is scaled up (integer factor) to at least this
-  int max_map_px = 4096;     ///< [px] ... and never beyond this (a cell may then be smaller than a pixel)
-  bool draw_cloud = false;   ///< every map-cloud point as a dark pixel (useful for 2-D scans; 3-D clouds cover all)
+  std::string title;        ///< empty => a title naming the kind and the site
+  int min_map_px = 720;     ///< [px] the map panel's longer side is scaled up (integer factor) to at least this
+  int max_map_px = 4096;    ///< [px] ... and never beyond this (a cell may then be smaller than a pixel)
+  bool draw_cloud = false;  ///< every map-cloud point as a dark pixel (useful for 2-D scans; 3-D clouds cover all)
   bool draw_trajectory = true;
   bool draw_fingerprints = true;
 };
 
 struct HeatmapOptions {
-  RadioLayerConfig layer;                         ///< mode (default strongest), AP, threshold, interpolation
+  RadioLayerConfig layer;  ///< mode (default strongest), AP, threshold, interpolation
   FreeSpaceSource free_space = FreeSpaceSource::Auto;
-  FreeSpaceConfig free_space_config;              ///< resolution_m (default 0.25 m/px) and the height band
-  double color_min_dbm = -95.0;                   ///< [dBm] colour scale of RSSI layers
-  double color_max_dbm = -35.0;                   ///< [dBm]
+  FreeSpaceConfig free_space_config;  ///< resolution_m (default 0.25 m/px) and the height band
+  double color_min_dbm = -95.0;       ///< [dBm] colour scale of RSSI layers
+  double color_max_dbm = -35.0;       ///< [dBm]
   MapStyle style;
 };
 
@@ -108,28 +108,28 @@ ColorBy color_by_from_string(const std::string& s);            ///< "height", "r
 
 /// An explicit camera (overrides the preset): VTK conventions, map frame.
 struct Camera3D {
-  Eigen::Vector3d position = Eigen::Vector3d(0, 0, 10);  ///< [m]
+  Eigen::Vector3d position = Eigen::Vector3d(0, 0, 10);   ///< [m]
   Eigen::Vector3d focal_point = Eigen::Vector3d::Zero();  ///< [m]
   Eigen::Vector3d view_up = Eigen::Vector3d::UnitY();
-  double view_angle_deg = 30.0;   ///< vertical field of view (perspective)
-  bool parallel = false;          ///< orthographic
-  double parallel_scale_m = 10.0; ///< [m] half the view's height (orthographic)
+  double view_angle_deg = 30.0;         ///< vertical field of view (perspective)
+  bool parallel = false;                ///< orthographic
+  double parallel_scale_m = 10.0;       ///< [m] half the view's height (orthographic)
   double near_m = 0.1, far_m = 1000.0;  ///< [m] clipping range
 };
 
 struct View3DOptions {
   CameraPreset preset = CameraPreset::Oblique;
   ColorBy color = ColorBy::Height;
-  std::string ap;                   ///< ColorBy::Rssi: MAC or SSID; empty = strongest AP at each point
-  int width = 1280, height = 720;   ///< [px]
+  std::string ap;                  ///< ColorBy::Rssi: MAC or SSID; empty = strongest AP at each point
+  int width = 1280, height = 720;  ///< [px]
   double point_size_px = 2.0;
-  bool draw_trajectory = true;      ///< coloured by the strongest RSSI of the nearest fingerprint (in time)
-  bool draw_aps = true;             ///< labelled markers at the estimated AP positions
-  bool draw_annotations = true;     ///< title, colour bar, metric axes, axis marker
-  double follow_at = 0.5;           ///< Follow: where on the trajectory (0 = start, 1 = end)
-  double follow_back_m = 10.0;      ///< Follow: camera this far behind the robot
-  double follow_up_m = 4.0;         ///< Follow: ... and this far above it
-  std::optional<Camera3D> camera;   ///< explicit camera; overrides the preset
+  bool draw_trajectory = true;     ///< coloured by the strongest RSSI of the nearest fingerprint (in time)
+  bool draw_aps = true;            ///< labelled markers at the estimated AP positions
+  bool draw_annotations = true;    ///< title, colour bar, metric axes, axis marker
+  double follow_at = 0.5;          ///< Follow: where on the trajectory (0 = start, 1 = end)
+  double follow_back_m = 10.0;     ///< Follow: camera this far behind the robot
+  double follow_up_m = 4.0;        ///< Follow: ... and this far above it
+  std::optional<Camera3D> camera;  ///< explicit camera; overrides the preset
   std::string title;
   InterpolationConfig rssi_interpolation;  ///< ColorBy::Rssi: the radio raster used to colour the points
   double rssi_resolution_m = 0.5;          ///< [m] its cell size
@@ -137,13 +137,13 @@ struct View3DOptions {
 };
 
 struct OverlayOptions {
-  int top_k = 10;                   ///< candidates drawn per branch
-  double margin_m = 15.0;           ///< [m] around the drawn items (0 = the whole site)
+  int top_k = 10;          ///< candidates drawn per branch
+  double margin_m = 15.0;  ///< [m] around the drawn items (0 = the whole site)
   MapStyle style;
 };
 
 struct CorrelationOptions {
-  std::size_t max_aps = 20;         ///< strongest APs of each scan kept (rows/columns)
+  std::size_t max_aps = 20;  ///< strongest APs of each scan kept (rows/columns)
   std::string title;
 };
 
@@ -179,16 +179,16 @@ std::size_t best_correlated_fingerprint(const WifiScan& query, const std::vector
 
 /// What a view needs from a store. `free_space`: build the top-down grid (OctoMap if the store has one and
 /// source allows, else the map cloud); `cloud`: load the map cloud.
-SiteData site_from_store(const maps::Store& store, bool free_space, bool cloud, FreeSpaceSource source = FreeSpaceSource::Auto,
-                         const FreeSpaceConfig& config = {});
+SiteData site_from_store(const maps::Store& store, bool free_space, bool cloud,
+                         FreeSpaceSource source = FreeSpaceSource::Auto, const FreeSpaceConfig& config = {});
 
 ViewResult render_heatmap(const maps::Store& store, const HeatmapOptions& options, const std::string& png_path);
 ViewResult render_coverage_gaps(const maps::Store& store, const GapOptions& options, const std::string& png_path);
 ViewResult render_3d_view(const maps::Store& store, const View3DOptions& options, const std::string& png_path);
-ViewResult render_query_overlay(const maps::Store& store, const std::string& query_json,
-                                const std::string& png_path, const OverlayOptions& options = {});
-ViewResult render_eval_trajectory(const maps::Store& store, const std::string& eval_json,
-                                  const std::string& png_path, const OverlayOptions& options = {});
+ViewResult render_query_overlay(const maps::Store& store, const std::string& query_json, const std::string& png_path,
+                                const OverlayOptions& options = {});
+ViewResult render_eval_trajectory(const maps::Store& store, const std::string& eval_json, const std::string& png_path,
+                                  const OverlayOptions& options = {});
 /// Correlation of a query scan with the store's fingerprint `fingerprint_index`.
 ViewResult render_correlation_matrix(const maps::Store& store, const WifiScan& query, std::size_t fingerprint_index,
                                      const CorrelationOptions& options, const std::string& png_path);
@@ -196,7 +196,7 @@ ViewResult render_correlation_matrix(const maps::Store& store, const WifiScan& q
 // ---- the engine's JSON documents, parsed ---------------------------------------------------------------------
 
 struct CandidateDoc {
-  long index = -1;                   ///< keyframe or fingerprint index
+  long index = -1;  ///< keyframe or fingerprint index
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   double score = 0.0;
 };
@@ -212,7 +212,7 @@ struct QueryDoc {
   std::string scan_file;
 };
 struct ModeDoc {
-  std::vector<double> recall_at;     ///< recall@N, N = 1.. (fractions 0..1 or percent, as written)
+  std::vector<double> recall_at;  ///< recall@N, N = 1.. (fractions 0..1 or percent, as written)
   struct RankError {
     int rank = 0;
     double mean = 0, std = 0, min = 0, max = 0;
