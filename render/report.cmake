@@ -10,7 +10,9 @@ set(_radiomap_report_sources
 # The store-level entry points need the store (radiomap_maps) and the renderer's views.
 if(TARGET radiomap_maps AND EXISTS ${CMAKE_CURRENT_LIST_DIR}/views.cmake)
   list(APPEND _radiomap_report_sources ${CMAKE_CURRENT_LIST_DIR}/report/make_report.cpp)
-  set(RADIOMAP_REPORT_HAS_STORE ON)
+  set(RADIOMAP_REPORT_HAS_STORE ON CACHE INTERNAL "radiomap_report has make_report (store + views)")
+else()
+  set(RADIOMAP_REPORT_HAS_STORE OFF CACHE INTERNAL "radiomap_report has make_report (store + views)")
 endif()
 add_library(radiomap_report ${_radiomap_report_sources})
 add_library(radiomap::report ALIAS radiomap_report)

@@ -1,0 +1,190 @@
+// End to end through the real `radiomap` command on a small simulated site (tests/report/small_site.json):
+// simulate -> build -> check -> report. The references: the site file (its APs' MACs), the eval.json the engine
+// wrote (fused top-1 recall recomputed here by counting its queries), the JUnit schema and Python's xml parser.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+int sh(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+}
+
+const std::string kExe = RADIOMAP_EXE;
+const std::string kSrc = std::string(RADIOMAP_SOURCE_DIR) + "/tests/report/";
+const std::string kPy = RADIOMAP_PYTHON3;
+
+/// The survey, the store, a check run and a report, made once per build of `radiomap` and shared by the tests
+/// (each CTest process would otherwise redo them). Built in a staging folder and renamed, so concurrent test
+/// processes never see a half-made fixture.
+const fs::path& fixture() {
+  static const fs::path dir = [] {
+    struct stat st {};
+    ::stat(kExe.c_str(), &st);
+    const std::string key = std::to_string(st.st_mtime) + "-" + std::to_string(st.st_size);
+    const fs::path root = fs::path(RADIOMAP_BINARY_DIR) / "tests" / "report" / "e2e";
+    const fs::path done = root / key;
+    if (fs::exists(done / "ok")) return done;
+    // One process makes it; the others (ctest -j) wait on the lock and then find it made.
+    fs::create_directories(root);
+    const int lock = ::open((root / ".lock").c_str(), O_CREAT | O_RDWR, 0644);
+    if (lock >= 0) ::flock(lock, LOCK_EX);
+    struct Unlock {
+      int fd;
+      ~Unlock() {
+        if (fd >= 0) ::close(fd);
+      }
+    } unlock{lock};
+    if (fs::exists(done / "ok")) return done;
+    for (const auto& e : fs::directory_iterator(root))  // fixtures of older builds
+      if (e.is_directory() && e.path() != done) fs::remove_all(e.path());
+    const fs::path tmp = root / (key + ".partial-" + std::to_string(::getpid()));
+    fs::remove_all(tmp);
+    fs::create_directories(tmp);
+    const std::string t = tmp.string();
+    std::ofstream(tmp / "loose.json") << R"({"min_recall_at_1": {"fused": 0.01}, "max_mean_error_m": {"fused": 1000}})";
+    const std::string q = kExe + " -q ";
+    const bool ok =
+        sh(q + "simulate " + kSrc + "small_site.json --out " + t + "/survey --lidar-stride 4 --threads 2") == 0 &&
+        sh(q + "build --trajectory " + t + "/survey/run0/trajectory_estimate.tum --scans " + t +
+           "/survey/run0/lidar --wifi " + t + "/survey/run0/wifi.log --out " + t + "/map.store > /dev/null") == 0 &&
+        sh(q + "check " + t + "/map.store --queries " + t + "/survey/run1 --thresholds " + t + "/loose.json --out " +
+           t + "/check > " + t + "/check.stdout") == 0 &&
+        sh(q + "report " + t + "/map.store --eval " + t + "/check/eval/eval.json --out " + t + "/report > /dev/null") ==
+            0;
+    if (!ok) return tmp;  // the tests then fail on the missing files, naming them
+    std::ofstream(tmp / "ok") << key;
+    std::error_code ec;
+    fs::rename(tmp, done, ec);  // another process may have won the race: use its fixture
+    if (ec) fs::remove_all(tmp);
+    return done;
+  }();
+  return dir;
+}
+
+/// Fused top-1 recall recomputed from the engine's per-query answers.
+double fused_recall(const json& eval) {
+  std::size_t correct = 0;
+  for (const auto& q : eval.at("queries"))
+    if (q.at("fused").is_object() && q.at("fused").at("correct").get<bool>()) ++correct;
+  return double(correct) / double(eval.at("queries").size());
+}
+
+std::string run_check(const fs::path& f, const std::string& thresholds_json, const std::string& out, int* rc) {
+  const fs::path thr = f / (out + ".json");
+  std::ofstream(thr) << thresholds_json;
+  const std::string err = (f / (out + ".stderr")).string();
+  *rc = sh(kExe + " -q check " + (f / "map.store").string() + " --eval " + (f / "check/eval/eval.json").string() +
+           " --thresholds " + thr.string() + " --out " + (f / out).string() + " --no-artifacts > /dev/null 2> " + err);
+  return slurp(err);
+}
+
+}  // namespace
+
+TEST(CheckCli, ExitsOneNamingTheThresholdJustAboveAndZeroJustBelow) {
+  const fs::path& f = fixture();
+  const json eval = json::parse(slurp(f / "check/eval/eval.json"));
+  const double recall = fused_recall(eval);
+  ASSERT_GT(recall, 0.05);
+  ASSERT_LT(recall, 0.999);
+  EXPECT_NEAR(eval["modes"]["fused"]["top1_recall"].get<double>(), recall, 1e-9);
+  char above[160], below[160];
+  std::snprintf(above, sizeof above, R"({"min_recall_at_1": {"fused": %.6f}})", recall + 1e-4);
+  std::snprintf(below, sizeof below, R"({"min_recall_at_1": {"fused": %.6f}})", recall - 1e-4);
+  int rc = -1;
+  const std::string err_above = run_check(f, above, "above", &rc);
+  EXPECT_EQ(rc, 1) << err_above;
+  EXPECT_NE(err_above.find("check failed: min_recall_at_1.fused"), std::string::npos) << err_above;
+  const std::string err_below = run_check(f, below, "below", &rc);
+  EXPECT_EQ(rc, 0) << err_below;
+  EXPECT_EQ(err_below.find("check failed"), std::string::npos) << err_below;
+  // A maximum: the mean fused error just below fails, just above holds.
+  const double mean = eval["modes"]["fused"]["mean_error_m"].get<double>();
+  char emax[160];
+  std::snprintf(emax, sizeof emax, R"({"max_mean_error_m": {"fused": %.6f}})", mean * 0.999);
+  EXPECT_NE(run_check(f, emax, "emax", &rc).find("max_mean_error_m.fused"), std::string::npos);
+  EXPECT_EQ(rc, 1);
+  std::snprintf(emax, sizeof emax, R"({"max_mean_error_m": {"fused": %.6f}})", mean * 1.001 + 1e-6);
+  run_check(f, emax, "emax2", &rc);
+  EXPECT_EQ(rc, 0);
+}
+
+TEST(CheckCli, JUnitOfTheRealEvaluationValidatesWithTheRightCounts) {
+  const fs::path& f = fixture();
+  const json eval = json::parse(slurp(f / "check/eval/eval.json"));
+  const std::size_t n = eval.at("queries").size();
+  std::size_t wrong = 0;
+  for (const auto& q : eval["queries"])
+    if (!(q["fused"].is_object() && q["fused"]["correct"].get<bool>())) ++wrong;
+  // loose.json: 2 thresholds that hold; a query fails exactly when its fused top-1 is wrong.
+  EXPECT_EQ(sh(kPy + " " + kSrc + "validate_junit.py " + kSrc + "junit.xsd " + (f / "check/junit.xml").string() + " " +
+               std::to_string(2 + n) + " " + std::to_string(wrong)),
+            0);
+  // Artifacts: one overlay per failing query plus the 3 worst passing ones, and the trajectory figure.
+  std::size_t fail_png = 0, worst_png = 0;
+  for (const auto& e : fs::directory_iterator(f / "check/artifacts")) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > 8 && name.substr(name.size() - 8) == "fail.png") ++fail_png;
+    if (name.size() > 9 && name.substr(name.size() - 9) == "worst.png") ++worst_png;
+  }
+  EXPECT_EQ(fail_png, wrong);
+  EXPECT_EQ(worst_png, std::min<std::size_t>(3, n - wrong));
+  EXPECT_TRUE(fs::is_regular_file(f / "check/artifacts/trajectory.png"));
+  const json summary = json::parse(slurp(f / "check/check.json"));
+  EXPECT_TRUE(summary["passed"].get<bool>());
+  EXPECT_EQ(summary["queries_failed"].get<std::size_t>(), wrong);
+}
+
+TEST(CheckCli, BadThresholdsExitThreeNamingTheKeyAndWriteNothing) {
+  const fs::path& f = fixture();
+  int rc = -1;
+  const std::string err =
+      run_check(f, R"({"min_recall_at_1": {"fused": 0.5}, "max_mean_eror_m": {"fused": 5}})", "badkey", &rc);
+  EXPECT_EQ(rc, 3);
+  EXPECT_NE(err.find("field 'max_mean_eror_m': unknown key"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(f / "badkey"));
+  for (const auto& e : fs::directory_iterator(f))
+    EXPECT_EQ(e.path().filename().string().find(".partial-"), std::string::npos) << e.path();
+}
+
+TEST(ReportCli, RealStoreGivesARealPdfAndASelfContainedHtml) {
+  const fs::path& f = fixture();
+  const fs::path pdf = f / "report/report.pdf";
+  ASSERT_TRUE(fs::is_regular_file(pdf));
+  const fs::path pages = f / "pages";
+  fs::create_directories(pages);
+  ASSERT_EQ(sh("pdftoppm -r 20 -png " + pdf.string() + " " + (pages / "p").string()), 0);
+  EXPECT_GE(std::distance(fs::directory_iterator(pages), fs::directory_iterator{}), 3);
+  ASSERT_EQ(sh("pdftotext " + pdf.string() + " " + (f / "report.txt").string()), 0);
+  const std::string text = slurp(f / "report.txt");
+  // Every AP of the site file is in the inventory table.
+  const json site = json::parse(slurp(kSrc + "small_site.json"));
+  for (const auto& ap : site["access_points"])
+    EXPECT_NE(text.find(ap["mac"].get<std::string>()), std::string::npos) << ap["mac"];
+  EXPECT_NE(text.find("Table I"), std::string::npos);
+  EXPECT_NE(text.find("Coverage gaps"), std::string::npos);
+  std::string macs;
+  for (const auto& ap : site["access_points"]) macs += " " + ap["mac"].get<std::string>();
+  EXPECT_EQ(sh(kPy + " " + kSrc + "check_html.py " + (f / "report/index.html").string() + macs), 0);
+  std::size_t images = 0;
+  for (const auto& e : fs::directory_iterator(f / "report/images")) images += e.path().extension() == ".png";
+  EXPECT_GE(images, 8u);  // heatmaps, gaps, two 3D views, recall, error, trajectory
+}
