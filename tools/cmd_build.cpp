@@ -1,6 +1,88 @@
-// radiomap build (not yet available: registered by its issue).
+// radiomap build: author a map store from a survey (maps/build.hpp). Argument parsing only.
+#include <cstdio>
+#include <memory>
+
 #include "cli.hpp"
+#include "radiomap/error.hpp"
+#include "radiomap/io/text.hpp"
+#include "radiomap/maps/build.hpp"
 
 namespace radiomap::cli {
-void register_build(CLI::App&, Registry&) {}
+
+void register_build(CLI::App& app, Registry& reg) {
+  auto* sub = app.add_subcommand(
+      "build",
+      "Build a map store from a survey: poses of every LiDAR frame and Wi-Fi scan by SE(3) interpolation on the\n"
+      "trajectory, keyframes, the global map (voxel cloud + OctoMap), descriptors and the radio layer.\n"
+      "Published atomically; an existing store is replaced only with --force. --append adds a survey session\n"
+      "to a store as a new version. Without --scans the store is Wi-Fi-only; without --trajectory every --wifi\n"
+      "must be an ILC path file (its TYPE_WAYPOINT lines are its trajectory). Formats: docs/store.md.");
+  struct Opts {
+    maps::SurveyInput in;
+    std::string out, config, lidar_model, append;
+    bool force = false, skip_non_monotonic = false;
+  };
+  auto o = std::make_shared<Opts>();
+  sub->add_option("--trajectory", o->in.trajectory, "Trajectory: TUM, KITTI 3x4 poses (+ times.txt) or ILC path file");
+  sub->add_option("--trajectory-format", o->in.trajectory_format, "auto, tum, kitti or ilc")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "tum", "kitti", "ilc"}));
+  sub->add_option("--trajectory-times", o->in.trajectory_times,
+                  "KITTI poses: the times file (default: times.txt beside)");
+  sub->add_option("--scans", o->in.scans_dir, "Directory of LiDAR scans (.pcd, .ply, KITTI .bin)");
+  sub->add_option("--scan-times", o->in.scans_times,
+                  "Times file of the scans (default: DIR/times.txt, DIR/../times.txt, else the file names)");
+  sub->add_option("--wifi", o->in.wifi, "Wi-Fi inputs: ESP32 logs, WiGLE CSVs, ILC path files (repeatable)");
+  sub->add_option("--out", o->out, "The store directory to publish (default with --append: the appended store)");
+  sub->add_option("--config", o->config, "JSON with build parameters (docs/store.md); not with --append");
+  sub->add_option("--lidar-model", o->lidar_model,
+                  "vlp16-hires, os1-32 or planar-<beams>[-<fov_deg>[-<max_range_m>]] (default: run.json)");
+  sub->add_flag("--force", o->force, "Replace an existing store at --out");
+  sub->add_flag("--skip-non-monotonic", o->skip_non_monotonic,
+                "Drop (and count) poses / scans whose stamp is not after the previous one in KITTI or scan times "
+                "files, instead of failing (config: skip_non_monotonic_stamps)");
+  sub->add_option("--append", o->append, "Add this survey as a new session of STORE (a new published version)");
+  reg.add(sub, [o, &reg]() {
+    maps::BuildRequest req;
+    req.input = o->in;
+    req.out_dir = o->out;
+    req.force = o->force;
+    req.append_to = o->append;
+    if (req.out_dir.empty() && req.append_to.empty()) throw UsageError("build: --out STORE is required");
+    if (!o->config.empty()) {
+      if (!o->append.empty())
+        throw UsageError(
+            "build: --config cannot be used with --append (the store's own "
+            "parameters are used)");
+      req.config = maps::BuildConfig::from_json(io::read_file(o->config), o->config);
+    }
+    if (o->skip_non_monotonic) {
+      if (!o->append.empty()) throw UsageError("build: --skip-non-monotonic cannot be used with --append");
+      req.config.skip_non_monotonic_stamps = true;
+    }
+    if (!o->lidar_model.empty()) req.input.lidar_model = maps::lidar_model_from_name(o->lidar_model);
+    req.progress = stderr_progress(reg);
+    const maps::BuildResult r = maps::build_store(req);
+    std::printf(
+        "store %s version %d (session %u): %zu keyframes (+%zu), %zu map points, %zu fingerprints, %zu APs "
+        "(%zu with a position)\n",
+        r.store_dir.c_str(), r.store_version, r.session, r.keyframes_total, r.keyframes_added, r.map_points,
+        r.fingerprints_total, r.aps_total, r.aps_with_position);
+    std::printf("frames: %zu, %zu in the trajectory's span, %zu outside, %zu empty; Wi-Fi scans: %zu, %zu outside\n",
+                r.frames_total, r.frames_in_span, r.frames_outside_span, r.frames_empty_skipped, r.wifi_scans_total,
+                r.wifi_scans_outside_span);
+    for (const auto& n : r.notes) say("note: " + n);
+    if (!reg.quiet) {
+      std::string t = "stage times:";
+      for (const auto& [name, s] : r.stage_seconds) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, " %s %.2fs", name.c_str(), s);
+        t += buf;
+      }
+      say(t);
+    }
+    return kOk;
+  });
+}
+
 }  // namespace radiomap::cli

@@ -1,0 +1,188 @@
+// verify_store(), describe_store(): the store's self-check and its summary.
+#include "radiomap/maps/verify.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "layers.hpp"
+#include "radiomap/error.hpp"
+#include "radiomap/io/cloud.hpp"
+#include "radiomap/io/text.hpp"
+#include "radiomap/io/tum.hpp"
+#include "sha256.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace radiomap::maps {
+namespace {
+
+/// Loads one layer with its own reader; returns the number of records (points, poses, rows...).
+std::size_t load_layer(const LayerInfo& l, const std::string& path) {
+  io::CloudReadOptions opt;
+  opt.allow_empty = true;
+  if (l.name.rfind("trajectory/", 0) == 0) return io::read_tum(path).size();
+  if (l.name.rfind("keyframe_cloud/", 0) == 0 || l.name == "map_cloud") return io::read_pcd(path, opt).points.size();
+  if (l.name == "keyframes") return detail::read_keyframes_csv(path).size();
+  if (l.name == "descriptors") return detail::read_descriptors_npy(path).size();
+  if (l.name == "fingerprints") return detail::read_fingerprints_csv(path).size();
+  if (l.name == "aps") return detail::read_aps_csv(path).size();
+  if (l.name == "octomap") {
+    octomap::OcTree tree(0.1);
+    if (!tree.readBinary(path)) throw InputError(path, "OctoMap cannot read it as a binary tree (.bt)");
+    return tree.getNumLeafNodes();
+  }
+  throw InputError(path, "unknown layer name '" + l.name + "'");
+}
+
+}  // namespace
+
+VerifyResult verify_store(const std::string& dir, const ProgressFn& progress) {
+  VerifyResult r;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir, "not a directory");
+  const std::string manifest = (fs::path(dir) / "manifest.json").string();
+  json j;
+  std::vector<LayerInfo> layers;
+  try {
+    j = json::parse(io::read_file(manifest));
+    for (const auto& l : j.at("layers"))
+      layers.push_back({l.at("name").get<std::string>(), l.at("file").get<std::string>(),
+                        l.at("sha256").get<std::string>(), l.at("bytes").get<std::uint64_t>()});
+  } catch (const std::exception& e) {
+    r.broken_layer = "manifest";
+    r.broken_file = "manifest.json";
+    r.problem = e.what();
+    return r;
+  }
+  // 1. Every checksum and size.
+  for (std::size_t i = 0; i < layers.size(); ++i) {
+    const auto& l = layers[i];
+    report_progress(progress, "checksums", i, layers.size());
+    const std::string path = (fs::path(dir) / l.file).string();
+    try {
+      std::uint64_t bytes = 0;
+      const std::string sha = detail::sha256_file(path, &bytes);
+      if (bytes != l.bytes)
+        throw InputError(path, "size " + std::to_string(bytes) + " bytes, manifest says " + std::to_string(l.bytes));
+      if (sha != l.sha256) throw InputError(path, "SHA-256 " + sha + " differs from the manifest's " + l.sha256);
+    } catch (const Error& e) {
+      r.broken_layer = l.name;
+      r.broken_file = l.file;
+      r.problem = e.what();
+      return r;
+    }
+  }
+  report_progress(progress, "checksums", layers.size(), layers.size());
+  // 2. Every layer loads with its reader.
+  for (std::size_t i = 0; i < layers.size(); ++i) {
+    const auto& l = layers[i];
+    report_progress(progress, "load layers", i, layers.size());
+    try {
+      load_layer(l, (fs::path(dir) / l.file).string());
+    } catch (const Error& e) {
+      r.broken_layer = l.name;
+      r.broken_file = l.file;
+      r.problem = e.what();
+      return r;
+    }
+    ++r.layers_checked;
+  }
+  report_progress(progress, "load layers", layers.size(), layers.size());
+  // 3. The store as a whole: cross-layer consistency (counts, descriptor alignment).
+  try {
+    Store::open(dir);
+  } catch (const Error& e) {
+    r.broken_layer = "manifest";
+    r.broken_file = "manifest.json";
+    r.problem = e.what();
+    return r;
+  }
+  r.ok = true;
+  return r;
+}
+
+std::string describe_store_json(const Store& s) {
+  const json m = json::parse(s.manifest_json());
+  nlohmann::ordered_json j;
+  j["store"] = s.dir();
+  j["schema_version"] = s.schema_version();
+  j["store_version"] = s.store_version();
+  j["tool_version"] = m.value("tool_version", "");
+  j["sessions"] = m.at("sessions").size();
+  j["lidar_model"] = s.lidar_model().name;
+  j["extractor"] = s.extractor_name();
+  j["counts"] = m.at("counts");
+  j["parameters"] = m.at("parameters");
+  std::uint64_t bytes = 0;
+  std::size_t clouds = 0;
+  nlohmann::ordered_json layers = nlohmann::ordered_json::array();
+  for (const auto& l : s.layers()) {
+    bytes += l.bytes;
+    if (l.name.rfind("keyframe_cloud/", 0) == 0) {
+      ++clouds;
+      continue;
+    }
+    layers.push_back({{"name", l.name}, {"file", l.file}, {"bytes", l.bytes}, {"sha256", l.sha256}});
+  }
+  j["layers"] = layers;
+  j["keyframe_clouds"] = clouds;
+  j["total_bytes"] = bytes;
+  if (m.contains("timing")) j["timing"] = m.at("timing");
+  return j.dump(2);
+}
+
+std::string describe_store(const Store& s) {
+  const json m = json::parse(s.manifest_json());
+  std::ostringstream o;
+  o << "store          " << s.dir() << "\n";
+  o << "version        " << s.store_version() << " (schema " << s.schema_version() << ", built by radiomap "
+    << m.value("tool_version", "?") << ")\n";
+  o << "sessions       " << m.at("sessions").size() << "\n";
+  o << "lidar model    " << (s.lidar_model().name.empty() ? "- (Wi-Fi-only store)" : s.lidar_model().name) << "\n";
+  o << "extractor      " << (s.extractor_name().empty() ? "-" : s.extractor_name() + " " + s.extractor_params_json())
+    << "\n";
+  const json& c = m.at("counts");
+  o << "trajectory     " << c.at("poses") << " poses\n";
+  o << "keyframes      " << c.at("keyframes") << "\n";
+  o << "map cloud      " << c.at("map_points") << " points\n";
+  o << "octomap        " << c.at("octomap_leaves") << " leaves\n";
+  o << "fingerprints   " << c.at("fingerprints") << "\n";
+  o << "access points  " << c.at("aps") << " (" << c.at("aps_with_position") << " with a position)\n";
+  for (const auto& sj : m.at("sessions")) {
+    const json& sc = sj.at("counts");
+    o << "session " << sj.at("session") << "      frames " << sc.at("frames") << " (" << sc.at("frames_outside_span")
+      << " outside the trajectory, " << sc.at("frames_empty_skipped") << " empty), Wi-Fi scans " << sc.at("wifi_scans")
+      << " (" << sc.at("wifi_scans_outside_span") << " outside)\n";
+  }
+  std::uint64_t bytes = 0;
+  std::size_t clouds = 0;
+  o << "layers\n";
+  for (const auto& l : s.layers()) {
+    bytes += l.bytes;
+    if (l.name.rfind("keyframe_cloud/", 0) == 0) {
+      ++clouds;
+      continue;
+    }
+    o << "  " << l.name << "  " << l.file << "  " << l.bytes << " bytes\n";
+  }
+  o << "  keyframe clouds: " << clouds << " files\n";
+  o << "total          " << bytes << " bytes\n";
+  if (m.contains("timing")) {
+    for (auto it = m.at("timing").begin(); it != m.at("timing").end(); ++it) {
+      o << "timing " << it.key() << ":";
+      for (auto jt = it.value().begin(); jt != it.value().end(); ++jt) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, " %s %.2fs", jt.key().c_str(), jt.value().get<double>());
+        o << buf;
+      }
+      o << "\n";
+    }
+  }
+  return o.str();
+}
+
+}  // namespace radiomap::maps

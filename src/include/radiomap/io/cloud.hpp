@@ -1,0 +1,44 @@
+#pragma once
+/// @file cloud.hpp
+/// Point-cloud files through PCL: PCD (ascii, binary, binary_compressed) and PLY, plus dispatch to the KITTI
+/// .bin reader. Lives in the small target `radiomap_cloud_io` (alias radiomap::cloud_io) so that radiomap_core
+/// does not link PCL; no PCL type appears in this header.
+///
+/// Reading: fields x, y, z (float32 or float64) are required; `intensity` (any numeric type) and `ring`
+/// (any integer type) are taken when present. Points with a non-finite coordinate (the NaN "no return" of an
+/// organised cloud) are dropped and counted. Thread-safe (no shared state).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "radiomap/types.hpp"
+
+namespace radiomap::io {
+
+struct CloudReadOptions {
+  bool allow_empty = false;  ///< when false, a cloud with no finite point throws InputError("empty scan")
+};
+
+struct CloudReadStats {
+  std::size_t points_in_file = 0;  ///< width * height
+  std::size_t dropped_nonfinite = 0;
+};
+
+/// Reads a PCD. Throws InputError naming the file on an unreadable header, a body shorter than the header
+/// announces (truncated file), missing x/y/z fields, or (unless allowed) no finite point.
+LidarScan read_pcd(const std::string& path, const CloudReadOptions& options = {}, CloudReadStats* stats = nullptr);
+/// Reads a PLY (vertex element). Same errors as read_pcd.
+LidarScan read_ply(const std::string& path, const CloudReadOptions& options = {}, CloudReadStats* stats = nullptr);
+/// By extension: .pcd, .ply, .bin (KITTI). Throws InputError for another extension. stamp is left at 0.
+LidarScan read_scan(const std::string& path, const CloudReadOptions& options = {}, CloudReadStats* stats = nullptr);
+
+/// Writes a binary PCD with fields x y z (float32), plus intensity (float32) and ring (uint16) when the scan has
+/// them (sizes equal to points). Unorganised (height 1), viewpoint identity. Byte-identical for the same scan.
+/// Throws IoError.
+void write_pcd_binary(const std::string& path, const LidarScan& scan);
+/// Writes an x y z binary PCD.
+void write_pcd_binary(const std::string& path, const std::vector<Eigen::Vector3f>& points);
+/// Writes a binary little-endian PLY with float x y z vertices. Throws IoError.
+void write_ply_binary(const std::string& path, const std::vector<Eigen::Vector3f>& points);
+
+}  // namespace radiomap::io

@@ -1,0 +1,239 @@
+// PCD / PLY through PCL. The only file of radiomap_cloud_io, and the only place the readers include PCL.
+#include "radiomap/io/cloud.hpp"
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+
+#include "radiomap/error.hpp"
+#include "radiomap/io/kitti_bin.hpp"
+
+namespace radiomap::io {
+namespace {
+
+void quiet_pcl() { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }
+
+const pcl::PCLPointField* find_field(const pcl::PCLPointCloud2& c, const std::string& name) {
+  for (const auto& f : c.fields)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+double read_value(const std::uint8_t* p, std::uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8: {
+      std::int8_t v;
+      std::memcpy(&v, p, 1);
+      return v;
+    }
+    case pcl::PCLPointField::UINT8: {
+      std::uint8_t v;
+      std::memcpy(&v, p, 1);
+      return v;
+    }
+    case pcl::PCLPointField::INT16: {
+      std::int16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case pcl::PCLPointField::UINT16: {
+      std::uint16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case pcl::PCLPointField::INT32: {
+      std::int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::UINT32: {
+      std::uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::FLOAT32: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::FLOAT64: {
+      double v;
+      std::memcpy(&v, p, 8);
+      return v;
+    }
+    default:
+      return std::nan("");
+  }
+}
+
+LidarScan from_cloud2(const pcl::PCLPointCloud2& c, const std::string& path, const CloudReadOptions& options,
+                      CloudReadStats* stats) {
+  const auto* fx = find_field(c, "x");
+  const auto* fy = find_field(c, "y");
+  const auto* fz = find_field(c, "z");
+  if (!fx || !fy || !fz) throw InputError(path, "field 'x', 'y' or 'z' missing from the cloud");
+  const auto* fi = find_field(c, "intensity");
+  const auto* fr = find_field(c, "ring");
+  const std::size_t n = static_cast<std::size_t>(c.width) * c.height;
+  if (c.data.size() < n * c.point_step)
+    throw InputError(path, "data holds " + std::to_string(c.data.size()) + " bytes, header announces " +
+                               std::to_string(n * c.point_step) + ": truncated file");
+  LidarScan scan;
+  scan.points.reserve(n);
+  if (fi) scan.intensity.reserve(n);
+  if (fr) scan.ring.reserve(n);
+  std::size_t dropped = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* p = c.data.data() + i * c.point_step;
+    const double x = read_value(p + fx->offset, fx->datatype);
+    const double y = read_value(p + fy->offset, fy->datatype);
+    const double z = read_value(p + fz->offset, fz->datatype);
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
+      ++dropped;
+      continue;
+    }
+    scan.points.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+    if (fi) scan.intensity.push_back(static_cast<float>(read_value(p + fi->offset, fi->datatype)));
+    if (fr) {
+      const double r = read_value(p + fr->offset, fr->datatype);
+      scan.ring.push_back(static_cast<std::uint16_t>(r >= 0 && r < 65536 ? r : 0));
+    }
+  }
+  if (stats) {
+    stats->points_in_file = n;
+    stats->dropped_nonfinite = dropped;
+  }
+  if (scan.points.empty() && !options.allow_empty)
+    throw InputError(path,
+                     n == 0 ? "empty scan (no point)" : "empty scan (no finite point among " + std::to_string(n) + ")");
+  return scan;
+}
+
+void add_field(pcl::PCLPointCloud2& c, const std::string& name, std::uint8_t type, std::uint32_t size) {
+  pcl::PCLPointField f;
+  f.name = name;
+  f.offset = c.point_step;
+  f.datatype = type;
+  f.count = 1;
+  c.fields.push_back(f);
+  c.point_step += size;
+}
+
+void write_cloud2(const std::string& path, const pcl::PCLPointCloud2& c) {
+  quiet_pcl();
+  pcl::PCDWriter w;
+  if (w.writeBinary(path, c, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity()) != 0)
+    throw IoError(path + ": cannot write the PCD");
+}
+
+}  // namespace
+
+LidarScan read_pcd(const std::string& path, const CloudReadOptions& options, CloudReadStats* stats) {
+  quiet_pcl();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "cannot open for reading");
+  pcl::PCDReader reader;
+  pcl::PCLPointCloud2 header;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0, data_type = 0;
+  unsigned int data_idx = 0;
+  if (reader.readHeader(path, header, origin, orientation, version, data_type, data_idx) < 0)
+    throw InputError(path, "not a PCD file (unreadable header)");
+  // PCL checks this too for binary files, but only with a console message; make it a named error.
+  if (data_type == 1) {
+    const auto size = std::filesystem::file_size(path, ec);
+    const std::uint64_t need = static_cast<std::uint64_t>(data_idx) +
+                               static_cast<std::uint64_t>(header.width) * header.height * header.point_step;
+    if (!ec && size < need)
+      throw InputError(path, "file is " + std::to_string(size) + " bytes, its header announces " +
+                                 std::to_string(need) + ": truncated PCD");
+  }
+  pcl::PCLPointCloud2 cloud;
+  if (static_cast<std::uint64_t>(header.width) * header.height == 0) {
+    cloud = header;  // PCL's reader crashes on a binary body of 0 points: do not call it
+  } else if (reader.read(path, cloud, origin, orientation, version) < 0) {
+    throw InputError(path, "malformed or truncated PCD (PCL could not read the data)");
+  }
+  return from_cloud2(cloud, path, options, stats);
+}
+
+LidarScan read_ply(const std::string& path, const CloudReadOptions& options, CloudReadStats* stats) {
+  quiet_pcl();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "cannot open for reading");
+  pcl::PLYReader reader;
+  pcl::PCLPointCloud2 cloud;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0;
+  if (reader.read(path, cloud, origin, orientation, version) < 0)
+    throw InputError(path, "malformed or truncated PLY (PCL could not read it)");
+  return from_cloud2(cloud, path, options, stats);
+}
+
+LidarScan read_scan(const std::string& path, const CloudReadOptions& options, CloudReadStats* stats) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".pcd") return read_pcd(path, options, stats);
+  if (ext == ".ply") return read_ply(path, options, stats);
+  if (ext == ".bin") {
+    if (options.allow_empty) {
+      std::error_code ec;
+      if (std::filesystem::exists(path, ec) && std::filesystem::file_size(path, ec) == 0) return {};
+    }
+    LidarScan s = read_kitti_bin(path);
+    if (stats) stats->points_in_file = s.points.size();
+    return s;
+  }
+  throw InputError(path, "unknown scan file extension '" + ext + "' (expected .pcd, .ply or .bin)");
+}
+
+void write_pcd_binary(const std::string& path, const LidarScan& scan) {
+  const std::size_t n = scan.points.size();
+  const bool has_i = scan.intensity.size() == n && n > 0;
+  const bool has_r = scan.ring.size() == n && n > 0;
+  pcl::PCLPointCloud2 c;
+  c.height = 1;
+  c.width = static_cast<std::uint32_t>(n);
+  c.is_dense = true;
+  c.point_step = 0;
+  add_field(c, "x", pcl::PCLPointField::FLOAT32, 4);
+  add_field(c, "y", pcl::PCLPointField::FLOAT32, 4);
+  add_field(c, "z", pcl::PCLPointField::FLOAT32, 4);
+  if (has_i) add_field(c, "intensity", pcl::PCLPointField::FLOAT32, 4);
+  if (has_r) add_field(c, "ring", pcl::PCLPointField::UINT16, 2);
+  c.row_step = c.point_step * c.width;
+  c.data.assign(static_cast<std::size_t>(c.row_step), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint8_t* p = c.data.data() + i * c.point_step;
+    std::memcpy(p, scan.points[i].data(), 12);
+    if (has_i) std::memcpy(p + 12, &scan.intensity[i], 4);
+    if (has_r) std::memcpy(p + (has_i ? 16 : 12), &scan.ring[i], 2);
+  }
+  write_cloud2(path, c);
+}
+
+void write_pcd_binary(const std::string& path, const std::vector<Eigen::Vector3f>& points) {
+  LidarScan s;
+  s.points = points;
+  write_pcd_binary(path, s);
+}
+
+void write_ply_binary(const std::string& path, const std::vector<Eigen::Vector3f>& points) {
+  // Written directly (the format is three lines of header and packed floats), little-endian.
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw IoError(path + ": cannot open for writing");
+  std::fprintf(f,
+               "ply\nformat binary_little_endian 1.0\ncomment radiomap map cloud (map frame, metres)\n"
+               "element vertex %zu\nproperty float x\nproperty float y\nproperty float z\nend_header\n",
+               points.size());
+  for (const auto& p : points) std::fwrite(p.data(), sizeof(float), 3, f);
+  if (std::fclose(f) != 0) throw IoError(path + ": write failed");
+}
+
+}  // namespace radiomap::io

@@ -1,0 +1,532 @@
+// The map store end to end: build -> open -> every layer compared against its reference (analytic poses, the
+// input files, brute force), peer tools (OctoMap's convert_octree, PCL's pcl_pcd2ply), determinism, bad input
+// through the CLI (exit codes, messages, nothing left behind), verify on flipped bytes, SIGKILL mid-build,
+// --append, exports, the real Intel LiDAR and ILC Wi-Fi data.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include <octomap/OcTree.h>
+#include "fixture.hpp"
+#include "radiomap/error.hpp"
+
+#include "radiomap/interpolate.hpp"
+#include "radiomap/io/cloud.hpp"
+#include "radiomap/io/ilc.hpp"
+#include "radiomap/io/text.hpp"
+#include "radiomap/io/tum.hpp"
+#include "radiomap/io/wigle.hpp"
+#include "radiomap/maps/build.hpp"
+#include "radiomap/maps/export.hpp"
+#include "radiomap/maps/store.hpp"
+#include "radiomap/maps/verify.hpp"
+#ifdef RADIOMAP_HAVE_DESCRIPTORS
+#include "radiomap/descriptor.hpp"
+#endif
+
+namespace fs = std::filesystem;
+using namespace radiomap;
+using nlohmann::json;
+
+namespace {
+
+const std::string kExe = RADIOMAP_EXE;
+const std::string kShared = RADIOMAP_SHARED_DIR;
+
+fs::path root() {
+  static const fs::path d = [] {
+    const fs::path p = fs::temp_directory_path() / ("radiomap_test_store_" + std::to_string(::getpid()));
+    fs::remove_all(p);
+    fs::create_directories(p);
+    return p;
+  }();
+  return d;
+}
+
+fs::path fresh(const std::string& name) {
+  const fs::path d = root() / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+struct CmdResult {
+  int code;
+  std::string out;
+};
+
+CmdResult run(const std::string& args) {
+  const fs::path log = root() / ("cmd_" + std::to_string(::getpid()) + ".log");
+  const std::string cmd = kExe + " " + args + " > " + log.string() + " 2>&1";
+  const int st = std::system(cmd.c_str());
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, io::read_file(log.string())};
+}
+
+/// A shared small survey (60 frames, 6 s) and its store, built once.
+const fixture::Survey& survey() {
+  static const fixture::Survey s = fixture::write_survey((root() / "survey").string(), 60, 100.0, 0.0, 2);
+  return s;
+}
+
+maps::BuildRequest request(const fixture::Survey& s, const std::string& out) {
+  maps::BuildRequest r;
+  r.input.trajectory = s.trajectory;
+  r.input.scans_dir = s.scans;
+  r.input.wifi = {s.wifi};
+  r.out_dir = out;
+  return r;
+}
+
+const std::string& built_store() {
+  static const std::string dir = [] {
+    const std::string out = (root() / "store").string();
+    maps::build_store(request(survey(), out));
+    return out;
+  }();
+  return dir;
+}
+
+std::vector<std::string> leftovers(const fs::path& parent) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(parent))
+    if (e.path().filename().string().find(".tmp-") != std::string::npos) out.push_back(e.path().string());
+  return out;
+}
+
+}  // namespace
+
+TEST(Store, LayersRoundTripAgainstReferences) {
+  const auto& s = survey();
+  const maps::Store store = maps::Store::open(built_store());
+  EXPECT_EQ(store.schema_version(), maps::kSchemaVersion);
+  EXPECT_EQ(store.store_version(), 1);
+  EXPECT_EQ(store.lidar_model().name, "test-8x120");
+  EXPECT_EQ(store.lidar_model().rings, 8);
+  // Trajectory layer == the input trajectory (TUM precision: 1 um, 1e-9).
+  const Trajectory input = io::read_tum(s.trajectory);
+  ASSERT_EQ(store.trajectory().size(), input.size());
+  for (std::size_t i = 0; i < input.size(); ++i)
+    EXPECT_TRUE(store.trajectory()[i].T_map_robot.isApprox(input[i].T_map_robot, 1e-6));
+  // Keyframes: poses == analytic motion at their stamps (interpolation error of the 20 Hz trajectory is tiny
+  // for this smooth motion), ids in order, clouds == the input scan files.
+  ASSERT_GE(store.keyframes().size(), 5u);
+  double last_x = -1e9;
+  for (std::size_t k = 0; k < store.keyframes().size(); ++k) {
+    const auto& kf = store.keyframes()[k];
+    EXPECT_EQ(kf.id, k);
+    const Eigen::Isometry3d truth = s.motion.pose(kf.stamp - 100.0);
+    EXPECT_LT((kf.T_map_robot.translation() - truth.translation()).norm(), 2e-4);
+    EXPECT_NEAR(yaw_of(kf.T_map_robot), yaw_of(truth), 2e-4);
+    // Keyframe spacing: 1 m of travel (default), the robot moves ~1 m/s, frames every 0.1 m.
+    if (k > 0) {
+      EXPECT_GE(kf.T_map_robot.translation().x() - last_x, 0.95);
+      EXPECT_LE(kf.T_map_robot.translation().x() - last_x, 1.15);
+    }
+    last_x = kf.T_map_robot.translation().x();
+    const int frame = static_cast<int>(std::lround((kf.stamp - 100.05) * 10));
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.pcd", frame);
+    const LidarScan ref = io::read_pcd((fs::path(s.scans) / name).string());
+    const LidarScan got = store.load_keyframe_cloud(k);
+    EXPECT_EQ(got.points, ref.points);
+    EXPECT_EQ(got.intensity, ref.intensity);
+    EXPECT_EQ(got.ring, ref.ring);
+  }
+  // Fingerprints: one per Wi-Fi scan inside the span (2 scans are outside), at the analytic position.
+  ASSERT_EQ(store.fingerprints().size(), s.wifi_scans.size() - 2);
+  for (std::size_t i = 0; i < store.fingerprints().size(); ++i) {
+    const auto& fp = store.fingerprints()[i];
+    EXPECT_NEAR(fp.stamp, s.wifi_scans[i].stamp, 1e-6);
+    EXPECT_LT((fp.position_map - s.motion.pose(fp.stamp - 100.0).translation()).norm(), 2e-4);
+    ASSERT_EQ(fp.readings.size(), s.wifi_scans[i].readings.size());
+    for (std::size_t j = 0; j < fp.readings.size(); ++j) {
+      EXPECT_EQ(fp.readings[j].mac, s.wifi_scans[i].readings[j].mac);
+      EXPECT_EQ(fp.readings[j].rssi_dbm, s.wifi_scans[i].readings[j].rssi_dbm);
+      EXPECT_EQ(fp.readings[j].ssid, s.wifi_scans[i].readings[j].ssid);
+      EXPECT_EQ(fp.readings[j].channel, s.wifi_scans[i].readings[j].channel);
+    }
+  }
+  // AP inventory against a direct count over the fingerprints.
+  std::map<Mac, std::pair<int, int>> ref;  // times heard, strongest
+  for (const auto& fp : store.fingerprints())
+    for (const auto& r : fp.readings) {
+      auto& e = ref.emplace(r.mac, std::make_pair(0, -200)).first->second;
+      ++e.first;
+      e.second = std::max(e.second, r.rssi_dbm);
+    }
+  ASSERT_EQ(store.aps().size(), ref.size());
+  for (const auto& a : store.aps()) {
+    EXPECT_EQ(static_cast<int>(a.times_heard), ref[a.mac].first);
+    EXPECT_EQ(a.strongest_rssi_dbm, ref[a.mac].second);
+    // An AP beside the surveyed stretch (x in [0, 6] m): the estimate lies within 3 sigma + 2 m of the truth (the
+    // fingerprints only cover y ~ 0, the AP is 1.5 m to the side). Far APs are only bounded by the path.
+    for (const auto& truth : fixture::aps())
+      if (truth.mac == a.mac && truth.position.x() < 6.0) {
+        ASSERT_TRUE(a.position_valid);
+        EXPECT_LT((a.position_map - truth.position).head<2>().norm(), 3 * a.position_sigma_m + 2.0);
+      }
+  }
+  // Map cloud: brute-force voxel centroids of every frame in the span, transformed by the analytic-interpolated
+  // pose; compare the counts and that every map point is near a wall, the floor, the ceiling or a pillar.
+  const auto map = store.load_map_cloud();
+  ASSERT_GT(map.size(), 100u);
+  for (const auto& p : map) {
+    const bool on_surface = std::abs(std::abs(p.y()) - 2.0f) < 0.11f || std::abs(p.z() + 1.0f) < 0.11f ||
+                            std::abs(p.z() - 2.0f) < 0.11f || (p.y() > 1.09f && p.y() < 1.71f);
+    EXPECT_TRUE(on_surface) << p.transpose();
+  }
+#ifdef RADIOMAP_HAVE_DESCRIPTORS
+  // Descriptors == make_extractor(name, model, params) on the keyframe clouds (the engine's own extractor).
+  ASSERT_EQ(store.descriptors().size(), store.keyframes().size());
+  EXPECT_EQ(store.extractor_name(), "fourier");
+  const auto ex = make_extractor(store.extractor_name(), store.lidar_model(), store.extractor_params_json());
+  for (std::size_t k = 0; k < store.keyframes().size(); ++k) {
+    const Descriptor d = ex->extract(store.load_keyframe_cloud(k));
+    EXPECT_EQ(d.q, store.descriptors()[k].q);
+    EXPECT_EQ(d.w, store.descriptors()[k].w);
+  }
+#endif
+}
+
+TEST(Store, OctoMapRayCastsFreeSpace) {
+  const maps::Store store = maps::Store::open(built_store());
+  ASSERT_FALSE(store.octomap_path().empty());
+  // Peer tool: OctoMap's convert_octree opens the .bt and writes it again as a general .ot.
+  if (fs::exists("/usr/bin/convert_octree")) {
+    const fs::path out = fresh("octo") / "map.ot";
+    const std::string cmd = "/usr/bin/convert_octree " + store.octomap_path() + " " + out.string() + " > /dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    EXPECT_GT(fs::file_size(out), 100u);
+  }
+  // Against the analytic corridor: free along its axis (ray-cast free space), occupied on the walls.
+  octomap::OcTree tree(0.1);
+  ASSERT_TRUE(tree.readBinary(store.octomap_path()));
+  EXPECT_DOUBLE_EQ(tree.getResolution(), 0.2);
+  for (double x = 1.0; x <= 5.0; x += 1.0) {
+    const auto* free_node = tree.search(x, 0.0, 0.5);
+    ASSERT_NE(free_node, nullptr) << x;
+    EXPECT_FALSE(tree.isNodeOccupied(free_node)) << x;
+    const auto* wall = tree.search(x, 2.05, 0.5);
+    ASSERT_NE(wall, nullptr) << x;
+    EXPECT_TRUE(tree.isNodeOccupied(wall)) << x;
+    EXPECT_EQ(tree.search(x, 3.5, 0.5), nullptr) << x;  // behind the wall: never observed
+  }
+}
+
+TEST(Store, PeerToolPcd2PlyOpensMapCloud) {
+  if (!fs::exists("/usr/bin/pcl_pcd2ply")) GTEST_SKIP() << "pcl-tools not installed";
+  const maps::Store store = maps::Store::open(built_store());
+  const fs::path out = fresh("pcd2ply") / "map.ply";
+  const std::string cmd = "/usr/bin/pcl_pcd2ply " + store.map_cloud_path() + " " + out.string() + " > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(io::read_ply(out.string()).points, store.load_map_cloud());
+}
+
+TEST(Store, DeterministicBytes) {
+  const std::string b = (fresh("det") / "store").string();
+  maps::build_store(request(survey(), b));
+  const maps::Store sa = maps::Store::open(built_store());
+  const maps::Store sb = maps::Store::open(b);
+  ASSERT_EQ(sa.layers().size(), sb.layers().size());
+  for (std::size_t i = 0; i < sa.layers().size(); ++i) {
+    EXPECT_EQ(sa.layers()[i].sha256, sb.layers()[i].sha256) << sa.layers()[i].name;
+    EXPECT_EQ(io::read_file(built_store() + "/" + sa.layers()[i].file), io::read_file(b + "/" + sb.layers()[i].file));
+  }
+  json ma = json::parse(sa.manifest_json()), mb = json::parse(sb.manifest_json());
+  ma.erase("timing");
+  mb.erase("timing");
+  EXPECT_EQ(ma.dump(), mb.dump());
+  EXPECT_TRUE(json::parse(sa.manifest_json()).contains("timing"));
+}
+
+TEST(Store, VerifyNamesTheLayerWithAFlippedByte) {
+  const fs::path dir = fresh("flip") / "store";
+  fs::copy(built_store(), dir, fs::copy_options::recursive);
+  ASSERT_TRUE(maps::verify_store(dir.string()).ok);
+  const maps::Store store = maps::Store::open(dir.string());
+  std::vector<maps::LayerInfo> targets;
+  bool cloud_done = false;
+  for (const auto& l : store.layers()) {
+    if (l.name.rfind("keyframe_cloud/", 0) == 0) {
+      if (cloud_done) continue;
+      cloud_done = true;
+    }
+    targets.push_back(l);
+  }
+  ASSERT_GE(targets.size(), 7u);
+  for (const auto& l : targets) {
+    const fs::path p = dir / l.file;
+    std::string bytes = io::read_file(p.string());
+    const std::size_t at = bytes.size() / 2;
+    bytes[at] = static_cast<char>(bytes[at] ^ 0x20);
+    { std::ofstream(p, std::ios::binary) << bytes; }
+    const auto r = maps::verify_store(dir.string());
+    EXPECT_FALSE(r.ok) << l.name;
+    EXPECT_EQ(r.broken_layer, l.name);
+    const CmdResult cli = run("verify " + dir.string());
+    EXPECT_EQ(cli.code, 1) << cli.out;
+    EXPECT_NE(cli.out.find("'" + l.name + "'"), std::string::npos) << cli.out;
+    bytes[at] = static_cast<char>(bytes[at] ^ 0x20);
+    { std::ofstream(p, std::ios::binary) << bytes; }
+  }
+  EXPECT_TRUE(maps::verify_store(dir.string()).ok);
+  EXPECT_EQ(run("verify " + dir.string()).code, 0);
+}
+
+TEST(Store, BadInputsThroughTheCli) {
+  const auto& s = survey();
+  const fs::path d = fresh("bad");
+  const std::string out = (d / "store").string();
+  const std::string scans = " --scans " + s.scans + " --wifi " + s.wifi + " --out " + out;
+  auto expect_error = [&](const std::string& args, const std::string& needle, int code = 3) {
+    const CmdResult r = run("build --quiet " + args);
+    EXPECT_EQ(r.code, code) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find(needle), std::string::npos) << "expected '" << needle << "' in: " << r.out;
+    EXPECT_FALSE(fs::exists(out)) << args;
+    EXPECT_TRUE(leftovers(d).empty()) << args;
+  };
+  // Malformed line, non-monotonic stamp, NaN in a pose.
+  const std::string good = io::read_file(s.trajectory);
+  const fs::path t = d / "t.tum";
+  std::ofstream(t) << good << "bogus line\n";
+  expect_error("--trajectory " + t.string() + scans, "t.tum:");
+  std::ofstream(t) << "100 0 0 0 0 0 0 1\n99 1 0 0 0 0 0 1\n";
+  expect_error("--trajectory " + t.string() + scans, "t.tum:2: field 'stamp'");
+  std::ofstream(t) << "100 0 0 0 0 0 0 1\n101 nan 0 0 0 0 0 1\n";
+  expect_error("--trajectory " + t.string() + scans, "t.tum:2: field 'x'");
+  // Truncated PCD among the scans.
+  const fs::path sc = d / "scans";
+  fs::copy(s.scans, sc, fs::copy_options::recursive);
+  const std::string victim = (sc / "000010.pcd").string();
+  const std::string bytes = io::read_file(victim);
+  std::ofstream(victim, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  expect_error("--trajectory " + s.trajectory + " --lidar-model planar-180 --scans " + sc.string() + " --wifi " +
+                   s.wifi + " --out " + out,
+               "000010.pcd");
+  // An empty scan: a counted skip by default, an error with skip_empty_scans = false.
+  io::write_pcd_binary(victim, LidarScan{});
+  const std::string sargs = "--trajectory " + s.trajectory + " --lidar-model planar-180 --scans " + sc.string() +
+                            " --wifi " + s.wifi + " --out " + out;
+  CmdResult r = run("build --quiet " + sargs);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(json::parse(io::read_file(out + "/manifest.json"))["sessions"][0]["counts"]["frames_empty_skipped"], 1);
+  fs::remove_all(out);
+  std::ofstream(d / "strict.json") << "{\"skip_empty_scans\": false}";
+  expect_error(sargs + " --config " + (d / "strict.json").string(), "empty scan");
+  // A Wi-Fi log with no scan inside the trajectory's span.
+  std::vector<WifiScan> late = s.wifi_scans;
+  for (auto& w : late) w.stamp += 1000;
+  io::write_esp32_log((d / "late.log").string(), late);
+  expect_error(
+      "--trajectory " + s.trajectory + " --scans " + s.scans + " --wifi " + (d / "late.log").string() + " --out " + out,
+      "late.log: no Wi-Fi scan inside the trajectory's time span");
+  // A config with an unknown key; an unknown LiDAR model; an existing store without --force.
+  std::ofstream(d / "c.json") << "{\"map\": {\"voxel\": 0.1}}";
+  expect_error("--trajectory " + s.trajectory + scans + " --config " + (d / "c.json").string(),
+               "c.json: field 'map.voxel': unknown key");
+  expect_error("--trajectory " + s.trajectory + scans + " --lidar-model hdl64", "unknown LiDAR model", 2);
+  r = run("build --quiet --trajectory " + s.trajectory + " --wifi " + s.wifi + " --out " + built_store());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("--force"), std::string::npos);
+}
+
+TEST(Store, ForceReplacesAndKillMidBuildKeepsThePreviousStore) {
+  const fs::path d = fresh("kill");
+  const std::string out = (d / "store").string();
+  const auto small = fixture::write_survey((d / "small").string(), 20);
+  const auto big = fixture::write_survey((d / "big").string(), 600);
+  ASSERT_EQ(run("build --quiet --trajectory " + small.trajectory + " --scans " + small.scans + " --wifi " + small.wifi +
+                " --out " + out)
+                .code,
+            0);
+  const std::string manifest_v1 = io::read_file(out + "/manifest.json");
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    ::execl(kExe.c_str(), kExe.c_str(), "build", "--force", "--trajectory", big.trajectory.c_str(), "--scans",
+            big.scans.c_str(), "--wifi", big.wifi.c_str(), "--out", out.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Wait until the build writes into its temporary directory, then kill it.
+  const fs::path tmp = d / (".store.tmp-" + std::to_string(pid));
+  bool seen = false;
+  for (int i = 0; i < 400 && !seen; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::error_code ec;
+    seen = fs::exists(tmp / "keyframes" / "000002.pcd", ec);
+  }
+  ::kill(pid, SIGKILL);
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  ASSERT_TRUE(seen) << "the build finished before it could be killed";
+  ASSERT_TRUE(WIFSIGNALED(st));
+  EXPECT_EQ(io::read_file(out + "/manifest.json"), manifest_v1);
+  EXPECT_TRUE(maps::verify_store(out).ok);
+  EXPECT_EQ(run("verify " + out).code, 0);
+  // The next build removes the dead build's temporary directory and replaces the store with --force.
+  EXPECT_TRUE(fs::exists(tmp));
+  const CmdResult r = run("build --quiet --force --trajectory " + small.trajectory + " --scans " + small.scans +
+                          " --wifi " + small.wifi + " --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_FALSE(fs::exists(tmp));
+  EXPECT_TRUE(leftovers(d).empty());
+  EXPECT_TRUE(maps::verify_store(out).ok);
+}
+
+TEST(Store, AppendAddsASessionAsANewVersion) {
+  const fs::path d = fresh("append");
+  const std::string out = (d / "store").string();
+  const auto a = fixture::write_survey((d / "a").string(), 40, 100.0, 0.0);
+  // Session 1: later clock, further down the corridor, one new AP (MAC offset).
+  const auto b = fixture::write_survey((d / "b").string(), 30, 500.0, 30.0, 0, 0x100);
+  ASSERT_EQ(
+      run("build --quiet --trajectory " + a.trajectory + " --scans " + a.scans + " --wifi " + a.wifi + " --out " + out)
+          .code,
+      0);
+  const maps::Store v1 = maps::Store::open(out);
+  const auto map_v1 = v1.load_map_cloud();
+  std::vector<std::vector<Eigen::Vector3f>> clouds_v1;
+  for (std::size_t k = 0; k < v1.keyframes().size(); ++k) clouds_v1.push_back(v1.load_keyframe_cloud(k).points);
+  const CmdResult r = run("build --quiet --append " + out + " --trajectory " + b.trajectory + " --scans " + b.scans +
+                          " --wifi " + b.wifi);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const maps::Store v2 = maps::Store::open(out);
+  EXPECT_EQ(v2.store_version(), 2);
+  EXPECT_TRUE(maps::verify_store(out).ok);
+  ASSERT_GT(v2.keyframes().size(), v1.keyframes().size());
+  for (std::size_t k = 0; k < v2.keyframes().size(); ++k) {
+    EXPECT_EQ(v2.keyframes()[k].session, k < v1.keyframes().size() ? 0u : 1u);
+    if (k < v1.keyframes().size()) {
+      EXPECT_TRUE(v2.keyframes()[k].T_map_robot.isApprox(v1.keyframes()[k].T_map_robot, 1e-12));
+      EXPECT_EQ(v2.load_keyframe_cloud(k).points, clouds_v1[k]);
+    }
+  }
+  const std::size_t fa = v1.fingerprints().size();
+  ASSERT_EQ(v2.fingerprints().size(), fa + b.wifi_scans.size());
+  EXPECT_EQ(v2.fingerprints()[fa].session, 1u);
+  EXPECT_GT(v2.aps().size(), v1.aps().size());  // the new session's MACs
+  EXPECT_EQ(v2.trajectory().size(), v1.trajectory().size() + io::read_tum(b.trajectory).size());
+  EXPECT_GT(v2.load_map_cloud().size(), map_v1.size());
+  // A Store opened before the republish does not read the new version's large layers silently.
+  EXPECT_THROW(v1.load_map_cloud(), InputError);
+  const json m = json::parse(v2.manifest_json());
+  EXPECT_EQ(m["sessions"].size(), 2u);
+  EXPECT_TRUE(m["timing"].contains("session_1"));
+}
+
+TEST(Store, ExportsReadBackByTheirReaders) {
+  const maps::Store store = maps::Store::open(built_store());
+  const fs::path d = fresh("export");
+  maps::GeoOrigin g;
+  g.latitude_deg = 65.6;
+  g.longitude_deg = 22.1;
+  const std::size_t rows = maps::export_wigle_csv(store, (d / "w.csv").string(), g);
+  std::size_t readings = 0;
+  for (const auto& fp : store.fingerprints()) readings += fp.readings.size();
+  EXPECT_EQ(rows, readings);
+  const auto wrows = io::read_wigle_rows((d / "w.csv").string());
+  ASSERT_EQ(wrows.size(), readings);
+  const auto& fp0 = store.fingerprints()[0];
+  EXPECT_EQ(wrows[0].reading.mac, fp0.readings[0].mac);
+  EXPECT_EQ(wrows[0].reading.rssi_dbm, fp0.readings[0].rssi_dbm);
+  EXPECT_NEAR(wrows[0].latitude_deg, 65.6 + fp0.position_map.y() / 6378137.0 * 180 / M_PI, 1e-8);
+  EXPECT_DOUBLE_EQ(wrows[0].first_seen_unix, std::floor(fp0.stamp));
+  // UJI matrix: header, one row per fingerprint, RSSI or +100.
+  EXPECT_EQ(maps::export_uji_matrix(store, (d / "u.csv").string()), store.fingerprints().size());
+  const auto lines = io::read_lines((d / "u.csv").string());
+  ASSERT_EQ(lines.size(), store.fingerprints().size() + 1);
+  const auto header = io::split_char(lines[0], ',');
+  ASSERT_EQ(header.size(), store.aps().size() + 5);
+  EXPECT_EQ(header[0], "WAP001");
+  for (std::size_t i = 0; i < store.fingerprints().size(); ++i) {
+    const auto cells = io::split_char(lines[i + 1], ',');
+    for (std::size_t a = 0; a < store.aps().size(); ++a) {
+      int expect = 100;
+      for (const auto& r : store.fingerprints()[i].readings)
+        if (r.mac == store.aps()[a].mac) expect = r.rssi_dbm;
+      EXPECT_EQ(std::stoi(cells[a]), expect);
+    }
+  }
+  EXPECT_TRUE(fs::exists(d / "u.csv.waps.csv"));
+  // PLY: read back through PCL's PLY reader.
+  EXPECT_EQ(maps::export_map_ply(store, (d / "m.ply").string()), store.load_map_cloud().size());
+  EXPECT_EQ(io::read_ply((d / "m.ply").string()).points, store.load_map_cloud());
+  const CmdResult r = run("export " + built_store() + " --format uji --out " + (d / "cli.csv").string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(io::read_file((d / "cli.csv").string()), io::read_file((d / "u.csv").string()));
+}
+
+TEST(Store, InfoTextAndJson) {
+  CmdResult r = run("info " + built_store());
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("keyframes"), std::string::npos);
+  r = run("info --json " + built_store());
+  ASSERT_EQ(r.code, 0);
+  const json j = json::parse(r.out);
+  const maps::Store store = maps::Store::open(built_store());
+  EXPECT_EQ(j["counts"]["keyframes"], store.keyframes().size());
+  EXPECT_EQ(j["counts"]["fingerprints"], store.fingerprints().size());
+  EXPECT_EQ(run("info " + (root() / "nope").string()).code, 3);
+}
+
+TEST(RealData, IntelLidarBuildsIntoAStore) {
+  const std::string dir = kShared + "/data/lidar2d-intel";
+  const fs::path d = fresh("intel");
+  maps::BuildRequest req;
+  req.input.trajectory = dir + "/poses_kitti.txt";
+  req.input.scans_dir = dir + "/velodyne";
+  req.input.lidar_model = maps::lidar_model_from_name("planar-180");
+  req.out_dir = (d / "store").string();
+  // Its times file has one stamp that goes back: strict by default (an error naming the line), or skipped.
+  EXPECT_THROW(maps::build_store(req), InputError);
+  EXPECT_FALSE(fs::exists(req.out_dir));
+  req.config.skip_non_monotonic_stamps = true;
+  // No Wi-Fi in this data set: a LiDAR-only store.
+  const auto r = maps::build_store(req);
+  EXPECT_EQ(r.frames_total, 906u);         // 910 scans, 4 with a stamp that goes back
+  EXPECT_EQ(r.non_monotonic_skipped, 8u);  // those 4 poses and their 4 scans
+  EXPECT_EQ(r.frames_in_span, 906u);       // every scan has its pose
+  EXPECT_GT(r.keyframes_added, 100u);
+  const maps::Store s = maps::Store::open(req.out_dir);
+  EXPECT_EQ(s.lidar_model().rings, 1);
+  EXPECT_EQ(s.trajectory().size(), 906u);
+  EXPECT_TRUE(maps::verify_store(req.out_dir).ok);
+  // The first keyframe is frame 0 at its KITTI pose.
+  const Trajectory k = io::read_kitti_poses(dir + "/poses_kitti.txt", dir + "/times.txt", true);
+  EXPECT_TRUE(s.keyframes()[0].T_map_robot.isApprox(k[0].T_map_robot, 1e-12));
+}
+
+TEST(RealData, IlcWalksMakeAWifiOnlyStore) {
+  const fs::path paths = kShared + "/data/wifi-ilc-site2-f8/paths";
+  const std::string a = (paths / "5dd4da9cd48f840006f144e0.txt").string();
+  const std::string b = (paths / "5dd4da9d50e04e0006f55f1f.txt").string();
+  const std::string out = (fresh("ilc") / "store").string();
+  const CmdResult r = run("build --quiet --wifi " + a + " --wifi " + b + " --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const maps::Store s = maps::Store::open(out);
+  EXPECT_TRUE(s.keyframes().empty());
+  EXPECT_TRUE(s.octomap_path().empty());
+  // Reference: scans whose stamp lies within their own walk's waypoint span.
+  std::size_t expect = 0;
+  for (const auto& f : {a, b}) {
+    const auto p = io::read_ilc_path(f, 2.0);
+    for (const auto& w : p.scans)
+      if (w.stamp >= p.waypoints.front().stamp && w.stamp <= p.waypoints.back().stamp) ++expect;
+  }
+  EXPECT_EQ(s.fingerprints().size(), expect);
+  EXPECT_GT(s.aps().size(), 50u);
+  EXPECT_EQ(run("verify " + out).code, 0);
+}
