@@ -101,6 +101,7 @@ void register_check(CLI::App& app, Registry& reg) {
     for (const auto& t : res.thresholds) std::printf("%s %s\n", t.passed ? "PASS" : "FAIL", t.message.c_str());
     std::printf("queries: %zu of %zu pass; %zu artifacts; outputs in %s\n", res.queries.size() - res.queries_failed,
                 res.queries.size(), n_art, staged.final_path().c_str());
+    std::fflush(stdout);
     for (const auto& line : check::failure_lines(res)) say("check failed: " + line);
     return res.passed ? kOk : kCheckFailed;
 #endif
