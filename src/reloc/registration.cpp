@@ -62,7 +62,7 @@ RegistrationResult register_scan(const std::vector<Eigen::Vector3f>& scan_robot,
     const double dx = p.x() - c.x(), dy = p.y() - c.y();
     if (dx * dx + dy * dy <= r2) cropped.push_back(p);
   }
-  const std::vector<Eigen::Vector3f> tgt = voxel_downsample(cropped, cfg.voxel_m);
+  const std::vector<Eigen::Vector3f> tgt = cfg.downsample_map ? voxel_downsample(cropped, cfg.voxel_m) : cropped;
   r.query_points = src.size();
   r.map_points = tgt.size();
   if (static_cast<int>(src.size()) < cfg.min_points || static_cast<int>(tgt.size()) < cfg.min_points) {

@@ -61,6 +61,11 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   impl_->places = std::make_unique<PlaceIndex>(q_vectors(map.descriptors));
   impl_->wifi = std::make_unique<WifiIndex>(map.fingerprints, cfg.wifi);
   impl_->map = std::move(map);
+  // The registration target is downsampled once here, not on every query.
+  if (impl_->cfg.registration.downsample_map && impl_->cfg.registration.voxel_m > 0) {
+    impl_->map.map_cloud = voxel_downsample(impl_->map.map_cloud, impl_->cfg.registration.voxel_m);
+    impl_->cfg.registration.downsample_map = false;
+  }
 }
 Relocalizer::~Relocalizer() = default;
 Relocalizer::Relocalizer(Relocalizer&&) noexcept = default;

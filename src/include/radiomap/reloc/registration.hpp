@@ -17,6 +17,7 @@ struct RegistrationConfig {
   int k_correspondences = 15;            ///< [-] neighbours for the GICP covariances
   double max_fitness_m2 = 0.5;           ///< [m^2] mean squared inlier distance above which it is "not converged"
   int min_points = 30;                   ///< [-] fewer query or map points than this: not attempted
+  bool downsample_map = true;            ///< false: map_points are already downsampled (the Relocalizer does it once)
 };
 
 struct RegistrationResult {

@@ -1,0 +1,10 @@
+# Engine examples: one query through the library, and the real-data protocols of issue 5.
+if(TARGET radiomap_maps)
+  add_executable(relocalize_one ${CMAKE_CURRENT_LIST_DIR}/relocalize_one.cpp)
+  target_link_libraries(relocalize_one PRIVATE radiomap::reloc)
+  radiomap_set_warnings(relocalize_one)
+endif()
+add_executable(real_data_eval ${CMAKE_CURRENT_LIST_DIR}/real_data_eval.cpp)
+target_link_libraries(real_data_eval PRIVATE radiomap::reloc)
+target_compile_definitions(real_data_eval PRIVATE RADIOMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+radiomap_set_warnings(real_data_eval)
