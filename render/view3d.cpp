@@ -151,7 +151,29 @@ float strongest_of(const Fingerprint& f) {
 
 }  // namespace
 
-Image render_3d_image(const SiteData& site, const View3DOptions& o, Camera3D* camera_used) {
+namespace {
+// The map points drawn: without those above the sensor band (the ceiling), when there is a trajectory.
+std::vector<Eigen::Vector3f> drawn_cloud(const SiteData& site, const View3DOptions& o) {
+  if (!(o.clip_above_sensor_m > 0) || site.trajectory.empty()) return site.map_cloud;
+  double zmax = -1e300;
+  for (const auto& p : site.trajectory) zmax = std::max(zmax, p.T_map_robot.translation().z());
+  const float lim = static_cast<float>(zmax + o.clip_above_sensor_m);
+  std::vector<Eigen::Vector3f> out;
+  out.reserve(site.map_cloud.size());
+  for (const auto& p : site.map_cloud)
+    if (p.z() <= lim) out.push_back(p);
+  return out;
+}
+}  // namespace
+
+Image render_3d_image(const SiteData& site_in, const View3DOptions& o, Camera3D* camera_used) {
+  SiteData site;
+  site.name = site_in.name;
+  site.free_space = site_in.free_space;
+  site.trajectory = site_in.trajectory;
+  site.fingerprints = site_in.fingerprints;
+  site.aps = site_in.aps;
+  site.map_cloud = drawn_cloud(site_in, o);
   if (o.width < 16 || o.height < 16 || o.width > 8192 || o.height > 8192)
     throw UsageError("view3d: size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
                      " is outside 16..8192");
@@ -298,7 +320,7 @@ Image render_3d_image(const SiteData& site, const View3DOptions& o, Camera3D* ca
       label->SetInput(a.label.c_str());
       label->SetPosition(a.position_map.x(), a.position_map.y(), a.position_map.z());
       label->SetDisplayOffset(8, 8);
-      label->GetTextProperty()->SetFontSize(14);
+      label->GetTextProperty()->SetFontSize(std::max(10, o.height / 70));
       label->GetTextProperty()->SetColor(1.0, 0.85, 0.85);
       label->GetTextProperty()->SetFontFamilyToArial();
       ren->AddActor(label);
@@ -421,6 +443,7 @@ ViewResult render_3d_view(const SiteData& site, const View3DOptions& o, const st
                     {"parallel_scale_m", cam.parallel_scale_m}};
   side["extent_m"] = {{"min", {b.min.x(), b.min.y(), b.min.z()}}, {"max", {b.max.x(), b.max.y(), b.max.z()}}};
   side["color_by"] = o.color == ColorBy::Height ? "height" : "rssi";
+  side["clip_above_sensor_m"] = o.clip_above_sensor_m;
   if (o.color == ColorBy::Rssi) {
     side["interpolation"] = detail::to_json(o.rssi_interpolation);
     side["interpolation"]["resolution_m"] = o.rssi_resolution_m;

@@ -123,6 +123,8 @@ struct View3DOptions {
   std::string ap;                  ///< ColorBy::Rssi: MAC or SSID; empty = strongest AP at each point
   int width = 1280, height = 720;  ///< [px]
   double point_size_px = 2.0;
+  double clip_above_sensor_m = 1.0; ///< [m] drop map points higher than the trajectory's highest pose + this, so
+                                    ///< the ceiling does not hide the floor plan (<= 0: keep every point)
   bool draw_trajectory = true;     ///< coloured by the strongest RSSI of the nearest fingerprint (in time)
   bool draw_aps = true;            ///< labelled markers at the estimated AP positions
   bool draw_annotations = true;    ///< title, colour bar, metric axes, axis marker
