@@ -1,6 +1,7 @@
 // radiomap query: relocalize one LiDAR scan + one Wi-Fi scan against a store (argument parsing only).
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "cli.hpp"
 #include "radiomap/error.hpp"
@@ -76,8 +77,9 @@ void register_query(CLI::App& app, Registry& reg) {
                   r.wifi[i].position_map.z(), r.wifi[i].score, r.wifi[i].shared_aps);
     for (std::size_t i = 0; i < r.selection.candidates.size() && i < top; ++i) {
       const auto& c = r.selection.candidates[i];
-      std::printf("  fused #%zu at (%.2f, %.2f, %.2f) lidar rank %ld wifi rank %ld\n", i + 1, c.position_map.x(),
-                  c.position_map.y(), c.position_map.z(), c.lidar_rank + 1, c.wifi_rank + 1);
+      auto rank = [](long k) { return k < 0 ? std::string("-") : std::to_string(k + 1); };
+      std::printf("  fused #%zu at (%.2f, %.2f, %.2f) lidar rank %s wifi rank %s\n", i + 1, c.position_map.x(),
+                  c.position_map.y(), c.position_map.z(), rank(c.lidar_rank).c_str(), rank(c.wifi_rank).c_str());
     }
     std::printf(
         "time [ms]: descriptor %.2f, lidar search %.3f, wifi search %.3f, selection %.3f, registration %.2f, "
