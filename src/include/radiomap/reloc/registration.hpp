@@ -9,8 +9,8 @@
 namespace radiomap::reloc {
 
 struct RegistrationConfig {
-  double voxel_m = 0.4;                  ///< [m] voxel leaf for the query scan and the cropped map (0 = none)
-  double crop_radius_m = 30.0;           ///< [m] map points within this horizontal distance of the guess are used
+  double voxel_m = 0.5;                  ///< [m] voxel leaf for the query scan and the cropped map (0 = none)
+  double crop_radius_m = 15.0;           ///< [m] map points within this horizontal distance of the guess are used
   double max_correspondence_m = 2.0;     ///< [m] GICP max correspondence distance
   int max_iterations = 30;               ///< [-] GICP iterations
   double transformation_epsilon = 1e-6;  ///< [-] GICP convergence threshold on the transform increment
