@@ -20,6 +20,15 @@ void normalize(DescriptorVector& v) {
   if (n > 0.0f) v /= n;
 }
 
+/// The w vector of a per-bin accumulation: bin mean (0 where a bin got no sample), scaled to unit norm.
+DescriptorVector unit_mean_profile(const std::array<float, kDim>& sum, const std::array<int, kDim>& count) {
+  DescriptorVector w;
+  for (std::size_t j = 0; j < static_cast<std::size_t>(kDim); ++j)
+    w[static_cast<int>(j)] = count[j] > 0 ? sum[j] / static_cast<float>(count[j]) : 0.0f;
+  normalize(w);
+  return w;
+}
+
 /// Column c of a range image -> bin of a 64-bin profile over increasing azimuth [-180, 180).
 std::vector<int> column_to_profile_bin(int cols) {
   std::vector<int> bin(static_cast<std::size_t>(cols));
@@ -158,11 +167,7 @@ class FourierExtractor final : public DescriptorExtractor {
       }
     }
     normalize(d.q);
-    for (int j = 0; j < kDim; ++j)
-      d.w[j] = wcount[static_cast<std::size_t>(j)] > 0
-                   ? wsum[static_cast<std::size_t>(j)] / static_cast<float>(wcount[static_cast<std::size_t>(j)])
-                   : 0.0f;
-    normalize(d.w);
+    d.w = unit_mean_profile(wsum, wcount);
     return d;
   }
 
@@ -293,11 +298,7 @@ class HistogramExtractor final : public DescriptorExtractor {
         ++wcount[static_cast<std::size_t>(j)];
       }
     normalize(d.q);
-    for (int j = 0; j < kDim; ++j)
-      d.w[j] = wcount[static_cast<std::size_t>(j)] > 0
-                   ? wsum[static_cast<std::size_t>(j)] / static_cast<float>(wcount[static_cast<std::size_t>(j)])
-                   : 0.0f;
-    normalize(d.w);
+    d.w = unit_mean_profile(wsum, wcount);
     return d;
   }
   double yaw_between(const Descriptor& reference, const Descriptor& query) const override {
