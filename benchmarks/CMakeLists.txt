@@ -1,11 +1,17 @@
 find_package(benchmark REQUIRED)
+# The public data folder that tests/ found (tests/CMakeLists.txt), else ../shared.
+if(RADIOMAP_SHARED_DIR)
+  set(_radiomap_bench_shared "${RADIOMAP_SHARED_DIR}")
+else()
+  set(_radiomap_bench_shared "${PROJECT_SOURCE_DIR}/../shared")
+endif()
 # radiomap_add_benchmark(<name> SOURCES <files...> [LIBS <targets...>] [RENDER])
 function(radiomap_add_benchmark name)
   cmake_parse_arguments(B "RENDER" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${B_SOURCES})
   target_link_libraries(${name} PRIVATE radiomap::core benchmark::benchmark ${B_LIBS})
   target_compile_definitions(${name} PRIVATE RADIOMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    RADIOMAP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    RADIOMAP_SHARED_DIR="${_radiomap_bench_shared}")
   if(B_RENDER)
     radiomap_enable_rendering(${name})
   endif()

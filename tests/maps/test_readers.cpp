@@ -103,6 +103,7 @@ TEST(KittiPoses, IntelKittiEqualsIntelTum) {
   // The log has stamps that go back (the first on line 296 of times.txt): strict reading names it, skipping drops
   // every stamp not after the last kept one (4 of them, counted here independently).
   const std::string dir = kShared + "/data/lidar2d-intel";
+  if (!fs::exists(dir)) GTEST_SKIP() << "shared data not present: " << dir << " (set RADIOMAP_SHARED_DIR)";
   EXPECT_NE(error_of([&] {
               io::read_kitti_poses(dir + "/poses_kitti.txt", dir + "/times.txt");
             }).find("times.txt:296: field 'stamp'"),
@@ -235,6 +236,7 @@ TEST(Ilc, HandWrittenFile) {
 
 TEST(Ilc, RealWalkMatchesAnIndependentCount) {
   const fs::path dir = kShared + "/data/wifi-ilc-site2-f8/paths";
+  if (!fs::exists(dir)) GTEST_SKIP() << "shared data not present: " << dir << " (set RADIOMAP_SHARED_DIR)";
   const std::string f = (dir / "5dd4da9cd48f840006f144e0.txt").string();
   // Reference: a direct count over the raw lines (unique waypoint stamps, unique non-stale scan stamps).
   std::set<std::string> wp, scans;

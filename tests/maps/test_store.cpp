@@ -484,6 +484,7 @@ TEST(Store, InfoTextAndJson) {
 
 TEST(RealData, IntelLidarBuildsIntoAStore) {
   const std::string dir = kShared + "/data/lidar2d-intel";
+  if (!fs::exists(dir)) GTEST_SKIP() << "shared data not present: " << dir << " (set RADIOMAP_SHARED_DIR)";
   const fs::path d = fresh("intel");
   maps::BuildRequest req;
   req.input.trajectory = dir + "/poses_kitti.txt";
@@ -511,6 +512,7 @@ TEST(RealData, IntelLidarBuildsIntoAStore) {
 
 TEST(RealData, IlcWalksMakeAWifiOnlyStore) {
   const fs::path paths = kShared + "/data/wifi-ilc-site2-f8/paths";
+  if (!fs::exists(paths)) GTEST_SKIP() << "shared data not present: " << paths << " (set RADIOMAP_SHARED_DIR)";
   const std::string a = (paths / "5dd4da9cd48f840006f144e0.txt").string();
   const std::string b = (paths / "5dd4da9d50e04e0006f55f1f.txt").string();
   const std::string out = (fresh("ilc") / "store").string();
