@@ -1,17 +1,15 @@
 // 2-D drawing helpers (OpenCV) shared by the map views and the charts.
 #include "canvas.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/atomic_file.hpp"
 
 namespace radiomap::render::detail {
 namespace {
@@ -286,28 +284,7 @@ int MapCanvas::draw_legend(const std::vector<LegendItem>& items, int y_top) {
   return y;
 }
 
-void write_text_atomic(const std::string& path, const std::string& body) {
-  namespace fs = std::filesystem;
-  const fs::path p(path);
-  const fs::path tmp = p.parent_path() / ("." + p.filename().string() + ".tmp" + std::to_string(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError(path + ": cannot open for writing");
-    out << body;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw IoError(path + ": write failed");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, p, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw IoError(path + ": cannot rename the temporary file into place");
-  }
-}
+void write_text_atomic(const std::string& path, const std::string& body) { io::write_file_atomic(path, body); }
 
 ViewResult publish(const cv::Mat& bgr_image, nlohmann::json sidecar, const std::string& png_path,
                    const std::string& kind) {
@@ -325,25 +302,11 @@ ViewResult publish(const cv::Mat& bgr_image, nlohmann::json sidecar, const std::
   sidecar["kind"] = kind;
   sidecar["image"] = {{"file", p.filename().string()}, {"width_px", res.width}, {"height_px", res.height}};
   res.sidecar_json = sidecar.dump(2) + "\n";
-  const fs::path tmp = p.parent_path() / ("." + p.stem().string() + ".tmp" + std::to_string(::getpid()) + ".png");
-  if (!cv::imwrite(tmp.string(), bgr_image, {cv::IMWRITE_PNG_COMPRESSION, 6})) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw IoError(png_path + ": cannot write PNG");
-  }
-  try {
+  // The sidecar is published first, the PNG last: a PNG on disk always has its sidecar beside it.
+  io::publish_file(png_path, [&](const std::string& tmp) {
+    if (!cv::imwrite(tmp, bgr_image, {cv::IMWRITE_PNG_COMPRESSION, 6})) throw IoError(png_path + ": cannot write PNG");
     write_text_atomic(res.sidecar_path, res.sidecar_json);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
-  }
-  std::error_code ec;
-  fs::rename(tmp, p, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw IoError(png_path + ": cannot rename the temporary PNG into place");
-  }
+  });
   return res;
 }
 

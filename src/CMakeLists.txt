@@ -7,6 +7,7 @@ add_library(radiomap_core
   io/tum.cpp
   io/esp32_log.cpp
   io/kitti_bin.cpp
+  io/atomic_file.cpp
 )
 add_library(radiomap::core ALIAS radiomap_core)
 target_include_directories(radiomap_core PUBLIC

@@ -1,45 +1,21 @@
 // Exports of the store's layers into peer formats (maps/export.hpp).
 #include "radiomap/maps/export.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 
 #include "layers.hpp"
 #include "radiomap/error.hpp"
+#include "radiomap/io/atomic_file.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/wigle.hpp"
-
-namespace fs = std::filesystem;
 
 namespace radiomap::maps {
 namespace {
 
 constexpr double kEarthRadiusM = 6378137.0;
 constexpr double kDegPerRad = 57.29577951308232;
-
-/// Writes through a temporary sibling and renames it into place.
-template <typename Fn>
-void atomic_write(const std::string& path, Fn&& write) {
-  const fs::path p(path);
-  const fs::path tmp = p.parent_path() / ("." + p.filename().string() + ".tmp-" + std::to_string(::getpid()));
-  try {
-    write(tmp.string());
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
-  }
-  std::error_code ec;
-  fs::rename(tmp, p, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw IoError(path + ": cannot rename the export into place: " + ec.message());
-  }
-}
 
 }  // namespace
 
@@ -57,7 +33,7 @@ std::size_t export_wigle_csv(const Store& store, const std::string& path, const 
       w.accuracy_m = 1.0;
       rows.push_back(std::move(w));
     }
-  atomic_write(path, [&](const std::string& tmp) { io::write_wigle_csv(tmp, rows); });
+  io::publish_file(path, [&](const std::string& tmp) { io::write_wigle_csv(tmp, rows); });
   return rows.size();
 }
 
@@ -88,14 +64,14 @@ std::size_t export_uji_matrix(const Store& store, const std::string& path) {
     waps += std::string(buf) + "," + format_mac(aps[a].mac) + "," + io::csv_field(aps[a].ssid) + "," +
             std::to_string(aps[a].channel) + "\n";
   }
-  atomic_write(path + ".waps.csv", [&](const std::string& tmp) { detail::write_text_file(tmp, waps); });
-  atomic_write(path, [&](const std::string& tmp) { detail::write_text_file(tmp, s); });
+  io::publish_file(path + ".waps.csv", [&](const std::string& tmp) { detail::write_text_file(tmp, waps); });
+  io::publish_file(path, [&](const std::string& tmp) { detail::write_text_file(tmp, s); });
   return store.fingerprints().size();
 }
 
 std::size_t export_map_ply(const Store& store, const std::string& path) {
   const auto points = store.load_map_cloud();
-  atomic_write(path, [&](const std::string& tmp) { io::write_ply_binary(tmp, points); });
+  io::publish_file(path, [&](const std::string& tmp) { io::write_ply_binary(tmp, points); });
   return points.size();
 }
 

@@ -1,15 +1,14 @@
 // The PDF writer: lays a report Document out on A4 pages with cairo (text stays text, so pdftotext reads it).
 #include <cairo-pdf.h>
 #include <cairo.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <numeric>
-#include <system_error>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/atomic_file.hpp"
 #include "radiomap/report/document.hpp"
 
 namespace fs = std::filesystem;
@@ -347,9 +346,8 @@ PdfResult write_pdf(const Document& doc, const std::string& pdf_path, const PdfC
     for (const auto& b : s.blocks)
       if (b.kind == Block::Kind::kFigure && !fs::is_regular_file(b.figure.image_path))
         throw InputError(b.figure.image_path, "figure image missing (section '" + s.title + "')");
-  const std::string tmp = pdf_path + ".tmp-" + std::to_string(::getpid());
   PdfResult res;
-  try {
+  io::publish_file(pdf_path, [&](const std::string& tmp) {
     PdfWriter w(tmp, cfg, doc.title);
     w.title(doc.title, doc.subtitle);
     int fig = 0;
@@ -373,17 +371,7 @@ PdfResult write_pdf(const Document& doc, const std::string& pdf_path, const PdfC
       }
     }
     res.pages = w.finish(tmp);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
-  }
-  std::error_code ec;
-  fs::rename(tmp, pdf_path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw IoError(pdf_path + ": cannot publish (rename failed)");
-  }
+  });
   res.pdf_path = pdf_path;
   return res;
 }

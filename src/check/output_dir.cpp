@@ -4,10 +4,10 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <system_error>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/atomic_file.hpp"
 
 namespace fs = std::filesystem;
 
@@ -20,23 +20,7 @@ void write_file_atomic(const std::string& path, const std::string& bytes) {
     fs::create_directories(p.parent_path(), ec);
     if (ec) throw IoError(p.parent_path().string() + ": cannot create folder: " + ec.message());
   }
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError(tmp + ": cannot open for writing");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw IoError(tmp + ": write failed");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw IoError(path + ": cannot publish (rename failed: " + ec.message() + ")");
-  }
+  io::write_file_atomic(path, bytes);
 }
 
 StagedDir::StagedDir(const std::string& final_dir) : final_(final_dir) {

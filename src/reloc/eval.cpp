@@ -5,13 +5,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <random>
 #include <sstream>
 
 #include "json_detail.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/interpolate.hpp"
+#include "radiomap/io/atomic_file.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/esp32_log.hpp"
 #include "radiomap/io/scan_dir.hpp"
@@ -95,20 +95,6 @@ ModeStats mode_stats(const std::vector<EvalQuery>& queries, const std::string& m
     s.median_error_m = median_of(err[0]);
   }
   return s;
-}
-
-void write_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw IoError("cannot write " + tmp.string());
-    f << text;
-    f.flush();
-    if (!f) throw IoError("write failed: " + tmp.string());
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw IoError("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
 }
 
 std::string fmt(const char* f, double v) {
@@ -397,9 +383,9 @@ void write_eval_outputs(const EvalResult& r, const std::string& out_dir) {
     }
   // All three are rendered first, then published; a failure leaves no partial file under the final names.
   const std::string js = eval_to_json(r), md = eval_table_markdown(r);
-  write_atomically(dir / "eval.csv", csv.str());
-  write_atomically(dir / "table.md", md);
-  write_atomically(dir / "eval.json", js);
+  io::write_file_atomic((dir / "eval.csv").string(), csv.str());
+  io::write_file_atomic((dir / "table.md").string(), md);
+  io::write_file_atomic((dir / "eval.json").string(), js);
 }
 
 }  // namespace radiomap::reloc

@@ -8,7 +8,7 @@
 
 namespace radiomap::check {
 
-/// Writes `bytes` to `path` through a temporary name in the same folder and an atomic rename. Throws IoError.
+/// Creates the parent folders of `path`, then io::write_file_atomic(path, bytes) (atomic_file.hpp). Throws IoError.
 void write_file_atomic(const std::string& path, const std::string& bytes);
 
 class StagedDir {
