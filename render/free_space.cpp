@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "radiomap/error.hpp"
 #include "radiomap/render/radio_map.hpp"
@@ -62,6 +63,42 @@ GridGeometry bounds_geometry(double x0, double y0, double x1, double y1, double 
   return g;
 }
 
+// The map-cloud points in the sensor-height band (relative to the nearest trajectory pose's z), in xy.
+std::vector<Eigen::Vector2d> band_points(const std::vector<Eigen::Vector3f>& map_cloud, const SensorHeight& height,
+                                         const FreeSpaceConfig& config) {
+  std::vector<Eigen::Vector2d> band;
+  band.reserve(map_cloud.size());
+  for (const auto& p : map_cloud) {
+    if (!p.allFinite()) continue;
+    const double zr = height.at(p.x(), p.y());
+    if (p.z() < zr - config.band_below_m || p.z() > zr + config.band_above_m) continue;
+    band.emplace_back(p.x(), p.y());
+  }
+  return band;
+}
+
+// 1 for the cells holding a band point, grown by `dilation` cells (8-neighbourhood per step).
+std::vector<std::uint8_t> band_occupancy(const GridGeometry& g, const std::vector<Eigen::Vector2d>& band,
+                                         int dilation) {
+  std::vector<std::uint8_t> occ(g.size(), 0);
+  for (const auto& p : band) {
+    const int i = g.col_of(p.x()), j = g.row_of(p.y());
+    if (g.contains(i, j)) occ[g.index(i, j)] = 1;
+  }
+  for (int it = 0; it < dilation; ++it) {
+    std::vector<std::uint8_t> grown = occ;
+    for (int j = 0; j < g.height; ++j)
+      for (int i = 0; i < g.width; ++i) {
+        if (!occ[g.index(i, j)]) continue;
+        for (int dj = -1; dj <= 1; ++dj)
+          for (int di = -1; di <= 1; ++di)
+            if (g.contains(i + di, j + dj)) grown[g.index(i + di, j + dj)] = 1;
+      }
+    occ.swap(grown);
+  }
+  return occ;
+}
+
 }  // namespace
 
 FreeSpaceGrid free_space_from_cloud(const std::vector<Eigen::Vector3f>& map_cloud, const Trajectory& trajectory,
@@ -75,18 +112,13 @@ FreeSpaceGrid free_space_from_cloud(const std::vector<Eigen::Vector3f>& map_clou
     tx1 = std::max(tx1, p.x());
     ty1 = std::max(ty1, p.y());
   }
-  std::vector<Eigen::Vector2d> band;
-  band.reserve(map_cloud.size());
+  const std::vector<Eigen::Vector2d> band = band_points(map_cloud, height, config);
   double cx0 = 1e300, cy0 = 1e300, cx1 = -1e300, cy1 = -1e300;
-  for (const auto& p : map_cloud) {
-    if (!p.allFinite()) continue;
-    const double zr = height.at(p.x(), p.y());
-    if (p.z() < zr - config.band_below_m || p.z() > zr + config.band_above_m) continue;
-    band.emplace_back(p.x(), p.y());
-    cx0 = std::min(cx0, double(p.x()));
-    cy0 = std::min(cy0, double(p.y()));
-    cx1 = std::max(cx1, double(p.x()));
-    cy1 = std::max(cy1, double(p.y()));
+  for (const auto& p : band) {
+    cx0 = std::min(cx0, p.x());
+    cy0 = std::min(cy0, p.y());
+    cx1 = std::max(cx1, p.x());
+    cy1 = std::max(cy1, p.y());
   }
   const double grow = config.max_range_m + config.margin_m;
   double x0 = tx0 - grow, y0 = ty0 - grow, x1 = tx1 + grow, y1 = ty1 + grow;
@@ -102,22 +134,7 @@ FreeSpaceGrid free_space_from_cloud(const std::vector<Eigen::Vector3f>& map_clou
   grid.source = "map_cloud";
   const auto& g = grid.geometry;
 
-  std::vector<std::uint8_t> occ(g.size(), 0);
-  for (const auto& p : band) {
-    const int i = g.col_of(p.x()), j = g.row_of(p.y());
-    if (g.contains(i, j)) occ[g.index(i, j)] = 1;
-  }
-  for (int it = 0; it < config.occupied_dilation; ++it) {
-    std::vector<std::uint8_t> grown = occ;
-    for (int j = 0; j < g.height; ++j)
-      for (int i = 0; i < g.width; ++i) {
-        if (!occ[g.index(i, j)]) continue;
-        for (int dj = -1; dj <= 1; ++dj)
-          for (int di = -1; di <= 1; ++di)
-            if (g.contains(i + di, j + dj)) grown[g.index(i + di, j + dj)] = 1;
-      }
-    occ.swap(grown);
-  }
+  const std::vector<std::uint8_t> occ = band_occupancy(g, band, config.occupied_dilation);
   for (std::size_t c = 0; c < g.size(); ++c)
     if (occ[c]) grid.cells[c] = CellState::Occupied;
 
@@ -192,6 +209,69 @@ FreeSpaceGrid free_space_from_octomap(const std::string& bt_path, const Trajecto
           grid.cells[g.index(i, j)] = l.occupied ? CellState::Occupied : CellState::Free;
     }
   return grid;
+}
+
+std::size_t add_cloud_obstacles(FreeSpaceGrid& grid, const std::vector<Eigen::Vector3f>& map_cloud,
+                                const Trajectory& trajectory, const FreeSpaceConfig& config) {
+  const SensorHeight height(trajectory);
+  const std::vector<std::uint8_t> occ =
+      band_occupancy(grid.geometry, band_points(map_cloud, height, config), config.cloud_obstacle_dilation);
+  std::size_t changed = 0;
+  for (std::size_t c = 0; c < occ.size(); ++c) {
+    if (!occ[c]) continue;
+    changed += grid.cells[c] == CellState::Free;
+    grid.cells[c] = CellState::Occupied;
+  }
+  grid.cloud_obstacle_cells += changed;
+  return changed;
+}
+
+std::size_t keep_reachable_free_space(FreeSpaceGrid& grid, const Trajectory& trajectory) {
+  if (trajectory.empty()) throw UsageError("free space: the trajectory is empty");
+  const GridGeometry& g = grid.geometry;
+  std::vector<std::uint8_t> reached(g.size(), 0);
+  std::vector<std::size_t> queue;
+  const int snap = std::max(1, static_cast<int>(std::ceil(1.0 / g.resolution)));
+  auto seed = [&](int i, int j) {
+    // the free cell nearest to (i, j) within `snap` cells (ties: lowest row, then column: deterministic)
+    long best = -1;
+    int best_d2 = std::numeric_limits<int>::max();
+    for (int dj = -snap; dj <= snap; ++dj)
+      for (int di = -snap; di <= snap; ++di) {
+        const int d2 = di * di + dj * dj;
+        if (d2 > snap * snap || d2 >= best_d2 || !grid.is_free(i + di, j + dj)) continue;
+        best_d2 = d2;
+        best = static_cast<long>(g.index(i + di, j + dj));
+      }
+    if (best >= 0 && !reached[static_cast<std::size_t>(best)]) {
+      reached[static_cast<std::size_t>(best)] = 1;
+      queue.push_back(static_cast<std::size_t>(best));
+    }
+  };
+  for (const auto& p : trajectory) {
+    const Eigen::Vector3d t = p.T_map_robot.translation();
+    seed(g.col_of(t.x()), g.row_of(t.y()));
+  }
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const int i = static_cast<int>(queue[head] % static_cast<std::size_t>(g.width));
+    const int j = static_cast<int>(queue[head] / static_cast<std::size_t>(g.width));
+    const int ni[4] = {i + 1, i - 1, i, i}, nj[4] = {j, j, j + 1, j - 1};
+    for (int k = 0; k < 4; ++k) {
+      if (!grid.is_free(ni[k], nj[k])) continue;
+      const std::size_t c = g.index(ni[k], nj[k]);
+      if (reached[c]) continue;
+      reached[c] = 1;
+      queue.push_back(c);
+    }
+  }
+  std::size_t dropped = 0;
+  for (std::size_t c = 0; c < g.size(); ++c)
+    if (grid.cells[c] == CellState::Free && !reached[c]) {
+      grid.cells[c] = CellState::Unknown;
+      ++dropped;
+    }
+  grid.unreachable_cells += dropped;
+  return dropped;
 }
 
 }  // namespace radiomap::render

@@ -32,8 +32,11 @@ std::string site_title(const SiteData& site) { return site.name.empty() ? std::s
 json common_sidecar(const SiteData& site, const FreeSpaceGrid& grid, const MapCanvas& canvas) {
   json j;
   j["site"] = site.name;
-  j["free_space"] = {
-      {"source", grid.source}, {"grid", detail::to_json(grid.geometry)}, {"free_cells", grid.free_count()}};
+  j["free_space"] = {{"source", grid.source},
+                     {"grid", detail::to_json(grid.geometry)},
+                     {"free_cells", grid.free_count()},
+                     {"cloud_obstacle_cells", grid.cloud_obstacle_cells},
+                     {"unreachable_cells_dropped", grid.unreachable_cells}};
   j["extent_m"] = {{"min", {canvas.min().x(), canvas.min().y()}}, {"max", {canvas.max().x(), canvas.max().y()}}};
   // u = panel_px[0] + (x - min.x) * px_per_m ; v = panel_px[1] + (max.y - y) * px_per_m  (image pixels)
   j["pixel_transform"] = {{"panel_px", {canvas.panel().x, canvas.panel().y}},

@@ -29,11 +29,23 @@ SiteData site_from_store(const maps::Store& store, bool free_space, bool cloud, 
       free_space && (source == FreeSpaceSource::Octomap || (source == FreeSpaceSource::Auto && has_octomap));
   if (source == FreeSpaceSource::Octomap && !has_octomap)
     throw InputError(store.dir(), 0, "layers", "the store has no octomap layer (use --free-space cloud)");
+  bool has_cloud = false;
+  for (const auto& l : store.layers()) has_cloud |= l.name == "map_cloud";
+  const bool cloud_obstacles = use_octomap && config.cloud_obstacles && has_cloud;
   if (cloud || (free_space && !use_octomap)) site.map_cloud = store.load_map_cloud();
-  if (use_octomap)
+  if (use_octomap) {
     site.free_space = free_space_from_octomap(store.octomap_path(), site.trajectory, config);
-  else if (free_space)
+    if (cloud_obstacles) {
+      // The OctoMap clears glass (most beams pass through it); its few returns in the map cloud are walls.
+      const std::vector<Eigen::Vector3f> loaded = site.map_cloud.empty() ? store.load_map_cloud()
+                                                                         : std::vector<Eigen::Vector3f>{};
+      add_cloud_obstacles(site.free_space, site.map_cloud.empty() ? loaded : site.map_cloud, site.trajectory, config);
+      site.free_space.source = "octomap+map_cloud";
+    }
+  } else if (free_space) {
     site.free_space = free_space_from_cloud(site.map_cloud, site.trajectory, config);
+  }
+  if (free_space && config.reachable_only) keep_reachable_free_space(site.free_space, site.trajectory);
   return site;
 }
 

@@ -27,6 +27,7 @@ struct RadioArgs {
   double missing_dbm = InterpolationConfig{}.missing_rssi_dbm;
   double resolution_m = FreeSpaceConfig{}.resolution_m;
   std::string free_space = "auto";
+  bool all_free_space = false;
   std::size_t min_heard = 1;
 
   void add(CLI::App* s) {
@@ -46,6 +47,9 @@ struct RadioArgs {
     s->add_option("--free-space", free_space, "Free space from: auto (OctoMap when the store has one), octomap, cloud")
         ->check(CLI::IsMember({"auto", "octomap", "cloud"}))
         ->capture_default_str();
+    s->add_flag("--all-free-space", all_free_space,
+                "Keep free space the survey cannot reach (seen through glass) and, with the OctoMap, do not take the "
+                "map cloud's returns as walls");
     s->add_option("--min-heard", min_heard, "strongest/second/count: ignore APs heard in fewer fingerprints")
         ->capture_default_str();
   }
@@ -67,6 +71,8 @@ struct RadioArgs {
   FreeSpaceConfig free_space_config() const {
     FreeSpaceConfig c;
     c.resolution_m = resolution_m;
+    c.cloud_obstacles = !all_free_space;
+    c.reachable_only = !all_free_space;
     return c;
   }
 };

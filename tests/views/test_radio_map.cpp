@@ -270,3 +270,69 @@ TEST(FreeSpace, FromOctomapTakesTheSensorBand) {
   EXPECT_LT(g.geometry.max_x(), 11.0);  // the high free leaf is outside the band
   EXPECT_THROW(free_space_from_octomap(dir + "/missing.bt", traj, cfg), radiomap::InputError);
 }
+
+TEST(FreeSpace, GlassReturnsInTheCloudCloseAnOctomapThatSeesThroughIt) {
+  // A 12 m x 4 m free box in the OctoMap, cleared right through a glass pane at x = 8 (what ray casting does when
+  // most beams pass the pane): the 4 m beyond it look free and connected. The map cloud holds the pane's few
+  // returns (every 0.3 m, in the sensor band) and one floor point below the band that must not count.
+  octomap::OcTree tree(0.2);
+  for (double x = 0.1; x < 12; x += 0.2)
+    for (double y = 0.1; y < 4; y += 0.2)
+      for (double z = 0.1; z < 1; z += 0.2) tree.updateNode(octomap::point3d(x, y, z), false);
+  const auto dir = temp_dir("glass");
+  const std::string path = dir + "/glass.bt";
+  ASSERT_TRUE(tree.writeBinary(path));
+  std::vector<Eigen::Vector3f> cloud;
+  for (double y = 0.05; y < 4; y += 0.3) cloud.emplace_back(8.05f, static_cast<float>(y), 0.6f);
+  cloud.emplace_back(4.05f, 2.05f, 0.0f);  // floor: 0.5 m below the sensor, outside the band
+  Trajectory traj;
+  for (int k = 0; k <= 6; ++k) {
+    StampedPose p;
+    p.stamp = k;
+    p.T_map_robot.translation() = Eigen::Vector3d(1 + k, 2, 0.5);  // x in [1, 7]: never beyond the pane
+    traj.push_back(p);
+  }
+  FreeSpaceConfig cfg;
+  cfg.resolution_m = 0.1;
+  cfg.cloud_obstacle_dilation = 1;  // closes the 0.3 m spacing of the returns (a 0.1 m grid)
+  FreeSpaceGrid g = free_space_from_octomap(path, traj, cfg);
+  const auto& G = g.geometry;
+  ASSERT_TRUE(g.is_free(G.col_of(10.0), G.row_of(2.0)));  // the OctoMap alone sees through the pane
+  const std::size_t free_before = g.free_count();
+
+  const std::size_t walled = add_cloud_obstacles(g, cloud, traj, cfg);
+  EXPECT_EQ(g.at(G.col_of(8.05), G.row_of(2.0)), CellState::Occupied);
+  EXPECT_TRUE(g.is_free(G.col_of(4.05), G.row_of(2.05)));  // the floor point did not make a wall
+  // The pane's column of cells, 3 cells wide after one dilation step, over the 4 m: 3 x 40 cells.
+  EXPECT_NEAR(static_cast<double>(walled), 3.0 * 40.0, 6.0);
+  EXPECT_EQ(g.cloud_obstacle_cells, walled);
+
+  const std::size_t dropped = keep_reachable_free_space(g, traj);
+  // Beyond the walled cells (x < 8.2): x in [8.2, 12] x [0, 4] = 38 x 40 cells of 0.1 m; this side stays.
+  EXPECT_NEAR(static_cast<double>(dropped), 38.0 * 40.0, 0.02 * 38.0 * 40.0);
+  EXPECT_EQ(g.unreachable_cells, dropped);
+  EXPECT_EQ(g.free_count() + walled + dropped, free_before);
+  EXPECT_FALSE(g.is_free(G.col_of(10.0), G.row_of(2.0)));
+  EXPECT_EQ(g.at(G.col_of(10.0), G.row_of(2.0)), CellState::Unknown);
+  EXPECT_TRUE(g.is_free(G.col_of(7.5), G.row_of(3.5)));
+}
+
+TEST(FreeSpace, ReachabilityIsFourConnected) {
+  // Two free rooms joined only through a diagonal step between wall cells: not walkable, so not reached.
+  FreeSpaceGrid g = room(10, 4, 0.5);  // free cells i = 1..20, j = 1..8 (walls around)
+  const auto& G = g.geometry;
+  for (int j = 0; j < G.height; ++j) g.cells[G.index(11, j)] = CellState::Occupied;  // wall column i = 11
+  g.cells[G.index(11, 4)] = CellState::Free;  // a hole in it whose 4-neighbours are all walls:
+  g.cells[G.index(10, 4)] = CellState::Occupied;
+  g.cells[G.index(12, 4)] = CellState::Occupied;  // (10, 3) -> (11, 4) -> (12, 5) is a diagonal-only path
+  Trajectory traj(1);
+  traj[0].T_map_robot.translation() = Eigen::Vector3d(2.25, 2.25, 0.5);  // cell (5, 5), left room
+  ASSERT_EQ(g.free_count(), 79u + 1u + 71u);  // left room, the hole, right room (i = 12..20)
+  EXPECT_EQ(keep_reachable_free_space(g, traj), 71u + 1u);
+  EXPECT_EQ(g.free_count(), 79u);
+  EXPECT_FALSE(g.is_free(15, 2));
+  EXPECT_FALSE(g.is_free(11, 4));
+  EXPECT_TRUE(g.is_free(1, 1));
+  EXPECT_TRUE(g.is_free(10, 8));
+  EXPECT_THROW(keep_reachable_free_space(g, Trajectory{}), radiomap::UsageError);
+}

@@ -53,6 +53,8 @@ struct FreeSpaceGrid {
   GridGeometry geometry;
   std::vector<CellState> cells;  ///< geometry.size() entries, row-major, row 0 = lowest y
   std::string source;            ///< "octomap", "map_cloud", "synthetic", ... (recorded in sidecars)
+  std::size_t cloud_obstacle_cells = 0;  ///< free cells turned occupied by add_cloud_obstacles()
+  std::size_t unreachable_cells = 0;     ///< free cells dropped by keep_reachable_free_space()
 
   bool is_free(int i, int j) const { return geometry.contains(i, j) && cells[geometry.index(i, j)] == CellState::Free; }
   CellState at(int i, int j) const { return cells[geometry.index(i, j)]; }
@@ -233,6 +235,9 @@ struct FreeSpaceConfig {
   int rays = 720;              ///< map cloud: rays per carving pose over 360 deg
   double pose_step_m = 1.0;    ///< [m] map cloud: trajectory spacing of the carving poses
   int occupied_dilation = 1;   ///< [cells] map cloud: occupied cells grown by this (closes sparse walls)
+  bool cloud_obstacles = true;  ///< OctoMap source: in-band map-cloud returns are walls too (glass, see below)
+  int cloud_obstacle_dilation = 0;  ///< [cells] growth of those returns (the OctoMap already has the walls)
+  bool reachable_only = true;   ///< keep only the free space reachable from the trajectory (see below)
 };
 
 /// Free space from a map cloud: cells holding a point in the sensor-height band (relative to the nearest
@@ -246,5 +251,20 @@ FreeSpaceGrid free_space_from_cloud(const std::vector<Eigen::Vector3f>& map_clou
 /// OctoMap.
 FreeSpaceGrid free_space_from_octomap(const std::string& bt_path, const Trajectory& trajectory,
                                       const FreeSpaceConfig& config);
+
+/// Marks occupied every cell that holds a map-cloud point in the sensor-height band (grown by
+/// cloud_obstacle_dilation cells), over whatever the grid said. Why: an OctoMap clears the voxels of a glass pane, because most beams pass
+/// through it and only a few return, so the space seen through a glass facade is "free" and connected to the
+/// corridor; the few returns are in the map cloud. Returns the number of free cells it turned occupied (also added
+/// to grid.cloud_obstacle_cells).
+std::size_t add_cloud_obstacles(FreeSpaceGrid& grid, const std::vector<Eigen::Vector3f>& map_cloud,
+                                const Trajectory& trajectory, const FreeSpaceConfig& config);
+
+/// Keeps only the free cells reachable from the trajectory through free cells (4-connected, so that a diagonal
+/// gap between two wall cells does not leak); each trajectory pose seeds the free cell nearest to it within 1 m.
+/// The other free cells become Unknown: space seen through a window but not walkable from the survey is not part
+/// of the surveyed area (no heatmap there, no coverage gap). Returns the number of cells dropped (also added to
+/// grid.unreachable_cells). Throws UsageError when the trajectory is empty.
+std::size_t keep_reachable_free_space(FreeSpaceGrid& grid, const Trajectory& trajectory);
 
 }  // namespace radiomap::render

@@ -180,7 +180,9 @@ std::size_t best_correlated_fingerprint(const WifiScan& query, const std::vector
 // ---- store in (defined when radiomap_maps is built) ---------------------------------------------------------
 
 /// What a view needs from a store. `free_space`: build the top-down grid (OctoMap if the store has one and
-/// source allows, else the map cloud); `cloud`: load the map cloud.
+/// source allows, else the map cloud; with the OctoMap the map cloud's in-band returns are walls too when
+/// config.cloud_obstacles; then only the free space reachable from the trajectory is kept when
+/// config.reachable_only, radio_map.hpp); `cloud`: load the map cloud.
 SiteData site_from_store(const maps::Store& store, bool free_space, bool cloud,
                          FreeSpaceSource source = FreeSpaceSource::Auto, const FreeSpaceConfig& config = {});
 
