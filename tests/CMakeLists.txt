@@ -22,22 +22,25 @@ else()
   message(STATUS "radiomap: no real test data at ${RADIOMAP_SHARED_DIR}/data: the real-data tests will skip")
 endif()
 
-# radiomap_add_test(<name> SOURCES <files...> [LIBS <targets...>] [RENDER] [LABELS <labels...>])
-# One GoogleTest executable; every TEST becomes a CTest test. RENDER links the off-screen renderer.
+# radiomap_add_test(<name> SOURCES <files...> [LIBS <targets...>] [RENDER] [CLI] [LABELS <labels...>])
+# One GoogleTest executable; every TEST becomes a CTest test. RENDER links the off-screen renderer. CLI: the tests
+# run the `radiomap` command (RADIOMAP_EXE), so they are built after it; the others do not wait for it.
 function(radiomap_add_test name)
-  cmake_parse_arguments(T "RENDER" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "RENDER;CLI" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE radiomap::core GTest::gtest GTest::gtest_main ${T_LIBS})
   target_compile_definitions(${name} PRIVATE
     RADIOMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     RADIOMAP_BINARY_DIR="${PROJECT_BINARY_DIR}"
-    RADIOMAP_SHARED_DIR="${RADIOMAP_SHARED_DIR}"
-    RADIOMAP_EXE="$<TARGET_FILE:radiomap>")
+    RADIOMAP_SHARED_DIR="${RADIOMAP_SHARED_DIR}")
+  if(T_CLI)
+    target_compile_definitions(${name} PRIVATE RADIOMAP_EXE="$<TARGET_FILE:radiomap>")
+    add_dependencies(${name} radiomap)
+  endif()
   if(T_RENDER)
     radiomap_enable_rendering(${name})
   endif()
   radiomap_set_warnings(${name})
-  add_dependencies(${name} radiomap)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "DISPLAY=" LABELS "${T_LABELS}")
 endfunction()

@@ -18,6 +18,6 @@ endif()
 
 # End to end through the real command: needs the whole pipeline (simulator, store, engine, renderer).
 if(TARGET radiomap_report AND TARGET radiomap_reloc AND TARGET radiomap_sim AND RADIOMAP_REPORT_HAS_STORE)
-  radiomap_add_test(test_report_cli SOURCES test_cli.cpp LIBS nlohmann_json::nlohmann_json LABELS report)
+  radiomap_add_test(test_report_cli SOURCES test_cli.cpp LIBS nlohmann_json::nlohmann_json CLI LABELS report)
   target_compile_definitions(test_report_cli PRIVATE RADIOMAP_PYTHON3="${RADIOMAP_PYTHON3}")
 endif()
