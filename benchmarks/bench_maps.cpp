@@ -82,7 +82,12 @@ void BM_BuildSyntheticCorridor(benchmark::State& state) {
   run_build(state, req);
   state.counters["length_m"] = frames / 10.0;
 }
-BENCHMARK(BM_BuildSyntheticCorridor)->Arg(500)->Arg(1000)->Arg(2000)->UseManualTime()->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_BuildSyntheticCorridor)
+    ->Arg(500)
+    ->Arg(1000)
+    ->Arg(2000)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
 // Simulated runs named in RADIOMAP_BENCH_SURVEYS (e.g. corridors/run0:corridors_half/run0).

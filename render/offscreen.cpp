@@ -3,14 +3,14 @@
 #include <GL/osmesa.h>
 #include <vtkCallbackCommand.h>
 #include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkOpenGLRenderWindow.h>
+#include <vtkPointData.h>
 #include <vtkRendererCollection.h>
 #include <vtkSmartPointer.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
-#include <vtkImageData.h>
-#include <vtkPointData.h>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -74,9 +74,16 @@ OffscreenContext::OffscreenContext(int width, int height) : impl_(std::make_uniq
                      " is outside 1..16384");
   impl_->width = width;
   impl_->height = height;
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 8,
-                         OSMESA_PROFILE, OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
-                         OSMESA_CONTEXT_MINOR_VERSION, 2, 0};
+  // attribute, value pairs
+  // clang-format off
+  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS, 24,
+                         OSMESA_STENCIL_BITS, 8,
+                         OSMESA_PROFILE, OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION, 3,
+                         OSMESA_CONTEXT_MINOR_VERSION, 2,
+                         0};
+  // clang-format on
   impl_->ctx = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!impl_->ctx) throw Error("OffscreenContext: OSMesaCreateContextAttribs failed (no OSMesa core profile 3.2)");
   impl_->buffer.assign(static_cast<std::size_t>(width) * height * 4, 0);
@@ -170,8 +177,7 @@ void write_png(const std::string& path, const Image& image) {
               const_cast<std::uint8_t*>(image.pixels.data()));
   cv::Mat bgr;
   cv::cvtColor(rgb, bgr, image.channels == 3 ? cv::COLOR_RGB2BGR : cv::COLOR_RGBA2BGRA);
-  if (!cv::imwrite(path, bgr, {cv::IMWRITE_PNG_COMPRESSION, 6}))
-    throw IoError(path + ": cannot write PNG");
+  if (!cv::imwrite(path, bgr, {cv::IMWRITE_PNG_COMPRESSION, 6})) throw IoError(path + ": cannot write PNG");
 }
 
 Image read_png(const std::string& path) {

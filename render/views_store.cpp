@@ -37,8 +37,8 @@ SiteData site_from_store(const maps::Store& store, bool free_space, bool cloud, 
     site.free_space = free_space_from_octomap(store.octomap_path(), site.trajectory, config);
     if (cloud_obstacles) {
       // The OctoMap clears glass (most beams pass through it); its few returns in the map cloud are walls.
-      const std::vector<Eigen::Vector3f> loaded = site.map_cloud.empty() ? store.load_map_cloud()
-                                                                         : std::vector<Eigen::Vector3f>{};
+      const std::vector<Eigen::Vector3f> loaded =
+          site.map_cloud.empty() ? store.load_map_cloud() : std::vector<Eigen::Vector3f>{};
       add_cloud_obstacles(site.free_space, site.map_cloud.empty() ? loaded : site.map_cloud, site.trajectory, config);
       site.free_space.source = "octomap+map_cloud";
     }

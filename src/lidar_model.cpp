@@ -7,8 +7,9 @@
 namespace radiomap {
 
 double LidarModel::ring_elevation_deg(int r) const {
-  if (r < 0 || r >= rings) throw UsageError("LidarModel::ring_elevation_deg: ring " + std::to_string(r) +
-                                            " out of range [0, " + std::to_string(rings) + ")");
+  if (r < 0 || r >= rings)
+    throw UsageError("LidarModel::ring_elevation_deg: ring " + std::to_string(r) + " out of range [0, " +
+                     std::to_string(rings) + ")");
   if (rings == 1) return elevation_min_deg;
   return elevation_min_deg + (elevation_max_deg - elevation_min_deg) * r / (rings - 1);
 }

@@ -15,9 +15,12 @@ bool parse_mac(const std::string& text, Mac& out) {
     for (int k = 0; k < 2; ++k) {
       const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(text[i + k])));
       int d;
-      if (c >= '0' && c <= '9') d = c - '0';
-      else if (c >= 'a' && c <= 'f') d = c - 'a' + 10;
-      else return false;
+      if (c >= '0' && c <= '9')
+        d = c - '0';
+      else if (c >= 'a' && c <= 'f')
+        d = c - 'a' + 10;
+      else
+        return false;
       b = b * 16 + d;
     }
     value = (value << 8) | static_cast<Mac>(b);

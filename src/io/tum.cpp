@@ -18,8 +18,8 @@ Trajectory read_tum(const std::string& path) {
     const auto tok = split_ws(lines[n]);
     if (tok.empty() || tok[0][0] == '#') continue;
     if (tok.size() != 8)
-      throw InputError(path, line_no, "", "expected 8 fields 'stamp x y z qx qy qz qw', found " +
-                                              std::to_string(tok.size()));
+      throw InputError(path, line_no, "",
+                       "expected 8 fields 'stamp x y z qx qy qz qw', found " + std::to_string(tok.size()));
     double v[8];
     for (int i = 0; i < 8; ++i) v[i] = parse_double(tok[i], path, line_no, kFields[i]);
     Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);

@@ -44,8 +44,9 @@ TEST(Mac, ParseFormat) {
 TEST(Tum, RoundTripAndTumConvention) {
   const fs::path p = tmpdir() / "t.tum";
   // A file in the TUM benchmark's own convention: comments, qx qy qz qw order (qw last).
-  write_text(p, "# timestamp tx ty tz qx qy qz qw\n1.0 1 2 3 0 0 0.7071067811865476 0.7071067811865476\n"
-                "2.5 4 5 6 0 0 0 1\n");
+  write_text(p,
+             "# timestamp tx ty tz qx qy qz qw\n1.0 1 2 3 0 0 0.7071067811865476 0.7071067811865476\n"
+             "2.5 4 5 6 0 0 0 1\n");
   const Trajectory t = io::read_tum(p.string());
   ASSERT_EQ(t.size(), 2u);
   EXPECT_DOUBLE_EQ(t[0].stamp, 1.0);

@@ -82,7 +82,6 @@ TEST(Offscreen, CheckerRejectsBlankAndWrongImages) {
   Image shifted = good;
   for (int y = 0; y < 240; ++y)
     for (int x = 0; x < 320; ++x)
-      for (int c = 0; c < 3; ++c)
-        shifted.pixels[(y * 320 + x) * 3 + c] = good.at(x >= 30 ? x - 30 : 0, y, c);
+      for (int c = 0; c < 3; ++c) shifted.pixels[(y * 320 + x) * 3 + c] = good.at(x >= 30 ? x - 30 : 0, y, c);
   EXPECT_FALSE(check_scene_pixels(shifted).ok);
 }

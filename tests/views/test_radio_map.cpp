@@ -327,7 +327,7 @@ TEST(FreeSpace, ReachabilityIsFourConnected) {
   g.cells[G.index(12, 4)] = CellState::Occupied;  // (10, 3) -> (11, 4) -> (12, 5) is a diagonal-only path
   Trajectory traj(1);
   traj[0].T_map_robot.translation() = Eigen::Vector3d(2.25, 2.25, 0.5);  // cell (5, 5), left room
-  ASSERT_EQ(g.free_count(), 79u + 1u + 71u);  // left room, the hole, right room (i = 12..20)
+  ASSERT_EQ(g.free_count(), 79u + 1u + 71u);                             // left room, the hole, right room (i = 12..20)
   EXPECT_EQ(keep_reachable_free_space(g, traj), 71u + 1u);
   EXPECT_EQ(g.free_count(), 79u);
   EXPECT_FALSE(g.is_free(15, 2));

@@ -7,15 +7,15 @@
 namespace radiomap {
 
 struct LidarModel {
-  std::string name;                 ///< "vlp16-hires", "os1-32", "planar-180", ...
-  int rings = 16;                   ///< number of lasers (rows of the range image)
-  double elevation_min_deg = -10;   ///< [deg] lowest ring's elevation
-  double elevation_max_deg = 10;    ///< [deg] highest ring's elevation (== min for a single ring)
-  int azimuth_bins = 1024;          ///< columns per 360 deg revolution (horizontal resolution)
-  double azimuth_fov_deg = 360;     ///< [deg] horizontal field of view, centred on +x
-  double min_range_m = 0.3;         ///< [m] returns closer than this are dropped
-  double max_range_m = 100;         ///< [m] returns farther than this are dropped
-  double rate_hz = 10;              ///< [Hz] revolutions per second
+  std::string name;                ///< "vlp16-hires", "os1-32", "planar-180", ...
+  int rings = 16;                  ///< number of lasers (rows of the range image)
+  double elevation_min_deg = -10;  ///< [deg] lowest ring's elevation
+  double elevation_max_deg = 10;   ///< [deg] highest ring's elevation (== min for a single ring)
+  int azimuth_bins = 1024;         ///< columns per 360 deg revolution (horizontal resolution)
+  double azimuth_fov_deg = 360;    ///< [deg] horizontal field of view, centred on +x
+  double min_range_m = 0.3;        ///< [m] returns closer than this are dropped
+  double max_range_m = 100;        ///< [m] returns farther than this are dropped
+  double rate_hz = 10;             ///< [Hz] revolutions per second
 
   /// Elevation of ring r in degrees, rings spaced uniformly from min to max. Throws UsageError if r is out of range.
   double ring_elevation_deg(int r) const;

@@ -16,7 +16,7 @@ namespace radiomap {
 
 /// A timestamped pose of the robot in the map frame.
 struct StampedPose {
-  double stamp = 0.0;                                          ///< [s]
+  double stamp = 0.0;  ///< [s]
   Eigen::Isometry3d T_map_robot = Eigen::Isometry3d::Identity();
 };
 
@@ -25,10 +25,10 @@ using Trajectory = std::vector<StampedPose>;
 
 /// One LiDAR sweep in the sensor frame.
 struct LidarScan {
-  double stamp = 0.0;                     ///< [s] time of the sweep
-  std::vector<Eigen::Vector3f> points;    ///< [m] sensor frame
-  std::vector<float> intensity;           ///< same size as points, or empty
-  std::vector<std::uint16_t> ring;        ///< laser ring of each point (0 = lowest), or empty when unknown
+  double stamp = 0.0;                   ///< [s] time of the sweep
+  std::vector<Eigen::Vector3f> points;  ///< [m] sensor frame
+  std::vector<float> intensity;         ///< same size as points, or empty
+  std::vector<std::uint16_t> ring;      ///< laser ring of each point (0 = lowest), or empty when unknown
 };
 
 /// A MAC address (BSSID) packed into the low 48 bits.
@@ -42,22 +42,22 @@ std::string format_mac(Mac mac);
 /// One access point heard in one scan.
 struct ApReading {
   Mac mac = 0;
-  std::string ssid;        ///< empty for a hidden network
-  int rssi_dbm = -100;     ///< [dBm] integer, as the scanner reports it
-  int channel = 0;         ///< 2.4 GHz channel 1-13 (or 5 GHz channel number); 0 when unknown
+  std::string ssid;     ///< empty for a hidden network
+  int rssi_dbm = -100;  ///< [dBm] integer, as the scanner reports it
+  int channel = 0;      ///< 2.4 GHz channel 1-13 (or 5 GHz channel number); 0 when unknown
 };
 
 /// One Wi-Fi scan: every AP the scanner reported in one sweep over the channels.
 struct WifiScan {
-  double stamp = 0.0;                  ///< [s] the scan's time (mean of its record times)
-  std::vector<ApReading> readings;     ///< at most one reading per MAC
+  double stamp = 0.0;               ///< [s] the scan's time (mean of its record times)
+  std::vector<ApReading> readings;  ///< at most one reading per MAC
 };
 
 /// A Wi-Fi scan tagged with the map position where it was taken (the radio layer's unit).
 struct Fingerprint {
-  double stamp = 0.0;                  ///< [s]
+  double stamp = 0.0;                                      ///< [s]
   Eigen::Vector3d position_map = Eigen::Vector3d::Zero();  ///< [m] interpolated on the trajectory
-  std::uint32_t session = 0;           ///< survey session (store version that added it)
+  std::uint32_t session = 0;                               ///< survey session (store version that added it)
   std::vector<ApReading> readings;
 };
 

@@ -22,30 +22,30 @@ namespace radiomap::maps {
 
 /// A LiDAR keyframe: the scan kept for place recognition and registration.
 struct Keyframe {
-  std::uint32_t id = 0;           ///< index in keyframes()
-  double stamp = 0.0;             ///< [s]
+  std::uint32_t id = 0;  ///< index in keyframes()
+  double stamp = 0.0;    ///< [s]
   Eigen::Isometry3d T_map_robot = Eigen::Isometry3d::Identity();
-  std::uint32_t session = 0;      ///< survey session that added it (0 = first build, 1 = first --append, ...)
-  std::string cloud_file;         ///< path of its cloud, relative to the store directory (binary PCD)
+  std::uint32_t session = 0;  ///< survey session that added it (0 = first build, 1 = first --append, ...)
+  std::string cloud_file;     ///< path of its cloud, relative to the store directory (binary PCD)
 };
 
 /// One access point of the inventory.
 struct ApInfo {
   Mac mac = 0;
-  std::string ssid;                 ///< empty when hidden
+  std::string ssid;  ///< empty when hidden
   int channel = 0;
-  std::uint32_t times_heard = 0;    ///< number of fingerprints that contain it
-  int strongest_rssi_dbm = -127;    ///< [dBm]
-  bool position_valid = false;      ///< false when too few fingerprints to estimate
+  std::uint32_t times_heard = 0;                           ///< number of fingerprints that contain it
+  int strongest_rssi_dbm = -127;                           ///< [dBm]
+  bool position_valid = false;                             ///< false when too few fingerprints to estimate
   Eigen::Vector3d position_map = Eigen::Vector3d::Zero();  ///< [m] estimated AP position
-  double position_sigma_m = 0.0;    ///< [m] 1-sigma horizontal uncertainty of position_map
+  double position_sigma_m = 0.0;                           ///< [m] 1-sigma horizontal uncertainty of position_map
 };
 
 /// One layer as recorded in the manifest.
 struct LayerInfo {
-  std::string name;     ///< "octomap", "map_cloud", "trajectory", "keyframes", "descriptors", ...
-  std::string file;     ///< relative path in the store
-  std::string sha256;   ///< hex
+  std::string name;    ///< "octomap", "map_cloud", "trajectory", "keyframes", "descriptors", ...
+  std::string file;    ///< relative path in the store
+  std::string sha256;  ///< hex
   std::uint64_t bytes = 0;
 };
 
@@ -60,7 +60,7 @@ class Store {
   const std::string& manifest_json() const;  ///< the manifest, verbatim
   const std::vector<LayerInfo>& layers() const;
 
-  const Trajectory& trajectory() const;      ///< the survey trajectory the map was built from (all sessions)
+  const Trajectory& trajectory() const;  ///< the survey trajectory the map was built from (all sessions)
   const std::vector<Keyframe>& keyframes() const;
   const std::vector<Descriptor>& descriptors() const;  ///< aligned with keyframes()
   const std::string& extractor_name() const;           ///< make_extractor() name that built descriptors()

@@ -26,8 +26,8 @@ namespace radiomap::render {
 struct Image {
   int width = 0;
   int height = 0;
-  int channels = 3;                 ///< 3 (RGB) or 4 (RGBA)
-  std::vector<std::uint8_t> pixels; ///< width * height * channels bytes
+  int channels = 3;                  ///< 3 (RGB) or 4 (RGBA)
+  std::vector<std::uint8_t> pixels;  ///< width * height * channels bytes
   /// Pixel (x, y) with (0, 0) at the top-left; channel c. Throws UsageError outside the image.
   std::uint8_t at(int x, int y, int c) const;
 };
@@ -52,7 +52,7 @@ class OffscreenContext {
   std::string gl_renderer() const;
   std::string gl_version() const;
 
- struct Impl;  ///< implementation detail (OSMesa state), public only for the callbacks in offscreen.cpp
+  struct Impl;  ///< implementation detail (OSMesa state), public only for the callbacks in offscreen.cpp
 
  private:
   std::unique_ptr<Impl> impl_;

@@ -51,8 +51,8 @@ enum class CellState : std::uint8_t { Unknown = 0, Free = 1, Occupied = 2 };
 /// The map's free space seen from above (the sensor-height band of the OctoMap or of the map cloud).
 struct FreeSpaceGrid {
   GridGeometry geometry;
-  std::vector<CellState> cells;  ///< geometry.size() entries, row-major, row 0 = lowest y
-  std::string source;            ///< "octomap", "map_cloud", "synthetic", ... (recorded in sidecars)
+  std::vector<CellState> cells;          ///< geometry.size() entries, row-major, row 0 = lowest y
+  std::string source;                    ///< "octomap", "map_cloud", "synthetic", ... (recorded in sidecars)
   std::size_t cloud_obstacle_cells = 0;  ///< free cells turned occupied by add_cloud_obstacles()
   std::size_t unreachable_cells = 0;     ///< free cells dropped by keep_reachable_free_space()
 
@@ -227,17 +227,17 @@ GapResult find_coverage_gaps(const FreeSpaceGrid& grid, const RadioSamples& samp
 // ---- free space from map data -------------------------------------------------------------------------------
 
 struct FreeSpaceConfig {
-  double resolution_m = 0.25;  ///< [m] cell side
-  double band_below_m = 0.3;   ///< [m] map points lower than (sensor height - this) are floor, ignored
-  double band_above_m = 1.0;   ///< [m] map points higher than (sensor height + this) are ceiling, ignored
-  double margin_m = 2.0;       ///< [m] grid margin around the data
-  double max_range_m = 15.0;   ///< [m] map cloud: free space is carved by rays from the trajectory up to this
-  int rays = 720;              ///< map cloud: rays per carving pose over 360 deg
-  double pose_step_m = 1.0;    ///< [m] map cloud: trajectory spacing of the carving poses
-  int occupied_dilation = 1;   ///< [cells] map cloud: occupied cells grown by this (closes sparse walls)
-  bool cloud_obstacles = true;  ///< OctoMap source: in-band map-cloud returns are walls too (glass, see below)
+  double resolution_m = 0.25;       ///< [m] cell side
+  double band_below_m = 0.3;        ///< [m] map points lower than (sensor height - this) are floor, ignored
+  double band_above_m = 1.0;        ///< [m] map points higher than (sensor height + this) are ceiling, ignored
+  double margin_m = 2.0;            ///< [m] grid margin around the data
+  double max_range_m = 15.0;        ///< [m] map cloud: free space is carved by rays from the trajectory up to this
+  int rays = 720;                   ///< map cloud: rays per carving pose over 360 deg
+  double pose_step_m = 1.0;         ///< [m] map cloud: trajectory spacing of the carving poses
+  int occupied_dilation = 1;        ///< [cells] map cloud: occupied cells grown by this (closes sparse walls)
+  bool cloud_obstacles = true;      ///< OctoMap source: in-band map-cloud returns are walls too (glass, see below)
   int cloud_obstacle_dilation = 0;  ///< [cells] growth of those returns (the OctoMap already has the walls)
-  bool reachable_only = true;   ///< keep only the free space reachable from the trajectory (see below)
+  bool reachable_only = true;       ///< keep only the free space reachable from the trajectory (see below)
 };
 
 /// Free space from a map cloud: cells holding a point in the sensor-height band (relative to the nearest
@@ -253,10 +253,10 @@ FreeSpaceGrid free_space_from_octomap(const std::string& bt_path, const Trajecto
                                       const FreeSpaceConfig& config);
 
 /// Marks occupied every cell that holds a map-cloud point in the sensor-height band (grown by
-/// cloud_obstacle_dilation cells), over whatever the grid said. Why: an OctoMap clears the voxels of a glass pane, because most beams pass
-/// through it and only a few return, so the space seen through a glass facade is "free" and connected to the
-/// corridor; the few returns are in the map cloud. Returns the number of free cells it turned occupied (also added
-/// to grid.cloud_obstacle_cells).
+/// cloud_obstacle_dilation cells), over whatever the grid said. Why: an OctoMap clears the voxels of a glass pane,
+/// because most beams pass through it and only a few return, so the space seen through a glass facade is "free" and
+/// connected to the corridor; the few returns are in the map cloud. Returns the number of free cells it turned occupied
+/// (also added to grid.cloud_obstacle_cells).
 std::size_t add_cloud_obstacles(FreeSpaceGrid& grid, const std::vector<Eigen::Vector3f>& map_cloud,
                                 const Trajectory& trajectory, const FreeSpaceConfig& config);
 

@@ -22,7 +22,7 @@ Image render_check_image(int width, int height);
 
 struct SceneCheckReport {
   bool ok = false;
-  std::string problem;        ///< empty when ok
+  std::string problem;  ///< empty when ok
   std::string gl_renderer;
   std::string gl_version;
 };

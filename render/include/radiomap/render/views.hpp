@@ -123,15 +123,15 @@ struct View3DOptions {
   std::string ap;                  ///< ColorBy::Rssi: MAC or SSID; empty = strongest AP at each point
   int width = 1280, height = 720;  ///< [px]
   double point_size_px = 2.0;
-  double clip_above_sensor_m = 1.0; ///< [m] drop map points higher than the trajectory's highest pose + this, so
-                                    ///< the ceiling does not hide the floor plan (<= 0: keep every point)
-  bool draw_trajectory = true;     ///< coloured by the strongest RSSI of the nearest fingerprint (in time)
-  bool draw_aps = true;            ///< labelled markers at the estimated AP positions
-  bool draw_annotations = true;    ///< title, colour bar, metric axes, axis marker
-  double follow_at = 0.5;          ///< Follow: where on the trajectory (0 = start, 1 = end)
-  double follow_back_m = 10.0;     ///< Follow: camera this far behind the robot
-  double follow_up_m = 4.0;        ///< Follow: ... and this far above it
-  std::optional<Camera3D> camera;  ///< explicit camera; overrides the preset
+  double clip_above_sensor_m = 1.0;  ///< [m] drop map points higher than the trajectory's highest pose + this, so
+                                     ///< the ceiling does not hide the floor plan (<= 0: keep every point)
+  bool draw_trajectory = true;       ///< coloured by the strongest RSSI of the nearest fingerprint (in time)
+  bool draw_aps = true;              ///< labelled markers at the estimated AP positions
+  bool draw_annotations = true;      ///< title, colour bar, metric axes, axis marker
+  double follow_at = 0.5;            ///< Follow: where on the trajectory (0 = start, 1 = end)
+  double follow_back_m = 10.0;       ///< Follow: camera this far behind the robot
+  double follow_up_m = 4.0;          ///< Follow: ... and this far above it
+  std::optional<Camera3D> camera;    ///< explicit camera; overrides the preset
   std::string title;
   InterpolationConfig rssi_interpolation;  ///< ColorBy::Rssi: the radio raster used to colour the points
   double rssi_resolution_m = 0.5;          ///< [m] its cell size

@@ -11,9 +11,9 @@
 namespace radiomap::io {
 
 struct IlcPath {
-  Trajectory waypoints;          ///< TYPE_WAYPOINT, sorted by time (duplicated stamps merged)
-  std::vector<WifiScan> scans;   ///< TYPE_WIFI grouped by unix_ms; channel derived from freq_MHz
-  std::size_t stale_dropped = 0; ///< records whose last_seen is older than the scan by more than max_age_s
+  Trajectory waypoints;           ///< TYPE_WAYPOINT, sorted by time (duplicated stamps merged)
+  std::vector<WifiScan> scans;    ///< TYPE_WIFI grouped by unix_ms; channel derived from freq_MHz
+  std::size_t stale_dropped = 0;  ///< records whose last_seen is older than the scan by more than max_age_s
 };
 
 /// Reads one path file. `max_age_s`: drop records whose last_seen_unix_ms is older than the scan stamp by more
