@@ -51,3 +51,14 @@ foreach(dir IN LISTS _radiomap_test_dirs)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# Formatting (.clang-format) is part of the suite: the same check as `make format-check`; `make format` mends it.
+find_program(RADIOMAP_CLANG_FORMAT clang-format)
+if(RADIOMAP_CLANG_FORMAT)
+  add_test(NAME format_check
+    COMMAND sh -c "find src maps render tools tests examples benchmarks \\( -name '*.cpp' -o -name '*.hpp' \\) | sort | xargs '${RADIOMAP_CLANG_FORMAT}' --dry-run --Werror"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(format_check PROPERTIES LABELS core)
+else()
+  message(STATUS "radiomap: clang-format not found: no format_check test")
+endif()
