@@ -23,28 +23,29 @@ SiteData site_from_store(const maps::Store& store, bool free_space, bool cloud, 
     m.position_map = ap.position_map;
     site.aps.push_back(m);
   }
-  bool has_octomap = false;
-  for (const auto& l : store.layers()) has_octomap |= l.name == "octomap";
+  bool has_octomap = false, has_cloud = false;
+  for (const auto& l : store.layers()) {
+    has_octomap |= l.name == "octomap";
+    has_cloud |= l.name == "map_cloud";
+  }
   const bool use_octomap =
       free_space && (source == FreeSpaceSource::Octomap || (source == FreeSpaceSource::Auto && has_octomap));
   if (source == FreeSpaceSource::Octomap && !has_octomap)
     throw InputError(store.dir(), 0, "layers", "the store has no octomap layer (use --free-space cloud)");
-  bool has_cloud = false;
-  for (const auto& l : store.layers()) has_cloud |= l.name == "map_cloud";
   const bool cloud_obstacles = use_octomap && config.cloud_obstacles && has_cloud;
-  if (cloud || (free_space && !use_octomap)) site.map_cloud = store.load_map_cloud();
+  std::vector<Eigen::Vector3f> map_cloud;
+  if (cloud || (free_space && !use_octomap) || cloud_obstacles) map_cloud = store.load_map_cloud();
   if (use_octomap) {
     site.free_space = free_space_from_octomap(store.octomap_path(), site.trajectory, config);
     if (cloud_obstacles) {
       // The OctoMap clears glass (most beams pass through it); its few returns in the map cloud are walls.
-      const std::vector<Eigen::Vector3f> loaded =
-          site.map_cloud.empty() ? store.load_map_cloud() : std::vector<Eigen::Vector3f>{};
-      add_cloud_obstacles(site.free_space, site.map_cloud.empty() ? loaded : site.map_cloud, site.trajectory, config);
+      add_cloud_obstacles(site.free_space, map_cloud, site.trajectory, config);
       site.free_space.source = "octomap+map_cloud";
     }
   } else if (free_space) {
-    site.free_space = free_space_from_cloud(site.map_cloud, site.trajectory, config);
+    site.free_space = free_space_from_cloud(map_cloud, site.trajectory, config);
   }
+  if (cloud || (free_space && !use_octomap)) site.map_cloud = std::move(map_cloud);
   if (free_space && config.reachable_only) keep_reachable_free_space(site.free_space, site.trajectory);
   return site;
 }
