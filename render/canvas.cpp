@@ -284,8 +284,6 @@ int MapCanvas::draw_legend(const std::vector<LegendItem>& items, int y_top) {
   return y;
 }
 
-void write_text_atomic(const std::string& path, const std::string& body) { io::write_file_atomic(path, body); }
-
 ViewResult publish(const cv::Mat& bgr_image, nlohmann::json sidecar, const std::string& png_path,
                    const std::string& kind) {
   namespace fs = std::filesystem;
@@ -305,7 +303,7 @@ ViewResult publish(const cv::Mat& bgr_image, nlohmann::json sidecar, const std::
   // The sidecar is published first, the PNG last: a PNG on disk always has its sidecar beside it.
   io::publish_file(png_path, [&](const std::string& tmp) {
     if (!cv::imwrite(tmp, bgr_image, {cv::IMWRITE_PNG_COMPRESSION, 6})) throw IoError(png_path + ": cannot write PNG");
-    write_text_atomic(res.sidecar_path, res.sidecar_json);
+    io::write_file_atomic(res.sidecar_path, res.sidecar_json);
   });
   return res;
 }

@@ -95,8 +95,6 @@ void marker(cv::Mat& img, cv::Point p, char shape, int size, cv::Scalar colour);
 /// Writes an RGB (BGR cv::Mat) PNG and its sidecar JSON atomically; fills the ViewResult paths and size.
 ViewResult publish(const cv::Mat& bgr_image, nlohmann::json sidecar, const std::string& png_path,
                    const std::string& kind);
-/// Writes a text file atomically (temp name + rename). Throws IoError.
-void write_text_atomic(const std::string& path, const std::string& text);
 
 nlohmann::json to_json(const InterpolationConfig& c);
 nlohmann::json to_json(const GridGeometry& g);

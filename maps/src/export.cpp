@@ -64,8 +64,8 @@ std::size_t export_uji_matrix(const Store& store, const std::string& path) {
     waps += std::string(buf) + "," + format_mac(aps[a].mac) + "," + io::csv_field(aps[a].ssid) + "," +
             std::to_string(aps[a].channel) + "\n";
   }
-  io::publish_file(path + ".waps.csv", [&](const std::string& tmp) { detail::write_text_file(tmp, waps); });
-  io::publish_file(path, [&](const std::string& tmp) { detail::write_text_file(tmp, s); });
+  io::write_file_atomic(path + ".waps.csv", waps);
+  io::write_file_atomic(path, s);
   return store.fingerprints().size();
 }
 
