@@ -148,15 +148,35 @@ void BM_Gicp(benchmark::State& state) {
 }
 BENCHMARK(BM_Gicp)->Unit(benchmark::kMillisecond);
 
+// The verification step alone: correlative scan matching around 5 candidates (keyframes 1.5-3 m from the query).
+void BM_ScanMatchVerification(benchmark::State& state) {
+  const World w;
+  const reloc::ScanMatcher matcher(w.map.map_cloud, reloc::ScanMatchConfig{});
+  const LidarScan scan = test::cast_scan(w.scene, w.model, 0.7, 1.8, 0.4);
+  std::vector<reloc::ScanMatchSeed> seeds;
+  for (const auto& [x, y] : std::vector<std::pair<double, double>>{{-0.5, 2}, {1, 2}, {2.5, 2}, {1, -2}, {-2, 2}})
+    seeds.push_back({pose(x, y, 0.4 + 0.02)});
+  reloc::ScanMatchResult r;
+  for (auto _ : state) {
+    r = matcher.match(scan.points, seeds);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["query_points"] = static_cast<double>(r.query_points);
+  state.counters["poses_scored"] = static_cast<double>(r.poses_scored);
+}
+BENCHMARK(BM_ScanMatchVerification)->Unit(benchmark::kMillisecond);
+
 void BM_WholeQuery(benchmark::State& state) {
   const World w;
-  const reloc::Relocalizer engine(w.map, {});
+  reloc::RelocConfig cfg;
+  cfg.run_verification = state.range(0) != 0;
+  const reloc::Relocalizer engine(w.map, cfg);
   const LidarScan scan = test::cast_scan(w.scene, w.model, 0.7, 1.8, 0.4);
   WifiScan wifi;
   wifi.readings = w.map.fingerprints[20].readings;
   for (auto _ : state) benchmark::DoNotOptimize(engine.query(scan, wifi));
 }
-BENCHMARK(BM_WholeQuery)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WholeQuery)->ArgName("verification")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -19,7 +19,7 @@ target_include_directories(radiomap_descriptors SYSTEM PRIVATE ${OpenCV_INCLUDE_
 radiomap_set_warnings(radiomap_descriptors)
 
 set(_radiomap_reloc_sources "")
-foreach(_f IN ITEMS place_index.cpp wifi.cpp selection.cpp registration.cpp relocalizer.cpp)
+foreach(_f IN ITEMS place_index.cpp wifi.cpp selection.cpp scan_match.cpp registration.cpp relocalizer.cpp)
   if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/reloc/${_f})
     list(APPEND _radiomap_reloc_sources ${CMAKE_CURRENT_LIST_DIR}/reloc/${_f})
   endif()

@@ -15,7 +15,8 @@ void register_eval(CLI::App& app, Registry& reg) {
   struct Opts {
     std::string store, queries, out, scorer = "sorensen";
     reloc::EvalConfig cfg;
-    bool no_registration = false, no_noise_test = false, no_weak_test = false;
+    bool no_registration = false, no_noise_test = false, no_weak_test = false, no_verification = false,
+         no_map_score = false;
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("STORE", o->store, "Map store directory")->required();
@@ -41,12 +42,23 @@ void register_eval(CLI::App& app, Registry& reg) {
                   "Recompute the keyframe descriptors with this extractor (fourier, scancontext, histogram, onnx)");
   sub->add_option("--extractor-params", o->cfg.extractor_params, "Its parameters as a JSON object");
   sub->add_flag("--no-registration", o->no_registration, "Skip GICP (faster; no registration error)");
+  sub->add_flag("--no-verification", o->no_verification,
+                "Skip the scan-matching verification of the first candidates (the paper's selection alone)");
+  sub->add_flag("--no-map-score", o->no_map_score,
+                "Verification: rank by the scan score alone (how well the map explains the scan), not x the map score");
+  sub->add_option("--verify-k", o->cfg.reloc.verify_k, "Candidates of the selection verified by scan matching")
+      ->capture_default_str();
+  sub->add_option("--verify-radius", o->cfg.reloc.verification.search_radius_m,
+                  "Scan matching searches this far around each verified candidate [m]")
+      ->capture_default_str();
   sub->add_flag("--no-noise-test", o->no_noise_test, "Never discard the LiDAR candidates");
   sub->add_flag("--no-weak-test", o->no_weak_test, "Never discard the Wi-Fi candidates");
   reg.add(sub, [o, &reg]() {
     reloc::EvalConfig cfg = o->cfg;
     cfg.reloc.wifi.scorer = o->scorer;
     cfg.reloc.run_registration = !o->no_registration;
+    cfg.reloc.run_verification = !o->no_verification;
+    cfg.reloc.verification.use_map_score = !o->no_map_score;
     cfg.reloc.use_noise_test = !o->no_noise_test;
     cfg.reloc.use_weak_test = !o->no_weak_test;
     const maps::Store store = maps::Store::open(o->store);

@@ -20,7 +20,7 @@ void register_query(CLI::App& app, Registry& reg) {
   struct Opts {
     std::string store, scan, wifi, scorer = "sorensen";
     std::size_t wifi_index = 0;
-    bool json = false, no_registration = false, no_noise_test = false, no_weak_test = false;
+    bool json = false, no_registration = false, no_noise_test = false, no_weak_test = false, no_verification = false;
     int top = 5;
   };
   auto o = std::make_shared<Opts>();
@@ -32,6 +32,8 @@ void register_query(CLI::App& app, Registry& reg) {
   sub->add_option("--top", o->top, "Candidates printed per modality (text output)")->capture_default_str();
   sub->add_flag("--json", o->json, "Print the result as JSON (one element of eval.json's \"queries\")");
   sub->add_flag("--no-registration", o->no_registration, "Skip GICP: the pose is the candidate's with the yaw prior");
+  sub->add_flag("--no-verification", o->no_verification,
+                "Skip the scan-matching verification of the first candidates (the paper's selection alone)");
   sub->add_flag("--no-noise-test", o->no_noise_test, "Never discard the LiDAR candidates");
   sub->add_flag("--no-weak-test", o->no_weak_test, "Never discard the Wi-Fi candidates");
   reg.add(sub, [o]() {
@@ -44,6 +46,7 @@ void register_query(CLI::App& app, Registry& reg) {
     reloc::RelocConfig cfg;
     cfg.wifi.scorer = o->scorer;
     cfg.run_registration = !o->no_registration;
+    cfg.run_verification = !o->no_verification;
     cfg.use_noise_test = !o->no_noise_test;
     cfg.use_weak_test = !o->no_weak_test;
     const reloc::Relocalizer engine(reloc::map_data_from_store(store), cfg);
@@ -78,14 +81,27 @@ void register_query(CLI::App& app, Registry& reg) {
     for (std::size_t i = 0; i < r.selection.candidates.size() && i < top; ++i) {
       const auto& c = r.selection.candidates[i];
       auto rank = [](long k) { return k < 0 ? std::string("-") : std::to_string(k + 1); };
-      std::printf("  fused #%zu at (%.2f, %.2f, %.2f) lidar rank %s wifi rank %s\n", i + 1, c.position_map.x(),
+      std::printf("  fused #%zu at (%.2f, %.2f, %.2f) lidar rank %s wifi rank %s", i + 1, c.position_map.x(),
                   c.position_map.y(), c.position_map.z(), rank(c.lidar_rank).c_str(), rank(c.wifi_rank).c_str());
+      if (c.verify_score >= 0) std::printf(" scan-match score %.3f", c.verify_score);
+      std::printf("\n");
+    }
+    if (r.verification.attempted) {
+      std::printf("verification: %zu candidates scan-matched (%zu query points, %zu poses scored)\n",
+                  r.verification.entries.size(), r.verification.query_points, r.verification.poses_scored);
+      for (const auto& e : r.verification.entries)
+        std::printf("  selection #%zu (%.2f, %.2f) -> (%.2f, %.2f): score %.3f = scan %.3f x map %.3f%s\n",
+                    e.selection_rank + 1, e.seed_position.x(), e.seed_position.y(),
+                    e.match.T_map_robot.translation().x(), e.match.T_map_robot.translation().y(), e.match.score,
+                    e.match.scan_score, e.match.map_score, e.match.flipped ? ", heading flipped" : "");
+    } else {
+      std::printf("verification: not done (%s)\n", r.verification.reason.c_str());
     }
     std::printf(
-        "time [ms]: descriptor %.2f, lidar search %.3f, wifi search %.3f, selection %.3f, registration %.2f, "
-        "total %.2f\n",
+        "time [ms]: descriptor %.2f, lidar search %.3f, wifi search %.3f, selection %.3f, verification %.2f, "
+        "registration %.2f, total %.2f\n",
         r.time_ms.descriptor, r.time_ms.lidar_search, r.time_ms.wifi_search, r.time_ms.selection,
-        r.time_ms.registration, r.time_ms.total);
+        r.time_ms.verification, r.time_ms.registration, r.time_ms.total);
     return kOk;
   });
 }

@@ -46,6 +46,8 @@ std::vector<Eigen::Vector3d> positions(const EvalQuery& q, const std::string& mo
     for (const auto& c : q.result.wifi) p.push_back(c.position_map);
   else if (mode == "fused")
     for (const auto& c : q.result.selection.candidates) p.push_back(c.position_map);
+  else if (mode == "fused_selection_only")
+    for (const auto& c : q.selection_only.candidates) p.push_back(c.position_map);
   else
     for (const auto& c : q.without_noise_test.candidates) p.push_back(c.position_map);
   return p;
@@ -179,9 +181,9 @@ void summarize(EvalResult& r) {
   const EvalConfig& cfg = r.config;
   r.num_queries = r.queries.size();
   r.modes.clear();
-  for (const char* m : {"lidar", "wifi", "fused", "fused_no_noise_test"})
+  for (const char* m : {"lidar", "wifi", "fused", "fused_no_noise_test", "fused_selection_only"})
     r.modes[m] = mode_stats(r.queries, m, cfg.max_rank, cfg.correct_radius_m);
-  std::vector<double> te, ye, tt, sd, sl, sw, ss, sr;
+  std::vector<double> te, ye, tt, sd, sl, sw, ss, sv, sr;
   std::size_t with_pose = 0, converged = 0;
   for (const auto& q : r.queries) {
     tt.push_back(q.result.time_ms.total);
@@ -189,6 +191,7 @@ void summarize(EvalResult& r) {
     sl.push_back(q.result.time_ms.lidar_search);
     sw.push_back(q.result.time_ms.wifi_search);
     ss.push_back(q.result.time_ms.selection);
+    sv.push_back(q.result.time_ms.verification);
     sr.push_back(q.result.time_ms.registration);
     if (!q.result.has_pose) continue;
     ++with_pose;
@@ -217,6 +220,7 @@ void summarize(EvalResult& r) {
   r.stage_median_ms.lidar_search = median_of(sl);
   r.stage_median_ms.wifi_search = median_of(sw);
   r.stage_median_ms.selection = median_of(ss);
+  r.stage_median_ms.verification = median_of(sv);
   r.stage_median_ms.registration = median_of(sr);
   r.stage_median_ms.total = r.timing_median_ms;
 }
@@ -243,8 +247,8 @@ EvalResult evaluate_queries(const Relocalizer& engine, const std::vector<EvalInp
     // One draw per query, in order, whatever the fraction: the degraded set is a prefix-stable function of seed.
     const double u = static_cast<double>(rng() >> 11) / 9007199254740992.0;
     q.degraded = cfg.noise_fraction > 0 && sigma > 0 && u < cfg.noise_fraction;
+    RangeImage img = engine.extractor().project(in.scan);
     if (q.degraded) {
-      RangeImage img = engine.extractor().project(in.scan);
       for (float& v : img.range) {
         if (v < 0.0f) continue;
         const double n = v / max_r + sigma * normal(rng);
@@ -255,7 +259,9 @@ EvalResult evaluate_queries(const Relocalizer& engine, const std::vector<EvalInp
       q.result = engine.query(in.scan, in.wifi);
     }
     const bool weak = engine.config().use_weak_test && q.result.weak.weak;
-    q.without_noise_test = engine.reselect(q.result, false, weak);
+    const bool noisy = engine.config().use_noise_test && q.result.noise.noisy;
+    q.without_noise_test = engine.reselect(q.result, img, false, weak);
+    q.selection_only = engine.reselect(q.result, noisy, weak);
     r.queries.push_back(std::move(q));
     report_progress(progress, "eval", i + 1, inputs.size());
   }
@@ -296,7 +302,19 @@ std::string eval_to_json(const EvalResult& r) {
                  {"noise_variance_threshold", c.reloc.noise.variance_threshold},
                  {"use_noise_test", c.reloc.use_noise_test},
                  {"use_weak_test", c.reloc.use_weak_test},
-                 {"run_registration", c.reloc.run_registration}};
+                 {"run_registration", c.reloc.run_registration},
+                 {"run_verification", c.reloc.run_verification},
+                 {"verify_k", c.reloc.verify_k},
+                 {"verification",
+                  {{"resolution_m", c.reloc.verification.resolution_m},
+                   {"sigma_m", c.reloc.verification.sigma_m},
+                   {"band_m", c.reloc.verification.band_m},
+                   {"max_range_m", c.reloc.verification.max_range_m},
+                   {"search_radius_m", c.reloc.verification.search_radius_m},
+                   {"yaw_window_deg", c.reloc.verification.yaw_window_deg},
+                   {"yaw_step_deg", c.reloc.verification.yaw_step_deg},
+                   {"both_headings", c.reloc.verification.both_headings},
+                   {"use_map_score", c.reloc.verification.use_map_score}}}};
   json modes = json::object();
   for (const auto& [name, s] : r.modes) {
     json re = json::array();
@@ -323,6 +341,7 @@ std::string eval_to_json(const EvalResult& r) {
                       {"lidar_search", r.stage_median_ms.lidar_search},
                       {"wifi_search", r.stage_median_ms.wifi_search},
                       {"selection", r.stage_median_ms.selection},
+                      {"verification", r.stage_median_ms.verification},
                       {"registration", r.stage_median_ms.registration}}}};
   json qs = json::array();
   for (const auto& q : r.queries) {
@@ -347,7 +366,8 @@ std::string eval_table_markdown(const EvalResult& r) {
   const std::pair<const char*, const char*> rows[] = {{"lidar", "LiDAR-based"},
                                                       {"wifi", "Wi-Fi-based"},
                                                       {"fused", "LiDAR + Wi-Fi"},
-                                                      {"fused_no_noise_test", "LiDAR + Wi-Fi, no noise test"}};
+                                                      {"fused_no_noise_test", "LiDAR + Wi-Fi, no noise test"},
+                                                      {"fused_selection_only", "LiDAR + Wi-Fi, selection only"}};
   for (const auto& [key, label] : rows) {
     const auto it = r.modes.find(key);
     if (it == r.modes.end()) continue;

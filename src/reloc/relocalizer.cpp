@@ -29,6 +29,7 @@ struct Relocalizer::Impl {
   std::unique_ptr<DescriptorExtractor> extractor;
   std::unique_ptr<PlaceIndex> places;
   std::unique_ptr<WifiIndex> wifi;
+  std::unique_ptr<ScanMatcher> matcher;  ///< null when the map has no cloud or verification is off
 
   std::size_t nearest_keyframe(const Eigen::Vector3d& p) const {
     std::size_t best = 0;
@@ -49,6 +50,82 @@ struct Relocalizer::Impl {
     for (const auto& c : r.wifi) w.push_back({c.fingerprint, c.position_map, c.score});
     return select_candidates(l, w, noisy, weak, cfg.selection);
   }
+
+  /// The keyframe whose w gives a candidate's heading prior: its own for a LiDAR candidate, else the nearest.
+  std::size_t anchor_of(const FusedCandidate& c) const {
+    return c.lidar_rank >= 0 ? c.lidar_id : nearest_keyframe(c.position_map);
+  }
+
+  /// The verification step: scan-matches the query around each of the first verify_k candidates of `sel`, then
+  /// orders those by score (ties: selection order), moves each to its matched position and drops one that lands
+  /// within two field cells of a better one. The other candidates keep their order behind them.
+  VerificationResult verify(SelectionResult& sel, const Descriptor& query, const std::vector<Eigen::Vector3f>& pts,
+                            bool noisy) const {
+    VerificationResult v;
+    if (!cfg.run_verification) {
+      v.reason = "verification disabled";
+      return v;
+    }
+    if (!matcher) {
+      v.reason = "the map has no cloud";
+      return v;
+    }
+    if (noisy) {
+      v.reason = "the LiDAR is flagged noisy: its scan does not verify the candidates";
+      return v;
+    }
+    if (sel.candidates.empty() || map.keyframe_poses.empty()) {
+      v.reason = "no candidate";
+      return v;
+    }
+    const std::size_t n = std::min(cfg.verify_k, sel.candidates.size());
+    std::vector<ScanMatchSeed> seeds;
+    std::vector<VerificationResult::Entry> entries;
+    for (std::size_t i = 0; i < n; ++i) {
+      const FusedCandidate& c = sel.candidates[i];
+      VerificationResult::Entry e;
+      e.selection_rank = i;
+      e.anchor_keyframe = anchor_of(c);
+      e.seed_position = c.position_map;
+      const Eigen::Isometry3d& kf = map.keyframe_poses[e.anchor_keyframe];
+      ScanMatchSeed s;
+      s.T_map_robot = kf * Eigen::AngleAxisd(extractor->yaw_between(map.descriptors[e.anchor_keyframe], query),
+                                             Eigen::Vector3d::UnitZ());
+      s.T_map_robot.translation() = Eigen::Vector3d(c.position_map.x(), c.position_map.y(), kf.translation().z());
+      seeds.push_back(s);
+      entries.push_back(e);
+    }
+    const ScanMatchResult m = matcher->match(pts, seeds);
+    v.query_points = m.query_points;
+    v.poses_scored = m.poses_scored;
+    v.slice_z_lo_m = m.slice_z_lo_m;
+    v.slice_z_hi_m = m.slice_z_hi_m;
+    if (!m.attempted) {
+      v.reason = m.reason;
+      return v;
+    }
+    v.attempted = true;
+    for (std::size_t i = 0; i < n; ++i) entries[i].match = m.seeds[i];
+    std::stable_sort(entries.begin(), entries.end(),
+                     [](const auto& a, const auto& b) { return a.match.score > b.match.score; });
+    const double merge2 = std::pow(2.0 * matcher->config().resolution_m, 2);
+    std::vector<FusedCandidate> out;
+    for (const auto& e : entries) {
+      const Eigen::Vector3d p = e.match.T_map_robot.translation();
+      bool dup = false;
+      for (const auto& k : v.entries)
+        dup = dup || (k.match.T_map_robot.translation() - p).head<2>().squaredNorm() <= merge2;
+      if (dup) continue;
+      FusedCandidate c = sel.candidates[e.selection_rank];
+      c.position_map = p;
+      c.verify_score = e.match.score;
+      out.push_back(c);
+      v.entries.push_back(e);
+    }
+    for (std::size_t i = n; i < sel.candidates.size(); ++i) out.push_back(sel.candidates[i]);
+    sel.candidates = std::move(out);
+    return v;
+  }
 };
 
 Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_unique<Impl>()) {
@@ -61,6 +138,8 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   impl_->places = std::make_unique<PlaceIndex>(q_vectors(map.descriptors));
   impl_->wifi = std::make_unique<WifiIndex>(map.fingerprints, cfg.wifi);
   impl_->map = std::move(map);
+  if (impl_->cfg.run_verification && !impl_->map.map_cloud.empty())
+    impl_->matcher = std::make_unique<ScanMatcher>(impl_->map.map_cloud, impl_->cfg.verification);
   // The registration target is downsampled once here, not on every query.
   if (impl_->cfg.registration.downsample_map && impl_->cfg.registration.voxel_m > 0) {
     impl_->map.map_cloud = voxel_downsample(impl_->map.map_cloud, impl_->cfg.registration.voxel_m);
@@ -116,15 +195,22 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
   r.selection = m.select(r, noisy, weak);
   r.time_ms.selection = ms_since(t0);
 
-  // (D) yaw prior from w, GICP around the best candidate.
+  // Verification of the first candidates by scan matching against the map.
+  t0 = Clock::now();
+  r.verification = m.verify(r.selection, r.descriptor, vertical_surface_points(image, m.map.lidar_model), noisy);
+  r.time_ms.verification = ms_since(t0);
+
+  // (D) yaw prior from w, GICP around the best candidate (from its verified pose when there is one).
   t0 = Clock::now();
   if (!r.selection.candidates.empty() && !m.map.keyframe_poses.empty()) {
     const FusedCandidate& best = r.selection.candidates.front();
     r.has_pose = true;
-    r.anchor_keyframe = best.lidar_rank >= 0 ? best.lidar_id : m.nearest_keyframe(best.position_map);
+    const bool verified = r.verification.attempted && !r.verification.entries.empty();
+    r.anchor_keyframe = verified ? r.verification.entries.front().anchor_keyframe : m.anchor_of(best);
     r.yaw_prior_rad = m.extractor->yaw_between(m.map.descriptors[r.anchor_keyframe], r.descriptor);
-    r.T_map_robot_guess =
-        m.map.keyframe_poses[r.anchor_keyframe] * Eigen::AngleAxisd(r.yaw_prior_rad, Eigen::Vector3d::UnitZ());
+    r.T_map_robot_guess = verified ? r.verification.entries.front().match.T_map_robot
+                                   : m.map.keyframe_poses[r.anchor_keyframe] *
+                                         Eigen::AngleAxisd(r.yaw_prior_rad, Eigen::Vector3d::UnitZ());
     if (cfg.run_registration && !m.map.map_cloud.empty()) {
       r.registration = register_scan(scan_points, m.map.map_cloud, r.T_map_robot_guess, cfg.registration);
     } else {
@@ -141,8 +227,18 @@ SelectionResult Relocalizer::reselect(const QueryResult& r, bool lidar_noisy, bo
   return impl_->select(r, lidar_noisy, wifi_weak);
 }
 
-std::vector<Eigen::Vector3f> range_image_points(const RangeImage& image, const LidarModel& model) {
-  std::vector<Eigen::Vector3f> pts;
+SelectionResult Relocalizer::reselect(const QueryResult& r, const RangeImage& image, bool lidar_noisy,
+                                      bool wifi_weak) const {
+  SelectionResult s = impl_->select(r, lidar_noisy, wifi_weak);
+  impl_->verify(s, r.descriptor, vertical_surface_points(image, impl_->map.lidar_model), lidar_noisy);
+  return s;
+}
+
+namespace {
+
+/// Back-projects every pixel of `image` (pixel centres; empty pixels NaN), aligned with image.range.
+std::vector<Eigen::Vector3f> pixel_points(const RangeImage& image, const LidarModel& model) {
+  std::vector<Eigen::Vector3f> p(image.range.size(), Eigen::Vector3f::Constant(std::nanf("")));
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
   for (int r = 0; r < image.rows; ++r) {
     const double el = model.ring_elevation_deg(model.rings - 1 - r) * kDeg;
@@ -150,10 +246,42 @@ std::vector<Eigen::Vector3f> range_image_points(const RangeImage& image, const L
       const float v = image.at(r, c);
       if (v < 0.0f) continue;
       const double az = (180.0 - 360.0 * (c + 0.5) / image.cols) * kDeg;
-      pts.emplace_back(static_cast<float>(v * std::cos(el) * std::cos(az)),
-                       static_cast<float>(v * std::cos(el) * std::sin(az)), static_cast<float>(v * std::sin(el)));
+      p[static_cast<std::size_t>(r) * image.cols + c] =
+          Eigen::Vector3f(static_cast<float>(v * std::cos(el) * std::cos(az)),
+                          static_cast<float>(v * std::cos(el) * std::sin(az)), static_cast<float>(v * std::sin(el)));
     }
   }
+  return p;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3f> vertical_surface_points(const RangeImage& image, const LidarModel& model) {
+  const std::vector<Eigen::Vector3f> all = pixel_points(image, model);
+  std::vector<Eigen::Vector3f> out;
+  out.reserve(all.size());
+  const float slope = 0.577f;  // tan(30 deg)
+  for (int r = 0; r < image.rows; ++r)
+    for (int c = 0; c < image.cols; ++c) {
+      const Eigen::Vector3f& p = all[static_cast<std::size_t>(r) * image.cols + c];
+      if (!p.allFinite()) continue;
+      bool horizontal = false;
+      for (const int rr : {r - 1, r + 1}) {
+        if (rr < 0 || rr >= image.rows) continue;
+        const Eigen::Vector3f& q = all[static_cast<std::size_t>(rr) * image.cols + c];
+        if (!q.allFinite()) continue;
+        const float drh = std::abs(std::hypot(p.x(), p.y()) - std::hypot(q.x(), q.y()));
+        horizontal = horizontal || std::abs(p.z() - q.z()) < slope * drh;
+      }
+      if (!horizontal) out.push_back(p);
+    }
+  return out;
+}
+
+std::vector<Eigen::Vector3f> range_image_points(const RangeImage& image, const LidarModel& model) {
+  std::vector<Eigen::Vector3f> pts;
+  for (const auto& p : pixel_points(image, model))
+    if (p.allFinite()) pts.push_back(p);
   return pts;
 }
 
@@ -212,12 +340,39 @@ nlohmann::json query_json(const QueryResult& r, const QueryTruth* gt) {
   f["wifi_weak_reason"] = r.weak.reason;
   json fc = json::array();
   for (const auto& c : r.selection.candidates) {
-    json e = {{"position", vec3(c.position_map)}, {"lidar_rank", c.lidar_rank}, {"wifi_rank", c.wifi_rank}};
+    json e = {{"position", vec3(c.position_map)},
+              {"lidar_rank", c.lidar_rank},
+              {"wifi_rank", c.wifi_rank},
+              {"verify_score", c.verify_score}};
     if (gt) e["error_m"] = err(c.position_map);
     fc.push_back(e);
   }
   f["candidates"] = fc;
   j["fused"] = f;
+  json ver = {{"attempted", r.verification.attempted},
+              {"reason", r.verification.reason},
+              {"query_points", r.verification.query_points},
+              {"poses_scored", r.verification.poses_scored},
+              {"slice_z_m", json::array({r.verification.slice_z_lo_m, r.verification.slice_z_hi_m})}};
+  json ve = json::array();
+  for (const auto& e : r.verification.entries) {
+    const SeedMatch& sm = e.match;
+    json x = {{"selection_rank", e.selection_rank},
+              {"anchor_keyframe", e.anchor_keyframe},
+              {"seed_position", vec3(e.seed_position)},
+              {"position", vec3(sm.T_map_robot.translation())},
+              {"yaw_deg", yaw_deg(sm.T_map_robot)},
+              {"score", sm.score},
+              {"scan_score", sm.scan_score},
+              {"map_score", sm.map_score},
+              {"other_heading_score", sm.second_heading_score},
+              {"flipped", sm.flipped},
+              {"map_cells", sm.map_cells}};
+    if (gt) x["error_m"] = err(sm.T_map_robot.translation());
+    ve.push_back(x);
+  }
+  ver["entries"] = ve;
+  j["verification"] = ver;
   json reg = json::object();
   json T = json::array();
   const Eigen::Matrix4d M = r.registration.T_map_robot.matrix();
@@ -237,11 +392,9 @@ nlohmann::json query_json(const QueryResult& r, const QueryTruth* gt) {
   }
   j["registration"] = reg;
   j["time_ms"] = r.time_ms.total;
-  j["stage_time_ms"] = {{"descriptor", r.time_ms.descriptor},
-                        {"lidar_search", r.time_ms.lidar_search},
-                        {"wifi_search", r.time_ms.wifi_search},
-                        {"selection", r.time_ms.selection},
-                        {"registration", r.time_ms.registration}};
+  j["stage_time_ms"] = {{"descriptor", r.time_ms.descriptor},     {"lidar_search", r.time_ms.lidar_search},
+                        {"wifi_search", r.time_ms.wifi_search},   {"selection", r.time_ms.selection},
+                        {"verification", r.time_ms.verification}, {"registration", r.time_ms.registration}};
   return j;
 }
 

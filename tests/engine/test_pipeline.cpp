@@ -2,9 +2,11 @@
 // rank statistics computed by hand for a hand-made set of candidates.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "radiomap/error.hpp"
 #include "radiomap/reloc/eval.hpp"
@@ -96,6 +98,79 @@ TEST(Relocalizer, FindsKnownPosesOfARayCastScene) {
     EXPECT_GT(r.time_ms.total, 0.0);
   }
   EXPECT_EQ(correct, n);
+}
+
+TEST(Relocalizer, VerificationMovesTheCandidateToTheQueryBetweenKeyframes) {
+  // Queries 0.6-0.75 m from every keyframe (keyframes every 1.5 m): the selection can only name a keyframe; the
+  // verification's scan match places the query itself, on its 0.2 m grid.
+  const World w;
+  RelocConfig with, without;
+  with.run_registration = without.run_registration = false;
+  without.run_verification = false;
+  const Relocalizer a(w.map, with), b(w.map, without);
+  for (const auto& [x, y, yaw] :
+       std::vector<std::tuple<double, double, double>>{{-6.25, -1.4, 1.2}, {1.25, 2.6, -0.4}, {8.75, 5.35, 2.9}}) {
+    const LidarScan scan = test::cast_scan(w.scene, w.model, x, y, yaw, 0.2 * kPi / 180);
+    const QueryResult ra = a.query(scan, radio(x, y)), rb = b.query(scan, radio(x, y));
+    ASSERT_TRUE(ra.verification.attempted) << ra.verification.reason;
+    EXPECT_FALSE(rb.verification.attempted);
+    EXPECT_EQ(rb.verification.reason, "verification disabled");
+    ASSERT_FALSE(ra.selection.candidates.empty());
+    const Eigen::Vector3d truth(x, y, 0);
+    EXPECT_LT((ra.selection.candidates.front().position_map - truth).norm(), 0.25) << x << " " << y;
+    EXPECT_GT((rb.selection.candidates.front().position_map - truth).norm(), 0.5) << x << " " << y;
+    EXPECT_GE(ra.selection.candidates.front().verify_score, 0.0);
+    EXPECT_EQ(rb.selection.candidates.front().verify_score, -1.0);
+    // Verified candidates come first, in decreasing score.
+    for (std::size_t i = 1; i < ra.verification.entries.size(); ++i)
+      EXPECT_GE(ra.verification.entries[i - 1].match.score, ra.verification.entries[i].match.score);
+    // The pose without registration is the verified pose, heading included.
+    const double yaw_est =
+        std::atan2(ra.registration.T_map_robot.linear()(1, 0), ra.registration.T_map_robot.linear()(0, 0));
+    EXPECT_LT(std::abs(std::remainder(yaw_est - yaw, 2 * kPi)) * 180 / kPi, 1.0);
+  }
+}
+
+TEST(Relocalizer, DoesNotVerifyWithANoisyScan) {
+  const World w;
+  RelocConfig cfg;
+  cfg.run_registration = false;
+  const Relocalizer engine(w.map, cfg);
+  const double x = 1.25, y = 2.6, yaw = -0.4;
+  RangeImage img = engine.extractor().project(test::cast_scan(w.scene, w.model, x, y, yaw));
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, std::sqrt(0.015) * w.model.max_range_m);
+  for (float& v : img.range)
+    if (v >= 0) v = static_cast<float>(std::clamp(v + n(rng), w.model.min_range_m, w.model.max_range_m));
+  const QueryResult r = engine.query(img, range_image_points(img, w.model), radio(x, y));
+  ASSERT_TRUE(r.noise.noisy) << r.noise.variance;
+  EXPECT_EQ(r.selection.branch, Branch::kWifiOnly);
+  EXPECT_FALSE(r.verification.attempted);
+  EXPECT_NE(r.verification.reason.find("noisy"), std::string::npos) << r.verification.reason;
+}
+
+TEST(VerticalSurfacePoints, DropsTheFloorAndCeilingAndKeepsTheWalls) {
+  // Reference: which surface of the analytic scene each back-projected pixel lies on.
+  const World w;
+  const auto ex = make_extractor("fourier", w.model);
+  const RangeImage img = ex->project(test::cast_scan(w.scene, w.model, 1.3, 2.1, 0.4));
+  const auto all = range_image_points(img, w.model);
+  const auto kept = vertical_surface_points(img, w.model);
+  auto on_flat = [&](const Eigen::Vector3f& p) {  // sensor at z = 0: floor -1.2, ceiling 2.8
+    return std::abs(p.z() - w.scene.floor_z) < 0.005 || std::abs(p.z() - w.scene.ceil_z) < 0.005;
+  };
+  std::size_t flat_all = 0, flat_kept = 0;
+  for (const auto& p : all) flat_all += on_flat(p);
+  for (const auto& p : kept) flat_kept += on_flat(p);
+  const std::size_t walls_all = all.size() - flat_all, walls_kept = kept.size() - flat_kept;
+  ASSERT_GT(flat_all, 1000u);
+  // Kept floor pixels are boundary ones: the lowest ring's, where the ring above already meets a wall.
+  EXPECT_LT(static_cast<double>(flat_kept), 0.05 * flat_all) << flat_kept << " of " << flat_all;
+  EXPECT_GT(static_cast<double>(walls_kept), 0.95 * walls_all) << walls_kept << " of " << walls_all;
+  // A single-ring image has no ring neighbours: every pixel stays.
+  const LidarModel planar = LidarModel::planar(180, 180, 80);
+  const RangeImage one = make_extractor("fourier", planar)->project(test::cast_scan(w.scene, planar, 1.3, 2.1, 0.4));
+  EXPECT_EQ(vertical_surface_points(one, planar).size(), range_image_points(one, planar).size());
 }
 
 TEST(Relocalizer, RejectsMisalignedMapData) {

@@ -80,11 +80,19 @@ const fs::path& fixture() {
   return dir;
 }
 
-/// Fused top-1 recall recomputed from the engine's per-query answers.
-double fused_recall(const json& eval) {
+/// A mode's top-1 recall recomputed from the engine's per-query answers (fused: its "correct" flag; lidar, wifi:
+/// the first candidate within the configured radius).
+double top1_recall(const json& eval, const std::string& mode) {
+  const double radius = eval.at("config").at("correct_radius_m").get<double>();
   std::size_t correct = 0;
-  for (const auto& q : eval.at("queries"))
-    if (q.at("fused").is_object() && q.at("fused").at("correct").get<bool>()) ++correct;
+  for (const auto& q : eval.at("queries")) {
+    if (mode == "fused") {
+      correct += q.at("fused").is_object() && q.at("fused").at("correct").get<bool>();
+    } else {
+      const json& c = q.at(mode + "_candidates");
+      correct += !c.empty() && c.at(0).at("error_m").get<double>() <= radius;
+    }
+  }
   return double(correct) / double(eval.at("queries").size());
 }
 
@@ -102,17 +110,25 @@ std::string run_check(const fs::path& f, const std::string& thresholds_json, con
 TEST(CheckCli, ExitsOneNamingTheThresholdJustAboveAndZeroJustBelow) {
   const fs::path& f = fixture();
   const json eval = json::parse(slurp(f / "check/eval/eval.json"));
-  const double recall = fused_recall(eval);
-  ASSERT_GT(recall, 0.05);
-  ASSERT_LT(recall, 0.999);
-  EXPECT_NEAR(eval["modes"]["fused"]["top1_recall"].get<double>(), recall, 1e-9);
+  // The first mode whose recall leaves room above it (the fused one may well be 100 % on this small site).
+  std::string mode;
+  double recall = 0.0;
+  for (const char* m : {"fused", "wifi", "lidar"}) {
+    recall = top1_recall(eval, m);
+    if (recall > 0.05 && recall < 0.999) {
+      mode = m;
+      break;
+    }
+  }
+  ASSERT_FALSE(mode.empty()) << "every mode's recall is 0 or 1 on the fixture";
+  EXPECT_NEAR(eval["modes"][mode]["top1_recall"].get<double>(), recall, 1e-9);
   char above[160], below[160];
-  std::snprintf(above, sizeof above, R"({"min_recall_at_1": {"fused": %.6f}})", recall + 1e-4);
-  std::snprintf(below, sizeof below, R"({"min_recall_at_1": {"fused": %.6f}})", recall - 1e-4);
+  std::snprintf(above, sizeof above, R"({"min_recall_at_1": {"%s": %.6f}})", mode.c_str(), recall + 1e-4);
+  std::snprintf(below, sizeof below, R"({"min_recall_at_1": {"%s": %.6f}})", mode.c_str(), recall - 1e-4);
   int rc = -1;
   const std::string err_above = run_check(f, above, "above", &rc);
   EXPECT_EQ(rc, 1) << err_above;
-  EXPECT_NE(err_above.find("check failed: min_recall_at_1.fused"), std::string::npos) << err_above;
+  EXPECT_NE(err_above.find("check failed: min_recall_at_1." + mode), std::string::npos) << err_above;
   const std::string err_below = run_check(f, below, "below", &rc);
   EXPECT_EQ(rc, 0) << err_below;
   EXPECT_EQ(err_below.find("check failed"), std::string::npos) << err_below;

@@ -36,7 +36,7 @@ struct EvalConfig {
   std::string extractor_params;   ///< its parameters (JSON object, "" = defaults)
 };
 
-/// Statistics of one mode ("lidar", "wifi", "fused", "fused_no_noise_test").
+/// Statistics of one mode ("lidar", "wifi", "fused", "fused_no_noise_test", "fused_selection_only").
 struct ModeStats {
   std::vector<double> recall_at;  ///< [max_rank] index 0 = N = 1: fraction of queries with a correct candidate
                                   ///< among their first N
@@ -58,7 +58,8 @@ struct EvalQuery {
   Eigen::Isometry3d T_map_robot_gt = Eigen::Isometry3d::Identity();
   bool degraded = false;  ///< noise was added to this query's range image
   QueryResult result;
-  SelectionResult without_noise_test;  ///< the selection had the noise test been off
+  SelectionResult without_noise_test;  ///< the selection + verification had the noise test been off
+  SelectionResult selection_only;      ///< the selection without the verification (the paper's rule)
 };
 
 struct EvalResult {

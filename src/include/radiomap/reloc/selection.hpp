@@ -74,6 +74,7 @@ struct FusedCandidate {
   long lidar_rank = -1;                                    ///< 0-based rank in K_l, -1 when not from LiDAR
   long wifi_rank = -1;                                     ///< 0-based rank in K_w, -1 when not from Wi-Fi
   std::size_t lidar_id = 0, wifi_id = 0;
+  double verify_score = -1.0;  ///< [0, 1] scan-match score of the verification step; -1 when not verified
 };
 
 struct SelectionConfig {

@@ -1,0 +1,102 @@
+#pragma once
+/// @file scan_match.hpp
+/// Verification of place candidates against the map by correlative scan matching (E. Olson, "Real-time
+/// correlative scan matching", ICRA 2009), searched exactly by branch and bound over two translation resolutions
+/// (W. Hess et al., "Real-time loop closure in 2D LIDAR SLAM", ICRA 2016).
+///
+/// Why: a place descriptor compares the query with keyframes, and in a self-similar corridor the keyframes a door
+/// spacing apart have nearly the same descriptor. Scoring the query scan itself against the map, at every pose
+/// of a window around a candidate, uses where each door, pilaster and junction is relative to the robot.
+///
+/// The contract:
+/// - The slice: z in [-band_m, band_m] in the robot frame (z up; a level robot assumed), raised above a floor or
+///   lowered below a ceiling that lies inside it (a z-histogram peak of the points within 6 m: a 5 cm bin with
+///   at least 5 times the mean count and 30 points; the slice then stops 0.15 m short of it).
+/// - The query points in the slice with a horizontal range in [min_range_m, max_range_m] are projected to the
+///   plane and downsampled to one point (the mean) per resolution_m cell.
+/// - Per seed, a likelihood field is built from the map points with z - z_seed in the slice within the search
+///   window plus max_range_m: L(cell) = exp(-d^2 / (2 sigma^2)), d = distance from the cell centre to the nearest
+///   occupied cell centre (d <= 3 sigma, else 0).
+/// - Scan score of a pose (x, y, yaw): the mean of L over the query points it places (the map explains the
+///   scan). The search covers the translations on the resolution_m grid within search_radius_m of the seed and
+///   the yaws prior +- yaw_window_deg (step yaw_step_deg; also prior + 180 deg when both_headings); per heading
+///   its best pose is exact on that grid (branch and bound, coarse nodes of coarse_cells^2 translations bounded
+///   by the field's max-pool).
+/// - Map score of that pose (the scan explains the map): the map slice is ray-cast from the pose over 360
+///   azimuths (0.1 m steps, min_range_m to max_range_m); each first hit, at the mean of its cell's map points,
+///   scores exp(-d^2 / (2 sigma^2)) with d its distance to the nearest query point (0 beyond 3 sigma); the mean.
+///   It penalises mapped structure the scan should have seen and did not, which the scan score cannot.
+/// - A seed's score = scan score x map score; of its two headings, the one with the higher score wins.
+/// - The result's pose takes x, y and yaw from the match, and z, roll and pitch from the seed.
+/// Deterministic; thread-safe (match() is const, no shared state).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace radiomap::reloc {
+
+struct ScanMatchConfig {
+  double resolution_m = 0.2;     ///< [m] cell of the likelihood field and step of the fine translation search
+  double sigma_m = 0.2;          ///< [m] std of a point's distance to the map in the likelihood
+  double band_m = 0.4;           ///< [m] half height of the slice around the sensor used on both sides
+  double min_range_m = 0.5;      ///< [m] query points closer than this (the robot itself) are dropped
+  double max_range_m = 25.0;     ///< [m] query points farther than this are dropped
+  double search_radius_m = 6.0;  ///< [m] translations searched around each seed
+  double yaw_window_deg = 4.0;   ///< [deg] yaws searched on each side of a heading hypothesis (the w prior's
+                                 ///< error: median 0.15 deg, tail to 5-7 deg on the simulated sites)
+  double yaw_step_deg = 0.5;     ///< [deg]
+  bool both_headings = true;     ///< also search the prior + 180 deg (a corridor's w profile is near-symmetric)
+  int coarse_cells = 4;          ///< [cells] translation step of the branch and bound's coarse level
+  std::size_t max_points = 800;  ///< [-] query points kept (evenly strided after downsampling)
+  std::size_t min_points = 30;   ///< [-] fewer query points or map cells than this: not attempted
+  bool use_map_score = true;     ///< false: a seed's score is the scan score alone (measured worse: evaluation.md)
+};
+
+/// Where to search: a candidate's map position and a heading hypothesis for the robot.
+struct ScanMatchSeed {
+  Eigen::Isometry3d T_map_robot = Eigen::Isometry3d::Identity();  ///< centre (x, y, z) and prior yaw of the search
+};
+
+/// The best pose found around one seed.
+struct SeedMatch {
+  Eigen::Isometry3d T_map_robot = Eigen::Isometry3d::Identity();  ///< x, y, yaw matched; z, roll, pitch of the seed
+  double score = 0.0;                                             ///< [0, 1] scan_score * map_score: the seed's verdict
+  double scan_score = 0.0;  ///< [0, 1] mean likelihood of the query points in the map's field (the search's score)
+  double map_score = 0.0;   ///< [0, 1] mean likelihood, in the query's field, of the returns the map predicts
+  double second_heading_score = 0.0;  ///< score of the best pose with the other heading (0 when !both_headings)
+  bool flipped = false;               ///< the best yaw is the prior + 180 deg
+  std::size_t map_cells = 0;          ///< occupied cells of the seed's slice of the map
+};
+
+struct ScanMatchResult {
+  bool attempted = false;  ///< false: too few query points (reason says so); seeds is then empty
+  std::string reason;
+  std::size_t query_points = 0;                   ///< after slicing, downsampling and striding
+  double slice_z_lo_m = 0.0, slice_z_hi_m = 0.0;  ///< [m] the slice used, robot frame (= seed's frame for the map)
+  std::vector<SeedMatch> seeds;                   ///< aligned with the seeds given
+  std::size_t poses_scored = 0;  ///< coarse bounds + fine poses evaluated (the branch and bound's work)
+};
+
+class ScanMatcher {
+ public:
+  /// Indexes `map_points` (map frame) in horizontal tiles. Throws UsageError for a non-positive resolution,
+  /// sigma, step or range, or coarse_cells < 1.
+  ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const ScanMatchConfig& cfg);
+  ~ScanMatcher();
+  ScanMatcher(ScanMatcher&&) noexcept;
+  ScanMatcher& operator=(ScanMatcher&&) noexcept;
+
+  /// Matches `scan_robot` (points in the robot frame) around every seed.
+  ScanMatchResult match(const std::vector<Eigen::Vector3f>& scan_robot, const std::vector<ScanMatchSeed>& seeds) const;
+
+  const ScanMatchConfig& config() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace radiomap::reloc

@@ -1,0 +1,409 @@
+// Candidate verification by correlative scan matching with branch and bound (scan_match.hpp).
+#include "radiomap/reloc/scan_match.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <tuple>
+#include <unordered_map>
+
+#include "radiomap/error.hpp"
+
+namespace radiomap::reloc {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kTile = 8.0;  // [m] side of the horizontal tiles the map is bucketed in
+
+std::int64_t tile_key(std::int64_t tx, std::int64_t ty) { return (tx << 32) ^ (ty & 0xffffffffLL); }
+
+double yaw_of(const Eigen::Isometry3d& T) {
+  const Eigen::Vector3d x = T.linear().col(0);
+  return std::atan2(x.y(), x.x());
+}
+
+/// A point of the query slice in the plane.
+struct Point2 {
+  float x, y;
+};
+
+/// One square grid per seed: the map slice's occupancy, its likelihood field and the field's coarse upper bound.
+struct Field {
+  int size = 0;  // cells per side; the seed sits at the centre of cell (half, half)
+  int half = 0;
+  double ox = 0, oy = 0;  // [m] map position of the grid's corner
+  std::vector<std::uint8_t> occ;
+  std::vector<float> mx, my;        // [m] mean of the map points of each occupied cell, from the corner (ox, oy)
+  std::vector<float> fine, coarse;  // row-major, index = y * size + x
+  std::size_t occupied = 0;
+};
+
+/// Offsets (dx, dy) and values exp(-d^2 / (2 sigma^2)) of the cells within 3 sigma.
+std::vector<std::tuple<int, int, float>> gaussian_kernel(double res, double sigma) {
+  const int k = static_cast<int>(std::ceil(3.0 * sigma / res));
+  std::vector<std::tuple<int, int, float>> kernel;
+  for (int dy = -k; dy <= k; ++dy)
+    for (int dx = -k; dx <= k; ++dx) {
+      const double d2 = (dx * dx + dy * dy) * res * res;
+      if (d2 > 9.0 * sigma * sigma) continue;
+      kernel.emplace_back(dx, dy, static_cast<float>(std::exp(-d2 / (2.0 * sigma * sigma))));
+    }
+  return kernel;
+}
+
+/// The likelihood field of an occupancy grid: the max of the kernel over the occupied cells near each cell.
+std::vector<float> likelihood_field(const std::vector<std::uint8_t>& occ, int size,
+                                    const std::vector<std::tuple<int, int, float>>& kernel) {
+  std::vector<float> f(occ.size(), 0.0f);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      if (!occ[static_cast<std::size_t>(y) * size + x]) continue;
+      for (const auto& [dx, dy, v] : kernel) {
+        const int xx = x + dx, yy = y + dy;
+        if (xx < 0 || yy < 0 || xx >= size || yy >= size) continue;
+        float& c = f[static_cast<std::size_t>(yy) * size + xx];
+        c = std::max(c, v);
+      }
+    }
+  return f;
+}
+
+}  // namespace
+
+struct ScanMatcher::Impl {
+  ScanMatchConfig cfg;
+  std::unordered_map<std::int64_t, std::vector<Eigen::Vector3f>> tiles;
+
+  /// The seed's slice of the map as a likelihood field centred on (cx, cy).
+  Field build_field(double cx, double cy, double cz, double z_lo, double z_hi) const {
+    const double res = cfg.resolution_m;
+    const int radius_cells = static_cast<int>(std::ceil(cfg.search_radius_m / res));
+    const int range_cells = static_cast<int>(std::ceil(cfg.max_range_m / res)) + 1;
+    Field f;
+    f.half = radius_cells + cfg.coarse_cells + range_cells + 1;
+    f.size = 2 * f.half + 1;
+    const std::size_t n = static_cast<std::size_t>(f.size) * f.size;
+    std::vector<std::uint8_t> occ(n, 0);
+    std::vector<float> sx(n, 0.0f), sy(n, 0.0f);
+    std::vector<std::uint32_t> cnt(n, 0);
+    const double ox = cx - (f.half + 0.5) * res, oy = cy - (f.half + 0.5) * res;
+    const double ex = ox + f.size * res, ey = oy + f.size * res;
+    const auto t0x = static_cast<std::int64_t>(std::floor(ox / kTile)),
+               t1x = static_cast<std::int64_t>(std::floor(ex / kTile));
+    const auto t0y = static_cast<std::int64_t>(std::floor(oy / kTile)),
+               t1y = static_cast<std::int64_t>(std::floor(ey / kTile));
+    for (std::int64_t tx = t0x; tx <= t1x; ++tx)
+      for (std::int64_t ty = t0y; ty <= t1y; ++ty) {
+        const auto it = tiles.find(tile_key(tx, ty));
+        if (it == tiles.end()) continue;
+        for (const auto& p : it->second) {
+          const double dz = p.z() - cz;
+          if (dz < z_lo || dz > z_hi) continue;
+          const int ix = static_cast<int>(std::floor((p.x() - ox) / res));
+          const int iy = static_cast<int>(std::floor((p.y() - oy) / res));
+          if (ix < 0 || iy < 0 || ix >= f.size || iy >= f.size) continue;
+          const std::size_t i = static_cast<std::size_t>(iy) * f.size + ix;
+          occ[i] = 1;
+          sx[i] += p.x() - ox;
+          sy[i] += p.y() - oy;
+          ++cnt[i];
+        }
+      }
+    for (std::size_t i = 0; i < n; ++i)
+      if (cnt[i]) {
+        sx[i] /= static_cast<float>(cnt[i]);
+        sy[i] /= static_cast<float>(cnt[i]);
+        ++f.occupied;
+      }
+    f.mx = std::move(sx);
+    f.my = std::move(sy);
+    f.fine = likelihood_field(occ, f.size, gaussian_kernel(res, cfg.sigma_m));
+    f.occ = std::move(occ);
+    f.ox = ox;
+    f.oy = oy;
+    // coarse(x, y) = max of fine over [x, x + c) x [y, y + c): an upper bound for every translation of a node.
+    const int c = cfg.coarse_cells;
+    std::vector<float> row(n, 0.0f);
+    for (int y = 0; y < f.size; ++y)
+      for (int x = 0; x < f.size; ++x) {
+        float m = 0.0f;
+        for (int a = 0; a < c && x + a < f.size; ++a)
+          m = std::max(m, f.fine[static_cast<std::size_t>(y) * f.size + x + a]);
+        row[static_cast<std::size_t>(y) * f.size + x] = m;
+      }
+    f.coarse.assign(n, 0.0f);
+    for (int y = 0; y < f.size; ++y)
+      for (int x = 0; x < f.size; ++x) {
+        float m = 0.0f;
+        for (int b = 0; b < c && y + b < f.size; ++b)
+          m = std::max(m, row[static_cast<std::size_t>(y + b) * f.size + x]);
+        f.coarse[static_cast<std::size_t>(y) * f.size + x] = m;
+      }
+    return f;
+  }
+};
+
+ScanMatcher::ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const ScanMatchConfig& cfg)
+    : impl_(std::make_unique<Impl>()) {
+  if (!(cfg.resolution_m > 0) || !(cfg.sigma_m > 0) || !(cfg.band_m > 0) || !(cfg.max_range_m > cfg.min_range_m) ||
+      !(cfg.search_radius_m >= 0) || !(cfg.yaw_step_deg > 0) || !(cfg.yaw_window_deg >= 0) || cfg.coarse_cells < 1 ||
+      cfg.max_points < 1)
+    throw UsageError(
+        "ScanMatchConfig: resolution_m, sigma_m, band_m, yaw_step_deg > 0; max_range_m > min_range_m; "
+        "search_radius_m, yaw_window_deg >= 0; coarse_cells, max_points >= 1 required");
+  impl_->cfg = cfg;
+  // The map's horizontal surfaces (floors, ceilings) are dropped: inside the slice they would look like walls
+  // everywhere (a sensor mounted low has the floor in its slice). On a grid of resolution_m voxels, a voxel is a
+  // horizontal surface when its column holds fewer than 3 consecutive occupied voxels around it and at least 7
+  // of its 8 horizontal neighbours (in its layer or the ones above and below) are occupied. Walls (tall runs)
+  // and the lines of a planar scanner's map (few neighbours) stay. One point per kept voxel (the first).
+  const double inv = 1.0 / cfg.resolution_m;
+  auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
+    return ((x & 0x1fffff) << 42) | ((y & 0x1fffff) << 21) | (z & 0x1fffff);
+  };
+  std::vector<std::pair<std::int64_t, std::size_t>> keys;
+  keys.reserve(map_points.size());
+  std::vector<std::array<std::int64_t, 3>> cell(map_points.size());
+  for (std::size_t i = 0; i < map_points.size(); ++i) {
+    const auto& p = map_points[i];
+    if (!p.allFinite()) continue;
+    cell[i] = {static_cast<std::int64_t>(std::floor(p.x() * inv)), static_cast<std::int64_t>(std::floor(p.y() * inv)),
+               static_cast<std::int64_t>(std::floor(p.z() * inv))};
+    keys.push_back({key(cell[i][0], cell[i][1], cell[i][2]), i});
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::int64_t> voxels;
+  voxels.reserve(keys.size());
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    if (i == 0 || keys[i].first != keys[i - 1].first) voxels.push_back(keys[i].first);
+  auto occupied = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+    return std::binary_search(voxels.begin(), voxels.end(), key(x, y, z));
+  };
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (i > 0 && keys[i].first == keys[i - 1].first) continue;
+    const auto [x, y, z] = cell[keys[i].second];
+    int run = 1;
+    for (std::int64_t d = 1; d < 3 && occupied(x, y, z + d); ++d) ++run;
+    for (std::int64_t d = 1; d < 3 && occupied(x, y, z - d); ++d) ++run;
+    if (run < 3) {
+      int around = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if ((dx || dy) &&
+              (occupied(x + dx, y + dy, z) || occupied(x + dx, y + dy, z + 1) || occupied(x + dx, y + dy, z - 1)))
+            ++around;
+      if (around >= 7) continue;
+    }
+    const auto& p = map_points[keys[i].second];
+    impl_
+        ->tiles[tile_key(static_cast<std::int64_t>(std::floor(p.x() / kTile)),
+                         static_cast<std::int64_t>(std::floor(p.y() / kTile)))]
+        .push_back(p);
+  }
+}
+ScanMatcher::~ScanMatcher() = default;
+ScanMatcher::ScanMatcher(ScanMatcher&&) noexcept = default;
+ScanMatcher& ScanMatcher::operator=(ScanMatcher&&) noexcept = default;
+
+const ScanMatchConfig& ScanMatcher::config() const { return impl_->cfg; }
+
+ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robot,
+                                   const std::vector<ScanMatchSeed>& seeds) const {
+  const ScanMatchConfig& cfg = impl_->cfg;
+  const double res = cfg.resolution_m;
+  ScanMatchResult r;
+
+  r.slice_z_lo_m = -cfg.band_m;
+  r.slice_z_hi_m = cfg.band_m;
+
+  // The query slice, one point (the cell mean) per occupied cell, in cell-key order.
+  std::vector<std::tuple<std::int64_t, std::int64_t, float, float>> cells;
+  cells.reserve(scan_robot.size());
+  for (const auto& p : scan_robot) {
+    if (!p.allFinite() || p.z() < r.slice_z_lo_m || p.z() > r.slice_z_hi_m) continue;
+    const double rh = std::hypot(p.x(), p.y());
+    if (rh < cfg.min_range_m || rh > cfg.max_range_m) continue;
+    cells.emplace_back(static_cast<std::int64_t>(std::floor(p.x() / res)),
+                       static_cast<std::int64_t>(std::floor(p.y() / res)), p.x(), p.y());
+  }
+  std::sort(cells.begin(), cells.end());
+  std::vector<Point2> pts;
+  for (std::size_t i = 0; i < cells.size();) {
+    std::size_t j = i;
+    double sx = 0, sy = 0;
+    while (j < cells.size() && std::get<0>(cells[j]) == std::get<0>(cells[i]) &&
+           std::get<1>(cells[j]) == std::get<1>(cells[i])) {
+      sx += std::get<2>(cells[j]);
+      sy += std::get<3>(cells[j]);
+      ++j;
+    }
+    pts.push_back({static_cast<float>(sx / (j - i)), static_cast<float>(sy / (j - i))});
+    i = j;
+  }
+  const std::vector<Point2> all_pts = pts;
+  if (pts.size() > cfg.max_points) {
+    std::vector<Point2> strided;
+    const double step = static_cast<double>(pts.size()) / static_cast<double>(cfg.max_points);
+    for (std::size_t i = 0; i < cfg.max_points; ++i) strided.push_back(pts[static_cast<std::size_t>(i * step)]);
+    pts = std::move(strided);
+  }
+  r.query_points = pts.size();
+  if (pts.size() < cfg.min_points) {
+    r.reason = "too few query points in the slice (" + std::to_string(pts.size()) + ", need " +
+               std::to_string(cfg.min_points) + ")";
+    return r;
+  }
+  r.attempted = true;
+
+  // The query's slice cells in the robot frame (all of them, not strided), indexed by cell: the returns the map
+  // predicts at a pose are scored by their distance to the nearest of these points.
+  const int kq = static_cast<int>(std::ceil(3.0 * cfg.sigma_m / res));
+  const int qh = static_cast<int>(std::ceil(cfg.max_range_m / res)) + kq + 1;
+  const int qs = 2 * qh + 1;
+  std::vector<std::int32_t> qindex(static_cast<std::size_t>(qs) * qs, -1);
+  for (std::size_t i = 0; i < all_pts.size(); ++i) {
+    const long ix = std::lround(all_pts[i].x / res) + qh, iy = std::lround(all_pts[i].y / res) + qh;
+    if (ix >= 0 && iy >= 0 && ix < qs && iy < qs)
+      qindex[static_cast<std::size_t>(iy) * qs + ix] = static_cast<std::int32_t>(i);
+  }
+  const double inv_2s2 = 1.0 / (2.0 * cfg.sigma_m * cfg.sigma_m), cut2 = 9.0 * cfg.sigma_m * cfg.sigma_m;
+  auto query_likelihood = [&](double x, double y) {  // robot frame [m]
+    const long cx = std::lround(x / res) + qh, cy = std::lround(y / res) + qh;
+    double best = cut2;
+    for (long yy = std::max(0L, cy - kq); yy <= std::min<long>(qs - 1, cy + kq); ++yy)
+      for (long xx = std::max(0L, cx - kq); xx <= std::min<long>(qs - 1, cx + kq); ++xx) {
+        const std::int32_t i = qindex[static_cast<std::size_t>(yy) * qs + xx];
+        if (i < 0) continue;
+        const double dx = all_pts[static_cast<std::size_t>(i)].x - x, dy = all_pts[static_cast<std::size_t>(i)].y - y;
+        best = std::min(best, dx * dx + dy * dy);
+      }
+    return best >= cut2 ? 0.0 : std::exp(-best * inv_2s2);
+  };
+  // Map -> query agreement at a pose: ray-cast the map slice from the pose over n_rays azimuths; each first hit
+  // (the return the map predicts, at the mean of its cell's map points) is scored against the query's points.
+  const int n_rays = 360;
+  auto map_score = [&](const Field& f, int tx, int ty, double yaw) {
+    const int px = f.half + tx, py = f.half + ty;
+    const double rx = (px + 0.5) * res, ry = (py + 0.5) * res;  // the robot, from the field's corner
+    const double cy = std::cos(yaw), sy = std::sin(yaw);
+    const double step = 0.5 * res;
+    double sum = 0.0;
+    int hits = 0;
+    for (int k = 0; k < n_rays; ++k) {
+      const double phi = yaw + 2.0 * kPi * k / n_rays;
+      const double dx = std::cos(phi), dy = std::sin(phi);
+      for (double d = cfg.min_range_m; d <= cfg.max_range_m; d += step) {
+        const long ix = px + std::lround(d * dx / res), iy = py + std::lround(d * dy / res);
+        if (ix < 0 || iy < 0 || ix >= f.size || iy >= f.size) break;
+        const std::size_t i = static_cast<std::size_t>(iy) * f.size + ix;
+        if (!f.occ[i]) continue;
+        const double hx = f.mx[i] - rx, hy = f.my[i] - ry;
+        sum += query_likelihood(cy * hx + sy * hy, -sy * hx + cy * hy);
+        ++hits;
+        break;
+      }
+    }
+    return hits ? sum / hits : 0.0;
+  };
+
+  const float inv_n = 1.0f / static_cast<float>(pts.size());
+  const int radius_cells = static_cast<int>(std::ceil(cfg.search_radius_m / res));
+  const int r2 = static_cast<int>(std::floor((cfg.search_radius_m / res) * (cfg.search_radius_m / res) + 1e-9));
+  const int c = cfg.coarse_cells;
+  const int n_side = static_cast<int>(std::floor(cfg.yaw_window_deg / cfg.yaw_step_deg + 1e-9));
+  const int headings = cfg.both_headings ? 2 : 1;
+
+  for (const ScanMatchSeed& seed : seeds) {
+    const Eigen::Vector3d t0 = seed.T_map_robot.translation();
+    const double yaw0 = yaw_of(seed.T_map_robot);
+    const Field f = impl_->build_field(t0.x(), t0.y(), t0.z(), r.slice_z_lo_m, r.slice_z_hi_m);
+    SeedMatch sm;
+    sm.map_cells = f.occupied;
+    const std::ptrdiff_t centre = static_cast<std::ptrdiff_t>(f.half) * f.size + f.half;
+    struct Best {
+      double scan = -1.0, map = 0.0, score = -1.0, yaw = 0.0;
+      int tx = 0, ty = 0;
+    } best_h[2];
+    if (f.occupied >= cfg.min_points) {
+      for (int h = 0; h < headings; ++h) {
+        // Offsets of the rotated points (in cells, as linear indices) for each yaw of this heading.
+        std::vector<double> yaws;
+        std::vector<std::vector<std::ptrdiff_t>> offsets;
+        for (int j = -n_side; j <= n_side; ++j) {
+          const double yaw = yaw0 + h * kPi + j * cfg.yaw_step_deg * kPi / 180.0;
+          const double cs = std::cos(yaw), sn = std::sin(yaw);
+          std::vector<std::ptrdiff_t> off;
+          off.reserve(pts.size());
+          for (const auto& p : pts) {
+            const auto dx = static_cast<std::ptrdiff_t>(std::lround((cs * p.x - sn * p.y) / res));
+            const auto dy = static_cast<std::ptrdiff_t>(std::lround((sn * p.x + cs * p.y) / res));
+            off.push_back(dy * f.size + dx);
+          }
+          yaws.push_back(yaw);
+          offsets.push_back(std::move(off));
+        }
+        // Coarse nodes: translations [tx, tx + c) x [ty, ty + c) with at least one inside the disc.
+        struct Node {
+          float bound;
+          int yaw, tx, ty;
+        };
+        std::vector<Node> nodes;
+        for (std::size_t yi = 0; yi < yaws.size(); ++yi)
+          for (int ty = -radius_cells; ty <= radius_cells; ty += c)
+            for (int tx = -radius_cells; tx <= radius_cells; tx += c) {
+              const int nx = std::clamp(0, tx, tx + c - 1), ny = std::clamp(0, ty, ty + c - 1);
+              if (nx * nx + ny * ny > r2) continue;
+              const float* base = f.coarse.data() + centre + static_cast<std::ptrdiff_t>(ty) * f.size + tx;
+              float s = 0.0f;
+              for (const std::ptrdiff_t o : offsets[yi]) s += base[o];
+              nodes.push_back({s * inv_n, static_cast<int>(yi), tx, ty});
+              ++r.poses_scored;
+            }
+        std::sort(nodes.begin(), nodes.end(), [](const Node& a, const Node& b) {
+          return std::tie(b.bound, a.yaw, a.ty, a.tx) < std::tie(a.bound, b.yaw, b.ty, b.tx);
+        });
+        Best& b = best_h[h];
+        for (const Node& nd : nodes) {
+          if (nd.bound <= b.scan) break;
+          for (int bb = 0; bb < c; ++bb)
+            for (int a = 0; a < c; ++a) {
+              const int tx = nd.tx + a, ty = nd.ty + bb;
+              if (tx > radius_cells || ty > radius_cells || tx * tx + ty * ty > r2) continue;
+              const float* base = f.fine.data() + centre + static_cast<std::ptrdiff_t>(ty) * f.size + tx;
+              float s = 0.0f;
+              for (const std::ptrdiff_t o : offsets[nd.yaw]) s += base[o];
+              ++r.poses_scored;
+              if (s * inv_n > b.scan) {
+                b.scan = s * inv_n;
+                b.yaw = yaws[nd.yaw];
+                b.tx = tx;
+                b.ty = ty;
+              }
+            }
+        }
+        if (b.scan >= 0) {
+          b.map = map_score(f, b.tx, b.ty, b.yaw);
+          b.score = cfg.use_map_score ? b.scan * b.map : b.scan;
+        }
+      }
+    }
+    const int w = headings == 2 && best_h[1].score > best_h[0].score ? 1 : 0;
+    const Best& b = best_h[w];
+    sm.score = std::max(0.0, b.score);
+    sm.scan_score = std::max(0.0, b.scan);
+    sm.map_score = b.map;
+    sm.second_heading_score = headings == 2 ? std::max(0.0, best_h[1 - w].score) : 0.0;
+    sm.flipped = w == 1;
+    Eigen::Isometry3d T = seed.T_map_robot;
+    if (b.scan >= 0) {
+      T.linear() = Eigen::AngleAxisd(b.yaw - yaw0, Eigen::Vector3d::UnitZ()).toRotationMatrix() * T.linear();
+      T.translation() = Eigen::Vector3d(t0.x() + b.tx * res, t0.y() + b.ty * res, t0.z());
+    }
+    sm.T_map_robot = T;
+    r.seeds.push_back(sm);
+  }
+  return r;
+}
+
+}  // namespace radiomap::reloc

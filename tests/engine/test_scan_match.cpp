@@ -1,0 +1,148 @@
+// The correlative scan matcher of the verification step against references: known poses of an exactly
+// ray-cast scene, the exhaustive search over the same grid, and the analytic share of the rays that a mapped
+// pillar the scan does not see intercepts.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "radiomap/error.hpp"
+#include "radiomap/reloc/scan_match.hpp"
+#include "synthetic.hpp"
+
+namespace radiomap {
+namespace {
+
+using namespace reloc;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+Eigen::Isometry3d pose(double x, double y, double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(x, y, 0);
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return T;
+}
+
+double yaw_of(const Eigen::Isometry3d& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
+double angle_diff(double a, double b) { return std::atan2(std::sin(a - b), std::cos(a - b)); }
+
+LidarModel model() {
+  LidarModel m = LidarModel::vlp16_hires();
+  m.azimuth_bins = 1800;
+  return m;
+}
+
+/// A map cloud of `scene` from scans on a grid of survey poses (as a store's map is made).
+std::vector<Eigen::Vector3f> survey(const test::Scene& scene) {
+  std::vector<Eigen::Vector3f> cloud;
+  const LidarModel m = model();
+  for (double x = -10; x <= 13; x += 2.0)
+    for (double y : {-3.0, 1.0, 6.5}) {
+      const Eigen::Isometry3f T = pose(x, y, 0.3 * x).cast<float>();
+      for (const auto& p : test::cast_scan(scene, m, x, y, 0.3 * x).points) cloud.push_back(T * p);
+    }
+  return cloud;
+}
+
+TEST(ScanMatcher, RecoversAKnownPoseFromAnOffsetSeed) {
+  const test::Scene scene;
+  const ScanMatcher matcher(survey(scene), ScanMatchConfig{});
+  for (const auto& [x, y, yaw] :
+       std::vector<std::tuple<double, double, double>>{{0.7, 0.4, 0.5}, {-5.3, 6.1, -2.2}, {9.6, 2.9, 1.4}}) {
+    const LidarScan scan = test::cast_scan(scene, model(), x, y, yaw, 0.1 * kDeg);
+    // Seed 1.3 m / 0.9 m off and 1.5 deg off in yaw.
+    const ScanMatchSeed seed{pose(x + 1.3, y - 0.9, yaw + 1.5 * kDeg)};
+    const ScanMatchResult r = matcher.match(scan.points, {seed});
+    ASSERT_TRUE(r.attempted) << r.reason;
+    ASSERT_EQ(r.seeds.size(), 1u);
+    const SeedMatch& m = r.seeds[0];
+    EXPECT_LT((m.T_map_robot.translation() - Eigen::Vector3d(x, y, 0)).norm(), 0.2) << x << " " << y;
+    EXPECT_LT(std::abs(angle_diff(yaw_of(m.T_map_robot), yaw)), 0.6 * kDeg);
+    EXPECT_FALSE(m.flipped);
+    EXPECT_GT(m.scan_score, 0.8);
+    EXPECT_GT(m.map_score, 0.8);
+    EXPECT_NEAR(m.score, m.scan_score * m.map_score, 1e-12);
+  }
+}
+
+TEST(ScanMatcher, BranchAndBoundFindsTheExhaustiveSearchsBest) {
+  const test::Scene scene;
+  const auto cloud = survey(scene);
+  ScanMatchConfig bnb;
+  bnb.both_headings = false;
+  ScanMatchConfig exhaustive = bnb;
+  exhaustive.coarse_cells = 1;  // the bound is then the score itself: every pose is scored
+  const ScanMatcher a(cloud, bnb), b(cloud, exhaustive);
+  const LidarScan scan = test::cast_scan(scene, model(), 2.2, 4.1, -0.8, 0.1 * kDeg);
+  const std::vector<ScanMatchSeed> seeds{{pose(4.0, 3.0, -0.8 + 2 * kDeg)}, {pose(-7.0, -2.0, 1.0)}};
+  const ScanMatchResult ra = a.match(scan.points, seeds), rb = b.match(scan.points, seeds);
+  ASSERT_TRUE(ra.attempted && rb.attempted);
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    EXPECT_NEAR(ra.seeds[i].scan_score, rb.seeds[i].scan_score, 1e-6) << "seed " << i;
+    EXPECT_LT((ra.seeds[i].T_map_robot.translation() - rb.seeds[i].T_map_robot.translation()).norm(), 1e-9);
+  }
+  // The exhaustive search scores every pose of the discs: (2 * 30 + 1)^2 * pi / 4 translations x 9 yaws each.
+  EXPECT_GT(rb.poses_scored, 2u * 2700u * 9u);
+  EXPECT_LT(ra.poses_scored * 4, rb.poses_scored);
+  // The wrong place scores well below the right one.
+  EXPECT_LT(ra.seeds[1].score, 0.7 * ra.seeds[0].score);
+}
+
+TEST(ScanMatcher, ResolvesTheOppositeHeading) {
+  const test::Scene scene;
+  const ScanMatcher matcher(survey(scene), ScanMatchConfig{});
+  const double x = -1.4, y = 3.3, yaw = 0.9;
+  const LidarScan scan = test::cast_scan(scene, model(), x, y, yaw, 0.1 * kDeg);
+  const ScanMatchResult r = matcher.match(scan.points, {{pose(x - 0.5, y + 0.5, yaw + kPi + 1.0 * kDeg)}});
+  ASSERT_TRUE(r.attempted) << r.reason;
+  const SeedMatch& m = r.seeds[0];
+  EXPECT_TRUE(m.flipped);
+  EXPECT_LT(std::abs(angle_diff(yaw_of(m.T_map_robot), yaw)), 0.6 * kDeg);
+  EXPECT_LT((m.T_map_robot.translation() - Eigen::Vector3d(x, y, 0)).norm(), 0.2);
+  EXPECT_LT(m.second_heading_score, m.score);
+}
+
+TEST(ScanMatcher, MapScoreDropsByTheShareOfRaysAMappedPillarTheScanMissesIntercepts) {
+  // The query is taken in the scene as it is; the map has one more pillar, of radius 1 m, 3 m ahead of the query.
+  const test::Scene scene;
+  test::Scene mapped = scene;
+  const double x = -4.0, y = 0.5, yaw = 0.0;
+  mapped.pillars.push_back({x + 3.0, y, 1.0});
+  const LidarScan scan = test::cast_scan(scene, model(), x, y, yaw, 0.1 * kDeg);
+  ScanMatchConfig cfg;
+  cfg.search_radius_m = 0.0;  // score the true pose only
+  cfg.yaw_window_deg = 0.0;
+  cfg.both_headings = false;
+  const ScanMatchResult same = ScanMatcher(survey(scene), cfg).match(scan.points, {{pose(x, y, yaw)}});
+  const ScanMatchResult extra = ScanMatcher(survey(mapped), cfg).match(scan.points, {{pose(x, y, yaw)}});
+  ASSERT_TRUE(same.attempted && extra.attempted);
+  const double subtended = 2.0 * std::asin(1.0 / 3.0) / (2.0 * kPi);  // share of the azimuths it hides: 10.8 %
+  EXPECT_GT(same.seeds[0].map_score, 0.9);
+  EXPECT_NEAR(extra.seeds[0].map_score / same.seeds[0].map_score, 1.0 - subtended, 0.03);
+}
+
+TEST(ScanMatcher, SaysWhyWhenTheSliceHasTooFewPoints) {
+  const test::Scene scene;
+  const ScanMatcher matcher(survey(scene), ScanMatchConfig{});
+  std::vector<Eigen::Vector3f> high;  // everything above the slice
+  for (int i = 0; i < 100; ++i) high.emplace_back(3.0f + 0.1f * i, 0.0f, 2.0f);
+  const ScanMatchResult r = matcher.match(high, {{pose(0, 0, 0)}});
+  EXPECT_FALSE(r.attempted);
+  EXPECT_NE(r.reason.find("too few query points"), std::string::npos) << r.reason;
+  EXPECT_TRUE(r.seeds.empty());
+}
+
+TEST(ScanMatcher, RejectsAnInvalidConfig) {
+  ScanMatchConfig cfg;
+  cfg.resolution_m = 0.0;
+  EXPECT_THROW(ScanMatcher({}, cfg), UsageError);
+  cfg = ScanMatchConfig{};
+  cfg.max_range_m = cfg.min_range_m;
+  EXPECT_THROW(ScanMatcher({}, cfg), UsageError);
+  cfg = ScanMatchConfig{};
+  cfg.coarse_cells = 0;
+  EXPECT_THROW(ScanMatcher({}, cfg), UsageError);
+}
+
+}  // namespace
+}  // namespace radiomap
