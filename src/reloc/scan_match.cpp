@@ -159,40 +159,44 @@ ScanMatcher::ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const S
   // of its 8 horizontal neighbours (in its layer or the ones above and below) are occupied. Walls (tall runs)
   // and the lines of a planar scanner's map (few neighbours) stay. One point per kept voxel (the first).
   const double inv = 1.0 / cfg.resolution_m;
+  constexpr std::int64_t kOff = std::int64_t{1} << 20;  // keys of cells within +-2^20 cells sort by (x, y, z)
   auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
-    return ((x & 0x1fffff) << 42) | ((y & 0x1fffff) << 21) | (z & 0x1fffff);
+    return ((x + kOff) << 42) | ((y + kOff) << 21) | (z + kOff);
   };
-  std::vector<std::pair<std::int64_t, std::size_t>> keys;
+  auto cell_of = [&](const Eigen::Vector3f& p) {
+    return std::array<std::int64_t, 3>{static_cast<std::int64_t>(std::floor(p.x() * inv)),
+                                       static_cast<std::int64_t>(std::floor(p.y() * inv)),
+                                       static_cast<std::int64_t>(std::floor(p.z() * inv))};
+  };
+  std::vector<std::pair<std::int64_t, std::uint32_t>> keys;  // (voxel key, first point index)
   keys.reserve(map_points.size());
-  std::vector<std::array<std::int64_t, 3>> cell(map_points.size());
   for (std::size_t i = 0; i < map_points.size(); ++i) {
-    const auto& p = map_points[i];
-    if (!p.allFinite()) continue;
-    cell[i] = {static_cast<std::int64_t>(std::floor(p.x() * inv)), static_cast<std::int64_t>(std::floor(p.y() * inv)),
-               static_cast<std::int64_t>(std::floor(p.z() * inv))};
-    keys.push_back({key(cell[i][0], cell[i][1], cell[i][2]), i});
+    if (!map_points[i].allFinite()) continue;
+    const auto c = cell_of(map_points[i]);
+    keys.push_back({key(c[0], c[1], c[2]), static_cast<std::uint32_t>(i)});
   }
   std::sort(keys.begin(), keys.end());
-  std::vector<std::int64_t> voxels;
-  voxels.reserve(keys.size());
-  for (std::size_t i = 0; i < keys.size(); ++i)
-    if (i == 0 || keys[i].first != keys[i - 1].first) voxels.push_back(keys[i].first);
-  auto occupied = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-    return std::binary_search(voxels.begin(), voxels.end(), key(x, y, z));
+  keys.erase(std::unique(keys.begin(), keys.end(), [](const auto& a, const auto& b) { return a.first == b.first; }),
+             keys.end());
+  auto occupied = [&](std::int64_t k) {
+    const auto it =
+        std::lower_bound(keys.begin(), keys.end(), k, [](const auto& e, std::int64_t v) { return e.first < v; });
+    return it != keys.end() && it->first == k;
   };
   for (std::size_t i = 0; i < keys.size(); ++i) {
-    if (i > 0 && keys[i].first == keys[i - 1].first) continue;
-    const auto [x, y, z] = cell[keys[i].second];
+    const std::int64_t k = keys[i].first;
+    // The column's run through this voxel: keys of one column are consecutive, ordered by z.
     int run = 1;
-    for (std::int64_t d = 1; d < 3 && occupied(x, y, z + d); ++d) ++run;
-    for (std::int64_t d = 1; d < 3 && occupied(x, y, z - d); ++d) ++run;
+    for (std::size_t j = i; j > 0 && run < 3 && keys[j - 1].first == keys[j].first - 1; --j) ++run;
+    for (std::size_t j = i; j + 1 < keys.size() && run < 3 && keys[j + 1].first == keys[j].first + 1; ++j) ++run;
     if (run < 3) {
       int around = 0;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          if ((dx || dy) &&
-              (occupied(x + dx, y + dy, z) || occupied(x + dx, y + dy, z + 1) || occupied(x + dx, y + dy, z - 1)))
-            ++around;
+      for (std::int64_t dy = -1; dy <= 1; ++dy)
+        for (std::int64_t dx = -1; dx <= 1; ++dx) {
+          if (!dx && !dy) continue;
+          const std::int64_t n = k + (dx << 42) + (dy << 21);
+          if (occupied(n) || occupied(n + 1) || occupied(n - 1)) ++around;
+        }
       if (around >= 7) continue;
     }
     const auto& p = map_points[keys[i].second];
