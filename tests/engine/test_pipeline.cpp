@@ -131,6 +131,19 @@ TEST(Relocalizer, VerificationMovesTheCandidateToTheQueryBetweenKeyframes) {
   }
 }
 
+TEST(Relocalizer, SaysWhyItDoesNotVerifyWithoutAMapCloud) {
+  World w;
+  w.map.map_cloud.clear();  // a Wi-Fi + descriptors store without a point cloud layer
+  RelocConfig cfg;
+  cfg.run_registration = false;
+  const Relocalizer engine(w.map, cfg);
+  const QueryResult r = engine.query(test::cast_scan(w.scene, w.model, 1.25, 2.6, -0.4), radio(1.25, 2.6));
+  ASSERT_TRUE(r.has_pose);
+  EXPECT_FALSE(r.verification.attempted);
+  EXPECT_EQ(r.verification.reason, "the map has no cloud");
+  EXPECT_EQ(r.selection.candidates.front().verify_score, -1.0);
+}
+
 TEST(Relocalizer, DoesNotVerifyWithANoisyScan) {
   const World w;
   RelocConfig cfg;

@@ -121,6 +121,28 @@ TEST(ScanMatcher, MapScoreDropsByTheShareOfRaysAMappedPillarTheScanMissesInterce
   EXPECT_NEAR(extra.seeds[0].map_score / same.seeds[0].map_score, 1.0 - subtended, 0.03);
 }
 
+TEST(ScanMatcher, WorksForASingleRingScanner) {
+  // A planar 180-deg scanner (the Intel data's kind): map and query are one ring at the sensor's height, so the
+  // floor filter must keep the map's lines and the whole scan is the slice.
+  const test::Scene scene;
+  const LidarModel planar = LidarModel::planar(180, 180, 80);
+  std::vector<Eigen::Vector3f> cloud;
+  for (double x = -10; x <= 13; x += 1.0)
+    for (double y : {-3.0, 1.0, 6.5})
+      for (double yaw : {0.3 * x, 0.3 * x + kPi}) {
+        const Eigen::Isometry3f T = pose(x, y, yaw).cast<float>();
+        for (const auto& p : test::cast_scan(scene, planar, x, y, yaw).points) cloud.push_back(T * p);
+      }
+  const ScanMatcher matcher(cloud, ScanMatchConfig{});
+  const double x = 3.7, y = -1.1, yaw = 2.3;
+  const LidarScan scan = test::cast_scan(scene, planar, x, y, yaw, 0.3 * kDeg);
+  const ScanMatchResult r = matcher.match(scan.points, {{pose(x - 1.1, y + 0.8, yaw - 1.5 * kDeg)}});
+  ASSERT_TRUE(r.attempted) << r.reason;
+  EXPECT_GT(r.seeds[0].map_cells, 100u);
+  EXPECT_LT((r.seeds[0].T_map_robot.translation() - Eigen::Vector3d(x, y, 0)).norm(), 0.2);
+  EXPECT_LT(std::abs(angle_diff(yaw_of(r.seeds[0].T_map_robot), yaw)), 0.6 * kDeg);
+}
+
 TEST(ScanMatcher, SaysWhyWhenTheSliceHasTooFewPoints) {
   const test::Scene scene;
   const ScanMatcher matcher(survey(scene), ScanMatchConfig{});
