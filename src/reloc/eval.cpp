@@ -2,6 +2,7 @@
 #include "radiomap/reloc/eval.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -247,7 +248,10 @@ EvalResult evaluate_queries(const Relocalizer& engine, const std::vector<EvalInp
     // One draw per query, in order, whatever the fraction: the degraded set is a prefix-stable function of seed.
     const double u = static_cast<double>(rng() >> 11) / 9007199254740992.0;
     q.degraded = cfg.noise_fraction > 0 && sigma > 0 && u < cfg.noise_fraction;
+    // Projected once: the query, the "no noise test" re-run and the degradation all use this image.
+    const auto t_proj = std::chrono::steady_clock::now();
     RangeImage img = engine.extractor().project(in.scan);
+    const double proj_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_proj).count();
     if (q.degraded) {
       for (float& v : img.range) {
         if (v < 0.0f) continue;
@@ -256,7 +260,9 @@ EvalResult evaluate_queries(const Relocalizer& engine, const std::vector<EvalInp
       }
       q.result = engine.query(img, range_image_points(img, model), in.wifi);
     } else {
-      q.result = engine.query(in.scan, in.wifi);
+      q.result = engine.query(img, in.scan.points, in.wifi);  // = query(scan, wifi), the projection timed above
+      q.result.time_ms.descriptor += proj_ms;
+      q.result.time_ms.total += proj_ms;
     }
     const bool weak = engine.config().use_weak_test && q.result.weak.weak;
     const bool noisy = engine.config().use_noise_test && q.result.noise.noisy;

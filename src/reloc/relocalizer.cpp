@@ -59,8 +59,7 @@ struct Relocalizer::Impl {
   /// The verification step: scan-matches the query around each of the first verify_k candidates of `sel`, then
   /// orders those by score (ties: selection order), moves each to its matched position and drops one that lands
   /// within two field cells of a better one. The other candidates keep their order behind them.
-  VerificationResult verify(SelectionResult& sel, const Descriptor& query, const std::vector<Eigen::Vector3f>& pts,
-                            bool noisy) const {
+  VerificationResult verify(SelectionResult& sel, const Descriptor& query, const RangeImage& image, bool noisy) const {
     VerificationResult v;
     if (!cfg.run_verification) {
       v.reason = "verification disabled";
@@ -95,11 +94,9 @@ struct Relocalizer::Impl {
       seeds.push_back(s);
       entries.push_back(e);
     }
-    const ScanMatchResult m = matcher->match(pts, seeds);
+    const ScanMatchResult m = matcher->match(vertical_surface_points(image, map.lidar_model), seeds);
     v.query_points = m.query_points;
     v.poses_scored = m.poses_scored;
-    v.slice_z_lo_m = m.slice_z_lo_m;
-    v.slice_z_hi_m = m.slice_z_hi_m;
     if (!m.attempted) {
       v.reason = m.reason;
       return v;
@@ -197,7 +194,7 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
 
   // Verification of the first candidates by scan matching against the map.
   t0 = Clock::now();
-  r.verification = m.verify(r.selection, r.descriptor, vertical_surface_points(image, m.map.lidar_model), noisy);
+  r.verification = m.verify(r.selection, r.descriptor, image, noisy);
   r.time_ms.verification = ms_since(t0);
 
   // (D) yaw prior from w, GICP around the best candidate (from its verified pose when there is one).
@@ -230,7 +227,7 @@ SelectionResult Relocalizer::reselect(const QueryResult& r, bool lidar_noisy, bo
 SelectionResult Relocalizer::reselect(const QueryResult& r, const RangeImage& image, bool lidar_noisy,
                                       bool wifi_weak) const {
   SelectionResult s = impl_->select(r, lidar_noisy, wifi_weak);
-  impl_->verify(s, r.descriptor, vertical_surface_points(image, impl_->map.lidar_model), lidar_noisy);
+  impl_->verify(s, r.descriptor, image, lidar_noisy);
   return s;
 }
 
@@ -352,8 +349,7 @@ nlohmann::json query_json(const QueryResult& r, const QueryTruth* gt) {
   json ver = {{"attempted", r.verification.attempted},
               {"reason", r.verification.reason},
               {"query_points", r.verification.query_points},
-              {"poses_scored", r.verification.poses_scored},
-              {"slice_z_m", json::array({r.verification.slice_z_lo_m, r.verification.slice_z_hi_m})}};
+              {"poses_scored", r.verification.poses_scored}};
   json ve = json::array();
   for (const auto& e : r.verification.entries) {
     const SeedMatch& sm = e.match;

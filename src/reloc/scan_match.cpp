@@ -76,7 +76,7 @@ struct ScanMatcher::Impl {
   std::unordered_map<std::int64_t, std::vector<Eigen::Vector3f>> tiles;
 
   /// The seed's slice of the map as a likelihood field centred on (cx, cy).
-  Field build_field(double cx, double cy, double cz, double z_lo, double z_hi) const {
+  Field build_field(double cx, double cy, double cz) const {
     const double res = cfg.resolution_m;
     const int radius_cells = static_cast<int>(std::ceil(cfg.search_radius_m / res));
     const int range_cells = static_cast<int>(std::ceil(cfg.max_range_m / res)) + 1;
@@ -98,8 +98,7 @@ struct ScanMatcher::Impl {
         const auto it = tiles.find(tile_key(tx, ty));
         if (it == tiles.end()) continue;
         for (const auto& p : it->second) {
-          const double dz = p.z() - cz;
-          if (dz < z_lo || dz > z_hi) continue;
+          if (std::abs(p.z() - cz) > cfg.band_m) continue;
           const int ix = static_cast<int>(std::floor((p.x() - ox) / res));
           const int iy = static_cast<int>(std::floor((p.y() - oy) / res));
           if (ix < 0 || iy < 0 || ix >= f.size || iy >= f.size) continue;
@@ -218,14 +217,11 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
   const double res = cfg.resolution_m;
   ScanMatchResult r;
 
-  r.slice_z_lo_m = -cfg.band_m;
-  r.slice_z_hi_m = cfg.band_m;
-
   // The query slice, one point (the cell mean) per occupied cell, in cell-key order.
   std::vector<std::tuple<std::int64_t, std::int64_t, float, float>> cells;
   cells.reserve(scan_robot.size());
   for (const auto& p : scan_robot) {
-    if (!p.allFinite() || p.z() < r.slice_z_lo_m || p.z() > r.slice_z_hi_m) continue;
+    if (!p.allFinite() || std::abs(p.z()) > cfg.band_m) continue;
     const double rh = std::hypot(p.x(), p.y());
     if (rh < cfg.min_range_m || rh > cfg.max_range_m) continue;
     cells.emplace_back(static_cast<std::int64_t>(std::floor(p.x() / res)),
@@ -321,7 +317,7 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
   for (const ScanMatchSeed& seed : seeds) {
     const Eigen::Vector3d t0 = seed.T_map_robot.translation();
     const double yaw0 = yaw_of(seed.T_map_robot);
-    const Field f = impl_->build_field(t0.x(), t0.y(), t0.z(), r.slice_z_lo_m, r.slice_z_hi_m);
+    const Field f = impl_->build_field(t0.x(), t0.y(), t0.z());
     SeedMatch sm;
     sm.map_cells = f.occupied;
     const std::ptrdiff_t centre = static_cast<std::ptrdiff_t>(f.half) * f.size + f.half;

@@ -80,7 +80,6 @@ struct VerificationResult {
   bool attempted = false;  ///< false: disabled, the LiDAR is noisy, no candidate, or too few points (reason)
   std::string reason;      ///< why not attempted; "" when attempted
   std::size_t query_points = 0, poses_scored = 0;
-  double slice_z_lo_m = 0.0, slice_z_hi_m = 0.0;  ///< [m] the height slice used (robot frame)
   struct Entry {
     std::size_t selection_rank = 0;                           ///< 0-based rank of this candidate in the selection's K_f
     std::size_t anchor_keyframe = 0;                          ///< the keyframe whose w gave the heading prior

@@ -9,11 +9,14 @@
 /// of a window around a candidate, uses where each door, pilaster and junction is relative to the robot.
 ///
 /// The contract:
-/// - The slice: z in [-band_m, band_m] in the robot frame (z up; a level robot assumed), raised above a floor or
-///   lowered below a ceiling that lies inside it (a z-histogram peak of the points within 6 m: a 5 cm bin with
-///   at least 5 times the mean count and 30 points; the slice then stops 0.15 m short of it).
-/// - The query points in the slice with a horizontal range in [min_range_m, max_range_m] are projected to the
-///   plane and downsampled to one point (the mean) per resolution_m cell.
+/// - The map's horizontal surfaces are dropped when the matcher is built (on a grid of resolution_m voxels: a
+///   voxel whose column holds fewer than 3 consecutive occupied voxels through it and at least 7 of whose 8
+///   horizontal neighbours, in its layer or the ones above and below, are occupied), so that a floor or ceiling
+///   inside the slice does not look like a wall everywhere. The query's are the caller's to drop (the
+///   Relocalizer passes vertical_surface_points() of the range image).
+/// - The slice: |z| <= band_m in the robot frame (z up; a level robot assumed). The query points in it with a
+///   horizontal range in [min_range_m, max_range_m] are projected to the plane and downsampled to one point
+///   (the mean) per resolution_m cell.
 /// - Per seed, a likelihood field is built from the map points with z - z_seed in the slice within the search
 ///   window plus max_range_m: L(cell) = exp(-d^2 / (2 sigma^2)), d = distance from the cell centre to the nearest
 ///   occupied cell centre (d <= 3 sigma, else 0).
@@ -74,9 +77,8 @@ struct SeedMatch {
 struct ScanMatchResult {
   bool attempted = false;  ///< false: too few query points (reason says so); seeds is then empty
   std::string reason;
-  std::size_t query_points = 0;                   ///< after slicing, downsampling and striding
-  double slice_z_lo_m = 0.0, slice_z_hi_m = 0.0;  ///< [m] the slice used, robot frame (= seed's frame for the map)
-  std::vector<SeedMatch> seeds;                   ///< aligned with the seeds given
+  std::size_t query_points = 0;  ///< after slicing, downsampling and striding
+  std::vector<SeedMatch> seeds;  ///< aligned with the seeds given
   std::size_t poses_scored = 0;  ///< coarse bounds + fine poses evaluated (the branch and bound's work)
 };
 
