@@ -46,10 +46,13 @@ void register_eval(CLI::App& app, Registry& reg) {
                 "Skip the scan-matching verification of the first candidates (the paper's selection alone)");
   sub->add_flag("--no-map-score", o->no_map_score,
                 "Verification: rank by the scan score alone (how well the map explains the scan), not x the map score");
-  sub->add_option("--verify-k", o->cfg.reloc.verify_k, "Candidates of the selection verified by scan matching")
+  sub->add_option("--verify-k", o->cfg.reloc.verify_k,
+                  "Candidates of the selection verified by scan matching (>= 1; --no-verification for none)")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   sub->add_option("--verify-radius", o->cfg.reloc.verification.search_radius_m,
                   "Scan matching searches this far around each verified candidate [m]")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_flag("--no-noise-test", o->no_noise_test, "Never discard the LiDAR candidates");
   sub->add_flag("--no-weak-test", o->no_weak_test, "Never discard the Wi-Fi candidates");

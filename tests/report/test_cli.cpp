@@ -143,6 +143,20 @@ TEST(CheckCli, ExitsOneNamingTheThresholdJustAboveAndZeroJustBelow) {
   EXPECT_EQ(rc, 0);
 }
 
+TEST(EvalCli, RefusesABadVerificationOptionNamingItAndWritesNothing) {
+  const fs::path& f = fixture();
+  for (const std::string bad : {"--verify-radius -1", "--verify-k 0"}) {
+    const fs::path out = f / "eval_bad";
+    const std::string err = (f / "eval_bad.stderr").string();
+    const int rc = sh(kExe + " -q eval " + (f / "map.store").string() + " --queries " + (f / "survey/run1").string() +
+                      " " + bad + " --out " + out.string() + " > /dev/null 2> " + err);
+    EXPECT_EQ(rc, 2) << bad;
+    const std::string msg = slurp(err);
+    EXPECT_NE(msg.find(bad.substr(0, bad.find(' '))), std::string::npos) << msg;
+    EXPECT_FALSE(fs::exists(out)) << bad;
+  }
+}
+
 TEST(CheckCli, JUnitOfTheRealEvaluationValidatesWithTheRightCounts) {
   const fs::path& f = fixture();
   const json eval = json::parse(slurp(f / "check/eval/eval.json"));
