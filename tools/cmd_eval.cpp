@@ -47,12 +47,12 @@ void register_eval(CLI::App& app, Registry& reg) {
   sub->add_flag("--no-map-score", o->no_map_score,
                 "Verification: rank by the scan score alone (how well the map explains the scan), not x the map score");
   sub->add_option("--verify-k", o->cfg.reloc.verify_k,
-                  "Candidates of the selection verified by scan matching (>= 1; --no-verification for none)")
-      ->check(CLI::PositiveNumber)
+                  "Candidates of the selection verified by scan matching (--no-verification for none)")
+      ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   sub->add_option("--verify-radius", o->cfg.reloc.verification.search_radius_m,
                   "Scan matching searches this far around each verified candidate [m]")
-      ->check(CLI::NonNegativeNumber)
+      ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
   sub->add_flag("--no-noise-test", o->no_noise_test, "Never discard the LiDAR candidates");
   sub->add_flag("--no-weak-test", o->no_weak_test, "Never discard the Wi-Fi candidates");
