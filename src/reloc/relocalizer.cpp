@@ -6,6 +6,7 @@
 
 #include "json_detail.hpp"
 #include "radiomap/error.hpp"
+#include "radiomap/interpolate.hpp"
 #include "radiomap/reloc/extractors.hpp"
 
 namespace radiomap::reloc {
@@ -394,10 +395,7 @@ nlohmann::json query_json(const QueryResult& r, const QueryTruth* gt) {
   return j;
 }
 
-double yaw_deg(const Eigen::Isometry3d& T) {
-  const Eigen::Vector3d x = T.linear().col(0);
-  return std::atan2(x.y(), x.x()) * 180.0 / 3.14159265358979323846;
-}
+double yaw_deg(const Eigen::Isometry3d& T) { return yaw_of(T) * 180.0 / 3.14159265358979323846; }
 
 double yaw_error_deg(const Eigen::Isometry3d& T_gt, const Eigen::Isometry3d& T_est) {
   double d = yaw_deg(T_est) - yaw_deg(T_gt);

@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "radiomap/error.hpp"
+#include "radiomap/interpolate.hpp"
 
 namespace radiomap::reloc {
 namespace {
@@ -17,11 +18,6 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kTile = 8.0;  // [m] side of the horizontal tiles the map is bucketed in
 
 std::int64_t tile_key(std::int64_t tx, std::int64_t ty) { return (tx << 32) ^ (ty & 0xffffffffLL); }
-
-double yaw_of(const Eigen::Isometry3d& T) {
-  const Eigen::Vector3d x = T.linear().col(0);
-  return std::atan2(x.y(), x.x());
-}
 
 /// A point of the query slice in the plane.
 struct Point2 {
@@ -32,9 +28,8 @@ struct Point2 {
 struct Field {
   int size = 0;  // cells per side; the seed sits at the centre of cell (half, half)
   int half = 0;
-  double ox = 0, oy = 0;  // [m] map position of the grid's corner
   std::vector<std::uint8_t> occ;
-  std::vector<float> mx, my;        // [m] mean of the map points of each occupied cell, from the corner (ox, oy)
+  std::vector<float> mx, my;        // [m] mean of the map points of each occupied cell, from the grid's corner
   std::vector<float> fine, coarse;  // row-major, index = y * size + x
   std::size_t occupied = 0;
 };
@@ -103,7 +98,6 @@ struct ScanMatcher::Impl {
           const int iy = static_cast<int>(std::floor((p.y() - oy) / res));
           if (ix < 0 || iy < 0 || ix >= f.size || iy >= f.size) continue;
           const std::size_t i = static_cast<std::size_t>(iy) * f.size + ix;
-          occ[i] = 1;
           sx[i] += p.x() - ox;
           sy[i] += p.y() - oy;
           ++cnt[i];
@@ -111,6 +105,7 @@ struct ScanMatcher::Impl {
       }
     for (std::size_t i = 0; i < n; ++i)
       if (cnt[i]) {
+        occ[i] = 1;
         sx[i] /= static_cast<float>(cnt[i]);
         sy[i] /= static_cast<float>(cnt[i]);
         ++f.occupied;
@@ -119,8 +114,6 @@ struct ScanMatcher::Impl {
     f.my = std::move(sy);
     f.fine = likelihood_field(occ, f.size, gaussian_kernel(res, cfg.sigma_m));
     f.occ = std::move(occ);
-    f.ox = ox;
-    f.oy = oy;
     // coarse(x, y) = max of fine over [x, x + c) x [y, y + c): an upper bound for every translation of a node.
     const int c = cfg.coarse_cells;
     std::vector<float> row(n, 0.0f);
