@@ -19,6 +19,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RadiomapWarnings)
+include(RadiomapSharedData)   # RADIOMAP_SHARED_DIR: the public test data
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -31,9 +32,26 @@ find_package(octomap REQUIRED)
 
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/radiomap/version.hpp @ONLY)
 
-add_subdirectory(src)
+# The libraries, floor by floor (docs/architecture.md). A library links and includes only libraries on lower
+# floors; tests/architecture checks it on every test run.
+#   0 core                        types, errors, LiDAR model, PCL-free readers and writers
+#   1 descriptors, cloud_io, sim  range image + descriptor extractors; PCD/PLY through PCL; the survey simulator
+#   2 reloc, maps                 the relocalization engine (store-free); the map store and its authoring pipeline
+#   3 eval                        the evaluation protocol, the store binding, eval.json (writer and reader)
+#   4 check                       the thresholds of `radiomap check`
+#   5 render                      everything that draws (the only VTK / OSMesa user)
+#   6 report                      the survey report (HTML + PDF) and the check's image artifacts
+#   7 tools                       the `radiomap` command (and the examples, benchmarks, tests)
+add_subdirectory(src/core)
+add_subdirectory(src/descriptors)
+add_subdirectory(src/cloud_io)
+add_subdirectory(src/sim)
+add_subdirectory(src/reloc)
 add_subdirectory(maps)
+add_subdirectory(src/eval)
+add_subdirectory(src/check)
 add_subdirectory(render)
+add_subdirectory(render/report)
 add_subdirectory(tools)
 
 if(RADIOMAP_BUILD_EXAMPLES)

@@ -30,7 +30,7 @@ bench: build
 format:
 	@find src maps render tools tests examples benchmarks \( -name '*.cpp' -o -name '*.hpp' \) | xargs clang-format -i
 
-format-check:
+format-check: deps
 	@find src maps render tools tests examples benchmarks \( -name '*.cpp' -o -name '*.hpp' \) | xargs clang-format --dry-run --Werror
 
 clean:

@@ -1,6 +1,19 @@
-# radiomap_maps: the map store and the authoring pipeline (build, append, verify, export).
-# Its sources are listed in maps/*.cmake by the authoring issue.
-file(GLOB _radiomap_maps_parts ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
-foreach(part IN LISTS _radiomap_maps_parts)
-  include(${part})
-endforeach()
+# radiomap_maps (floor 2): the map store (read side store.hpp, write side build.hpp), verify, info and export.
+# PCL only through radiomap_cloud_io, OctoMap privately: its public headers include neither.
+add_library(radiomap_maps
+  src/sha256.cpp
+  src/layers.cpp
+  src/config.cpp
+  src/voxel.cpp
+  src/store.cpp
+  src/build.cpp
+  src/verify.cpp
+  src/export.cpp
+)
+add_library(radiomap::maps ALIAS radiomap_maps)
+target_include_directories(radiomap_maps PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_include_directories(radiomap_maps SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(radiomap_maps
+  PUBLIC radiomap::core radiomap::cloud_io radiomap::descriptors
+  PRIVATE nlohmann_json::nlohmann_json OpenSSL::Crypto ${OCTOMAP_LIBRARIES})
+radiomap_set_warnings(radiomap_maps)

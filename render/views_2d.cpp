@@ -6,11 +6,8 @@
 
 #include "canvas.hpp"
 #include "radiomap/error.hpp"
-#include "radiomap/io/kitti_bin.hpp"
-#include "radiomap/render/views.hpp"
-#ifdef RADIOMAP_RENDER_HAS_CLOUD_IO
 #include "radiomap/io/cloud.hpp"
-#endif
+#include "radiomap/render/views.hpp"
 
 namespace radiomap::render {
 namespace {
@@ -295,14 +292,7 @@ std::vector<Eigen::Vector3f> load_query_scan(const QueryDoc& q, const std::strin
     if (fs::exists(beside)) p = beside;
   }
   if (!fs::exists(p)) throw InputError(source, 0, "scan_file", "'" + q.scan_file + "' not found");
-  LidarScan scan;
-#ifdef RADIOMAP_RENDER_HAS_CLOUD_IO
-  scan = io::read_scan(p.string());
-#else
-  if (p.extension() != ".bin") throw InputError(source, 0, "scan_file", "only KITTI .bin scans can be read here");
-  scan = io::read_kitti_bin(p.string());
-#endif
-  return scan.points;
+  return io::read_scan(p.string()).points;
 }
 
 }  // namespace

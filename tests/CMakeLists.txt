@@ -1,27 +1,6 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# The public test data (shared/data/...): -DRADIOMAP_SHARED_DIR=..., else $ENV{RADIOMAP_SHARED_DIR}, else the first of
-# ../shared (beside the checkout) and shared/ (inside it) that holds data/. Tests that need it skip, saying so, when
-# it is absent.
-if(NOT RADIOMAP_SHARED_DIR)
-  set(_radiomap_shared "")
-  foreach(_cand IN ITEMS "$ENV{RADIOMAP_SHARED_DIR}" "${PROJECT_SOURCE_DIR}/../shared" "${PROJECT_SOURCE_DIR}/shared")
-    if(_cand AND EXISTS "${_cand}/data" AND NOT _radiomap_shared)
-      get_filename_component(_radiomap_shared "${_cand}" ABSOLUTE)
-    endif()
-  endforeach()
-  if(NOT _radiomap_shared)
-    set(_radiomap_shared "${PROJECT_SOURCE_DIR}/../shared")
-  endif()
-  set(RADIOMAP_SHARED_DIR "${_radiomap_shared}" CACHE PATH "shared/ folder with the public test data")
-endif()
-if(EXISTS "${RADIOMAP_SHARED_DIR}/data")
-  message(STATUS "radiomap: real test data in ${RADIOMAP_SHARED_DIR}/data")
-else()
-  message(STATUS "radiomap: no real test data at ${RADIOMAP_SHARED_DIR}/data: the real-data tests will skip")
-endif()
-
 # radiomap_add_test(<name> SOURCES <files...> [LIBS <targets...>] [RENDER] [CLI] [LABELS <labels...>])
 # One GoogleTest executable; every TEST becomes a CTest test. RENDER links the off-screen renderer. CLI: the tests
 # run the `radiomap` command (RADIOMAP_EXE), so they are built after it; the others do not wait for it.
@@ -45,20 +24,26 @@ function(radiomap_add_test name)
     PROPERTIES ENVIRONMENT "DISPLAY=" LABELS "${T_LABELS}")
 endfunction()
 
-file(GLOB _radiomap_test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(dir IN LISTS _radiomap_test_dirs)
-  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+# The JUnit schema check and the architecture check need Debian's python3 (with python3-lxml for the former; see
+# scripts/debian-packages.txt).
+find_program(RADIOMAP_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT RADIOMAP_PYTHON3)
+  find_program(RADIOMAP_PYTHON3 python3 REQUIRED)
+endif()
+
+# One folder per floor of libraries (docs/architecture.md), bottom up.
+add_subdirectory(core)
+add_subdirectory(sim)
+add_subdirectory(engine)
+add_subdirectory(maps)
+add_subdirectory(render)
+add_subdirectory(views)
+add_subdirectory(report)
+add_subdirectory(architecture)
 
 # Formatting (.clang-format) is part of the suite: the same check as `make format-check`; `make format` mends it.
-find_program(RADIOMAP_CLANG_FORMAT clang-format)
-if(RADIOMAP_CLANG_FORMAT)
-  add_test(NAME format_check
-    COMMAND sh -c "find src maps render tools tests examples benchmarks \\( -name '*.cpp' -o -name '*.hpp' \\) | sort | xargs '${RADIOMAP_CLANG_FORMAT}' --dry-run --Werror"
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(format_check PROPERTIES LABELS core)
-else()
-  message(STATUS "radiomap: clang-format not found: no format_check test")
-endif()
+find_program(RADIOMAP_CLANG_FORMAT clang-format REQUIRED)
+add_test(NAME format_check
+  COMMAND sh -c "find src maps render tools tests examples benchmarks \\( -name '*.cpp' -o -name '*.hpp' \\) | sort | xargs '${RADIOMAP_CLANG_FORMAT}' --dry-run --Werror"
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(format_check PROPERTIES LABELS core)

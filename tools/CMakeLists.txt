@@ -1,4 +1,4 @@
-# The `radiomap` command: argument parsing only; every subcommand calls the libraries.
+# The `radiomap` command (floor 7): argument parsing only; every subcommand calls the libraries.
 add_executable(radiomap
   main.cpp
   cmd_doctor.cpp
@@ -13,12 +13,9 @@ add_executable(radiomap
   cmd_report.cpp
   cmd_check.cpp
 )
-target_link_libraries(radiomap PRIVATE radiomap::core CLI11::CLI11 nlohmann_json::nlohmann_json)
-foreach(lib radiomap_sim radiomap_maps radiomap_reloc radiomap_check radiomap_report)
-  if(TARGET ${lib})
-    target_link_libraries(radiomap PRIVATE ${lib})
-  endif()
-endforeach()
+target_link_libraries(radiomap PRIVATE
+  radiomap::core radiomap::cloud_io radiomap::sim radiomap::maps radiomap::reloc radiomap::eval radiomap::check
+  radiomap::report CLI11::CLI11 nlohmann_json::nlohmann_json)
 radiomap_enable_rendering(radiomap)
 radiomap_set_warnings(radiomap)
 install(TARGETS radiomap RUNTIME DESTINATION bin)

@@ -7,18 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "exit_codes.hpp"
 #include "radiomap/progress.hpp"
 
 namespace radiomap::cli {
-
-/// Exit codes of the `radiomap` command (README "Exit codes").
-enum ExitCode : int {
-  kOk = 0,           ///< success
-  kCheckFailed = 1,  ///< the command ran, and a check it was asked to make failed (verify, check)
-  kUsage = 2,        ///< bad command line
-  kBadInput = 3,     ///< bad input file or I/O error; nothing partial was written
-  kInternal = 4,     ///< a bug: an unexpected exception
-};
 
 struct Registry {
   struct Entry {

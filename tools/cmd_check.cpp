@@ -11,12 +11,10 @@
 #include "radiomap/error.hpp"
 #include "radiomap/io/text.hpp"
 
-#if defined(RADIOMAP_REPORT_HAS_STORE) && __has_include("radiomap/reloc/eval.hpp")
-#define RADIOMAP_CHECK_AVAILABLE 1
+#include "radiomap/eval/eval.hpp"
+#include "radiomap/eval/eval_json.hpp"
 #include "radiomap/maps/store.hpp"
-#include "radiomap/reloc/eval.hpp"
 #include "radiomap/report/report.hpp"
-#endif
 
 namespace radiomap::cli {
 
@@ -31,9 +29,7 @@ void register_check(CLI::App& app, Registry& reg) {
     std::string store, queries, thresholds, out, eval, scorer = "sorensen";
     int worst = 3;
     bool no_registration = false, no_artifacts = false;
-#ifdef RADIOMAP_CHECK_AVAILABLE
-    reloc::EvalConfig cfg;
-#endif
+    eval::EvalConfig cfg;
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("STORE", o->store, "Map store directory")->required();
@@ -43,7 +39,6 @@ void register_check(CLI::App& app, Registry& reg) {
   sub->add_option("--eval", o->eval, "Check this eval.json instead of running the evaluation");
   sub->add_option("--worst", o->worst, "Overlays for this many of the worst passing queries")->capture_default_str();
   sub->add_flag("--no-artifacts", o->no_artifacts, "Do not render overlay images");
-#ifdef RADIOMAP_CHECK_AVAILABLE
   sub->add_option("--stride", o->cfg.query_stride, "Every n-th Wi-Fi scan is a query")->capture_default_str();
   sub->add_option("--radius", o->cfg.correct_radius_m, "A candidate is correct within this distance [m]")
       ->capture_default_str();
@@ -53,26 +48,21 @@ void register_check(CLI::App& app, Registry& reg) {
   sub->add_option("--seed", o->cfg.seed, "Seed of the degradation")->capture_default_str();
   sub->add_option("--scorer", o->scorer, "Wi-Fi scorer: paper, wknn, sorensen, gaussian")->capture_default_str();
   sub->add_flag("--no-registration", o->no_registration, "Skip GICP (no registration error is measured)");
-#endif
   reg.add(sub, [o, &reg]() -> int {
     // Thresholds first: a bad file fails before any work.
     const check::Thresholds thr = check::load_thresholds(o->thresholds);
-#ifndef RADIOMAP_CHECK_AVAILABLE
-    (void)reg;
-    throw UsageError("radiomap check needs the store, the engine and the renderer, which this build lacks");
-#else
     if (o->eval.empty() && o->queries.empty()) throw UsageError("check: give --queries DIR (or --eval eval.json)");
     const auto progress = stderr_progress(reg);
     const maps::Store store = maps::Store::open(o->store);
     std::string eval_text, eval_source;
-    reloc::EvalResult evaluated;
+    eval::EvalResult evaluated;
     const bool ran = o->eval.empty();
     if (ran) {
-      reloc::EvalConfig cfg = o->cfg;
+      eval::EvalConfig cfg = o->cfg;
       cfg.reloc.wifi.scorer = o->scorer;
       cfg.reloc.run_registration = !o->no_registration;
-      evaluated = reloc::evaluate(store, o->queries, cfg, progress);
-      eval_text = reloc::eval_to_json(evaluated);
+      evaluated = eval::evaluate(store, o->queries, cfg, progress);
+      eval_text = eval::eval_to_json(evaluated);
       eval_source = "eval.json (evaluation of " + o->queries + ")";
     } else {
       eval_text = io::read_file(o->eval);
@@ -86,7 +76,7 @@ void register_check(CLI::App& app, Registry& reg) {
     const std::filesystem::path dir(staged.path());
     std::filesystem::create_directories(dir / "eval");
     if (ran)
-      reloc::write_eval_outputs(evaluated, (dir / "eval").string());
+      eval::write_eval_outputs(evaluated, (dir / "eval").string());
     else
       check::write_file_atomic((dir / "eval" / "eval.json").string(), eval_text);
     check::write_file_atomic((dir / "junit.xml").string(), check::to_junit_xml(res));
@@ -104,7 +94,6 @@ void register_check(CLI::App& app, Registry& reg) {
     std::fflush(stdout);
     for (const auto& line : check::failure_lines(res)) say("check failed: " + line);
     return res.passed ? kOk : kCheckFailed;
-#endif
   });
 }
 

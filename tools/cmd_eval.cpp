@@ -3,8 +3,8 @@
 #include <memory>
 
 #include "cli.hpp"
+#include "radiomap/eval/eval.hpp"
 #include "radiomap/maps/store.hpp"
-#include "radiomap/reloc/eval.hpp"
 
 namespace radiomap::cli {
 
@@ -14,7 +14,7 @@ void register_eval(CLI::App& app, Registry& reg) {
                                  "per-rank errors for LiDAR, Wi-Fi and fused (Table I), registration error, times.");
   struct Opts {
     std::string store, queries, out, scorer = "sorensen";
-    reloc::EvalConfig cfg;
+    eval::EvalConfig cfg;
     bool no_registration = false, no_noise_test = false, no_weak_test = false, no_verification = false,
          no_map_score = false;
   };
@@ -57,7 +57,7 @@ void register_eval(CLI::App& app, Registry& reg) {
   sub->add_flag("--no-noise-test", o->no_noise_test, "Never discard the LiDAR candidates");
   sub->add_flag("--no-weak-test", o->no_weak_test, "Never discard the Wi-Fi candidates");
   reg.add(sub, [o, &reg]() {
-    reloc::EvalConfig cfg = o->cfg;
+    eval::EvalConfig cfg = o->cfg;
     cfg.reloc.wifi.scorer = o->scorer;
     cfg.reloc.run_registration = !o->no_registration;
     cfg.reloc.run_verification = !o->no_verification;
@@ -65,9 +65,9 @@ void register_eval(CLI::App& app, Registry& reg) {
     cfg.reloc.use_noise_test = !o->no_noise_test;
     cfg.reloc.use_weak_test = !o->no_weak_test;
     const maps::Store store = maps::Store::open(o->store);
-    const reloc::EvalResult r = reloc::evaluate(store, o->queries, cfg, stderr_progress(reg));
-    if (!o->out.empty()) reloc::write_eval_outputs(r, o->out);
-    std::printf("%s", reloc::eval_table_markdown(r).c_str());
+    const eval::EvalResult r = eval::evaluate(store, o->queries, cfg, stderr_progress(reg));
+    if (!o->out.empty()) eval::write_eval_outputs(r, o->out);
+    std::printf("%s", eval::eval_table_markdown(r).c_str());
     return kOk;
   });
 }

@@ -5,10 +5,11 @@
 
 #include "cli.hpp"
 #include "radiomap/error.hpp"
+#include "radiomap/eval/eval_json.hpp"
+#include "radiomap/eval/store_binding.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/esp32_log.hpp"
 #include "radiomap/maps/store.hpp"
-#include "radiomap/reloc/eval.hpp"
 #include "radiomap/reloc/relocalizer.hpp"
 
 namespace radiomap::cli {
@@ -49,10 +50,10 @@ void register_query(CLI::App& app, Registry& reg) {
     cfg.run_verification = !o->no_verification;
     cfg.use_noise_test = !o->no_noise_test;
     cfg.use_weak_test = !o->no_weak_test;
-    const reloc::Relocalizer engine(reloc::map_data_from_store(store), cfg);
+    const reloc::Relocalizer engine(eval::map_data_from_store(store), cfg);
     const reloc::QueryResult r = engine.query(scan, scans[o->wifi_index]);
     if (o->json) {
-      std::printf("%s\n", reloc::query_to_json(r).c_str());
+      std::printf("%s\n", eval::query_to_json(r).c_str());
       return kOk;
     }
     if (!r.has_pose) {

@@ -5,10 +5,8 @@
 #include "cli.hpp"
 #include "radiomap/error.hpp"
 
-#ifdef RADIOMAP_REPORT_HAS_STORE
 #include "radiomap/maps/store.hpp"
 #include "radiomap/report/report.hpp"
-#endif
 
 namespace radiomap::cli {
 
@@ -28,10 +26,6 @@ void register_report(CLI::App& app, Registry& reg) {
   sub->add_option("--eval", o->eval, "eval.json of `radiomap eval --out` or `radiomap check` (OUT/eval/eval.json)");
   sub->add_option("--title", o->title, "Report title");
   reg.add(sub, [o, &reg]() -> int {
-#ifndef RADIOMAP_REPORT_HAS_STORE
-    (void)reg;
-    throw UsageError("radiomap report needs the store and the renderer, which this build lacks");
-#else
     const maps::Store store = maps::Store::open(o->store);
     report::ReportConfig cfg;
     if (!o->title.empty()) cfg.title = o->title;
@@ -40,7 +34,6 @@ void register_report(CLI::App& app, Registry& reg) {
     std::printf("report: %s\n        %s (%d pages, %zu figures)\n", r.html_path.c_str(), r.pdf_path.c_str(),
                 r.pdf_pages, r.figures);
     return kOk;
-#endif
   });
 }
 

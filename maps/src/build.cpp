@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "layers.hpp"
+#include "radiomap/descriptor.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/interpolate.hpp"
 #include "radiomap/io/cloud.hpp"
@@ -31,10 +32,6 @@
 #include "radiomap/maps/voxel.hpp"
 #include "radiomap/version.hpp"
 #include "sha256.hpp"
-
-#ifdef RADIOMAP_HAVE_DESCRIPTORS
-#include "radiomap/descriptor.hpp"
-#endif
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -517,7 +514,6 @@ BuildResult build_store(const BuildRequest& req) {
 
   // Descriptor extractor (same name and parameters as the store's when appending).
   std::string extractor_name, extractor_params;
-#ifdef RADIOMAP_HAVE_DESCRIPTORS
   std::unique_ptr<DescriptorExtractor> extractor;
   if (model && inputs.has_lidar) {
     std::string name = cfg.descriptors.extractor, params = cfg.descriptors.params_json;
@@ -529,7 +525,6 @@ BuildResult build_store(const BuildRequest& req) {
     extractor_name = extractor->name();
     extractor_params = extractor->params_json();
   }
-#endif
   if (previous && !previous->extractor_name().empty() && extractor_name.empty()) {
     extractor_name = previous->extractor_name();
     extractor_params = previous->extractor_params_json();
@@ -603,12 +598,10 @@ BuildResult build_store(const BuildRequest& req) {
         ScopedTimer t{clock, "keyframe_clouds"};
         io::write_pcd_binary((tmp.path / kf.cloud_file).string(), scan);
       }
-#ifdef RADIOMAP_HAVE_DESCRIPTORS
       if (extractor) {
         ScopedTimer t{clock, "descriptors"};
         descriptors.push_back(extractor->extract(scan));
       }
-#endif
       {
         ScopedTimer t{clock, "octomap_insert"};
         octomap::Pointcloud pc;

@@ -1,6 +1,4 @@
 radiomap_add_test(test_engine_descriptors SOURCES test_descriptors.cpp test_onnx.cpp LIBS radiomap::descriptors LABELS engine)
 radiomap_add_test(test_engine_stages SOURCES test_stages.cpp test_registration.cpp test_scan_match.cpp LIBS radiomap::reloc LABELS engine)
-if(TARGET radiomap_maps)
-  radiomap_add_test(test_engine_pipeline SOURCES test_pipeline.cpp LIBS radiomap::reloc nlohmann_json::nlohmann_json
-                    LABELS engine)
-endif()
+radiomap_add_test(test_engine_pipeline SOURCES test_pipeline.cpp LIBS radiomap::reloc radiomap::eval nlohmann_json::nlohmann_json
+                  LABELS engine)

@@ -9,7 +9,8 @@
 #include <random>
 
 #include "radiomap/error.hpp"
-#include "radiomap/reloc/eval.hpp"
+#include "radiomap/eval/eval.hpp"
+#include "radiomap/eval/eval_json.hpp"
 #include "radiomap/reloc/relocalizer.hpp"
 #include "synthetic.hpp"
 
@@ -17,6 +18,7 @@ namespace radiomap {
 namespace {
 
 using namespace reloc;
+using namespace eval;
 constexpr double kPi = 3.14159265358979323846;
 
 Eigen::Isometry3d pose(double x, double y, double yaw) {

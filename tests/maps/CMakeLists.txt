@@ -1,7 +1,4 @@
-# Tests of issue 4 (map authoring and the store). Fast: small synthetic surveys, two real data sets.
+# Tests of the map authoring and the store. Fast: small synthetic surveys, two real data sets.
 radiomap_add_test(test_maps_readers SOURCES test_readers.cpp LIBS radiomap::maps LABELS maps)
 radiomap_add_test(test_maps_store SOURCES test_store.cpp LIBS radiomap::maps nlohmann_json::nlohmann_json ${OCTOMAP_LIBRARIES} CLI LABELS maps)
 target_include_directories(test_maps_store SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
-if(TARGET radiomap_descriptors)
-  target_compile_definitions(test_maps_store PRIVATE RADIOMAP_HAVE_DESCRIPTORS=1)
-endif()

@@ -18,6 +18,7 @@
 
 #include <octomap/OcTree.h>
 #include "fixture.hpp"
+#include "radiomap/descriptor.hpp"
 #include "radiomap/error.hpp"
 
 #include "radiomap/interpolate.hpp"
@@ -30,9 +31,6 @@
 #include "radiomap/maps/export.hpp"
 #include "radiomap/maps/store.hpp"
 #include "radiomap/maps/verify.hpp"
-#ifdef RADIOMAP_HAVE_DESCRIPTORS
-#include "radiomap/descriptor.hpp"
-#endif
 
 namespace fs = std::filesystem;
 using namespace radiomap;
@@ -185,7 +183,6 @@ TEST(Store, LayersRoundTripAgainstReferences) {
                             std::abs(p.z() - 2.0f) < 0.11f || (p.y() > 1.09f && p.y() < 1.71f);
     EXPECT_TRUE(on_surface) << p.transpose();
   }
-#ifdef RADIOMAP_HAVE_DESCRIPTORS
   // Descriptors == make_extractor(name, model, params) on the keyframe clouds (the engine's own extractor).
   ASSERT_EQ(store.descriptors().size(), store.keyframes().size());
   EXPECT_EQ(store.extractor_name(), "fourier");
@@ -195,7 +192,6 @@ TEST(Store, LayersRoundTripAgainstReferences) {
     EXPECT_EQ(d.q, store.descriptors()[k].q);
     EXPECT_EQ(d.w, store.descriptors()[k].w);
   }
-#endif
 }
 
 TEST(Store, OctoMapRayCastsFreeSpace) {

@@ -100,7 +100,7 @@ ReportResult make_report(const maps::Store& store, const std::string& eval_path,
                          const ReportConfig& cfg = {}, const ProgressFn& progress = {});
 
 /// Renders the report's figures of `store` (and of `eval`, may be nullptr) into `image_dir` through the
-/// renderer. Defined only when the renderer's views are built (render/report.cmake).
+/// renderer.
 ReportFigures render_report_figures(const maps::Store& store, const nlohmann::json* eval, const std::string& eval_path,
                                     const std::string& image_dir, const ProgressFn& progress);
 
@@ -115,7 +115,6 @@ namespace radiomap::report {
 /// The image artifacts of `radiomap check`: one overlay per query in `result.artifact_queries`
 /// (`query_NNNN_fail.png` / `query_NNNN_worst.png`, with the renderer's sidecar) and the trajectory correctness
 /// figure (`trajectory.png`), written into `dir` (an existing folder). Returns the PNG paths in order.
-/// Defined only when the renderer's views are built (RADIOMAP_REPORT_HAS_STORE).
 std::vector<std::string> render_check_artifacts(const maps::Store& store, const std::string& eval_json_text,
                                                 const check::CheckResult& result, const std::string& dir,
                                                 const ProgressFn& progress = {});

@@ -1,0 +1,275 @@
+// The evaluation protocol of method.md (Table I): queries with ground truth against a store.
+#include "radiomap/eval/eval.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <sstream>
+
+#include "radiomap/error.hpp"
+#include "radiomap/eval/eval_json.hpp"
+#include "radiomap/eval/store_binding.hpp"
+#include "radiomap/interpolate.hpp"
+#include "radiomap/io/atomic_file.hpp"
+#include "radiomap/maps/store.hpp"
+
+namespace fs = std::filesystem;
+
+namespace radiomap::eval {
+namespace {
+
+/// Standard normal from two uniforms (Box-Muller): fixed algorithm, identical on every standard library.
+double normal(std::mt19937_64& rng) {
+  const double u1 = (static_cast<double>(rng() >> 11) + 0.5) / 9007199254740992.0;
+  const double u2 = (static_cast<double>(rng() >> 11) + 0.5) / 9007199254740992.0;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// The candidate positions of one mode for one query, in rank order.
+std::vector<Eigen::Vector3d> positions(const EvalQuery& q, const std::string& mode) {
+  std::vector<Eigen::Vector3d> p;
+  if (mode == "lidar")
+    for (const auto& c : q.result.lidar) p.push_back(c.position_map);
+  else if (mode == "wifi")
+    for (const auto& c : q.result.wifi) p.push_back(c.position_map);
+  else if (mode == "fused")
+    for (const auto& c : q.result.selection.candidates) p.push_back(c.position_map);
+  else if (mode == "fused_selection_only")
+    for (const auto& c : q.selection_only.candidates) p.push_back(c.position_map);
+  else
+    for (const auto& c : q.without_noise_test.candidates) p.push_back(c.position_map);
+  return p;
+}
+
+ModeStats mode_stats(const std::vector<EvalQuery>& queries, const std::string& mode, int max_rank, double radius) {
+  ModeStats s;
+  const std::size_t R = static_cast<std::size_t>(max_rank);
+  s.recall_at.assign(R, 0.0);
+  std::vector<std::vector<double>> err(R);
+  for (const auto& q : queries) {
+    const auto p = positions(q, mode);
+    const Eigen::Vector3d gt = q.T_map_robot_gt.translation();
+    std::size_t first_correct = R;
+    for (std::size_t i = 0; i < p.size() && i < R; ++i) {
+      const double e = (p[i] - gt).norm();
+      err[i].push_back(e);
+      if (e <= radius && first_correct == R) first_correct = i;
+    }
+    for (std::size_t n = first_correct; n < R; ++n) s.recall_at[n] += 1.0;
+  }
+  const double nq = static_cast<double>(std::max<std::size_t>(1, queries.size()));
+  for (auto& v : s.recall_at) v /= nq;
+  for (std::size_t i = 0; i < R; ++i) {
+    ModeStats::RankError re;
+    re.rank = static_cast<int>(i + 1);
+    re.count = err[i].size();
+    if (!err[i].empty()) {
+      double sum = 0, sq = 0;
+      re.min = 1e300;
+      re.max = 0;
+      for (double e : err[i]) {
+        sum += e;
+        re.min = std::min(re.min, e);
+        re.max = std::max(re.max, e);
+      }
+      re.mean = sum / static_cast<double>(err[i].size());
+      for (double e : err[i]) sq += (e - re.mean) * (e - re.mean);
+      re.std = std::sqrt(sq / static_cast<double>(err[i].size()));
+    }
+    s.rank_error.push_back(re);
+  }
+  s.top1_recall = s.recall_at.empty() ? 0.0 : s.recall_at[0];
+  if (!s.rank_error.empty()) {
+    s.mean_error_m = s.rank_error[0].mean;
+    s.std_error_m = s.rank_error[0].std;
+    s.median_error_m = median_of(err[0]);
+  }
+  return s;
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+}  // namespace
+
+double yaw_deg(const Eigen::Isometry3d& T) { return yaw_of(T) * 180.0 / 3.14159265358979323846; }
+
+double yaw_error_deg(const Eigen::Isometry3d& T_gt, const Eigen::Isometry3d& T_est) {
+  double d = yaw_deg(T_est) - yaw_deg(T_gt);
+  while (d > 180.0) d -= 360.0;
+  while (d < -180.0) d += 360.0;
+  return std::abs(d);
+}
+
+void summarize(EvalResult& r) {
+  const EvalConfig& cfg = r.config;
+  r.num_queries = r.queries.size();
+  r.modes.clear();
+  for (const char* m : {"lidar", "wifi", "fused", "fused_no_noise_test", "fused_selection_only"})
+    r.modes[m] = mode_stats(r.queries, m, cfg.max_rank, cfg.correct_radius_m);
+  std::vector<double> te, ye, tt, sd, sl, sw, ss, sv, sr;
+  std::size_t with_pose = 0, converged = 0;
+  for (const auto& q : r.queries) {
+    tt.push_back(q.result.time_ms.total);
+    sd.push_back(q.result.time_ms.descriptor);
+    sl.push_back(q.result.time_ms.lidar_search);
+    sw.push_back(q.result.time_ms.wifi_search);
+    ss.push_back(q.result.time_ms.selection);
+    sv.push_back(q.result.time_ms.verification);
+    sr.push_back(q.result.time_ms.registration);
+    if (!q.result.has_pose) continue;
+    ++with_pose;
+    converged += q.result.registration.converged;
+    te.push_back((q.result.registration.T_map_robot.translation() - q.T_map_robot_gt.translation()).norm());
+    ye.push_back(yaw_error_deg(q.T_map_robot_gt, q.result.registration.T_map_robot));
+  }
+  auto stat = [](const std::vector<double>& v) {
+    EvalResult::Stat s;
+    if (v.empty()) return s;
+    double sum = 0;
+    for (double x : v) {
+      sum += x;
+      s.max = std::max(s.max, x);
+    }
+    s.mean = sum / static_cast<double>(v.size());
+    s.median = median_of(v);
+    return s;
+  };
+  r.translation_error_m = stat(te);
+  r.yaw_error_deg = stat(ye);
+  r.converged_fraction = with_pose ? static_cast<double>(converged) / static_cast<double>(with_pose) : 0.0;
+  r.timing_median_ms = median_of(tt);
+  r.timing_max_ms = tt.empty() ? 0.0 : *std::max_element(tt.begin(), tt.end());
+  r.stage_median_ms.descriptor = median_of(sd);
+  r.stage_median_ms.lidar_search = median_of(sl);
+  r.stage_median_ms.wifi_search = median_of(sw);
+  r.stage_median_ms.selection = median_of(ss);
+  r.stage_median_ms.verification = median_of(sv);
+  r.stage_median_ms.registration = median_of(sr);
+  r.stage_median_ms.total = r.timing_median_ms;
+}
+
+EvalResult evaluate_queries(const reloc::Relocalizer& engine, const std::vector<EvalInput>& inputs,
+                            const EvalConfig& cfg, const ProgressFn& progress) {
+  if (cfg.max_rank < 1) throw UsageError("EvalConfig::max_rank must be >= 1");
+  if (cfg.noise_fraction < 0 || cfg.noise_fraction > 1)
+    throw UsageError("EvalConfig::noise_fraction must be in [0, 1]");
+  if (cfg.lidar_noise_var < 0) throw UsageError("EvalConfig::lidar_noise_var must be >= 0");
+  EvalResult r;
+  r.config = cfg;
+  std::mt19937_64 rng(cfg.seed);
+  const LidarModel& model = engine.map().lidar_model;
+  const double max_r = model.max_range_m, min_r = model.min_range_m;
+  const double sigma = std::sqrt(cfg.lidar_noise_var);
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const EvalInput& in = inputs[i];
+    EvalQuery q;
+    q.index = in.index;
+    q.stamp = in.stamp;
+    q.scan_file = in.scan_file;
+    q.T_map_robot_gt = in.T_map_robot_gt;
+    // One draw per query, in order, whatever the fraction: the degraded set is a prefix-stable function of seed.
+    const double u = static_cast<double>(rng() >> 11) / 9007199254740992.0;
+    q.degraded = cfg.noise_fraction > 0 && sigma > 0 && u < cfg.noise_fraction;
+    // Projected once: the query, the "no noise test" re-run and the degradation all use this image.
+    const auto t_proj = std::chrono::steady_clock::now();
+    RangeImage img = engine.extractor().project(in.scan);
+    const double proj_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_proj).count();
+    if (q.degraded) {
+      for (float& v : img.range) {
+        if (v < 0.0f) continue;
+        const double n = v / max_r + sigma * normal(rng);
+        v = static_cast<float>(std::clamp(n, min_r / max_r, 1.0) * max_r);
+      }
+      q.result = engine.query(img, reloc::range_image_points(img, model), in.wifi);
+    } else {
+      q.result = engine.query(img, in.scan.points, in.wifi);  // = query(scan, wifi), the projection timed above
+      q.result.time_ms.descriptor += proj_ms;
+      q.result.time_ms.total += proj_ms;
+    }
+    const bool weak = engine.config().use_weak_test && q.result.weak.weak;
+    const bool noisy = engine.config().use_noise_test && q.result.noise.noisy;
+    q.without_noise_test = engine.reselect(q.result, img, false, weak);
+    q.selection_only = engine.reselect(q.result, noisy, weak);
+    r.queries.push_back(std::move(q));
+    report_progress(progress, "eval", i + 1, inputs.size());
+  }
+  summarize(r);
+  return r;
+}
+
+EvalResult evaluate(const maps::Store& store, const std::string& queries_dir, const EvalConfig& cfg,
+                    const ProgressFn& progress) {
+  EvalConfig c = cfg;
+  c.reloc.report_k = std::max<std::size_t>(c.reloc.report_k, static_cast<std::size_t>(std::max(1, cfg.max_rank)));
+  const std::vector<EvalInput> inputs = load_queries(queries_dir, cfg.query_stride);
+  const reloc::Relocalizer engine(map_data_from_store(store, c.extractor, c.extractor_params), c.reloc);
+  EvalResult r = evaluate_queries(engine, inputs, c, progress);
+  r.store = store.dir();
+  r.queries_dir = queries_dir;
+  return r;
+}
+
+std::string eval_table_markdown(const EvalResult& r) {
+  std::ostringstream o;
+  o << "| | top-1 recall | mean error | std error | median error | recall@5 | recall@10 |\n";
+  o << "|---|---|---|---|---|---|---|\n";
+  const std::pair<const char*, const char*> rows[] = {{"lidar", "LiDAR-based"},
+                                                      {"wifi", "Wi-Fi-based"},
+                                                      {"fused", "LiDAR + Wi-Fi"},
+                                                      {"fused_no_noise_test", "LiDAR + Wi-Fi, no noise test"},
+                                                      {"fused_selection_only", "LiDAR + Wi-Fi, selection only"}};
+  for (const auto& [key, label] : rows) {
+    const auto it = r.modes.find(key);
+    if (it == r.modes.end()) continue;
+    const ModeStats& s = it->second;
+    auto rec = [&](std::size_t n) { return n <= s.recall_at.size() ? fmt("%.1f %%", 100 * s.recall_at[n - 1]) : "-"; };
+    o << "| " << label << " | " << fmt("%.1f %%", 100 * s.top1_recall) << " | " << fmt("%.2f m", s.mean_error_m)
+      << " | " << fmt("%.2f m", s.std_error_m) << " | " << fmt("%.2f m", s.median_error_m) << " | " << rec(5) << " | "
+      << rec(10) << " |\n";
+  }
+  o << "\n" << r.num_queries << " queries, correct within " << fmt("%.1f", r.config.correct_radius_m) << " m";
+  if (r.config.noise_fraction > 0)
+    o << ", noise variance " << fmt("%g", r.config.lidar_noise_var) << " on "
+      << fmt("%.0f", 100 * r.config.noise_fraction) << " % of the scans";
+  o << ". Registration: translation error median " << fmt("%.3f", r.translation_error_m.median)
+    << " m, yaw error median " << fmt("%.2f", r.yaw_error_deg.median) << " deg, converged "
+    << fmt("%.1f", 100 * r.converged_fraction) << " %. Query time median " << fmt("%.1f", r.timing_median_ms)
+    << " ms.\n";
+  return o.str();
+}
+
+void write_eval_outputs(const EvalResult& r, const std::string& out_dir) {
+  const fs::path dir(out_dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw IoError("cannot create " + out_dir + ": " + ec.message());
+  std::ostringstream csv;
+  csv << "mode,rank,recall_at,mean_error_m,std_error_m,min_error_m,max_error_m,count\n";
+  for (const auto& [name, s] : r.modes)
+    for (std::size_t i = 0; i < s.rank_error.size(); ++i) {
+      const auto& e = s.rank_error[i];
+      csv << name << ',' << e.rank << ',' << fmt("%.6f", s.recall_at[i]) << ',' << fmt("%.6f", e.mean) << ','
+          << fmt("%.6f", e.std) << ',' << fmt("%.6f", e.min) << ',' << fmt("%.6f", e.max) << ',' << e.count << '\n';
+    }
+  // All three are rendered first, then published; a failure leaves no partial file under the final names.
+  const std::string js = eval_to_json(r), md = eval_table_markdown(r);
+  io::write_file_atomic((dir / "eval.csv").string(), csv.str());
+  io::write_file_atomic((dir / "table.md").string(), md);
+  io::write_file_atomic((dir / "eval.json").string(), js);
+}
+
+}  // namespace radiomap::eval

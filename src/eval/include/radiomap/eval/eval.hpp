@@ -1,0 +1,102 @@
+#pragma once
+/// @file eval.hpp
+/// The evaluation protocol of method.md: run every query of a traversal with ground truth against a store and
+/// report, for LiDAR-only, Wi-Fi-only and fused candidates, recall@N (N = 1..max_rank) and the per-rank error
+/// statistics (the paper's Table I is the rank-1 row), plus the registration error of the final pose.
+/// Documented with the eval.json layout in docs/evaluation.md. The query layout: queries.hpp; the engine's map
+/// data from a store: store_binding.hpp; the eval.json document: eval_json.hpp.
+///
+/// Degradation: each query is made noisy with probability noise_fraction (mt19937_64 seeded with `seed`, one draw
+/// per query in order): Gaussian noise of variance lidar_noise_var is added to every valid pixel of its range
+/// image normalised to [0, 1] by the sensor's max range (clipped to [min_range, max_range]); the registration
+/// then uses the noisy image's points.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "radiomap/eval/queries.hpp"
+#include "radiomap/progress.hpp"
+#include "radiomap/reloc/relocalizer.hpp"
+
+namespace radiomap::maps {
+class Store;
+}
+
+namespace radiomap::eval {
+
+struct EvalConfig {
+  double correct_radius_m = 3.0;  ///< [m] a candidate is correct within this distance of the ground truth
+  int max_rank = 25;              ///< [-] recall@N and rank errors for N = 1..max_rank
+  double lidar_noise_var = 0.0;   ///< [-] variance of the noise added to the normalised range image
+  double noise_fraction = 0.0;    ///< [-] fraction of the queries degraded
+  std::uint64_t seed = 1;         ///< seed of the degradation draw and of the noise
+  int query_stride = 1;           ///< [-] every n-th Wi-Fi scan is a query
+  reloc::RelocConfig reloc;       ///< the engine's configuration (report_k is raised to max_rank)
+  std::string extractor;          ///< "" = the store's; else recompute keyframe descriptors with this extractor
+  std::string extractor_params;   ///< its parameters (JSON object, "" = defaults)
+};
+
+/// Statistics of one mode ("lidar", "wifi", "fused", "fused_no_noise_test", "fused_selection_only").
+struct ModeStats {
+  std::vector<double> recall_at;  ///< [max_rank] index 0 = N = 1: fraction of queries with a correct candidate
+                                  ///< among their first N
+  struct RankError {
+    int rank = 1;
+    double mean = 0, std = 0, min = 0, max = 0;  ///< [m] over the queries that have a candidate at this rank
+    std::size_t count = 0;
+  };
+  std::vector<RankError> rank_error;  ///< [max_rank]
+  double top1_recall = 0;
+  double mean_error_m = 0, std_error_m = 0, median_error_m = 0;  ///< of the rank-1 candidate
+};
+
+/// One evaluated query: its ground truth and the engine's full answer.
+struct EvalQuery {
+  std::size_t index = 0;  ///< index of the Wi-Fi scan in wifi.log
+  double stamp = 0.0;     ///< [s] stamp of the LiDAR frame used
+  std::string scan_file;
+  Eigen::Isometry3d T_map_robot_gt = Eigen::Isometry3d::Identity();
+  bool degraded = false;  ///< noise was added to this query's range image
+  reloc::QueryResult result;
+  reloc::SelectionResult without_noise_test;  ///< the selection + verification had the noise test been off
+  reloc::SelectionResult selection_only;      ///< the selection without the verification (the paper's rule)
+};
+
+struct EvalResult {
+  std::string store;
+  std::string queries_dir;
+  EvalConfig config;
+  std::size_t num_queries = 0;
+  std::map<std::string, ModeStats> modes;
+  struct Stat {
+    double mean = 0, median = 0, max = 0;
+  };
+  Stat translation_error_m, yaw_error_deg;  ///< of the final pose, over the queries that have one
+  double converged_fraction = 0.0;          ///< registrations converged / queries with a pose
+  double timing_median_ms = 0, timing_max_ms = 0;
+  reloc::StageTimes stage_median_ms;  ///< median of each stage over the queries
+  std::vector<EvalQuery> queries;
+};
+
+/// Runs the protocol. Throws InputError for a missing or malformed query file (naming it), UsageError for an
+/// invalid configuration.
+EvalResult evaluate(const maps::Store& store, const std::string& queries_dir, const EvalConfig& cfg,
+                    const ProgressFn& progress = {});
+
+/// The same on plain data (queries.hpp; used by the tests and by evaluate()).
+EvalResult evaluate_queries(const reloc::Relocalizer& engine, const std::vector<EvalInput>& inputs,
+                            const EvalConfig& cfg, const ProgressFn& progress = {});
+
+/// Recomputes the per-mode statistics of `r.queries` (used by evaluate_queries()).
+void summarize(EvalResult& r);
+
+/// Absolute yaw difference [deg] between two poses, wrapped to [0, 180].
+double yaw_error_deg(const Eigen::Isometry3d& T_gt, const Eigen::Isometry3d& T_est);
+/// The yaw of a pose [deg], as eval.json writes it.
+double yaw_deg(const Eigen::Isometry3d& T);
+
+void write_eval_outputs(const EvalResult& r, const std::string& out_dir);  ///< eval.json, eval.csv, table.md
+std::string eval_table_markdown(const EvalResult& r);                      ///< table.md (Table I layout)
+
+}  // namespace radiomap::eval

@@ -1,0 +1,21 @@
+#pragma once
+/// @file store_binding.hpp
+/// The one place where the store (maps::Store) meets the engine (reloc::MapData): the relocalizer itself is
+/// store-free.
+#include <string>
+
+#include "radiomap/reloc/relocalizer.hpp"
+
+namespace radiomap::maps {
+class Store;
+}
+
+namespace radiomap::eval {
+
+/// The engine's plain map data from a store (keyframe poses, descriptors, extractor, fingerprints, map cloud).
+/// With a non-empty `extractor_name`, the keyframe descriptors are recomputed from the store's keyframe clouds
+/// with that extractor (to compare extractors on one store); otherwise the store's descriptors are used.
+reloc::MapData map_data_from_store(const maps::Store& store, const std::string& extractor_name = "",
+                                   const std::string& extractor_params_json = "");
+
+}  // namespace radiomap::eval

@@ -1,0 +1,32 @@
+// The store binding: a maps::Store as the engine's plain map data.
+#include "radiomap/eval/store_binding.hpp"
+
+#include "radiomap/descriptor.hpp"
+#include "radiomap/maps/store.hpp"
+
+namespace radiomap::eval {
+
+reloc::MapData map_data_from_store(const maps::Store& store, const std::string& extractor_name,
+                                   const std::string& extractor_params_json) {
+  reloc::MapData m;
+  m.lidar_model = store.lidar_model();
+  m.extractor_name = store.extractor_name();
+  m.extractor_params_json = store.extractor_params_json();
+  for (const auto& k : store.keyframes()) m.keyframe_poses.push_back(k.T_map_robot);
+  m.descriptors = store.descriptors();
+  m.fingerprints = store.fingerprints();
+  bool has_cloud = false;
+  for (const auto& l : store.layers()) has_cloud = has_cloud || l.name == "map_cloud";
+  if (has_cloud) m.map_cloud = store.load_map_cloud();
+  if (m.extractor_name.empty()) m.extractor_name = "fourier";
+  if (!extractor_name.empty()) {
+    m.extractor_name = extractor_name;
+    m.extractor_params_json = extractor_params_json;
+    const auto ex = make_extractor(extractor_name, m.lidar_model, extractor_params_json);
+    m.extractor_params_json = ex->params_json();
+    for (std::size_t i = 0; i < m.descriptors.size(); ++i) m.descriptors[i] = ex->extract(store.load_keyframe_cloud(i));
+  }
+  return m;
+}
+
+}  // namespace radiomap::eval

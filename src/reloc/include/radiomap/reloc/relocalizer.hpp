@@ -1,0 +1,149 @@
+#pragma once
+/// @file relocalizer.hpp
+/// The online relocalization of method.md (A-D) over plain map data: one LiDAR scan + one Wi-Fi scan ->
+/// T_map_robot, with every modality's candidates, the branch taken and why, the registration and stage times.
+///
+///     descriptor   = extractor.extract(range image)                      (A 1-2)
+///     K_l          = k-d tree top-k over the map's q                      (A 3)
+///     K_w          = Wi-Fi index top-k                                    (B)
+///     noisy, weak  = Immerkaer test on the image, weak-signal test        (C)
+///     K_f          = switching rule / intersection by place              (C)
+///     verification = the first verify_k of K_f re-ranked and moved by correlative scan matching of the range
+///                    image's vertical-surface points against the map around each (scan_match.hpp); skipped
+///                    when the LiDAR is noisy
+///     T_map_robot  = GICP(scan, map, from the verified pose of K_f[0])    (D)
+///
+/// A Relocalizer is immutable after construction; query() is thread-safe.
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "radiomap/descriptor.hpp"
+#include "radiomap/reloc/place_index.hpp"
+#include "radiomap/reloc/registration.hpp"
+#include "radiomap/reloc/scan_match.hpp"
+#include "radiomap/reloc/selection.hpp"
+#include "radiomap/reloc/wifi.hpp"
+
+namespace radiomap::reloc {
+
+/// Everything the engine needs from a map, as plain data (a maps::Store is bound by map_data_from_store()).
+struct MapData {
+  LidarModel lidar_model;
+  std::string extractor_name = "fourier";
+  std::string extractor_params_json;              ///< "" = the extractor's defaults
+  std::vector<Eigen::Isometry3d> keyframe_poses;  ///< T_map_robot of each keyframe
+  std::vector<Descriptor> descriptors;            ///< aligned with keyframe_poses
+  std::vector<Fingerprint> fingerprints;
+  std::vector<Eigen::Vector3f> map_cloud;  ///< [m] map frame (registration target); may be empty
+};
+
+struct RelocConfig {
+  std::size_t report_k = 25;   ///< [-] candidates kept per modality (for recall@N up to this N)
+  SelectionConfig selection;   ///< K_l / K_w sizes taken into the intersection, agreement radius
+  WifiConfig wifi;             ///< scorer and its parameters
+  LidarNoiseConfig noise;      ///< max_range_m <= 0 means: the map's LiDAR model max range
+  bool use_noise_test = true;  ///< false: the LiDAR candidates are never discarded
+  WifiWeakConfig weak;
+  bool use_weak_test = true;     ///< false: the Wi-Fi candidates are never discarded
+  ScanMatchConfig verification;  ///< the correlative scan matcher of the verification step
+  bool run_verification = true;  ///< false: K_f is the selection's, as in the paper (the "selection only" row)
+  std::size_t verify_k = 5;      ///< [-] candidates of K_f verified (each one the centre of a search window)
+  RegistrationConfig registration;
+  bool run_registration = true;  ///< false: the pose is the candidate keyframe's pose with the yaw prior
+  RelocConfig() { noise.max_range_m = 0.0; }
+};
+
+struct LidarCandidate {
+  std::size_t keyframe = 0;
+  Eigen::Vector3d position_map = Eigen::Vector3d::Zero();
+  double distance = 0.0;  ///< descriptor distance ||q_map - q_query||; the reported score is -distance
+};
+
+struct WifiCandidate {
+  std::size_t fingerprint = 0;
+  Eigen::Vector3d position_map = Eigen::Vector3d::Zero();
+  double score = 0.0;  ///< the scorer's value (higher = better)
+  int shared_aps = 0;
+};
+
+/// Wall-clock time of each stage of one query [ms] (a "timing" field: not part of deterministic outputs).
+struct StageTimes {
+  double descriptor = 0, lidar_search = 0, wifi_search = 0, selection = 0, verification = 0, registration = 0,
+         total = 0;
+};
+
+/// What the verification step did to K_f.
+struct VerificationResult {
+  bool attempted = false;  ///< false: disabled, the LiDAR is noisy, no candidate, or too few points (reason)
+  std::string reason;      ///< why not attempted; "" when attempted
+  std::size_t query_points = 0, poses_scored = 0;
+  struct Entry {
+    std::size_t selection_rank = 0;                           ///< 0-based rank of this candidate in the selection's K_f
+    std::size_t anchor_keyframe = 0;                          ///< the keyframe whose w gave the heading prior
+    Eigen::Vector3d seed_position = Eigen::Vector3d::Zero();  ///< [m] the candidate's position before matching
+    SeedMatch match;                                          ///< the best pose in its window and its score
+  };
+  std::vector<Entry> entries;  ///< in the verified order (best score first); duplicates merged away
+};
+
+struct QueryResult {
+  Descriptor descriptor;              ///< of the query scan
+  std::vector<LidarCandidate> lidar;  ///< K_l (report_k)
+  std::vector<WifiCandidate> wifi;    ///< K_w (report_k)
+  LidarNoiseResult noise;
+  WifiWeakResult weak;
+  SelectionResult selection;        ///< branch, reason, K_f (after verification: re-ranked, verified positions)
+  VerificationResult verification;  ///< the scan-matching step between selection and registration
+  bool has_pose = false;            ///< false when there is no candidate at all
+  std::size_t anchor_keyframe = 0;  ///< the keyframe whose pose seeded the registration
+  double yaw_prior_rad = 0.0;       ///< yaw_between(anchor, query) from w
+  /// The registration's initial guess: the verified pose of K_f[0] when it was verified, else anchor pose *
+  /// R_z(yaw prior).
+  Eigen::Isometry3d T_map_robot_guess = Eigen::Isometry3d::Identity();
+  RegistrationResult registration;  ///< its T_map_robot is the answer when has_pose
+  StageTimes time_ms;
+};
+
+class Relocalizer {
+ public:
+  /// Creates the extractor named by the map, the k-d tree and the Wi-Fi index. Throws UsageError when the
+  /// descriptors and keyframes are not aligned or the extractor cannot be created.
+  Relocalizer(MapData map, const RelocConfig& cfg);
+  ~Relocalizer();
+  Relocalizer(Relocalizer&&) noexcept;
+  Relocalizer& operator=(Relocalizer&&) noexcept;
+
+  /// Relocalizes one LiDAR scan (sensor = robot frame) + one Wi-Fi scan.
+  QueryResult query(const LidarScan& scan, const WifiScan& wifi) const;
+  /// The same from an already projected (possibly degraded) range image; `scan_points` are the points used for
+  /// registration (robot frame).
+  QueryResult query(const RangeImage& image, const std::vector<Eigen::Vector3f>& scan_points,
+                    const WifiScan& wifi) const;
+  /// Re-runs only the selection of `r` with other switches, without the verification (the paper's rule; the
+  /// evaluation's "selection only" row).
+  SelectionResult reselect(const QueryResult& r, bool lidar_noisy, bool wifi_weak) const;
+  /// Re-runs the selection of `r` with other switches, and the verification on the query's range `image` unless
+  /// `lidar_noisy` (used by the evaluation for the "no noise test" row).
+  SelectionResult reselect(const QueryResult& r, const RangeImage& image, bool lidar_noisy, bool wifi_weak) const;
+
+  const MapData& map() const;
+  const RelocConfig& config() const;
+  const DescriptorExtractor& extractor() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The points of a range image on surfaces steeper than 30 deg: a pixel is dropped as floor or ceiling when it and
+/// its neighbour in the ring above or below (same column) differ less in height than tan(30 deg) times their
+/// horizontal ranges do. A single-ring image keeps every pixel. The verification's input.
+std::vector<Eigen::Vector3f> vertical_surface_points(const RangeImage& image, const LidarModel& model);
+
+/// Back-projects a range image to points (pixel centres; empty pixels skipped), the inverse of the projection.
+std::vector<Eigen::Vector3f> range_image_points(const RangeImage& image, const LidarModel& model);
+
+}  // namespace radiomap::reloc

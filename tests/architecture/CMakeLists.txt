@@ -1,0 +1,6 @@
+# The floors of the libraries (docs/architecture.md): every include and every link goes to a lower floor.
+add_test(NAME architecture_floors
+  COMMAND ${RADIOMAP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_floors.py ${PROJECT_SOURCE_DIR})
+add_test(NAME architecture_floors_finds_violations
+  COMMAND ${RADIOMAP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_floors.py --self-test)
+set_tests_properties(architecture_floors architecture_floors_finds_violations PROPERTIES LABELS core)
