@@ -25,7 +25,7 @@ target_include_directories(radiomap_render PUBLIC $<BUILD_INTERFACE:${CMAKE_CURR
 target_include_directories(radiomap_render SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 # OSMesa first, so that the GL entry points resolve to OSMesa rather than glvnd's libGL.
 target_link_libraries(radiomap_render
-  PUBLIC PkgConfig::OSMESA radiomap::core radiomap::maps
+  PUBLIC PkgConfig::OSMESA radiomap::core radiomap::maps radiomap::eval
   PRIVATE radiomap::cloud_io ${VTK_LIBRARIES} opencv_core opencv_imgproc opencv_imgcodecs
           nlohmann_json::nlohmann_json ${OCTOMAP_LIBRARIES})
 radiomap_set_warnings(radiomap_render)

@@ -7,6 +7,7 @@
 #include "canvas.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/render/views.hpp"
+#include "view_docs.hpp"
 
 namespace radiomap::render {
 namespace {
@@ -93,7 +94,7 @@ char mode_shape(const std::string& m) { return m == "lidar" ? 's' : (m == "wifi"
 
 EvalDoc load_eval(const std::string& eval_json, std::string& source) {
   const std::string text = json_argument_text(eval_json, &source);
-  return parse_eval_doc(text, source);
+  return eval_doc(eval::read_eval_json(text, source), source);
 }
 
 }  // namespace

@@ -1,98 +1,26 @@
-// The engine's query / evaluation JSON documents, parsed with errors that name the field.
+// The engine's query and evaluation documents (read by radiomap_eval's one reader, eval_json.hpp) as the views
+// draw them: a query must have its fused answer, numbers drawn must be finite.
+#include "view_docs.hpp"
+
 #include <cctype>
-#include <filesystem>
-#include <nlohmann/json.hpp>
+#include <cmath>
 
 #include "radiomap/error.hpp"
 #include "radiomap/io/text.hpp"
-#include "radiomap/render/views.hpp"
 
 namespace radiomap::render {
 namespace {
 
-using nlohmann::json;
-
-[[noreturn]] void bad(const std::string& source, const std::string& field, const std::string& problem) {
-  throw InputError(source, 0, field, problem);
-}
-
-double num(const json& j, const std::string& source, const std::string& field) {
-  if (!j.is_number()) bad(source, field, "expected a number");
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) bad(source, field, "not a finite number");
-  return v;
-}
-
-Eigen::Vector3d vec3(const json& j, const std::string& source, const std::string& field) {
-  if (!j.is_array() || (j.size() != 3 && j.size() != 2)) bad(source, field, "expected [x, y, z]");
-  Eigen::Vector3d v = Eigen::Vector3d::Zero();
-  for (std::size_t k = 0; k < j.size(); ++k) v[k] = num(j[k], source, field + "[" + std::to_string(k) + "]");
-  return v;
-}
-
-std::vector<CandidateDoc> candidates(const json& q, const char* key, const char* index_key, const std::string& source,
-                                     const std::string& prefix) {
-  std::vector<CandidateDoc> out;
-  if (!q.contains(key)) return out;
-  const json& arr = q[key];
-  const std::string f = prefix + key;
-  if (!arr.is_array()) bad(source, f, "expected an array");
-  for (std::size_t k = 0; k < arr.size(); ++k) {
-    const std::string fk = f + "[" + std::to_string(k) + "]";
-    const json& c = arr[k];
-    if (!c.is_object()) bad(source, fk, "expected an object");
-    CandidateDoc d;
-    if (!c.contains("position")) bad(source, fk + ".position", "missing");
-    d.position = vec3(c["position"], source, fk + ".position");
-    if (c.contains(index_key)) d.index = static_cast<long>(num(c[index_key], source, fk + "." + index_key));
-    if (c.contains("score")) d.score = num(c["score"], source, fk + ".score");
-    out.push_back(d);
-  }
-  return out;
-}
-
-QueryDoc parse_query(const json& q, const std::string& source, const std::string& prefix) {
-  if (!q.is_object()) bad(source, prefix.empty() ? "(document)" : prefix, "expected a JSON object");
-  QueryDoc d;
-  if (q.contains("gt_position") && !q["gt_position"].is_null())
-    d.gt_position = vec3(q["gt_position"], source, prefix + "gt_position");
-  d.lidar = candidates(q, "lidar_candidates", "keyframe", source, prefix);
-  d.wifi = candidates(q, "wifi_candidates", "fingerprint", source, prefix);
-  if (!q.contains("fused")) bad(source, prefix + "fused", "missing");
-  const json& f = q["fused"];
-  if (!f.is_object()) bad(source, prefix + "fused", "expected an object");
-  if (f.contains("position") && !f["position"].is_null())
-    d.fused_position = vec3(f["position"], source, prefix + "fused.position");
-  if (f.contains("branch") && f["branch"].is_string()) d.fused_branch = f["branch"].get<std::string>();
-  if (f.contains("reason") && f["reason"].is_string()) d.fused_reason = f["reason"].get<std::string>();
-  if (f.contains("correct")) {
-    if (!f["correct"].is_boolean()) bad(source, prefix + "fused.correct", "expected true or false");
-    d.correct = f["correct"].get<bool>();
-  }
-  if (q.contains("registration") && q["registration"].is_object()) {
-    const json& r = q["registration"];
-    if (r.contains("T_map_robot") && !r["T_map_robot"].is_null()) {
-      const json& t = r["T_map_robot"];
-      if (!t.is_array() || t.size() != 16) bad(source, prefix + "registration.T_map_robot", "expected 16 numbers");
-      Eigen::Matrix4d T;
-      for (int k = 0; k < 16; ++k)
-        T(k / 4, k % 4) = num(t[k], source, prefix + "registration.T_map_robot[" + std::to_string(k) + "]");
-      d.T_map_robot = T;
-    }
-    if (r.contains("converged") && r["converged"].is_boolean()) d.registration_converged = r["converged"].get<bool>();
-    if (r.contains("fitness") && r["fitness"].is_number()) d.registration_fitness = r["fitness"].get<double>();
-  }
-  if (q.contains("scan_file") && q["scan_file"].is_string()) d.scan_file = q["scan_file"].get<std::string>();
+CandidateDoc candidate(const Eigen::Vector3d& position, const std::optional<std::size_t>& id,
+                       const std::optional<double>& score) {
+  CandidateDoc d;
+  d.position = position;
+  if (id) d.index = static_cast<long>(*id);
+  if (score && std::isfinite(*score)) d.score = *score;
   return d;
 }
 
-json parse_text(const std::string& text, const std::string& source) {
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(source, "not valid JSON (" + std::string(e.what()) + ")");
-  }
-}
+double finite_or_zero(const std::optional<double>& v) { return v && std::isfinite(*v) ? *v : 0.0; }
 
 }  // namespace
 
@@ -109,46 +37,56 @@ std::string json_argument_text(const std::string& arg, std::string* source_name)
   return io::read_file(arg);
 }
 
-QueryDoc parse_query_doc(const std::string& json_text, const std::string& source) {
-  return parse_query(parse_text(json_text, source), source, "");
+QueryDoc query_doc(const eval::QueryRecord& q, const std::string& source, const std::string& prefix) {
+  const eval::FusedRecord& f = eval::require(q.fused, source, prefix + "fused");
+  QueryDoc d;
+  d.gt_position = q.gt_position;
+  for (const auto& c : q.lidar_candidates) d.lidar.push_back(candidate(c.position, c.keyframe, c.score));
+  for (const auto& c : q.wifi_candidates) d.wifi.push_back(candidate(c.position, c.fingerprint, c.score));
+  d.fused_position = f.position;
+  d.fused_branch = f.branch;
+  d.fused_reason = f.reason;
+  d.correct = f.correct;
+  if (q.registration) {
+    d.T_map_robot = q.registration->T_map_robot;
+    d.registration_converged = q.registration->converged.value_or(false);
+    d.registration_fitness = std::isfinite(q.registration->fitness) ? q.registration->fitness : 0.0;
+  }
+  d.scan_file = q.scan_file.value_or("");
+  return d;
 }
 
-EvalDoc parse_eval_doc(const std::string& json_text, const std::string& source) {
-  const json j = parse_text(json_text, source);
-  if (!j.is_object()) bad(source, "(document)", "expected a JSON object");
+EvalDoc eval_doc(const eval::EvalDocument& e, const std::string& source) {
+  const auto& modes = eval::require(e.modes, source, "modes");
   EvalDoc d;
-  if (!j.contains("modes") || !j["modes"].is_object()) bad(source, "modes", "missing or not an object");
   for (const char* name : {"lidar", "wifi", "fused"}) {
-    if (!j["modes"].contains(name)) continue;
-    const json& m = j["modes"][name];
+    const auto it = modes.find(name);
+    if (it == modes.end()) continue;
+    const eval::ModeRecord& m = it->second;
     const std::string f = std::string("modes.") + name;
     ModeDoc md;
-    if (m.contains("recall_at")) {
-      if (!m["recall_at"].is_array()) bad(source, f + ".recall_at", "expected an array");
-      for (std::size_t k = 0; k < m["recall_at"].size(); ++k)
-        md.recall_at.push_back(num(m["recall_at"][k], source, f + ".recall_at[" + std::to_string(k) + "]"));
-    }
-    if (m.contains("rank_error")) {
-      if (!m["rank_error"].is_array()) bad(source, f + ".rank_error", "expected an array");
-      for (std::size_t k = 0; k < m["rank_error"].size(); ++k) {
-        const json& r = m["rank_error"][k];
-        const std::string fk = f + ".rank_error[" + std::to_string(k) + "]";
-        if (!r.is_object()) bad(source, fk, "expected an object");
-        ModeDoc::RankError e;
-        e.rank = r.contains("rank") ? static_cast<int>(num(r["rank"], source, fk + ".rank")) : static_cast<int>(k + 1);
-        for (auto [key, dst] :
-             {std::pair<const char*, double*>{"mean", &e.mean}, {"std", &e.std}, {"min", &e.min}, {"max", &e.max}})
-          if (r.contains(key) && !r[key].is_null()) *dst = num(r[key], source, fk + "." + key);
-        md.rank_error.push_back(e);
+    if (m.recall_at)
+      for (std::size_t k = 0; k < m.recall_at->size(); ++k) {
+        const double v = (*m.recall_at)[k];
+        if (!std::isfinite(v)) throw InputError(source, 0, f + ".recall_at[" + std::to_string(k) + "]", "not a number");
+        md.recall_at.push_back(v);
       }
-    }
+    if (m.rank_error)
+      for (std::size_t k = 0; k < m.rank_error->size(); ++k) {
+        const eval::RankErrorRecord& r = (*m.rank_error)[k];
+        ModeDoc::RankError re;
+        re.rank = r.rank.value_or(static_cast<int>(k + 1));
+        re.mean = finite_or_zero(r.mean);  // null: no query had a candidate at this rank
+        re.std = finite_or_zero(r.std);
+        re.min = finite_or_zero(r.min);
+        re.max = finite_or_zero(r.max);
+        md.rank_error.push_back(re);
+      }
     d.modes.emplace_back(name, md);
   }
-  if (j.contains("queries")) {
-    if (!j["queries"].is_array()) bad(source, "queries", "expected an array");
-    for (std::size_t k = 0; k < j["queries"].size(); ++k)
-      d.queries.push_back(parse_query(j["queries"][k], source, "queries[" + std::to_string(k) + "]."));
-  }
+  if (e.queries)
+    for (std::size_t k = 0; k < e.queries->size(); ++k)
+      d.queries.push_back(query_doc((*e.queries)[k], source, "queries[" + std::to_string(k) + "]."));
   return d;
 }
 

@@ -8,6 +8,7 @@
 #include "radiomap/error.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/render/views.hpp"
+#include "view_docs.hpp"
 
 namespace radiomap::render {
 namespace {
@@ -301,7 +302,12 @@ ViewResult render_query_overlay(const SiteData& site, const std::string& query_j
                                 const OverlayOptions& o) {
   std::string source;
   const std::string text = json_argument_text(query_json, &source);
-  const QueryDoc q = parse_query_doc(text, source);
+  return render_query_overlay(site, eval::read_query_json(text, source), source, png_path, o);
+}
+
+ViewResult render_query_overlay(const SiteData& site, const eval::QueryRecord& query, const std::string& source,
+                                const std::string& png_path, const OverlayOptions& o) {
+  const QueryDoc q = query_doc(query, source, "");
   const FreeSpaceGrid grid = site_free_space(site, FreeSpaceConfig{});
   const std::vector<Eigen::Vector3f> scan = load_query_scan(q, source);
   std::vector<Eigen::Vector3f> scan_map;
@@ -408,7 +414,12 @@ ViewResult render_eval_trajectory(const SiteData& site, const std::string& eval_
                                   const OverlayOptions& o) {
   std::string source;
   const std::string text = json_argument_text(eval_json, &source);
-  const EvalDoc e = parse_eval_doc(text, source);
+  return render_eval_trajectory(site, eval::read_eval_json(text, source), source, png_path, o);
+}
+
+ViewResult render_eval_trajectory(const SiteData& site, const eval::EvalDocument& eval, const std::string& source,
+                                  const std::string& png_path, const OverlayOptions& o) {
+  const EvalDoc e = eval_doc(eval, source);
   const FreeSpaceGrid grid = site_free_space(site, FreeSpaceConfig{});
   const auto& g = grid.geometry;
   MapCanvas c({g.origin_x, g.origin_y}, {g.max_x(), g.max_y()}, g.resolution, o.style);

@@ -8,6 +8,7 @@
 #include "radiomap/check/check.hpp"
 #include "radiomap/check/output_dir.hpp"
 #include "radiomap/error.hpp"
+#include "radiomap/eval/eval_json.hpp"
 #include "radiomap/io/text.hpp"
 #include "radiomap/maps/store.hpp"
 #include "radiomap/render/views.hpp"
@@ -51,8 +52,9 @@ std::vector<CoverageGap> gaps_from_sidecar(const std::string& sidecar_json, cons
 
 }  // namespace
 
-ReportFigures render_report_figures(const maps::Store& store, const json* eval, const std::string& eval_path,
-                                    const std::string& image_dir, const ProgressFn& progress) {
+ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDocument* eval,
+                                    const std::string& eval_path, const std::string& image_dir,
+                                    const ProgressFn& progress) {
   ReportFigures figs;
   report_progress(progress, "report: loading the map", 0, 1);
   const render::SiteData site = render::site_from_store(store, /*free_space=*/true, /*cloud=*/true);
@@ -147,15 +149,9 @@ ReportFigures render_report_figures(const maps::Store& store, const json* eval, 
 
 ReportResult make_report(const maps::Store& store, const std::string& eval_path, const std::string& out_dir,
                          const ReportConfig& cfg, const ProgressFn& progress) {
-  json eval;
+  eval::EvalDocument eval;
   const bool have_eval = !eval_path.empty();
-  if (have_eval) {
-    try {
-      eval = json::parse(io::read_file(eval_path));
-    } catch (const json::parse_error& e) {
-      throw InputError(eval_path, std::string("not valid JSON: ") + e.what());
-    }
-  }
+  if (have_eval) eval = eval::read_eval_json(io::read_file(eval_path), eval_path);
   check::StagedDir staged(out_dir);
   const std::string scratch = staged.path() + "/.figures";
   fs::create_directories(scratch);
@@ -188,8 +184,9 @@ namespace radiomap::report {
 std::vector<std::string> render_check_artifacts(const maps::Store& store, const std::string& eval_json_text,
                                                 const check::CheckResult& result, const std::string& dir,
                                                 const ProgressFn& progress) {
-  const json eval = json::parse(eval_json_text);
-  const json& queries = eval.at("queries");
+  const std::string source = "(inline JSON)";  // how the overlays name the document
+  const eval::EvalDocument eval = eval::read_eval_json(eval_json_text, source);
+  const auto& queries = eval::require(eval.queries, source, "queries");
   const render::SiteData site = render::site_from_store(store, /*free_space=*/true, /*cloud=*/true);
   std::vector<std::string> out;
   const std::size_t total = result.artifact_queries.size() + 1;
@@ -200,14 +197,14 @@ std::vector<std::string> render_check_artifacts(const maps::Store& store, const 
     char name[64];
     std::snprintf(name, sizeof name, "query_%04zu_%s.png", q.index, q.passed ? "worst" : "fail");
     const std::string png = (fs::path(dir) / name).string();
-    render::render_query_overlay(site, queries.at(i).dump(), png);
+    render::render_query_overlay(site, queries.at(i), source, png);
     out.push_back(png);
   }
   report_progress(progress, "check: artifacts", total - 1, total);
   render::OverlayOptions whole;
   whole.margin_m = 0.0;
   const std::string traj = (fs::path(dir) / "trajectory.png").string();
-  render::render_eval_trajectory(site, eval_json_text, traj, whole);
+  render::render_eval_trajectory(site, eval, source, traj, whole);
   out.push_back(traj);
   report_progress(progress, "check: artifacts", total, total);
   return out;

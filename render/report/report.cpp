@@ -11,6 +11,7 @@
 
 #include "radiomap/check/output_dir.hpp"
 #include "radiomap/error.hpp"
+#include "radiomap/eval/eval_json.hpp"
 #include "radiomap/maps/store.hpp"
 
 namespace radiomap::report {
@@ -36,58 +37,33 @@ std::string duration_text(double s) {
   return out;
 }
 
-/// Field access on eval.json that names the dotted path of what is missing.
-struct EvalReader {
-  const std::string& source;
-  const json& get(const json& parent, const std::string& key, const std::string& path) const {
-    const std::string full = path.empty() ? key : path + "." + key;
-    if (!parent.is_object()) throw InputError(source, 0, path, "expected an object");
-    const auto it = parent.find(key);
-    if (it == parent.end()) throw InputError(source, 0, full, "missing");
-    return *it;
-  }
-  /// A number, or NaN for null.
-  double num(const json& parent, const std::string& key, const std::string& path) const {
-    const json& v = get(parent, key, path);
-    if (v.is_null()) return NAN;
-    if (!v.is_number()) throw InputError(source, 0, path.empty() ? key : path + "." + key, "expected a number");
-    return v.get<double>();
-  }
-  /// Optional object member (nullptr when absent or null).
-  static const json* opt(const json& parent, const std::string& key) {
-    if (!parent.is_object()) return nullptr;
-    const auto it = parent.find(key);
-    return it == parent.end() || it->is_null() ? nullptr : &*it;
-  }
-};
-
 const char* const kModeKeys[] = {"lidar", "wifi", "fused"};
 const char* const kModeNames[] = {"LiDAR-based", "Wi-Fi-based", "LiDAR + Wi-Fi"};
 
-Section relocalization_section(const json& eval, const std::vector<Figure>& figures, const ReportConfig& cfg,
-                               const std::string& source) {
-  const EvalReader rd{source};
+Section relocalization_section(const eval::EvalDocument& eval, const std::vector<Figure>& figures,
+                               const ReportConfig& cfg, const std::string& source) {
+  auto need = [&](const auto& field, const std::string& path) -> const auto& {
+    return eval::require(field, source, path);
+  };
+  // A number the report prints: present (NaN when null, printed "n/a").
+  auto num = [&](const std::optional<double>& field, const std::string& path) { return need(field, path); };
+  const auto& queries = need(eval.queries, "queries");
   Section s{"relocalization", "Relocalization", {}};
-  std::string intro = "Evaluation of " + std::to_string(rd.get(eval, "queries", "").size()) + " queries";
-  if (const json* q = EvalReader::opt(eval, "queries_dir"); q && q->is_string())
-    intro += " from " + q->get<std::string>();
+  std::string intro = "Evaluation of " + std::to_string(queries.size()) + " queries";
+  if (eval.queries_dir) intro += " from " + *eval.queries_dir;
   intro += ". A candidate is correct when it lies within ";
-  double radius = NAN;
-  if (const json* c = EvalReader::opt(eval, "config"))
-    if (const json* r = EvalReader::opt(*c, "correct_radius_m"); r && r->is_number()) radius = r->get<double>();
+  const std::optional<eval::EvalConfigRecord>& config = eval.config;
+  const double radius = config && config->correct_radius_m ? *config->correct_radius_m : NAN;
   intro += (std::isfinite(radius) ? fixed(radius, 1) : std::string("the configured radius")) +
            " m of the query's ground-truth position (the paper's protocol).";
-  if (const json* c = EvalReader::opt(eval, "config")) {
-    if (const json* nf = EvalReader::opt(*c, "noise_fraction"); nf && nf->is_number() && nf->get<double>() > 0) {
-      intro += " Degradation test: range-image noise of variance ";
-      if (const json* nv = EvalReader::opt(*c, "lidar_noise_var"); nv && nv->is_number())
-        intro += fixed(nv->get<double>(), 4);
-      intro += " on " + percent(nf->get<double>()) + " of the query scans.";
-    }
+  if (config && config->noise_fraction && *config->noise_fraction > 0) {
+    intro += " Degradation test: range-image noise of variance ";
+    if (config->lidar_noise_var && !std::isnan(*config->lidar_noise_var)) intro += fixed(*config->lidar_noise_var, 4);
+    intro += " on " + percent(*config->noise_fraction) + " of the query scans.";
   }
   s.blocks.push_back(Block::paragraph(intro));
 
-  const json& modes = rd.get(eval, "modes", "");
+  const auto& modes = need(eval.modes, "modes");
   // Table I: top-1 recall, mean and std of the top-1 error per mode.
   Table t1;
   t1.caption = "Table I. Top-1 relocalization: recall, mean / std / median distance to the ground truth";
@@ -102,21 +78,23 @@ Section relocalization_section(const json& eval, const std::vector<Figure>& figu
     tn.numeric.push_back(true);
   }
   for (int m = 0; m < 3; ++m) {
-    const json* mode = EvalReader::opt(modes, kModeKeys[m]);
-    if (!mode) continue;
+    const auto it = modes.find(kModeKeys[m]);
+    if (it == modes.end()) continue;
+    const eval::ModeRecord& mode = it->second;
     const std::string path = std::string("modes.") + kModeKeys[m];
+    const std::vector<double>* at = mode.recall_at ? &*mode.recall_at : nullptr;
     double recall = NAN;
-    const json* at = EvalReader::opt(*mode, "recall_at");
-    if (const json* r1 = EvalReader::opt(*mode, "top1_recall"); r1 && r1->is_number())
-      recall = r1->get<double>();
-    else if (at && at->is_array() && !at->empty() && (*at)[0].is_number())
-      recall = (*at)[0].get<double>();
-    t1.rows.push_back({kModeNames[m], percent(recall), fixed(rd.num(*mode, "mean_error_m", path), 2),
-                       fixed(rd.num(*mode, "std_error_m", path), 2), fixed(rd.num(*mode, "median_error_m", path), 2)});
+    if (mode.top1_recall && !std::isnan(*mode.top1_recall))
+      recall = *mode.top1_recall;
+    else if (at && !at->empty() && !std::isnan((*at)[0]))
+      recall = (*at)[0];
+    t1.rows.push_back({kModeNames[m], percent(recall), fixed(num(mode.mean_error_m, path + ".mean_error_m"), 2),
+                       fixed(num(mode.std_error_m, path + ".std_error_m"), 2),
+                       fixed(num(mode.median_error_m, path + ".median_error_m"), 2)});
     std::vector<std::string> row = {kModeNames[m]};
     for (int n : cfg.recall_ranks) {
-      const bool have = at && at->is_array() && static_cast<int>(at->size()) >= n && (*at)[n - 1].is_number();
-      row.push_back(have ? percent((*at)[n - 1].get<double>()) : "n/a");
+      const bool have = at && static_cast<int>(at->size()) >= n && !std::isnan((*at)[n - 1]);
+      row.push_back(have ? percent((*at)[n - 1]) : "n/a");
     }
     tn.rows.push_back(std::move(row));
   }
@@ -124,23 +102,24 @@ Section relocalization_section(const json& eval, const std::vector<Figure>& figu
   s.blocks.push_back(Block::table_of(std::move(tn)));
 
   std::vector<std::pair<std::string, std::string>> kv;
-  if (const json* reg = EvalReader::opt(eval, "registration")) {
-    auto stat = [&](const char* key, const char* unit, int prec) {
-      const json* o = EvalReader::opt(*reg, key);
+  if (eval.registration) {
+    const eval::RegistrationSummaryRecord& reg = *eval.registration;
+    auto stat = [&](const std::optional<eval::StatRecord>& o, const char* key, const char* unit, int prec) {
       if (!o) return std::string("n/a");
       const std::string p = std::string("registration.") + key;
-      return "mean " + fixed(rd.num(*o, "mean", p), prec) + " " + unit + ", median " +
-             fixed(rd.num(*o, "median", p), prec) + " " + unit + ", max " + fixed(rd.num(*o, "max", p), prec) + " " +
-             unit;
+      return "mean " + fixed(num(o->mean, p + ".mean"), prec) + " " + unit + ", median " +
+             fixed(num(o->median, p + ".median"), prec) + " " + unit + ", max " + fixed(num(o->max, p + ".max"), prec) +
+             " " + unit;
     };
-    kv.push_back({"Registration translation error", stat("translation_error_m", "m", 3)});
-    kv.push_back({"Registration yaw error", stat("yaw_error_deg", "deg", 2)});
-    if (const json* cf = EvalReader::opt(*reg, "converged_fraction"); cf && cf->is_number())
-      kv.push_back({"Registrations converged", percent(cf->get<double>())});
+    kv.push_back({"Registration translation error", stat(reg.translation_error_m, "translation_error_m", "m", 3)});
+    kv.push_back({"Registration yaw error", stat(reg.yaw_error_deg, "yaw_error_deg", "deg", 2)});
+    if (reg.converged_fraction && !std::isnan(*reg.converged_fraction))
+      kv.push_back({"Registrations converged", percent(*reg.converged_fraction)});
   }
-  if (const json* tm = EvalReader::opt(eval, "timing_ms")) {
-    kv.push_back({"Time per query (timing)", "median " + fixed(rd.num(*tm, "median", "timing_ms"), 1) + " ms, max " +
-                                                 fixed(rd.num(*tm, "max", "timing_ms"), 1) + " ms"});
+  if (eval.timing_ms) {
+    kv.push_back({"Time per query (timing)", "median " + fixed(num(eval.timing_ms->median, "timing_ms.median"), 1) +
+                                                 " ms, max " + fixed(num(eval.timing_ms->max, "timing_ms.max"), 1) +
+                                                 " ms"});
   }
   if (!kv.empty()) s.blocks.push_back(Block::key_values(std::move(kv)));
 
@@ -150,24 +129,17 @@ Section relocalization_section(const json& eval, const std::vector<Figure>& figu
   Table wrong;
   wrong.header = {"Query", "Scan", "Fused error [m]", "Branch", "Reason"};
   wrong.numeric = {true, false, true, false, false};
-  const json& queries = rd.get(eval, "queries", "");
   std::size_t n_wrong = 0;
   for (std::size_t i = 0; i < queries.size(); ++i) {
-    const json& q = queries[i];
-    const json* fused = EvalReader::opt(q, "fused");
-    const json* correct = fused ? EvalReader::opt(*fused, "correct") : nullptr;
-    if (correct && correct->is_boolean() && correct->get<bool>()) continue;
+    const eval::QueryRecord& q = queries[i];
+    const eval::FusedRecord* fused = q.fused ? &*q.fused : nullptr;
+    if (fused && fused->correct && *fused->correct) continue;
     ++n_wrong;
     if (wrong.rows.size() >= cfg.max_failed_query_rows) continue;
-    auto str = [](const json* o, const char* k) {
-      const json* v = o ? EvalReader::opt(*o, k) : nullptr;
-      return v && v->is_string() ? v->get<std::string>() : std::string();
-    };
-    const json* idx = EvalReader::opt(q, "index");
-    const json* err = fused ? EvalReader::opt(*fused, "error_m") : nullptr;
-    wrong.rows.push_back({idx && idx->is_number() ? std::to_string(idx->get<long long>()) : std::to_string(i),
-                          str(&q, "scan_file"), err && err->is_number() ? fixed(err->get<double>(), 2) : "n/a",
-                          str(fused, "branch"), fused ? str(fused, "reason") : "no fused candidate"});
+    const bool has_error = fused && fused->error_m && !std::isnan(*fused->error_m);
+    wrong.rows.push_back({q.index ? std::to_string(*q.index) : std::to_string(i), q.scan_file.value_or(""),
+                          has_error ? fixed(*fused->error_m, 2) : "n/a", fused ? fused->branch : std::string(),
+                          fused ? fused->reason : "no fused candidate"});
   }
   wrong.caption = "Queries whose fused top-1 is wrong: " + std::to_string(n_wrong) + " of " +
                   std::to_string(queries.size()) +
@@ -211,8 +183,9 @@ SurveySummary summarize_survey(const Trajectory& trajectory, const std::vector<m
   return s;
 }
 
-Document build_report_document(const SurveySummary& survey, const std::vector<maps::ApInfo>& aps_in, const json* eval,
-                               const ReportFigures& figures, const ReportConfig& cfg, const std::string& eval_source) {
+Document build_report_document(const SurveySummary& survey, const std::vector<maps::ApInfo>& aps_in,
+                               const eval::EvalDocument* eval, const ReportFigures& figures, const ReportConfig& cfg,
+                               const std::string& eval_source) {
   Document doc;
   doc.title = cfg.title;
   doc.subtitle = "Store " + survey.store_dir + " (version " + std::to_string(survey.store_version) + ")";

@@ -7,5 +7,5 @@ add_library(radiomap_check
 )
 add_library(radiomap::check ALIAS radiomap_check)
 target_include_directories(radiomap_check PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(radiomap_check PUBLIC radiomap::core nlohmann_json::nlohmann_json)
+target_link_libraries(radiomap_check PUBLIC radiomap::core radiomap::eval nlohmann_json::nlohmann_json)
 radiomap_set_warnings(radiomap_check)

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "radiomap/error.hpp"
+#include "radiomap/eval/eval_json.hpp"
 
 namespace radiomap::check {
 namespace {
@@ -20,33 +21,6 @@ std::string fmt(double v) {
   std::snprintf(buf, sizeof buf, "%.6g", v);
   return buf;
 }
-
-/// Reads eval.json fields, naming the dotted path of any field that is missing or has the wrong type.
-struct Reader {
-  const std::string& source;
-
-  const json& get(const json& parent, const std::string& key, const std::string& path) const {
-    if (!parent.is_object()) throw InputError(source, 0, path, "expected an object");
-    const auto it = parent.find(key);
-    if (it == parent.end()) throw InputError(source, 0, path.empty() ? key : path + "." + key, "missing");
-    return *it;
-  }
-  /// A number, or NaN when the field is null (a statistic that could not be measured).
-  double number_or_null(const json& parent, const std::string& key, const std::string& path) const {
-    const json& v = get(parent, key, path);
-    if (v.is_null()) return kNaN;
-    if (!v.is_number()) throw InputError(source, 0, join(path, key), "expected a number, got " + v.dump());
-    return v.get<double>();
-  }
-  double number(const json& parent, const std::string& key, const std::string& path) const {
-    const double d = number_or_null(parent, key, path);
-    if (std::isnan(d)) throw InputError(source, 0, join(path, key), "expected a number, got null");
-    return d;
-  }
-  static std::string join(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-};
 
 /// Median by the usual rule (mean of the two middle values for an even count); NaN when empty.
 double median(std::vector<double> v) {
@@ -81,59 +55,52 @@ ThresholdOutcome judge(std::string name, std::string quantity, std::string unit,
 
 }  // namespace
 
-CheckResult run_check(const json& eval, const Thresholds& thr, const CheckConfig& cfg, const std::string& source) {
-  const Reader rd{source};
-  if (!eval.is_object()) throw InputError(source, "expected a JSON object (the eval.json document)");
+CheckResult run_check(const eval::EvalDocument& eval, const Thresholds& thr, const CheckConfig& cfg,
+                      const std::string& source) {
   CheckResult r;
-  if (auto it = eval.find("store"); it != eval.end() && it->is_string()) r.store = it->get<std::string>();
-  if (auto it = eval.find("queries_dir"); it != eval.end() && it->is_string()) r.queries_dir = it->get<std::string>();
-
-  double correct_radius_m = kNaN;
-  if (auto it = eval.find("config"); it != eval.end() && it->is_object())
-    if (auto c = it->find("correct_radius_m"); c != it->end() && c->is_number()) correct_radius_m = c->get<double>();
+  r.store = eval.store.value_or("");
+  r.queries_dir = eval.queries_dir.value_or("");
+  const double correct_radius_m = eval.config && eval.config->correct_radius_m ? *eval.config->correct_radius_m : kNaN;
+  auto need = [&](const auto& field, const std::string& path) -> const auto& {
+    return eval::require(field, source, path);
+  };
+  auto number = [&](const std::optional<double>& field, const std::string& path) {
+    const double d = need(field, path);
+    if (std::isnan(d)) throw InputError(source, 0, path, "expected a number, got null");
+    return d;
+  };
 
   // --- Per-query outcomes (also the source of the median query time).
-  const json& queries = rd.get(eval, "queries", "");
-  if (!queries.is_array()) throw InputError(source, 0, "queries", "expected an array");
+  const auto& queries = need(eval.queries, "queries");
   std::vector<double> times;
   for (std::size_t i = 0; i < queries.size(); ++i) {
-    const json& q = queries[i];
+    const eval::QueryRecord& q = queries[i];
     const std::string path = "queries[" + std::to_string(i) + "]";
     QueryOutcome o;
-    o.index = static_cast<std::size_t>(rd.number(q, "index", path));
-    if (auto it = q.find("stamp"); it != q.end() && it->is_number()) o.stamp = it->get<double>();
-    if (auto it = q.find("scan_file"); it != q.end() && it->is_string()) o.scan_file = it->get<std::string>();
-    o.time_ms = rd.number(q, "time_ms", path);
+    o.index = need(q.index, path + ".index");
+    o.stamp = q.stamp.value_or(0.0);
+    o.scan_file = q.scan_file.value_or("");
+    o.time_ms = number(q.time_ms, path + ".time_ms");
     times.push_back(o.time_ms);
 
-    const json& fused = rd.get(q, "fused", path);
-    if (fused.is_null()) {
-      o.correct = false;
-      o.error_m = kNaN;
-      o.reasons.push_back("no fused candidate");
-    } else {
-      o.error_m = rd.number_or_null(fused, "error_m", path + ".fused");
-      const json& c = rd.get(fused, "correct", path + ".fused");
-      if (!c.is_boolean()) throw InputError(source, 0, path + ".fused.correct", "expected true or false");
-      o.correct = c.get<bool>();
-      if (!o.correct) {
-        std::string why = "fused top-1 is " + fmt(o.error_m) + " m from the ground truth";
-        if (!std::isnan(correct_radius_m)) why += " (> " + fmt(correct_radius_m) + " m)";
-        if (auto b = fused.find("branch"); b != fused.end() && b->is_string())
-          why += ", branch " + b->get<std::string>();
-        o.reasons.push_back(why);
-      }
+    const eval::FusedRecord& fused = need(q.fused, path + ".fused");
+    o.error_m = need(fused.error_m, path + ".fused.error_m");  // NaN (null): no candidate to measure
+    o.correct = need(fused.correct, path + ".fused.correct");
+    if (!o.correct) {
+      std::string why = "fused top-1 is " + fmt(o.error_m) + " m from the ground truth";
+      if (!std::isnan(correct_radius_m)) why += " (> " + fmt(correct_radius_m) + " m)";
+      if (!fused.branch.empty()) why += ", branch " + fused.branch;
+      o.reasons.push_back(why);
     }
 
-    const auto reg_it = q.find("registration");
-    if (reg_it != q.end() && !reg_it->is_null()) {
-      const json& reg = *reg_it;
+    if (q.registration) {
+      const eval::RegistrationRecord& reg = *q.registration;
       o.has_registration = true;
-      o.registration_error_m = rd.number_or_null(reg, "translation_error_m", path + ".registration");
-      o.registration_yaw_deg = rd.number_or_null(reg, "yaw_error_deg", path + ".registration");
-      const json& conv = rd.get(reg, "converged", path + ".registration");
-      if (!conv.is_boolean()) throw InputError(source, 0, path + ".registration.converged", "expected true or false");
-      if ((thr.min_converged_fraction || thr.max_registration_error_m) && !conv.get<bool>())
+      // A query without a pose has no registration error: not measured (NaN).
+      o.registration_error_m = reg.translation_error_m.value_or(kNaN);
+      o.registration_yaw_deg = reg.yaw_error_deg.value_or(kNaN);
+      const bool converged = need(reg.converged, path + ".registration.converged");
+      if ((thr.min_converged_fraction || thr.max_registration_error_m) && !converged)
         o.reasons.push_back("registration did not converge");
       if (thr.max_registration_error_m && !(o.registration_error_m <= *thr.max_registration_error_m))
         o.reasons.push_back("registration error " + fmt(o.registration_error_m) + " m > allowed " +
@@ -152,21 +119,24 @@ CheckResult run_check(const json& eval, const Thresholds& thr, const CheckConfig
   }
 
   // --- Thresholds, in the fixed order of docs/check.md.
-  const json* modes = nullptr;
-  if (!thr.min_recall_at_1.empty() || !thr.max_mean_error_m.empty()) modes = &rd.get(eval, "modes", "");
+  auto mode = [&](const char* m) -> const eval::ModeRecord& {
+    const auto& modes = need(eval.modes, "modes");
+    const auto it = modes.find(m);
+    if (it == modes.end()) eval::missing_field(source, std::string("modes.") + m);
+    return it->second;
+  };
   for (const char* m : kModes) {
     const auto it = thr.min_recall_at_1.find(m);
     if (it == thr.min_recall_at_1.end()) continue;
-    const json& mode = rd.get(*modes, m, "modes");
+    const eval::ModeRecord& md = mode(m);
     const std::string path = std::string("modes.") + m;
     double recall;
-    if (mode.contains("top1_recall")) {
-      recall = rd.number_or_null(mode, "top1_recall", path);
+    if (md.top1_recall) {
+      recall = *md.top1_recall;
     } else {
-      const json& at = rd.get(mode, "recall_at", path);
-      if (!at.is_array() || at.empty() || !(at[0].is_number() || at[0].is_null()))
-        throw InputError(source, 0, path + ".recall_at", "expected a non-empty array of numbers");
-      recall = at[0].is_null() ? kNaN : at[0].get<double>();
+      const auto& at = need(md.recall_at, path + ".recall_at");
+      if (at.empty()) throw InputError(source, 0, path + ".recall_at", "expected a non-empty array of numbers");
+      recall = at[0];
     }
     r.thresholds.push_back(
         judge(std::string("min_recall_at_1.") + m, std::string("top-1 recall of ") + m, "", true, it->second, recall));
@@ -174,10 +144,9 @@ CheckResult run_check(const json& eval, const Thresholds& thr, const CheckConfig
   for (const char* m : kModes) {
     const auto it = thr.max_mean_error_m.find(m);
     if (it == thr.max_mean_error_m.end()) continue;
-    const json& mode = rd.get(*modes, m, "modes");
     r.thresholds.push_back(judge(std::string("max_mean_error_m.") + m, std::string("mean top-1 error of ") + m, "m",
                                  false, it->second,
-                                 rd.number_or_null(mode, "mean_error_m", std::string("modes.") + m)));
+                                 need(mode(m).mean_error_m, std::string("modes.") + m + ".mean_error_m")));
   }
   // Registration refines a correct place: its errors are measured over the queries whose fused top-1 is correct
   // (a wrong place is already counted by the recall thresholds and would swamp the mean).
@@ -200,10 +169,10 @@ CheckResult run_check(const json& eval, const Thresholds& thr, const CheckConfig
                                  "deg", false, *thr.max_registration_yaw_deg,
                                  mean_over_correct(&QueryOutcome::registration_yaw_deg)));
   if (thr.min_converged_fraction) {
-    const json& reg = rd.get(eval, "registration", "");
+    const eval::RegistrationSummaryRecord& reg = need(eval.registration, "registration");
     r.thresholds.push_back(judge("min_converged_fraction", "fraction of converged registrations", "", true,
                                  *thr.min_converged_fraction,
-                                 rd.number_or_null(reg, "converged_fraction", "registration")));
+                                 need(reg.converged_fraction, "registration.converged_fraction")));
   }
   if (thr.max_query_time_ms || thr.max_median_query_time_ms) {
     // Measured from the queries themselves, so that the check and its per-query cases agree.
@@ -233,15 +202,14 @@ CheckResult run_check(const json& eval, const Thresholds& thr, const CheckConfig
   return r;
 }
 
+CheckResult run_check(const nlohmann::json& eval, const Thresholds& thr, const CheckConfig& cfg,
+                      const std::string& source) {
+  return run_check(eval::read_eval_json(eval, source), thr, cfg, source);
+}
+
 CheckResult run_check_text(const std::string& eval_json_text, const Thresholds& thr, const CheckConfig& cfg,
                            const std::string& source) {
-  json doc;
-  try {
-    doc = json::parse(eval_json_text);
-  } catch (const json::parse_error& e) {
-    throw InputError(source, std::string("not valid JSON: ") + e.what());
-  }
-  return run_check(doc, thr, cfg, source);
+  return run_check(eval::read_eval_json(eval_json_text, source), thr, cfg, source);
 }
 
 std::string xml_escape(const std::string& text) {

@@ -9,6 +9,6 @@ add_library(radiomap_eval
 add_library(radiomap::eval ALIAS radiomap_eval)
 target_include_directories(radiomap_eval PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(radiomap_eval
-  PUBLIC radiomap::reloc radiomap::maps
-  PRIVATE radiomap::cloud_io nlohmann_json::nlohmann_json)
+  PUBLIC radiomap::reloc radiomap::maps nlohmann_json::nlohmann_json
+  PRIVATE radiomap::cloud_io)
 radiomap_set_warnings(radiomap_eval)

@@ -1,211 +1,567 @@
-// The evaluation's JSON documents: eval.json and one query's answer.
+// The evaluation's JSON documents as types: eval.json and one query's answer. The fields of every record are
+// listed once (fields() below); the reader and the writer both walk that list, so they cannot drift apart.
 #include "radiomap/eval/eval_json.hpp"
 
+#include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <type_traits>
+
+#include "radiomap/error.hpp"
 
 namespace radiomap::eval {
 namespace {
 
 using nlohmann::json;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// The ground truth of an evaluated query.
-struct QueryTruth {
-  std::size_t index = 0;
-  double stamp = 0.0;
-  std::string scan_file;
-  Eigen::Isometry3d T_map_robot = Eigen::Isometry3d::Identity();
-  double correct_radius_m = 3.0;
-};
+/// A field's rule: kOptional, left out when empty (std::nullopt); kNullable, written as null when empty;
+/// kRequired, a document without it is refused.
+enum class Rule { kOptional, kNullable, kRequired };
 
-json vec3(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+// ---- the fields of each record, once -----------------------------------------------------------------------------
 
-json query_json(const reloc::QueryResult& r, const QueryTruth* gt) {
-  json j = json::object();
-  if (gt) {
-    j["index"] = gt->index;
-    j["stamp"] = gt->stamp;
-    j["scan_file"] = gt->scan_file;
-    j["gt_position"] = vec3(gt->T_map_robot.translation());
-    j["gt_yaw_deg"] = yaw_deg(gt->T_map_robot);
-  }
-  auto err = [&](const Eigen::Vector3d& p) { return (p - gt->T_map_robot.translation()).norm(); };
-  json lc = json::array();
-  for (const auto& c : r.lidar) {
-    json e = {{"keyframe", c.keyframe}, {"position", vec3(c.position_map)}, {"score", -c.distance}};
-    if (gt) e["error_m"] = err(c.position_map);
-    lc.push_back(e);
-  }
-  j["lidar_candidates"] = lc;
-  json wc = json::array();
-  for (const auto& c : r.wifi) {
-    json e = {{"fingerprint", c.fingerprint},
-              {"position", vec3(c.position_map)},
-              {"score", c.score},
-              {"shared_aps", c.shared_aps}};
-    if (gt) e["error_m"] = err(c.position_map);
-    wc.push_back(e);
-  }
-  j["wifi_candidates"] = wc;
-  json f = json::object();
-  if (!r.selection.candidates.empty()) {
-    const Eigen::Vector3d p = r.selection.candidates.front().position_map;
-    f["position"] = vec3(p);
-    if (gt) {
-      f["error_m"] = err(p);
-      f["correct"] = err(p) <= gt->correct_radius_m;
-    }
-  } else {
-    f["position"] = nullptr;
-    if (gt) {
-      f["error_m"] = nullptr;
-      f["correct"] = false;
-    }
-  }
-  f["branch"] = reloc::branch_name(r.selection.branch);
-  f["reason"] = r.selection.reason;
-  f["noise_variance"] = r.noise.variance;
-  f["lidar_noisy"] = r.noise.noisy;
-  f["wifi_weak"] = r.weak.weak;
-  f["wifi_weak_reason"] = r.weak.reason;
-  json fc = json::array();
-  for (const auto& c : r.selection.candidates) {
-    json e = {{"position", vec3(c.position_map)},
-              {"lidar_rank", c.lidar_rank},
-              {"wifi_rank", c.wifi_rank},
-              {"verify_score", c.verify_score}};
-    if (gt) e["error_m"] = err(c.position_map);
-    fc.push_back(e);
-  }
-  f["candidates"] = fc;
-  j["fused"] = f;
-  json ver = {{"attempted", r.verification.attempted},
-              {"reason", r.verification.reason},
-              {"query_points", r.verification.query_points},
-              {"poses_scored", r.verification.poses_scored}};
-  json ve = json::array();
-  for (const auto& e : r.verification.entries) {
-    const reloc::SeedMatch& sm = e.match;
-    json x = {{"selection_rank", e.selection_rank},
-              {"anchor_keyframe", e.anchor_keyframe},
-              {"seed_position", vec3(e.seed_position)},
-              {"position", vec3(sm.T_map_robot.translation())},
-              {"yaw_deg", yaw_deg(sm.T_map_robot)},
-              {"score", sm.score},
-              {"scan_score", sm.scan_score},
-              {"map_score", sm.map_score},
-              {"other_heading_score", sm.second_heading_score},
-              {"flipped", sm.flipped},
-              {"map_cells", sm.map_cells}};
-    if (gt) x["error_m"] = err(sm.T_map_robot.translation());
-    ve.push_back(x);
-  }
-  ver["entries"] = ve;
-  j["verification"] = ver;
-  json reg = json::object();
+template <class Io>
+void fields(Io& io, LidarCandidateRecord& c) {
+  io("keyframe", c.keyframe);
+  io("position", c.position, Rule::kRequired);
+  io("score", c.score);
+  io("error_m", c.error_m);
+}
+template <class Io>
+void fields(Io& io, WifiCandidateRecord& c) {
+  io("fingerprint", c.fingerprint);
+  io("position", c.position, Rule::kRequired);
+  io("score", c.score);
+  io("shared_aps", c.shared_aps);
+  io("error_m", c.error_m);
+}
+template <class Io>
+void fields(Io& io, FusedCandidateRecord& c) {
+  io("position", c.position, Rule::kRequired);
+  io("lidar_rank", c.lidar_rank);
+  io("wifi_rank", c.wifi_rank);
+  io("verify_score", c.verify_score);
+  io("error_m", c.error_m);
+}
+template <class Io>
+void fields(Io& io, FusedRecord& f) {
+  io("position", f.position, Rule::kNullable);
+  io("error_m", f.error_m);
+  io("correct", f.correct);
+  io("branch", f.branch);
+  io("reason", f.reason);
+  io("noise_variance", f.noise_variance);
+  io("lidar_noisy", f.lidar_noisy);
+  io("wifi_weak", f.wifi_weak);
+  io("wifi_weak_reason", f.wifi_weak_reason);
+  io("candidates", f.candidates);
+}
+template <class Io>
+void fields(Io& io, VerificationEntryRecord& e) {
+  io("selection_rank", e.selection_rank);
+  io("anchor_keyframe", e.anchor_keyframe);
+  io("seed_position", e.seed_position);
+  io("position", e.position);
+  io("yaw_deg", e.yaw_deg);
+  io("score", e.score);
+  io("scan_score", e.scan_score);
+  io("map_score", e.map_score);
+  io("other_heading_score", e.other_heading_score);
+  io("flipped", e.flipped);
+  io("map_cells", e.map_cells);
+  io("error_m", e.error_m);
+}
+template <class Io>
+void fields(Io& io, VerificationRecord& v) {
+  io("attempted", v.attempted);
+  io("reason", v.reason);
+  io("query_points", v.query_points);
+  io("poses_scored", v.poses_scored);
+  io("entries", v.entries);
+}
+template <class Io>
+void fields(Io& io, RegistrationRecord& r) {
+  io("T_map_robot", r.T_map_robot, Rule::kNullable);
+  io("attempted", r.attempted);
+  io("converged", r.converged);
+  io("fitness", r.fitness);
+  io("iterations", r.iterations);
+  io("anchor_keyframe", r.anchor_keyframe);
+  io("yaw_prior_deg", r.yaw_prior_deg);
+  io("reason", r.reason);
+  io("translation_error_m", r.translation_error_m);
+  io("yaw_error_deg", r.yaw_error_deg);
+}
+template <class Io>
+void fields(Io& io, StageTimesRecord& s) {
+  io("descriptor", s.descriptor);
+  io("lidar_search", s.lidar_search);
+  io("wifi_search", s.wifi_search);
+  io("selection", s.selection);
+  io("verification", s.verification);
+  io("registration", s.registration);
+}
+template <class Io>
+void fields(Io& io, QueryRecord& q) {
+  io("index", q.index);
+  io("stamp", q.stamp);
+  io("scan_file", q.scan_file);
+  io("gt_position", q.gt_position);
+  io("gt_yaw_deg", q.gt_yaw_deg);
+  io("lidar_candidates", q.lidar_candidates);
+  io("wifi_candidates", q.wifi_candidates);
+  io("fused", q.fused);
+  io("verification", q.verification);
+  io("registration", q.registration);
+  io("time_ms", q.time_ms);
+  io("stage_time_ms", q.stage_time_ms);
+  io("degraded", q.degraded);
+}
+template <class Io>
+void fields(Io& io, RankErrorRecord& e) {
+  io("rank", e.rank);
+  io("mean", e.mean);
+  io("std", e.std);
+  io("min", e.min);
+  io("max", e.max);
+  io("count", e.count);
+}
+template <class Io>
+void fields(Io& io, ModeRecord& m) {
+  io("recall_at", m.recall_at);
+  io("rank_error", m.rank_error);
+  io("top1_recall", m.top1_recall);
+  io("mean_error_m", m.mean_error_m);
+  io("std_error_m", m.std_error_m);
+  io("median_error_m", m.median_error_m);
+}
+template <class Io>
+void fields(Io& io, StatRecord& s) {
+  io("mean", s.mean);
+  io("median", s.median);
+  io("max", s.max);
+}
+template <class Io>
+void fields(Io& io, RegistrationSummaryRecord& r) {
+  io("translation_error_m", r.translation_error_m);
+  io("yaw_error_deg", r.yaw_error_deg);
+  io("converged_fraction", r.converged_fraction);
+}
+template <class Io>
+void fields(Io& io, TimingRecord& t) {
+  io("median", t.median);
+  io("max", t.max);
+  io("stages", t.stages);
+}
+template <class Io>
+void fields(Io& io, EvalConfigRecord::Verification& v) {
+  io("resolution_m", v.resolution_m);
+  io("sigma_m", v.sigma_m);
+  io("band_m", v.band_m);
+  io("max_range_m", v.max_range_m);
+  io("search_radius_m", v.search_radius_m);
+  io("yaw_window_deg", v.yaw_window_deg);
+  io("yaw_step_deg", v.yaw_step_deg);
+  io("both_headings", v.both_headings);
+  io("use_map_score", v.use_map_score);
+}
+template <class Io>
+void fields(Io& io, EvalConfigRecord& c) {
+  io("correct_radius_m", c.correct_radius_m);
+  io("max_rank", c.max_rank);
+  io("lidar_noise_var", c.lidar_noise_var);
+  io("noise_fraction", c.noise_fraction);
+  io("seed", c.seed);
+  io("query_stride", c.query_stride);
+  io("extractor", c.extractor);
+  io("extractor_params", c.extractor_params);
+  io("wifi_scorer", c.wifi_scorer);
+  io("lidar_k", c.lidar_k);
+  io("wifi_k", c.wifi_k);
+  io("agree_radius_m", c.agree_radius_m);
+  io("noise_variance_threshold", c.noise_variance_threshold);
+  io("use_noise_test", c.use_noise_test);
+  io("use_weak_test", c.use_weak_test);
+  io("run_registration", c.run_registration);
+  io("run_verification", c.run_verification);
+  io("verify_k", c.verify_k);
+  io("verification", c.verification);
+}
+template <class Io>
+void fields(Io& io, EvalDocument& d) {
+  io("store", d.store);
+  io("queries_dir", d.queries_dir);
+  io("num_queries", d.num_queries);
+  io("config", d.config);
+  io("modes", d.modes);
+  io("registration", d.registration);
+  io("timing_ms", d.timing_ms);
+  io("queries", d.queries);
+}
+
+/// The record types (those with fields()).
+template <class T>
+struct IsRecord : std::false_type {};
+#define RADIOMAP_EVAL_RECORD(T) \
+  template <>                   \
+  struct IsRecord<T> : std::true_type {};
+RADIOMAP_EVAL_RECORD(LidarCandidateRecord)
+RADIOMAP_EVAL_RECORD(WifiCandidateRecord)
+RADIOMAP_EVAL_RECORD(FusedCandidateRecord)
+RADIOMAP_EVAL_RECORD(FusedRecord)
+RADIOMAP_EVAL_RECORD(VerificationEntryRecord)
+RADIOMAP_EVAL_RECORD(VerificationRecord)
+RADIOMAP_EVAL_RECORD(RegistrationRecord)
+RADIOMAP_EVAL_RECORD(StageTimesRecord)
+RADIOMAP_EVAL_RECORD(QueryRecord)
+RADIOMAP_EVAL_RECORD(RankErrorRecord)
+RADIOMAP_EVAL_RECORD(ModeRecord)
+RADIOMAP_EVAL_RECORD(StatRecord)
+RADIOMAP_EVAL_RECORD(RegistrationSummaryRecord)
+RADIOMAP_EVAL_RECORD(TimingRecord)
+RADIOMAP_EVAL_RECORD(EvalConfigRecord::Verification)
+RADIOMAP_EVAL_RECORD(EvalConfigRecord)
+RADIOMAP_EVAL_RECORD(EvalDocument)
+#undef RADIOMAP_EVAL_RECORD
+
+// ---- writing -----------------------------------------------------------------------------------------------------
+
+json to_json(double v) { return v; }  // NaN is written as null
+json to_json(bool v) { return v; }
+json to_json(const std::string& v) { return v; }
+json to_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json to_json(const Eigen::Matrix4d& M) {
   json T = json::array();
-  const Eigen::Matrix4d M = r.registration.T_map_robot.matrix();
   for (int a = 0; a < 4; ++a)
     for (int b = 0; b < 4; ++b) T.push_back(M(a, b));
-  reg["T_map_robot"] = r.has_pose ? T : json(nullptr);
-  reg["attempted"] = r.registration.attempted;
-  reg["converged"] = r.registration.converged;
-  reg["fitness"] = r.registration.fitness_m2;
-  reg["iterations"] = r.registration.iterations;
-  reg["anchor_keyframe"] = r.anchor_keyframe;
-  reg["yaw_prior_deg"] = r.yaw_prior_rad * 180.0 / 3.14159265358979323846;
-  reg["reason"] = r.registration.reason;
-  if (gt && r.has_pose) {
-    reg["translation_error_m"] = (r.registration.T_map_robot.translation() - gt->T_map_robot.translation()).norm();
-    reg["yaw_error_deg"] = yaw_error_deg(gt->T_map_robot, r.registration.T_map_robot);
+  return T;
+}
+template <class T>
+std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, bool>, json> to_json(T v) {
+  return v;
+}
+template <class T>
+json to_json(const std::vector<T>& v);
+template <class T>
+std::enable_if_t<IsRecord<T>::value, json> to_json(const T& r);
+json to_json(const std::map<std::string, ModeRecord>& m);
+
+class Writer {
+ public:
+  json out = json::object();
+  template <class T>
+  void operator()(const char* key, const T& v, Rule = Rule::kOptional) {
+    out[key] = to_json(v);
   }
-  j["registration"] = reg;
-  j["time_ms"] = r.time_ms.total;
-  j["stage_time_ms"] = {{"descriptor", r.time_ms.descriptor},     {"lidar_search", r.time_ms.lidar_search},
-                        {"wifi_search", r.time_ms.wifi_search},   {"selection", r.time_ms.selection},
-                        {"verification", r.time_ms.verification}, {"registration", r.time_ms.registration}};
-  return j;
+  template <class T>
+  void operator()(const char* key, const std::optional<T>& v, Rule rule = Rule::kOptional) {
+    if (v)
+      out[key] = to_json(*v);
+    else if (rule == Rule::kNullable)
+      out[key] = nullptr;
+  }
+};
+
+template <class T>
+json to_json(const std::vector<T>& v) {
+  json a = json::array();
+  for (const auto& x : v) a.push_back(to_json(x));
+  return a;
+}
+template <class T>
+std::enable_if_t<IsRecord<T>::value, json> to_json(const T& r) {
+  Writer w;
+  fields(w, const_cast<T&>(r));  // the writer only reads the fields
+  return std::move(w.out);
+}
+json to_json(const std::map<std::string, ModeRecord>& m) {
+  json o = json::object();
+  for (const auto& [name, mode] : m) o[name] = to_json(mode);
+  return o;
+}
+
+// ---- reading -----------------------------------------------------------------------------------------------------
+
+class Reader {
+ public:
+  Reader(const json& object, const std::string& source, std::string path)
+      : object_(object), source_(source), path_(std::move(path)) {}
+
+  template <class T>
+  void operator()(const char* key, T& v, Rule rule = Rule::kOptional) {
+    const auto it = object_.find(key);
+    if (it != object_.end())
+      read(*it, v, join(path_, key));
+    else if (rule == Rule::kRequired)
+      bad(join(path_, key), "missing");
+  }
+
+  [[noreturn]] void bad(const std::string& path, const std::string& problem) const {
+    throw InputError(source_, 0, path.empty() ? "(document)" : path, problem);
+  }
+
+  void read(const json& j, double& v, const std::string& p) const {
+    if (j.is_null())
+      v = kNaN;
+    else if (j.is_number())
+      v = j.get<double>();
+    else
+      bad(p, "expected a number, got " + j.dump());
+  }
+  void read(const json& j, bool& v, const std::string& p) const {
+    if (!j.is_boolean()) bad(p, "expected true or false, got " + j.dump());
+    v = j.get<bool>();
+  }
+  void read(const json& j, std::string& v, const std::string& p) const {
+    if (!j.is_string()) bad(p, "expected a string, got " + j.dump());
+    v = j.get<std::string>();
+  }
+  template <class T>
+  std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, bool>> read(const json& j, T& v,
+                                                                           const std::string& p) const {
+    const bool ok = std::is_unsigned_v<T> ? j.is_number_unsigned() || (j.is_number_integer() && j.get<long long>() >= 0)
+                                          : j.is_number_integer();
+    if (!ok)
+      bad(p, std::string(std::is_unsigned_v<T> ? "expected a non-negative integer" : "expected an integer") + ", got " +
+                 j.dump());
+    if constexpr (std::is_unsigned_v<T>) {
+      const auto u = j.get<unsigned long long>();
+      if (u > std::numeric_limits<T>::max()) bad(p, "out of range: " + j.dump());
+      v = static_cast<T>(u);
+    } else {
+      const auto s = j.get<long long>();
+      if (s < std::numeric_limits<T>::min() || s > std::numeric_limits<T>::max()) bad(p, "out of range: " + j.dump());
+      v = static_cast<T>(s);
+    }
+  }
+  /// [x, y, z] or [x, y] (z = 0), finite numbers.
+  void read(const json& j, Eigen::Vector3d& v, const std::string& p) const {
+    if (!j.is_array() || (j.size() != 3 && j.size() != 2)) bad(p, "expected [x, y, z]");
+    v.setZero();
+    for (std::size_t k = 0; k < j.size(); ++k) v[k] = finite(j[k], p + "[" + std::to_string(k) + "]");
+  }
+  /// 16 finite numbers, row-major.
+  void read(const json& j, Eigen::Matrix4d& M, const std::string& p) const {
+    if (!j.is_array() || j.size() != 16) bad(p, "expected 16 numbers (a 4 x 4 matrix, row-major)");
+    for (std::size_t k = 0; k < 16; ++k) M(k / 4, k % 4) = finite(j[k], p + "[" + std::to_string(k) + "]");
+  }
+  /// Null is "not measured" for a number (NaN), "none" for anything else.
+  template <class T>
+  void read(const json& j, std::optional<T>& v, const std::string& p) const {
+    if (j.is_null()) {
+      if constexpr (std::is_same_v<T, double>)
+        v = kNaN;
+      else
+        v.reset();
+      return;
+    }
+    T x{};
+    read(j, x, p);
+    v = std::move(x);
+  }
+  template <class T>
+  void read(const json& j, std::vector<T>& v, const std::string& p) const {
+    if (!j.is_array()) bad(p, "expected an array, got " + j.dump());
+    v.assign(j.size(), T{});
+    for (std::size_t k = 0; k < j.size(); ++k) read(j[k], v[k], p + "[" + std::to_string(k) + "]");
+  }
+  void read(const json& j, std::map<std::string, ModeRecord>& m, const std::string& p) const {
+    if (!j.is_object()) bad(p, "expected an object, got " + j.dump());
+    for (auto it = j.begin(); it != j.end(); ++it) read(it.value(), m[it.key()], join(p, it.key()));
+  }
+  template <class T>
+  std::enable_if_t<IsRecord<T>::value> read(const json& j, T& r, const std::string& p) const {
+    if (!j.is_object()) bad(p, "expected an object, got " + j.dump());
+    Reader sub(j, source_, p);
+    fields(sub, r);
+  }
+
+ private:
+  static std::string join(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+  double finite(const json& j, const std::string& p) const {
+    if (!j.is_number()) bad(p, "expected a number, got " + j.dump());
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) bad(p, "not a finite number");
+    return v;
+  }
+
+  const json& object_;
+  const std::string& source_;
+  std::string path_;
+};
+
+json parse(const std::string& text, const std::string& source) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(source, std::string("not valid JSON: ") + e.what());
+  }
 }
 
 }  // namespace
 
-std::string eval_to_json(const EvalResult& r) {
-  json j;
-  j["store"] = r.store;
-  j["queries_dir"] = r.queries_dir;
-  j["num_queries"] = r.num_queries;
-  const EvalConfig& c = r.config;
-  j["config"] = {{"correct_radius_m", c.correct_radius_m},
-                 {"max_rank", c.max_rank},
-                 {"lidar_noise_var", c.lidar_noise_var},
-                 {"noise_fraction", c.noise_fraction},
-                 {"seed", c.seed},
-                 {"query_stride", c.query_stride},
-                 {"extractor", c.extractor},
-                 {"extractor_params", c.extractor_params},
-                 {"wifi_scorer", c.reloc.wifi.scorer},
-                 {"lidar_k", c.reloc.selection.lidar_k},
-                 {"wifi_k", c.reloc.selection.wifi_k},
-                 {"agree_radius_m", c.reloc.selection.agree_radius_m},
-                 {"noise_variance_threshold", c.reloc.noise.variance_threshold},
-                 {"use_noise_test", c.reloc.use_noise_test},
-                 {"use_weak_test", c.reloc.use_weak_test},
-                 {"run_registration", c.reloc.run_registration},
-                 {"run_verification", c.reloc.run_verification},
-                 {"verify_k", c.reloc.verify_k},
-                 {"verification",
-                  {{"resolution_m", c.reloc.verification.resolution_m},
-                   {"sigma_m", c.reloc.verification.sigma_m},
-                   {"band_m", c.reloc.verification.band_m},
-                   {"max_range_m", c.reloc.verification.max_range_m},
-                   {"search_radius_m", c.reloc.verification.search_radius_m},
-                   {"yaw_window_deg", c.reloc.verification.yaw_window_deg},
-                   {"yaw_step_deg", c.reloc.verification.yaw_step_deg},
-                   {"both_headings", c.reloc.verification.both_headings},
-                   {"use_map_score", c.reloc.verification.use_map_score}}}};
-  json modes = json::object();
-  for (const auto& [name, s] : r.modes) {
-    json re = json::array();
-    for (const auto& e : s.rank_error)
-      re.push_back(
-          {{"rank", e.rank}, {"mean", e.mean}, {"std", e.std}, {"min", e.min}, {"max", e.max}, {"count", e.count}});
-    modes[name] = {{"recall_at", s.recall_at},     {"rank_error", re},
-                   {"top1_recall", s.top1_recall}, {"mean_error_m", s.mean_error_m},
-                   {"std_error_m", s.std_error_m}, {"median_error_m", s.median_error_m}};
+void missing_field(const std::string& source, const std::string& path) { throw InputError(source, 0, path, "missing"); }
+
+// ---- from the engine's results -----------------------------------------------------------------------------------
+
+QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
+  QueryRecord q;
+  if (gt) {
+    q.index = gt->index;
+    q.stamp = gt->stamp;
+    q.scan_file = gt->scan_file;
+    q.gt_position = gt->T_map_robot.translation();
+    q.gt_yaw_deg = yaw_deg(gt->T_map_robot);
   }
-  j["modes"] = modes;
-  j["registration"] = {
-      {"translation_error_m",
-       {{"mean", r.translation_error_m.mean},
-        {"median", r.translation_error_m.median},
-        {"max", r.translation_error_m.max}}},
-      {"yaw_error_deg",
-       {{"mean", r.yaw_error_deg.mean}, {"median", r.yaw_error_deg.median}, {"max", r.yaw_error_deg.max}}},
-      {"converged_fraction", r.converged_fraction}};
-  j["timing_ms"] = {{"median", r.timing_median_ms},
-                    {"max", r.timing_max_ms},
-                    {"stages",
-                     {{"descriptor", r.stage_median_ms.descriptor},
-                      {"lidar_search", r.stage_median_ms.lidar_search},
-                      {"wifi_search", r.stage_median_ms.wifi_search},
-                      {"selection", r.stage_median_ms.selection},
-                      {"verification", r.stage_median_ms.verification},
-                      {"registration", r.stage_median_ms.registration}}}};
-  json qs = json::array();
-  for (const auto& q : r.queries) {
-    QueryTruth gt;
-    gt.index = q.index;
-    gt.stamp = q.stamp;
-    gt.scan_file = q.scan_file;
-    gt.T_map_robot = q.T_map_robot_gt;
-    gt.correct_radius_m = c.correct_radius_m;
-    json e = query_json(q.result, &gt);
-    e["degraded"] = q.degraded;
-    qs.push_back(e);
+  auto err = [&](const Eigen::Vector3d& p) -> std::optional<double> {
+    if (!gt) return std::nullopt;
+    return (p - gt->T_map_robot.translation()).norm();
+  };
+  for (const auto& c : r.lidar)
+    q.lidar_candidates.push_back({c.keyframe, c.position_map, -c.distance, err(c.position_map)});
+  for (const auto& c : r.wifi)
+    q.wifi_candidates.push_back({c.fingerprint, c.position_map, c.score, c.shared_aps, err(c.position_map)});
+  FusedRecord& f = q.fused.emplace();
+  if (!r.selection.candidates.empty()) {
+    const Eigen::Vector3d p = r.selection.candidates.front().position_map;
+    f.position = p;
+    if (gt) {
+      f.error_m = err(p);
+      f.correct = *err(p) <= gt->correct_radius_m;
+    }
+  } else if (gt) {
+    f.error_m = kNaN;  // written as null: no candidate to measure
+    f.correct = false;
   }
-  j["queries"] = qs;
-  return j.dump(1);
+  f.branch = reloc::branch_name(r.selection.branch);
+  f.reason = r.selection.reason;
+  f.noise_variance = r.noise.variance;
+  f.lidar_noisy = r.noise.noisy;
+  f.wifi_weak = r.weak.weak;
+  f.wifi_weak_reason = r.weak.reason;
+  for (const auto& c : r.selection.candidates)
+    f.candidates.push_back({c.position_map, c.lidar_rank, c.wifi_rank, c.verify_score, err(c.position_map)});
+  q.verification.attempted = r.verification.attempted;
+  q.verification.reason = r.verification.reason;
+  q.verification.query_points = r.verification.query_points;
+  q.verification.poses_scored = r.verification.poses_scored;
+  for (const auto& e : r.verification.entries) {
+    const reloc::SeedMatch& sm = e.match;
+    VerificationEntryRecord x;
+    x.selection_rank = e.selection_rank;
+    x.anchor_keyframe = e.anchor_keyframe;
+    x.seed_position = e.seed_position;
+    x.position = sm.T_map_robot.translation();
+    x.yaw_deg = yaw_deg(sm.T_map_robot);
+    x.score = sm.score;
+    x.scan_score = sm.scan_score;
+    x.map_score = sm.map_score;
+    x.other_heading_score = sm.second_heading_score;
+    x.flipped = sm.flipped;
+    x.map_cells = sm.map_cells;
+    x.error_m = err(sm.T_map_robot.translation());
+    q.verification.entries.push_back(x);
+  }
+  RegistrationRecord& reg = q.registration.emplace();
+  if (r.has_pose) reg.T_map_robot = r.registration.T_map_robot.matrix();
+  reg.attempted = r.registration.attempted;
+  reg.converged = r.registration.converged;
+  reg.fitness = r.registration.fitness_m2;
+  reg.iterations = r.registration.iterations;
+  reg.anchor_keyframe = r.anchor_keyframe;
+  reg.yaw_prior_deg = r.yaw_prior_rad * 180.0 / 3.14159265358979323846;
+  reg.reason = r.registration.reason;
+  if (gt && r.has_pose) {
+    reg.translation_error_m = (r.registration.T_map_robot.translation() - gt->T_map_robot.translation()).norm();
+    reg.yaw_error_deg = yaw_error_deg(gt->T_map_robot, r.registration.T_map_robot);
+  }
+  q.time_ms = r.time_ms.total;
+  q.stage_time_ms = {r.time_ms.descriptor, r.time_ms.lidar_search, r.time_ms.wifi_search,
+                     r.time_ms.selection,  r.time_ms.verification, r.time_ms.registration};
+  return q;
 }
 
-std::string query_to_json(const reloc::QueryResult& r, int indent) { return query_json(r, nullptr).dump(indent); }
+EvalDocument to_document(const EvalResult& r) {
+  EvalDocument d;
+  d.store = r.store;
+  d.queries_dir = r.queries_dir;
+  d.num_queries = r.num_queries;
+  const EvalConfig& c = r.config;
+  EvalConfigRecord& k = d.config.emplace();
+  k.correct_radius_m = c.correct_radius_m;
+  k.max_rank = c.max_rank;
+  k.lidar_noise_var = c.lidar_noise_var;
+  k.noise_fraction = c.noise_fraction;
+  k.seed = c.seed;
+  k.query_stride = c.query_stride;
+  k.extractor = c.extractor;
+  k.extractor_params = c.extractor_params;
+  k.wifi_scorer = c.reloc.wifi.scorer;
+  k.lidar_k = c.reloc.selection.lidar_k;
+  k.wifi_k = c.reloc.selection.wifi_k;
+  k.agree_radius_m = c.reloc.selection.agree_radius_m;
+  k.noise_variance_threshold = c.reloc.noise.variance_threshold;
+  k.use_noise_test = c.reloc.use_noise_test;
+  k.use_weak_test = c.reloc.use_weak_test;
+  k.run_registration = c.reloc.run_registration;
+  k.run_verification = c.reloc.run_verification;
+  k.verify_k = c.reloc.verify_k;
+  const auto& v = c.reloc.verification;
+  k.verification = EvalConfigRecord::Verification{v.resolution_m, v.sigma_m,         v.band_m,
+                                                  v.max_range_m,  v.search_radius_m, v.yaw_window_deg,
+                                                  v.yaw_step_deg, v.both_headings,   v.use_map_score};
+  auto& modes = d.modes.emplace();
+  for (const auto& [name, s] : r.modes) {
+    ModeRecord& m = modes[name];
+    m.recall_at = s.recall_at;
+    auto& re = m.rank_error.emplace();
+    for (const auto& e : s.rank_error) re.push_back({e.rank, e.mean, e.std, e.min, e.max, e.count});
+    m.top1_recall = s.top1_recall;
+    m.mean_error_m = s.mean_error_m;
+    m.std_error_m = s.std_error_m;
+    m.median_error_m = s.median_error_m;
+  }
+  auto stat = [](const EvalResult::Stat& s) { return StatRecord{s.mean, s.median, s.max}; };
+  d.registration = RegistrationSummaryRecord{stat(r.translation_error_m), stat(r.yaw_error_deg), r.converged_fraction};
+  const reloc::StageTimes& st = r.stage_median_ms;
+  d.timing_ms = TimingRecord{
+      r.timing_median_ms, r.timing_max_ms,
+      StageTimesRecord{st.descriptor, st.lidar_search, st.wifi_search, st.selection, st.verification, st.registration}};
+  auto& qs = d.queries.emplace();
+  for (const auto& q : r.queries) {
+    const QueryTruth gt{q.index, q.stamp, q.scan_file, q.T_map_robot_gt, c.correct_radius_m};
+    QueryRecord rec = to_record(q.result, &gt);
+    rec.degraded = q.degraded;
+    qs.push_back(std::move(rec));
+  }
+  return d;
+}
+
+// ---- text ----------------------------------------------------------------------------------------------------------
+
+std::string write_eval_json(const EvalDocument& doc) { return to_json(doc).dump(1); }
+std::string write_query_json(const QueryRecord& q, int indent) { return to_json(q).dump(indent); }
+std::string eval_to_json(const EvalResult& r) { return write_eval_json(to_document(r)); }
+std::string query_to_json(const reloc::QueryResult& r, int indent) { return write_query_json(to_record(r), indent); }
+
+EvalDocument read_eval_json(const json& j, const std::string& source) {
+  if (!j.is_object()) throw InputError(source, "expected a JSON object (the eval.json document)");
+  EvalDocument d;
+  Reader(j, source, "").read(j, d, "");
+  return d;
+}
+EvalDocument read_eval_json(const std::string& text, const std::string& source) {
+  return read_eval_json(parse(text, source), source);
+}
+QueryRecord read_query_json(const std::string& text, const std::string& source) {
+  const json j = parse(text, source);
+  if (!j.is_object()) throw InputError(source, "expected a JSON object (one query's answer)");
+  QueryRecord q;
+  Reader(j, source, "").read(j, q, "");
+  return q;
+}
 
 }  // namespace radiomap::eval

@@ -286,5 +286,167 @@ TEST(Eval, EvaluatesPlainQueriesAndWritesTheDocuments) {
   std::filesystem::remove_all(out);
 }
 
+// eval.json through the one writer and the one reader: the document read back holds the evaluation it was written
+// from (compared with the engine's results, field by field), and writing it again gives the same text.
+TEST(EvalJson, WriteThenReadGivesTheEvaluationBack) {
+  const World w;
+  EvalConfig cfg;
+  cfg.reloc.report_k = 25;
+  cfg.noise_fraction = 0.5;
+  cfg.lidar_noise_var = 0.015;
+  const Relocalizer engine(w.map, cfg.reloc);
+  std::vector<EvalInput> in;
+  for (int i = 0; i < 3; ++i) {
+    EvalInput e;
+    e.index = static_cast<std::size_t>(2 * i);
+    e.stamp = 100.0 + i;
+    e.scan_file = "run1/lidar/" + std::to_string(i) + ".pcd";
+    const double x = -8.0 + 6.5 * i, y = 1.0, yaw = 0.6 * i;
+    e.scan = test::cast_scan(w.scene, w.model, x, y, yaw);
+    e.wifi = radio(x, y);
+    e.T_map_robot_gt = pose(x, y, yaw);
+    in.push_back(e);
+  }
+  EvalResult r = evaluate_queries(engine, in, cfg);
+  r.store = "corridors.store";
+  r.queries_dir = "survey/run1";
+  // A query with no answer at all: null position, null error, no pose.
+  EvalQuery none;
+  none.index = 99;
+  none.scan_file = "run1/lidar/99.pcd";
+  r.queries.push_back(none);
+  summarize(r);
+
+  const std::string text = eval_to_json(r);
+  const EvalDocument d = read_eval_json(text, "eval.json");
+  EXPECT_EQ(write_eval_json(d), text);  // the document holds every field of the file
+
+  EXPECT_EQ(d.store, r.store);
+  EXPECT_EQ(d.queries_dir, r.queries_dir);
+  EXPECT_EQ(d.num_queries, r.queries.size());
+  ASSERT_TRUE(d.config);
+  EXPECT_EQ(d.config->correct_radius_m, cfg.correct_radius_m);
+  EXPECT_EQ(d.config->noise_fraction, 0.5);
+  EXPECT_EQ(d.config->seed, cfg.seed);
+  EXPECT_EQ(d.config->wifi_scorer, cfg.reloc.wifi.scorer);
+  EXPECT_EQ(d.config->verify_k, cfg.reloc.verify_k);
+  ASSERT_TRUE(d.config->verification);
+  EXPECT_EQ(d.config->verification->yaw_step_deg, cfg.reloc.verification.yaw_step_deg);
+  ASSERT_TRUE(d.modes);
+  ASSERT_EQ(d.modes->size(), r.modes.size());
+  for (const auto& [name, s] : r.modes) {
+    const ModeRecord& m = d.modes->at(name);
+    EXPECT_EQ(*m.recall_at, s.recall_at) << name;
+    ASSERT_EQ(m.rank_error->size(), s.rank_error.size());
+    for (std::size_t k = 0; k < s.rank_error.size(); ++k) {
+      EXPECT_EQ(*(*m.rank_error)[k].rank, s.rank_error[k].rank);
+      EXPECT_EQ(*(*m.rank_error)[k].mean, s.rank_error[k].mean);
+      EXPECT_EQ(*(*m.rank_error)[k].max, s.rank_error[k].max);
+      EXPECT_EQ(*(*m.rank_error)[k].count, s.rank_error[k].count);
+    }
+    EXPECT_EQ(*m.top1_recall, s.top1_recall);
+    EXPECT_EQ(*m.median_error_m, s.median_error_m);
+  }
+  EXPECT_EQ(*d.registration->translation_error_m->median, r.translation_error_m.median);
+  EXPECT_EQ(*d.registration->converged_fraction, r.converged_fraction);
+  EXPECT_EQ(*d.timing_ms->max, r.timing_max_ms);
+  EXPECT_EQ(d.timing_ms->stages->registration, r.stage_median_ms.registration);
+
+  ASSERT_EQ(d.queries->size(), r.queries.size());
+  for (std::size_t i = 0; i < r.queries.size(); ++i) {
+    const EvalQuery& e = r.queries[i];
+    const QueryRecord& q = (*d.queries)[i];
+    EXPECT_EQ(q.index, e.index);
+    EXPECT_EQ(q.stamp, e.stamp);
+    EXPECT_EQ(q.scan_file, e.scan_file);
+    EXPECT_EQ(*q.gt_position, e.T_map_robot_gt.translation());
+    EXPECT_EQ(q.degraded, e.degraded);
+    EXPECT_EQ(q.time_ms, e.result.time_ms.total);
+    ASSERT_EQ(q.lidar_candidates.size(), e.result.lidar.size());
+    for (std::size_t k = 0; k < e.result.lidar.size(); ++k) {
+      EXPECT_EQ(q.lidar_candidates[k].keyframe, e.result.lidar[k].keyframe);
+      EXPECT_EQ(q.lidar_candidates[k].position, e.result.lidar[k].position_map);
+      EXPECT_EQ(q.lidar_candidates[k].score, -e.result.lidar[k].distance);
+      EXPECT_EQ(*q.lidar_candidates[k].error_m,
+                (e.result.lidar[k].position_map - e.T_map_robot_gt.translation()).norm());
+    }
+    ASSERT_EQ(q.wifi_candidates.size(), e.result.wifi.size());
+    for (std::size_t k = 0; k < e.result.wifi.size(); ++k) {
+      EXPECT_EQ(q.wifi_candidates[k].fingerprint, e.result.wifi[k].fingerprint);
+      EXPECT_EQ(q.wifi_candidates[k].shared_aps, e.result.wifi[k].shared_aps);
+    }
+    ASSERT_TRUE(q.fused);
+    EXPECT_EQ(q.fused->branch, branch_name(e.result.selection.branch));
+    ASSERT_EQ(q.fused->candidates.size(), e.result.selection.candidates.size());
+    EXPECT_EQ(q.verification.entries.size(), e.result.verification.entries.size());
+    ASSERT_TRUE(q.registration);
+    EXPECT_EQ(q.registration->converged, e.result.registration.converged);
+    EXPECT_EQ(q.registration->iterations, e.result.registration.iterations);
+    if (e.result.selection.candidates.empty()) {
+      EXPECT_FALSE(q.fused->position);
+      EXPECT_TRUE(std::isnan(*q.fused->error_m));  // null: not measured
+      EXPECT_EQ(q.fused->correct, false);
+    } else {
+      EXPECT_EQ(*q.fused->position, e.result.selection.candidates[0].position_map);
+      EXPECT_EQ(q.fused->correct, *q.fused->error_m <= cfg.correct_radius_m);
+    }
+    if (e.result.has_pose) {
+      EXPECT_EQ(*q.registration->T_map_robot, e.result.registration.T_map_robot.matrix());
+      EXPECT_EQ(*q.registration->yaw_error_deg, yaw_error_deg(e.T_map_robot_gt, e.result.registration.T_map_robot));
+    } else {
+      EXPECT_FALSE(q.registration->T_map_robot);
+      EXPECT_FALSE(q.registration->translation_error_m);
+    }
+  }
+  EXPECT_FALSE(r.queries.back().result.has_pose);
+
+  // One query's answer (`radiomap query --json`): no ground-truth fields; the same round trip.
+  const std::string one = query_to_json(r.queries[0].result);
+  const QueryRecord q = read_query_json(one, "query.json");
+  EXPECT_EQ(write_query_json(q), one);
+  EXPECT_FALSE(q.index);
+  EXPECT_FALSE(q.gt_position);
+  EXPECT_FALSE(q.fused->correct);
+  EXPECT_FALSE(q.lidar_candidates[0].error_m);
+  EXPECT_EQ(q.lidar_candidates[0].keyframe, r.queries[0].result.lidar[0].keyframe);
+}
+
+std::string read_error(const std::string& text) {
+  try {
+    read_eval_json(text, "eval.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "<no InputError>";
+}
+
+TEST(EvalJson, TheReaderNamesWhatIsWrong) {
+  EXPECT_EQ(read_error(R"({"queries": [{"fused": {"position": [1, "a", 0]}}]})"),
+            "eval.json: field 'queries[0].fused.position[1]': expected a number, got \"a\"");
+  EXPECT_EQ(read_error(R"({"modes": {"fused": {"recall_at": [0.5, true]}}})"),
+            "eval.json: field 'modes.fused.recall_at[1]': expected a number, got true");
+  EXPECT_EQ(read_error(R"({"queries": [{"index": -1}]})"),
+            "eval.json: field 'queries[0].index': expected a non-negative integer, got -1");
+  EXPECT_EQ(read_error(R"({"queries": [{"lidar_candidates": [{"keyframe": 1}]}]})"),
+            "eval.json: field 'queries[0].lidar_candidates[0].position': missing");
+  EXPECT_EQ(read_error(R"({"queries": {}})"), "eval.json: field 'queries': expected an array, got {}");
+  EXPECT_EQ(read_error(R"({"queries": [{"registration": {"T_map_robot": [1, 2]}}]})"),
+            "eval.json: field 'queries[0].registration.T_map_robot': expected 16 numbers (a 4 x 4 matrix, row-major)");
+  EXPECT_EQ(read_error("[1]"), "eval.json: expected a JSON object (the eval.json document)");
+  EXPECT_EQ(read_error("{").rfind("eval.json: not valid JSON", 0), 0u);
+  // What a document lacks stays empty; null numbers are NaN (not measured); a consumer asks with require().
+  const EvalDocument d =
+      read_eval_json(std::string(R"({"modes": {"fused": {"top1_recall": null}}, "queries": [{}]})"), "e.json");
+  EXPECT_TRUE(std::isnan(*d.modes->at("fused").top1_recall));
+  EXPECT_FALSE(d.modes->at("fused").mean_error_m);
+  EXPECT_FALSE((*d.queries)[0].fused);
+  try {
+    require((*d.queries)[0].time_ms, "e.json", "queries[0].time_ms");
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "e.json: field 'queries[0].time_ms': missing");
+  }
+}
+
 }  // namespace
 }  // namespace radiomap

@@ -2,6 +2,7 @@
 // The JUnit XML is validated against tests/report/junit.xsd with lxml and read back by Python's xml parser.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include "radiomap/check/output_dir.hpp"
 #include "radiomap/check/thresholds.hpp"
 #include "radiomap/error.hpp"
+#include "radiomap/eval/eval_json.hpp"
 
 using namespace radiomap;
 using nlohmann::json;
@@ -235,6 +237,28 @@ TEST(CheckThresholds, BadEvalDocumentsNameTheField) {
               check::run_check_text("{\"queries\": ", check::Thresholds{}, check::CheckConfig{}, "x/eval.json");
             }).find("x/eval.json: not valid JSON"),
             std::string::npos);
+}
+
+// The check reads what the one writer writes, including a query the engine could not answer (no candidate, no
+// pose: null position and error, no registration error), which fails as a query without making the document bad.
+TEST(CheckThresholds, ReadsTheWritersDocumentOfAQueryWithoutAPose) {
+  eval::EvalResult r;
+  r.store = "s.store";
+  eval::EvalQuery q;
+  q.index = 7;
+  q.scan_file = "lidar/7.pcd";
+  r.queries.push_back(q);
+  eval::summarize(r);
+  const auto res = check::run_check_text(eval::eval_to_json(r),
+                                         check::parse_thresholds(R"({"max_registration_error_m": 1})", "thr.json"),
+                                         check::CheckConfig{}, "eval.json");
+  ASSERT_EQ(res.queries.size(), 1u);
+  EXPECT_EQ(res.queries[0].index, 7u);
+  EXPECT_FALSE(res.queries[0].correct);
+  EXPECT_TRUE(std::isnan(res.queries[0].error_m));
+  EXPECT_TRUE(std::isnan(res.queries[0].registration_error_m));
+  EXPECT_EQ(res.queries_failed, 1u);
+  EXPECT_FALSE(res.passed);  // the mean over correctly placed queries is not measured
 }
 
 TEST(CheckJUnit, ValidatesAndCountsAsAConsumerReadsThem) {

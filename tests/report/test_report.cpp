@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "radiomap/error.hpp"
+#include "radiomap/eval/eval_json.hpp"
 #include "radiomap/maps/store.hpp"
 #include "radiomap/render/offscreen.hpp"
 #include "radiomap/report/report.hpp"
@@ -139,7 +140,7 @@ struct Fixture {
   report::SurveySummary survey;
   std::vector<maps::ApInfo> aps;
   report::ReportFigures figs;
-  json eval = make_eval();
+  eval::EvalDocument eval = eval::read_eval_json(make_eval(), "eval.json");  // the one eval.json reader
 };
 
 Fixture make_fixture(const std::string& name, int n_aps) {
@@ -328,7 +329,8 @@ TEST(ReportDocument, EvalSectionFollowsTableOneAndNamesMissingFields) {
   json bad = make_eval();
   bad["modes"]["fused"].erase("mean_error_m");
   try {
-    report::build_report_document(f.survey, f.aps, &bad, f.figs, report::ReportConfig{}, "run/eval.json");
+    const eval::EvalDocument bad_doc = eval::read_eval_json(bad, "run/eval.json");
+    report::build_report_document(f.survey, f.aps, &bad_doc, f.figs, report::ReportConfig{}, "run/eval.json");
     FAIL() << "no InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("run/eval.json: field 'modes.fused.mean_error_m': missing"), std::string::npos)

@@ -43,6 +43,10 @@
 namespace radiomap::maps {
 class Store;
 }
+namespace radiomap::eval {
+struct QueryRecord;
+struct EvalDocument;
+}  // namespace radiomap::eval
 
 namespace radiomap::render {
 
@@ -161,6 +165,11 @@ ViewResult render_query_overlay(const SiteData& site, const std::string& query_j
                                 const OverlayOptions& options = {});
 ViewResult render_eval_trajectory(const SiteData& site, const std::string& eval_json, const std::string& png_path,
                                   const OverlayOptions& options = {});
+/// The same on documents already read (eval/eval_json.hpp); `source` names them in errors and sidecars.
+ViewResult render_query_overlay(const SiteData& site, const eval::QueryRecord& query, const std::string& source,
+                                const std::string& png_path, const OverlayOptions& options = {});
+ViewResult render_eval_trajectory(const SiteData& site, const eval::EvalDocument& eval, const std::string& source,
+                                  const std::string& png_path, const OverlayOptions& options = {});
 /// recall@N for N = 1..25 of the three modes (lidar, wifi, fused).
 ViewResult render_recall_chart(const std::string& eval_json, const std::string& png_path);
 /// Mean distance to ground truth per candidate rank, with min/max bars, for the three modes.
@@ -196,42 +205,6 @@ ViewResult render_eval_trajectory(const maps::Store& store, const std::string& e
 /// Correlation of a query scan with the store's fingerprint `fingerprint_index`.
 ViewResult render_correlation_matrix(const maps::Store& store, const WifiScan& query, std::size_t fingerprint_index,
                                      const CorrelationOptions& options, const std::string& png_path);
-
-// ---- the engine's JSON documents, parsed ---------------------------------------------------------------------
-
-struct CandidateDoc {
-  long index = -1;  ///< keyframe or fingerprint index
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();
-  double score = 0.0;
-};
-struct QueryDoc {
-  std::optional<Eigen::Vector3d> gt_position;
-  std::vector<CandidateDoc> lidar, wifi;
-  std::optional<Eigen::Vector3d> fused_position;
-  std::string fused_branch, fused_reason;
-  std::optional<bool> correct;
-  std::optional<Eigen::Matrix4d> T_map_robot;
-  bool registration_converged = false;
-  double registration_fitness = 0.0;
-  std::string scan_file;
-};
-struct ModeDoc {
-  std::vector<double> recall_at;  ///< recall@N, N = 1.. (fractions 0..1 or percent, as written)
-  struct RankError {
-    int rank = 0;
-    double mean = 0, std = 0, min = 0, max = 0;
-  };
-  std::vector<RankError> rank_error;
-};
-struct EvalDoc {
-  std::vector<std::pair<std::string, ModeDoc>> modes;  ///< in the order lidar, wifi, fused (those present)
-  std::vector<QueryDoc> queries;
-};
-/// Parse the documents; `source` names the input in errors. Throw InputError naming the field.
-QueryDoc parse_query_doc(const std::string& json_text, const std::string& source);
-EvalDoc parse_eval_doc(const std::string& json_text, const std::string& source);
-/// Reads `arg` as a file, or returns it when it is JSON text (first non-blank character '{').
-std::string json_argument_text(const std::string& arg, std::string* source_name = nullptr);
 
 /// The sidecar path of a PNG: "<dir>/<stem>.json".
 std::string sidecar_path_for(const std::string& png_path);

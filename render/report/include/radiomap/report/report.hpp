@@ -23,6 +23,9 @@ class Store;
 struct ApInfo;
 struct Keyframe;
 }  // namespace radiomap::maps
+namespace radiomap::eval {
+struct EvalDocument;
+}
 
 namespace radiomap::report {
 
@@ -74,10 +77,10 @@ struct ReportConfig {
   std::vector<int> recall_ranks = {1, 2, 3, 5, 10, 15, 20, 25};  ///< N of the recall@N table
 };
 
-/// Builds the report Document. `eval` is the eval.json document or nullptr (no relocalization section).
-/// Throws InputError naming the eval.json field when `eval` lacks what the section needs.
+/// Builds the report Document. `eval` is the eval.json document (eval::read_eval_json) or nullptr (no
+/// relocalization section). Throws InputError naming the eval.json field when `eval` lacks what the section needs.
 Document build_report_document(const SurveySummary& survey, const std::vector<maps::ApInfo>& aps,
-                               const nlohmann::json* eval, const ReportFigures& figures, const ReportConfig& cfg,
+                               const eval::EvalDocument* eval, const ReportFigures& figures, const ReportConfig& cfg,
                                const std::string& eval_source = "eval.json");
 
 struct ReportResult {
@@ -101,8 +104,9 @@ ReportResult make_report(const maps::Store& store, const std::string& eval_path,
 
 /// Renders the report's figures of `store` (and of `eval`, may be nullptr) into `image_dir` through the
 /// renderer.
-ReportFigures render_report_figures(const maps::Store& store, const nlohmann::json* eval, const std::string& eval_path,
-                                    const std::string& image_dir, const ProgressFn& progress);
+ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDocument* eval,
+                                    const std::string& eval_path, const std::string& image_dir,
+                                    const ProgressFn& progress);
 
 }  // namespace radiomap::report
 

@@ -1,7 +1,8 @@
 #pragma once
 /// @file check.hpp
 /// The threshold logic of `radiomap check`, on the parsed eval.json document the engine writes
-/// (eval::eval_to_json; layout in docs/check.md). Plain data in, plain data out: no drawing, no command line.
+/// (eval::eval_to_json; layout in docs/check.md), read by the one eval.json reader (eval/eval_json.hpp). Plain data in,
+/// plain data out: no drawing, no command line.
 ///
 /// Thread safety: every function is pure (no shared state) and may be called from several threads.
 #include <cstddef>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "radiomap/check/thresholds.hpp"
+#include "radiomap/eval/eval_json.hpp"
 
 namespace radiomap::check {
 
@@ -57,9 +59,12 @@ struct CheckResult {
   std::string queries_dir;  ///< from eval.json
 };
 
-/// Applies `thr` to an eval.json document. `source` names the document in errors. Throws InputError naming the
-/// missing or malformed field ("eval.json: field 'modes.fused.top1_recall': missing"), including a threshold on a
-/// mode the document does not have.
+/// Applies `thr` to an eval.json document (read by eval::read_eval_json). `source` names the document in errors.
+/// Throws InputError naming the missing or malformed field ("eval.json: field 'modes.fused.top1_recall':
+/// missing"), including a threshold on a mode the document does not have.
+CheckResult run_check(const eval::EvalDocument& eval, const Thresholds& thr, const CheckConfig& cfg,
+                      const std::string& source);
+/// The same on the parsed JSON.
 CheckResult run_check(const nlohmann::json& eval, const Thresholds& thr, const CheckConfig& cfg,
                       const std::string& source);
 /// The same on the JSON text (parse errors are InputErrors naming `source`).

@@ -1,18 +1,217 @@
 #pragma once
 /// @file eval_json.hpp
-/// The JSON documents of the evaluation: eval.json (docs/evaluation.md) and one query's answer (the `queries`
-/// element of eval.json, and `radiomap query --json`).
+/// The JSON documents of the evaluation, as types: eval.json (docs/evaluation.md) and one query's answer (the
+/// `queries` element of eval.json, also printed by `radiomap query --json`). One writer and one reader, shared by
+/// every tool that reads them (check, render, report), tested to round-trip.
+///
+/// Writing: EvalResult -> to_document() -> write_eval_json() (eval_to_json() does both). Reading:
+/// read_eval_json() / read_query_json(). The reader takes what a document has: a field it lacks stays empty
+/// (std::optional) or at its default, so hand-written and partial documents are read too; a field of the wrong
+/// type or out of range is an InputError that names the document, the dotted path of the field and what is wrong
+/// ("eval.json: field 'queries[3].fused.position[1]': expected a number"). What a consumer needs it asks for with
+/// require(), which names a missing field the same way. Numbers that may be null (a statistic that could not be
+/// measured) are read as NaN and written as null.
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "radiomap/eval/eval.hpp"
 
 namespace radiomap::eval {
 
-/// The eval.json document of an evaluation.
-std::string eval_to_json(const EvalResult& r);
+// The records mirror the documents field for field (docs/evaluation.md); units as in the engine's results.
 
+struct LidarCandidateRecord {
+  std::optional<std::size_t> keyframe;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m] map frame (required)
+  std::optional<double> score;                         ///< -descriptor distance
+  std::optional<double> error_m;                       ///< [m] to the ground truth (evaluated queries only)
+};
+
+struct WifiCandidateRecord {
+  std::optional<std::size_t> fingerprint;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m] (required)
+  std::optional<double> score;
+  int shared_aps = 0;
+  std::optional<double> error_m;  ///< [m]
+};
+
+struct FusedCandidateRecord {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m] (required)
+  long lidar_rank = -1, wifi_rank = -1;                ///< 0-based; -1 when not from that modality
+  double verify_score = -1.0;                          ///< -1 when not verified
+  std::optional<double> error_m;                       ///< [m]
+};
+
+struct FusedRecord {
+  std::optional<Eigen::Vector3d> position;  ///< [m] the fused top-1; written as null when there is none
+  std::optional<double> error_m;            ///< [m] NaN (null) when there is no candidate; absent without truth
+  std::optional<bool> correct;              ///< within the correct radius (evaluated queries only)
+  std::string branch, reason;
+  double noise_variance = 0.0;
+  bool lidar_noisy = false, wifi_weak = false;
+  std::string wifi_weak_reason;
+  std::vector<FusedCandidateRecord> candidates;
+};
+
+struct VerificationEntryRecord {
+  std::size_t selection_rank = 0, anchor_keyframe = 0;
+  Eigen::Vector3d seed_position = Eigen::Vector3d::Zero(), position = Eigen::Vector3d::Zero();  ///< [m]
+  double yaw_deg = 0.0, score = 0.0, scan_score = 0.0, map_score = 0.0, other_heading_score = 0.0;
+  bool flipped = false;
+  std::size_t map_cells = 0;
+  std::optional<double> error_m;  ///< [m]
+};
+
+struct VerificationRecord {
+  bool attempted = false;
+  std::string reason;
+  std::size_t query_points = 0, poses_scored = 0;
+  std::vector<VerificationEntryRecord> entries;
+};
+
+struct RegistrationRecord {
+  std::optional<Eigen::Matrix4d> T_map_robot;  ///< the answer; written as null when the query has no pose
+  bool attempted = false;
+  std::optional<bool> converged;
+  double fitness = 0.0;  ///< [m^2]
+  int iterations = 0;
+  std::size_t anchor_keyframe = 0;
+  double yaw_prior_deg = 0.0;
+  std::string reason;
+  std::optional<double> translation_error_m;  ///< [m] evaluated queries with a pose only
+  std::optional<double> yaw_error_deg;        ///< [deg]
+};
+
+struct StageTimesRecord {
+  double descriptor = 0, lidar_search = 0, wifi_search = 0, selection = 0, verification = 0,
+         registration = 0;  ///< [ms]
+};
+
+/// One query's answer (eval.json's queries[i], or `radiomap query --json` without the ground-truth fields).
+struct QueryRecord {
+  std::optional<std::size_t> index;            ///< the Wi-Fi scan's index in wifi.log
+  std::optional<double> stamp;                 ///< [s] of the LiDAR frame used
+  std::optional<std::string> scan_file;        ///< the LiDAR frame used
+  std::optional<Eigen::Vector3d> gt_position;  ///< [m] ground truth
+  std::optional<double> gt_yaw_deg;
+  std::vector<LidarCandidateRecord> lidar_candidates;
+  std::vector<WifiCandidateRecord> wifi_candidates;
+  std::optional<FusedRecord> fused;  ///< absent (or null) in a document that lacks it
+  VerificationRecord verification;
+  std::optional<RegistrationRecord> registration;  ///< absent or null: not registered
+  std::optional<double> time_ms;                   ///< [ms] timing: not deterministic
+  StageTimesRecord stage_time_ms;                  ///< [ms] timing
+  std::optional<bool> degraded;                    ///< noise was added (evaluated queries only)
+};
+
+struct RankErrorRecord {
+  std::optional<int> rank;                    ///< 1-based
+  std::optional<double> mean, std, min, max;  ///< [m] NaN (null) when no query had this rank
+  std::optional<std::size_t> count;
+};
+
+struct ModeRecord {
+  std::optional<std::vector<double>> recall_at;  ///< recall@N, N = 1..; NaN for null
+  std::optional<std::vector<RankErrorRecord>> rank_error;
+  std::optional<double> top1_recall;
+  std::optional<double> mean_error_m, std_error_m, median_error_m;  ///< [m] of the rank-1 candidate
+};
+
+struct StatRecord {
+  std::optional<double> mean, median, max;
+};
+
+struct RegistrationSummaryRecord {
+  std::optional<StatRecord> translation_error_m;  ///< [m]
+  std::optional<StatRecord> yaw_error_deg;        ///< [deg]
+  std::optional<double> converged_fraction;
+};
+
+struct TimingRecord {
+  std::optional<double> median, max;  ///< [ms] per query
+  std::optional<StageTimesRecord> stages;
+};
+
+/// The configuration an evaluation ran with (eval.json's "config"; EvalConfig and the engine's RelocConfig).
+struct EvalConfigRecord {
+  std::optional<double> correct_radius_m;
+  std::optional<int> max_rank;
+  std::optional<double> lidar_noise_var, noise_fraction;
+  std::optional<std::uint64_t> seed;
+  std::optional<int> query_stride;
+  std::optional<std::string> extractor, extractor_params, wifi_scorer;
+  std::optional<std::size_t> lidar_k, wifi_k;
+  std::optional<double> agree_radius_m, noise_variance_threshold;
+  std::optional<bool> use_noise_test, use_weak_test, run_registration, run_verification;
+  std::optional<std::size_t> verify_k;
+  struct Verification {
+    std::optional<double> resolution_m, sigma_m, band_m, max_range_m, search_radius_m, yaw_window_deg, yaw_step_deg;
+    std::optional<bool> both_headings, use_map_score;
+  };
+  std::optional<Verification> verification;
+};
+
+/// The eval.json document.
+struct EvalDocument {
+  std::optional<std::string> store, queries_dir;
+  std::optional<std::size_t> num_queries;
+  std::optional<EvalConfigRecord> config;
+  /// "lidar", "wifi", "fused", "fused_no_noise_test", "fused_selection_only" (those the document has).
+  std::optional<std::map<std::string, ModeRecord>> modes;
+  std::optional<RegistrationSummaryRecord> registration;
+  std::optional<TimingRecord> timing_ms;
+  std::optional<std::vector<QueryRecord>> queries;
+};
+
+// ---- writing ---------------------------------------------------------------------------------------------------
+
+/// The document of an evaluation (every field set).
+EvalDocument to_document(const EvalResult& r);
+/// One query's answer; with `truth`, the ground-truth fields and the errors (as in eval.json).
+struct QueryTruth {
+  std::size_t index = 0;
+  double stamp = 0.0;
+  std::string scan_file;
+  Eigen::Isometry3d T_map_robot = Eigen::Isometry3d::Identity();
+  double correct_radius_m = 3.0;  ///< [m]
+};
+QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* truth = nullptr);
+
+/// eval.json's text (one-space indent). Fields that are empty are left out, except the fused position and the
+/// registered pose, written as null.
+std::string write_eval_json(const EvalDocument& doc);
+/// One query's JSON text; `indent` < 0: compact.
+std::string write_query_json(const QueryRecord& q, int indent = 2);
+
+/// The eval.json document of an evaluation (= write_eval_json(to_document(r))).
+std::string eval_to_json(const EvalResult& r);
 /// One query as the JSON object of eval.json's "queries" element, without the ground-truth fields (the CLI's
 /// `radiomap query --json`). `indent` < 0: compact.
 std::string query_to_json(const reloc::QueryResult& r, int indent = 2);
+
+// ---- reading ---------------------------------------------------------------------------------------------------
+
+/// Reads eval.json's text. `source` names the document in errors. Throws InputError (not JSON, not an object, a
+/// field of the wrong type).
+EvalDocument read_eval_json(const std::string& text, const std::string& source);
+/// The same on a parsed document.
+EvalDocument read_eval_json(const nlohmann::json& doc, const std::string& source);
+/// Reads one query's answer (a `queries` element or `radiomap query --json`'s output).
+QueryRecord read_query_json(const std::string& text, const std::string& source);
+
+/// Throws InputError(source, 0, path, "missing").
+[[noreturn]] void missing_field(const std::string& source, const std::string& path);
+/// What a consumer needs: the value of `field`, or InputError(source, path, "missing") when the document lacks it.
+template <class T>
+const T& require(const std::optional<T>& field, const std::string& source, const std::string& path) {
+  if (!field) missing_field(source, path);
+  return *field;
+}
 
 }  // namespace radiomap::eval
