@@ -60,7 +60,7 @@ void register_build(CLI::App& app, Registry& reg) {
       if (!o->append.empty()) throw UsageError("build: --skip-non-monotonic cannot be used with --append");
       req.config.skip_non_monotonic_stamps = true;
     }
-    if (!o->lidar_model.empty()) req.input.lidar_model = maps::lidar_model_from_name(o->lidar_model);
+    if (!o->lidar_model.empty()) req.input.lidar_model = LidarModel::by_name(o->lidar_model);
     req.progress = stderr_progress(reg);
     const maps::BuildResult r = maps::build_store(req);
     std::printf(

@@ -23,6 +23,7 @@
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/esp32_log.hpp"
 #include "radiomap/io/ilc.hpp"
+#include "radiomap/io/json_reader.hpp"
 #include "radiomap/io/kitti_poses.hpp"
 #include "radiomap/io/scan_dir.hpp"
 #include "radiomap/io/text.hpp"
@@ -264,17 +265,11 @@ std::optional<LidarModel> model_from_run_json(const std::string& scans_dir) {
         fs::path(scans_dir).parent_path().parent_path() / "run.json"}) {
     std::error_code ec;
     if (!fs::is_regular_file(p, ec)) continue;
-    json j;
-    try {
-      j = json::parse(io::read_file(p.string()));
-    } catch (const json::exception& e) {
-      throw InputError(p.string(), std::string("not valid JSON: ") + e.what());
-    }
-    if (!j.is_object() || !j.contains("lidar_model")) throw InputError(p.string(), 0, "lidar_model", "missing");
-    const json& m = j.at("lidar_model");
+    const json j = io::parse_json_object(io::read_file(p.string()), p.string());
+    const json& m = io::JsonReader(p.string()).required(j, "lidar_model", "");
     if (m.is_string()) {
       try {
-        return lidar_model_from_name(m.get<std::string>());
+        return LidarModel::by_name(m.get<std::string>());
       } catch (const UsageError& e) {
         throw InputError(p.string(), 0, "lidar_model", e.what());
       }

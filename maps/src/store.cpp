@@ -9,7 +9,6 @@
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/text.hpp"
 #include "radiomap/io/tum.hpp"
-#include "radiomap/maps/build.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;

@@ -1,6 +1,6 @@
 # radiomap_core (floor 0): types, the one error policy, the LiDAR model, SE(3) interpolation, progress reporting and
 # the PCL-free readers and writers (TUM, KITTI poses and .bin scans, ESP32 logs, WiGLE CSV, ILC paths, scan
-# folders, atomic files). Knows nothing of drawing or of the command line.
+# folders, atomic files) and the one validating JSON reader. Knows nothing of drawing or of the command line.
 add_library(radiomap_core
   error.cpp
   types.cpp
@@ -15,10 +15,11 @@ add_library(radiomap_core
   io/wigle.cpp
   io/ilc.cpp
   io/atomic_file.cpp
+  io/json_reader.cpp
 )
 add_library(radiomap::core ALIAS radiomap_core)
 target_include_directories(radiomap_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
-target_link_libraries(radiomap_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(radiomap_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 radiomap_set_warnings(radiomap_core)

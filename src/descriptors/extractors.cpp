@@ -6,6 +6,7 @@
 #include <set>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/json_reader.hpp"
 #include "radiomap/reloc/extractors.hpp"
 
 namespace radiomap::reloc {
@@ -48,30 +49,34 @@ void check_image(const RangeImage& image, const LidarModel& model, const char* w
                      std::to_string(model.rings) + "x" + std::to_string(model.azimuth_bins));
 }
 
-nlohmann::json parse_params(const std::string& name, const std::string& params_json,
-                            const std::set<std::string>& known) {
-  if (params_json.empty()) return nlohmann::json::object();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(params_json);
-  } catch (const std::exception& e) {
-    throw UsageError("extractor '" + name + "': parameters are not valid JSON: " + e.what());
+/// An extractor's parameters (a JSON object), read by the one validating JSON reader. They come from the caller
+/// (command line, store manifest), so a bad one is a UsageError naming the extractor and the parameter.
+class Params {
+ public:
+  Params(const std::string& extractor, const std::string& params_json, std::initializer_list<const char*> known)
+      : reader_("extractor '" + extractor + "' parameters") {
+    if (params_json.empty()) return;
+    try {
+      json_ = io::parse_json_object(params_json, reader_.source());
+      reader_.known_keys(json_, known, "");
+    } catch (const InputError& e) {
+      throw UsageError(e.what());
+    }
   }
-  if (!j.is_object()) throw UsageError("extractor '" + name + "': parameters must be a JSON object");
-  for (auto it = j.begin(); it != j.end(); ++it)
-    if (!known.count(it.key())) throw UsageError("extractor '" + name + "': unknown parameter '" + it.key() + "'");
-  return j;
-}
+  template <typename T>
+  T get(const char* key, T fallback) const {
+    try {
+      reader_.read_into(json_, key, "", fallback);
+    } catch (const InputError& e) {
+      throw UsageError(e.what());
+    }
+    return fallback;
+  }
 
-template <typename T>
-T get_param(const nlohmann::json& j, const std::string& extractor, const char* key, T fallback) {
-  if (!j.contains(key)) return fallback;
-  try {
-    return j.at(key).get<T>();
-  } catch (const std::exception&) {
-    throw UsageError("extractor '" + extractor + "': parameter '" + key + "' has the wrong type");
-  }
-}
+ private:
+  io::JsonReader reader_;
+  nlohmann::json json_ = nlohmann::json::object();
+};
 
 // ---------------------------------------------------------------------------------------------------------------
 class FourierExtractor final : public DescriptorExtractor {
@@ -439,31 +444,31 @@ std::unique_ptr<DescriptorExtractor> make_extractor(const std::string& name, con
                                                     const std::string& params_json) {
   using namespace reloc;
   if (name == "fourier") {
-    const auto j = parse_params(name, params_json, {"bands", "sectors", "magnitude_power", "max_pool", "log_range"});
+    const Params j(name, params_json, {"bands", "sectors", "magnitude_power", "max_pool", "log_range"});
     FourierConfig cfg;
-    cfg.bands = get_param(j, name, "bands", cfg.bands);
-    cfg.sectors = get_param(j, name, "sectors", cfg.sectors);
-    cfg.magnitude_power = get_param(j, name, "magnitude_power", cfg.magnitude_power);
-    cfg.max_pool = get_param(j, name, "max_pool", cfg.max_pool);
-    cfg.log_range = get_param(j, name, "log_range", cfg.log_range);
+    cfg.bands = j.get("bands", cfg.bands);
+    cfg.sectors = j.get("sectors", cfg.sectors);
+    cfg.magnitude_power = j.get("magnitude_power", cfg.magnitude_power);
+    cfg.max_pool = j.get("max_pool", cfg.max_pool);
+    cfg.log_range = j.get("log_range", cfg.log_range);
     return make_fourier_extractor(model, cfg);
   }
   if (name == "scancontext") {
-    const auto j = parse_params(name, params_json, {"rings", "max_radius_m", "height_offset_m"});
+    const Params j(name, params_json, {"rings", "max_radius_m", "height_offset_m"});
     ScanContextConfig cfg;
-    cfg.rings = get_param(j, name, "rings", cfg.rings);
-    cfg.max_radius_m = get_param(j, name, "max_radius_m", cfg.max_radius_m);
-    cfg.height_offset_m = get_param(j, name, "height_offset_m", cfg.height_offset_m);
+    cfg.rings = j.get("rings", cfg.rings);
+    cfg.max_radius_m = j.get("max_radius_m", cfg.max_radius_m);
+    cfg.height_offset_m = j.get("height_offset_m", cfg.height_offset_m);
     return make_scancontext_extractor(model, cfg);
   }
   if (name == "histogram") {
-    const auto j = parse_params(name, params_json, {"max_range_m"});
-    return std::make_unique<HistogramExtractor>(model, get_param(j, name, "max_range_m", model.max_range_m));
+    const Params j(name, params_json, {"max_range_m"});
+    return std::make_unique<HistogramExtractor>(model, j.get("max_range_m", model.max_range_m));
   }
   if (name == "onnx") {
-    const auto j = parse_params(name, params_json, {"model_path"});
+    const Params j(name, params_json, {"model_path"});
     OnnxConfig cfg;
-    cfg.model_path = get_param(j, name, "model_path", std::string());
+    cfg.model_path = j.get("model_path", std::string());
     if (cfg.model_path.empty()) throw UsageError("extractor 'onnx' needs the parameter 'model_path'");
     return make_onnx_extractor(model, cfg);
   }

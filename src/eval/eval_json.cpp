@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/json_reader.hpp"
 
 namespace radiomap::eval {
 namespace {
@@ -283,68 +284,37 @@ json to_json(const std::map<std::string, ModeRecord>& m) {
 
 // ---- reading -----------------------------------------------------------------------------------------------------
 
+/// Reads records through the one validating JSON reader (radiomap/io/json_reader.hpp); null numbers are NaN.
 class Reader {
  public:
-  Reader(const json& object, const std::string& source, std::string path)
-      : object_(object), source_(source), path_(std::move(path)) {}
+  Reader(const json& object, const io::JsonReader& r, std::string path)
+      : object_(object), r_(r), path_(std::move(path)) {}
 
   template <class T>
   void operator()(const char* key, T& v, Rule rule = Rule::kOptional) {
     const auto it = object_.find(key);
     if (it != object_.end())
-      read(*it, v, join(path_, key));
+      read(*it, v, io::JsonReader::join(path_, key));
     else if (rule == Rule::kRequired)
-      bad(join(path_, key), "missing");
+      r_.fail(io::JsonReader::join(path_, key), "missing");
   }
 
-  [[noreturn]] void bad(const std::string& path, const std::string& problem) const {
-    throw InputError(source_, 0, path.empty() ? "(document)" : path, problem);
-  }
-
-  void read(const json& j, double& v, const std::string& p) const {
-    if (j.is_null())
-      v = kNaN;
-    else if (j.is_number())
-      v = j.get<double>();
-    else
-      bad(p, "expected a number, got " + j.dump());
-  }
-  void read(const json& j, bool& v, const std::string& p) const {
-    if (!j.is_boolean()) bad(p, "expected true or false, got " + j.dump());
-    v = j.get<bool>();
-  }
-  void read(const json& j, std::string& v, const std::string& p) const {
-    if (!j.is_string()) bad(p, "expected a string, got " + j.dump());
-    v = j.get<std::string>();
-  }
+  void read(const json& j, double& v, const std::string& p) const { v = j.is_null() ? kNaN : r_.number(j, p); }
+  void read(const json& j, bool& v, const std::string& p) const { v = r_.boolean(j, p); }
+  void read(const json& j, std::string& v, const std::string& p) const { v = r_.string(j, p); }
   template <class T>
   std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, bool>> read(const json& j, T& v,
                                                                            const std::string& p) const {
-    const bool ok = std::is_unsigned_v<T> ? j.is_number_unsigned() || (j.is_number_integer() && j.get<long long>() >= 0)
-                                          : j.is_number_integer();
-    if (!ok)
-      bad(p, std::string(std::is_unsigned_v<T> ? "expected a non-negative integer" : "expected an integer") + ", got " +
-                 j.dump());
-    if constexpr (std::is_unsigned_v<T>) {
-      const auto u = j.get<unsigned long long>();
-      if (u > std::numeric_limits<T>::max()) bad(p, "out of range: " + j.dump());
-      v = static_cast<T>(u);
-    } else {
-      const auto s = j.get<long long>();
-      if (s < std::numeric_limits<T>::min() || s > std::numeric_limits<T>::max()) bad(p, "out of range: " + j.dump());
-      v = static_cast<T>(s);
-    }
+    if constexpr (std::is_unsigned_v<T>)
+      v = static_cast<T>(r_.unsigned_integer(j, p, std::numeric_limits<T>::max()));
+    else
+      v = static_cast<T>(r_.integer(j, p, std::numeric_limits<T>::min(), std::numeric_limits<T>::max()));
   }
-  /// [x, y, z] or [x, y] (z = 0), finite numbers.
-  void read(const json& j, Eigen::Vector3d& v, const std::string& p) const {
-    if (!j.is_array() || (j.size() != 3 && j.size() != 2)) bad(p, "expected [x, y, z]");
-    v.setZero();
-    for (std::size_t k = 0; k < j.size(); ++k) v[k] = finite(j[k], p + "[" + std::to_string(k) + "]");
-  }
+  void read(const json& j, Eigen::Vector3d& v, const std::string& p) const { v = r_.point3(j, p, true); }
   /// 16 finite numbers, row-major.
   void read(const json& j, Eigen::Matrix4d& M, const std::string& p) const {
-    if (!j.is_array() || j.size() != 16) bad(p, "expected 16 numbers (a 4 x 4 matrix, row-major)");
-    for (std::size_t k = 0; k < 16; ++k) M(k / 4, k % 4) = finite(j[k], p + "[" + std::to_string(k) + "]");
+    if (!j.is_array() || j.size() != 16) r_.fail(p, "expected 16 numbers (a 4 x 4 matrix, row-major)");
+    for (std::size_t k = 0; k < 16; ++k) M(k / 4, k % 4) = r_.number(j[k], io::JsonReader::index(p, k));
   }
   /// Null is "not measured" for a number (NaN), "none" for anything else.
   template <class T>
@@ -362,44 +332,26 @@ class Reader {
   }
   template <class T>
   void read(const json& j, std::vector<T>& v, const std::string& p) const {
-    if (!j.is_array()) bad(p, "expected an array, got " + j.dump());
+    r_.array(j, p);
     v.assign(j.size(), T{});
-    for (std::size_t k = 0; k < j.size(); ++k) read(j[k], v[k], p + "[" + std::to_string(k) + "]");
+    for (std::size_t k = 0; k < j.size(); ++k) read(j[k], v[k], io::JsonReader::index(p, k));
   }
   void read(const json& j, std::map<std::string, ModeRecord>& m, const std::string& p) const {
-    if (!j.is_object()) bad(p, "expected an object, got " + j.dump());
-    for (auto it = j.begin(); it != j.end(); ++it) read(it.value(), m[it.key()], join(p, it.key()));
+    r_.object(j, p);
+    for (auto it = j.begin(); it != j.end(); ++it) read(it.value(), m[it.key()], io::JsonReader::join(p, it.key()));
   }
   template <class T>
-  std::enable_if_t<IsRecord<T>::value> read(const json& j, T& r, const std::string& p) const {
-    if (!j.is_object()) bad(p, "expected an object, got " + j.dump());
-    Reader sub(j, source_, p);
-    fields(sub, r);
+  std::enable_if_t<IsRecord<T>::value> read(const json& j, T& rec, const std::string& p) const {
+    r_.object(j, p);
+    Reader sub(j, r_, p);
+    fields(sub, rec);
   }
 
  private:
-  static std::string join(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-  double finite(const json& j, const std::string& p) const {
-    if (!j.is_number()) bad(p, "expected a number, got " + j.dump());
-    const double v = j.get<double>();
-    if (!std::isfinite(v)) bad(p, "not a finite number");
-    return v;
-  }
-
   const json& object_;
-  const std::string& source_;
+  const io::JsonReader& r_;
   std::string path_;
 };
-
-json parse(const std::string& text, const std::string& source) {
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(source, std::string("not valid JSON: ") + e.what());
-  }
-}
 
 }  // namespace
 
@@ -549,18 +501,19 @@ std::string query_to_json(const reloc::QueryResult& r, int indent) { return writ
 
 EvalDocument read_eval_json(const json& j, const std::string& source) {
   if (!j.is_object()) throw InputError(source, "expected a JSON object (the eval.json document)");
+  const io::JsonReader r(source);
   EvalDocument d;
-  Reader(j, source, "").read(j, d, "");
+  Reader(j, r, "").read(j, d, "");
   return d;
 }
 EvalDocument read_eval_json(const std::string& text, const std::string& source) {
-  return read_eval_json(parse(text, source), source);
+  return read_eval_json(io::parse_json(text, source), source);
 }
 QueryRecord read_query_json(const std::string& text, const std::string& source) {
-  const json j = parse(text, source);
-  if (!j.is_object()) throw InputError(source, "expected a JSON object (one query's answer)");
+  const json j = io::parse_json_object(text, source, " (one query's answer)");
+  const io::JsonReader r(source);
   QueryRecord q;
-  Reader(j, source, "").read(j, q, "");
+  Reader(j, r, "").read(j, q, "");
   return q;
 }
 

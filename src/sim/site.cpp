@@ -7,6 +7,7 @@
 #include <set>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/json_reader.hpp"
 #include "radiomap/io/text.hpp"
 
 namespace radiomap::sim {
@@ -47,103 +48,13 @@ int Site::material_index(const std::string& n) const {
 
 namespace {
 
-std::string type_name(const json& j) {
-  switch (j.type()) {
-    case json::value_t::null:
-      return "null";
-    case json::value_t::boolean:
-      return "a boolean";
-    case json::value_t::string:
-      return "a string";
-    case json::value_t::array:
-      return "an array";
-    case json::value_t::object:
-      return "an object";
-    default:
-      return "a number";
-  }
-}
-
-/// Field access with errors "<file>: field '<path>': <problem>".
-class Reader {
+/// Site files through the one validating JSON reader, plus the site's own shapes.
+class Reader : public io::JsonReader {
  public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
+  using io::JsonReader::JsonReader;
 
-  [[noreturn]] void fail(const std::string& path, const std::string& problem) const {
-    throw InputError(file_, 0, path, problem);
-  }
-  static std::string join(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-  static std::string index(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
-
-  const json& object(const json& j, const std::string& path) const {
-    if (!j.is_object()) fail(path, "expected an object, found " + type_name(j));
-    return j;
-  }
-  const json& array(const json& j, const std::string& path) const {
-    if (!j.is_array()) fail(path, "expected an array, found " + type_name(j));
-    return j;
-  }
-  const json& required(const json& obj, const std::string& key, const std::string& path) const {
-    const auto it = obj.find(key);
-    if (it == obj.end()) fail(join(path, key), "missing");
-    return *it;
-  }
-  const json* optional(const json& obj, const std::string& key) const {
-    const auto it = obj.find(key);
-    return it == obj.end() ? nullptr : &*it;
-  }
-  double number(const json& j, const std::string& path) const {
-    if (!j.is_number()) fail(path, "expected a number, found " + type_name(j));
-    const double v = j.get<double>();
-    if (!std::isfinite(v)) fail(path, "not finite");
-    return v;
-  }
-  double number(const json& obj, const std::string& key, const std::string& path, double fallback) const {
-    const json* j = optional(obj, key);
-    return j ? number(*j, join(path, key)) : fallback;
-  }
   double number_req(const json& obj, const std::string& key, const std::string& path) const {
     return number(required(obj, key, path), join(path, key));
-  }
-  double positive(const json& obj, const std::string& key, const std::string& path, double fallback) const {
-    const double v = number(obj, key, path, fallback);
-    if (!(v > 0)) fail(join(path, key), "must be > 0 (" + std::to_string(v) + ")");
-    return v;
-  }
-  double non_negative(const json& obj, const std::string& key, const std::string& path, double fallback) const {
-    const double v = number(obj, key, path, fallback);
-    if (v < 0) fail(join(path, key), "must be >= 0 (" + std::to_string(v) + ")");
-    return v;
-  }
-  double probability(const json& obj, const std::string& key, const std::string& path, double fallback) const {
-    const double v = number(obj, key, path, fallback);
-    if (v < 0 || v > 1) fail(join(path, key), "must be a probability in [0, 1] (" + std::to_string(v) + ")");
-    return v;
-  }
-  std::string string(const json& j, const std::string& path) const {
-    if (!j.is_string()) fail(path, "expected a string, found " + type_name(j));
-    return j.get<std::string>();
-  }
-  std::string string(const json& obj, const std::string& key, const std::string& path,
-                     const std::string& fallback) const {
-    const json* j = optional(obj, key);
-    return j ? string(*j, join(path, key)) : fallback;
-  }
-  bool boolean(const json& obj, const std::string& key, const std::string& path, bool fallback) const {
-    const json* j = optional(obj, key);
-    if (!j) return fallback;
-    if (!j->is_boolean()) fail(join(path, key), "expected a boolean, found " + type_name(*j));
-    return j->get<bool>();
-  }
-  Eigen::Vector2d point2(const json& j, const std::string& path) const {
-    if (!j.is_array() || j.size() != 2) fail(path, "expected a point [x, y] in metres");
-    return {number(j[0], index(path, 0)), number(j[1], index(path, 1))};
-  }
-  Eigen::Vector3d point3(const json& j, const std::string& path) const {
-    if (!j.is_array() || j.size() != 3) fail(path, "expected a point [x, y, z] in metres");
-    return {number(j[0], index(path, 0)), number(j[1], index(path, 1)), number(j[2], index(path, 2))};
   }
   std::vector<Eigen::Vector2d> polyline(const json& j, const std::string& path, std::size_t min_points) const {
     array(j, path);
@@ -166,14 +77,6 @@ class Reader {
     }
     return m;
   }
-  /// Rejects keys that are not in `allowed` (catches typos such as "widht_m").
-  void only(const json& obj, const std::set<std::string>& allowed, const std::string& path) const {
-    for (auto it = obj.begin(); it != obj.end(); ++it)
-      if (!allowed.count(it.key())) fail(join(path, it.key()), "unknown field");
-  }
-
- private:
-  std::string file_;
 };
 
 void parse_materials(const Reader& r, const json& j, const std::string& path, Site& site) {
@@ -181,7 +84,7 @@ void parse_materials(const Reader& r, const json& j, const std::string& path, Si
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string p = Reader::join(path, it.key());
     r.object(it.value(), p);
-    r.only(it.value(), {"attenuation_db", "reflectivity", "glass", "glass_return_p", "glass_dropout_p"}, p);
+    r.known_keys(it.value(), {"attenuation_db", "reflectivity", "glass", "glass_return_p", "glass_dropout_p"}, p);
     int idx = site.material_index(it.key());
     if (idx < 0) {
       site.materials.push_back(Material{});
@@ -200,7 +103,7 @@ void parse_materials(const Reader& r, const json& j, const std::string& path, Si
 
 WallFeature parse_feature(const Reader& r, const Site& site, const json& j, const std::string& path) {
   r.object(j, path);
-  r.only(j, {"kind", "every_m", "offset_m", "width_m", "depth_m", "material", "sides"}, path);
+  r.known_keys(j, {"kind", "every_m", "offset_m", "width_m", "depth_m", "material", "sides"}, path);
   WallFeature f;
   const std::string kind = r.string(j, "kind", path, "door");
   std::string default_material = "door";
@@ -241,7 +144,7 @@ WallFeature parse_feature(const Reader& r, const Site& site, const json& j, cons
 
 Space parse_space(const Reader& r, const Site& site, const json& j, const std::string& path) {
   r.object(j, path);
-  r.only(j, {"name", "corridor", "room", "width_m", "wall", "features", "roughness"}, path);
+  r.known_keys(j, {"name", "corridor", "room", "width_m", "wall", "features", "roughness"}, path);
   Space s;
   s.name = r.string(j, "name", path, "");
   const json* corridor = r.optional(j, "corridor");
@@ -254,7 +157,7 @@ Space parse_space(const Reader& r, const Site& site, const json& j, const std::s
   } else {
     const std::string p = Reader::join(path, "room");
     r.object(*room, p);
-    r.only(*room, {"min", "max"}, p);
+    r.known_keys(*room, {"min", "max"}, p);
     s.is_room = true;
     s.min = r.point2(r.required(*room, "min", p), Reader::join(p, "min"));
     s.max = r.point2(r.required(*room, "max", p), Reader::join(p, "max"));
@@ -271,7 +174,7 @@ Space parse_space(const Reader& r, const Site& site, const json& j, const std::s
   if (const json* g = r.optional(j, "roughness")) {
     const std::string p = Reader::join(path, "roughness");
     r.object(*g, p);
-    r.only(*g, {"amplitude_m", "wavelength_m", "step_m"}, p);
+    r.known_keys(*g, {"amplitude_m", "wavelength_m", "step_m"}, p);
     s.roughness.amplitude_m = r.non_negative(*g, "amplitude_m", p, 0.0);
     s.roughness.wavelength_m = r.positive(*g, "wavelength_m", p, s.roughness.wavelength_m);
     s.roughness.step_m = r.positive(*g, "step_m", p, s.roughness.step_m);
@@ -282,7 +185,7 @@ Space parse_space(const Reader& r, const Site& site, const json& j, const std::s
 
 AccessPoint parse_ap(const Reader& r, const json& j, const std::string& path) {
   r.object(j, path);
-  r.only(j, {"mac", "ssid", "hidden", "channel", "tx_power_dbm", "position", "runs", "note"}, path);
+  r.known_keys(j, {"mac", "ssid", "hidden", "channel", "tx_power_dbm", "position", "runs", "note"}, path);
   AccessPoint ap;
   const std::string mac = r.string(r.required(j, "mac", path), Reader::join(path, "mac"));
   if (!parse_mac(mac, ap.mac)) r.fail(Reader::join(path, "mac"), "not a MAC address ('" + mac + "')");
@@ -308,10 +211,10 @@ AccessPoint parse_ap(const Reader& r, const json& j, const std::string& path) {
 
 RunSpec parse_run(const Reader& r, const json& j, const std::string& path) {
   r.object(j, path);
-  r.only(j,
-         {"name", "waypoints", "speed_mps", "sensor_height_m", "lidar_model", "start_time_s", "wifi_start_offset_s",
-          "platform", "motion", "drift", "note"},
-         path);
+  r.known_keys(j,
+               {"name", "waypoints", "speed_mps", "sensor_height_m", "lidar_model", "start_time_s",
+                "wifi_start_offset_s", "platform", "motion", "drift", "note"},
+               path);
   RunSpec run;
   run.name = r.string(r.required(j, "name", path), Reader::join(path, "name"));
   if (run.name.empty() || run.name.find_first_of("/\\ .") != std::string::npos)
@@ -349,10 +252,10 @@ RunSpec parse_run(const Reader& r, const json& j, const std::string& path) {
   if (const json* mj = r.optional(j, "motion")) {
     const std::string p = Reader::join(path, "motion");
     r.object(*mj, p);
-    r.only(*mj,
-           {"bounce_amplitude_m", "bounce_frequency_hz", "roll_amplitude_deg", "pitch_amplitude_deg",
-            "max_yaw_rate_deg_s", "corner_radius_m"},
-           p);
+    r.known_keys(*mj,
+                 {"bounce_amplitude_m", "bounce_frequency_hz", "roll_amplitude_deg", "pitch_amplitude_deg",
+                  "max_yaw_rate_deg_s", "corner_radius_m"},
+                 p);
     m.bounce_amplitude_m = r.non_negative(*mj, "bounce_amplitude_m", p, m.bounce_amplitude_m);
     m.bounce_frequency_hz = r.positive(*mj, "bounce_frequency_hz", p, m.bounce_frequency_hz);
     m.roll_amplitude_deg = r.non_negative(*mj, "roll_amplitude_deg", p, m.roll_amplitude_deg);
@@ -363,7 +266,7 @@ RunSpec parse_run(const Reader& r, const json& j, const std::string& path) {
   if (const json* dj = r.optional(j, "drift")) {
     const std::string p = Reader::join(path, "drift");
     r.object(*dj, p);
-    r.only(
+    r.known_keys(
         *dj,
         {"scale_error_sigma", "yaw_random_walk_rad_sqrt_m", "z_random_walk_m_sqrt_m", "lateral_random_walk_m_sqrt_m"},
         p);
@@ -402,15 +305,10 @@ bool in_free_space(const Site& site, const Eigen::Vector2d& p) {
 
 Site parse_site(const std::string& json_text, const std::string& source_name) {
   const Reader r(source_name);
-  json root;
-  try {
-    root = json::parse(json_text);
-  } catch (const json::parse_error& e) {
-    throw InputError(source_name, std::string("invalid JSON: ") + e.what());
-  }
+  const json root = io::parse_json(json_text, source_name);
   r.object(root, "(root)");
-  r.only(root, {"format", "name", "description", "geometry", "access_points", "radio", "lidar_noise", "runs", "note"},
-         "");
+  r.known_keys(
+      root, {"format", "name", "description", "geometry", "access_points", "radio", "lidar_noise", "runs", "note"}, "");
   Site site;
   site.source_text = json_text;
   const std::string format = r.string(root, "format", "", "radiomap-site v1");
@@ -421,7 +319,7 @@ Site parse_site(const std::string& json_text, const std::string& source_name) {
   site.materials = default_materials();
 
   const json& g = r.object(r.required(root, "geometry", ""), "geometry");
-  r.only(g, {"floor_z_m", "ceiling_z_m", "materials", "spaces", "walls"}, "geometry");
+  r.known_keys(g, {"floor_z_m", "ceiling_z_m", "materials", "spaces", "walls"}, "geometry");
   site.floor_z_m = r.number(g, "floor_z_m", "geometry", 0.0);
   site.ceiling_z_m = r.number(g, "ceiling_z_m", "geometry", 3.0);
   if (!(site.ceiling_z_m > site.floor_z_m + 0.5))
@@ -436,7 +334,7 @@ Site parse_site(const std::string& json_text, const std::string& source_name) {
     for (std::size_t i = 0; i < walls->size(); ++i) {
       const std::string p = Reader::index("geometry.walls", i);
       const json& w = r.object((*walls)[i], p);
-      r.only(w, {"from", "to", "material"}, p);
+      r.known_keys(w, {"from", "to", "material"}, p);
       WallSpec spec;
       spec.from = r.point2(r.required(w, "from", p), Reader::join(p, "from"));
       spec.to = r.point2(r.required(w, "to", p), Reader::join(p, "to"));
@@ -449,10 +347,10 @@ Site parse_site(const std::string& json_text, const std::string& source_name) {
   if (const json* radio = r.optional(root, "radio")) {
     const std::string p = "radio";
     r.object(*radio, p);
-    r.only(*radio,
-           {"d0_m", "pl_d0_db", "path_loss_exponent", "shadowing_sigma_db", "shadowing_correlation_m", "noise_sigma_db",
-            "sensitivity_dbm", "miss_base_p", "miss_knee_db", "miss_width_db", "rssi_max_dbm"},
-           p);
+    r.known_keys(*radio,
+                 {"d0_m", "pl_d0_db", "path_loss_exponent", "shadowing_sigma_db", "shadowing_correlation_m",
+                  "noise_sigma_db", "sensitivity_dbm", "miss_base_p", "miss_knee_db", "miss_width_db", "rssi_max_dbm"},
+                 p);
     RadioConfig& c = site.radio;
     c.d0_m = r.positive(*radio, "d0_m", p, c.d0_m);
     c.pl_d0_db = r.number(*radio, "pl_d0_db", p, c.pl_d0_db);
@@ -471,7 +369,8 @@ Site parse_site(const std::string& json_text, const std::string& source_name) {
   if (const json* ln = r.optional(root, "lidar_noise")) {
     const std::string p = "lidar_noise";
     r.object(*ln, p);
-    r.only(*ln, {"range_sigma_m", "dropout_p", "grazing_limit_deg", "floor_reflectivity", "ceiling_reflectivity"}, p);
+    r.known_keys(*ln, {"range_sigma_m", "dropout_p", "grazing_limit_deg", "floor_reflectivity", "ceiling_reflectivity"},
+                 p);
     LidarNoiseConfig& c = site.lidar_noise;
     c.range_sigma_m = r.non_negative(*ln, "range_sigma_m", p, c.range_sigma_m);
     c.dropout_p = r.probability(*ln, "dropout_p", p, c.dropout_p);

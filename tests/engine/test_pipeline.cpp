@@ -422,14 +422,14 @@ std::string read_error(const std::string& text) {
 
 TEST(EvalJson, TheReaderNamesWhatIsWrong) {
   EXPECT_EQ(read_error(R"({"queries": [{"fused": {"position": [1, "a", 0]}}]})"),
-            "eval.json: field 'queries[0].fused.position[1]': expected a number, got \"a\"");
+            "eval.json: field 'queries[0].fused.position[1]': expected a number, found a string");
   EXPECT_EQ(read_error(R"({"modes": {"fused": {"recall_at": [0.5, true]}}})"),
-            "eval.json: field 'modes.fused.recall_at[1]': expected a number, got true");
+            "eval.json: field 'modes.fused.recall_at[1]': expected a number, found a boolean");
   EXPECT_EQ(read_error(R"({"queries": [{"index": -1}]})"),
-            "eval.json: field 'queries[0].index': expected a non-negative integer, got -1");
+            "eval.json: field 'queries[0].index': out of range (-1; expected 0 .. 18446744073709551615)");
   EXPECT_EQ(read_error(R"({"queries": [{"lidar_candidates": [{"keyframe": 1}]}]})"),
             "eval.json: field 'queries[0].lidar_candidates[0].position': missing");
-  EXPECT_EQ(read_error(R"({"queries": {}})"), "eval.json: field 'queries': expected an array, got {}");
+  EXPECT_EQ(read_error(R"({"queries": {}})"), "eval.json: field 'queries': expected an array, found an object");
   EXPECT_EQ(read_error(R"({"queries": [{"registration": {"T_map_robot": [1, 2]}}]})"),
             "eval.json: field 'queries[0].registration.T_map_robot': expected 16 numbers (a 4 x 4 matrix, row-major)");
   EXPECT_EQ(read_error("[1]"), "eval.json: expected a JSON object (the eval.json document)");

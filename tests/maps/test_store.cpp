@@ -485,7 +485,7 @@ TEST(RealData, IntelLidarBuildsIntoAStore) {
   maps::BuildRequest req;
   req.input.trajectory = dir + "/poses_kitti.txt";
   req.input.scans_dir = dir + "/velodyne";
-  req.input.lidar_model = maps::lidar_model_from_name("planar-180");
+  req.input.lidar_model = LidarModel::by_name("planar-180");
   req.out_dir = (d / "store").string();
   // Its times file has one stamp that goes back: strict by default (an error naming the line), or skipped.
   EXPECT_THROW(maps::build_store(req), InputError);

@@ -76,7 +76,7 @@ TEST(SiteFile, BadFieldsNameTheField) {
 
   j = minimal_site();
   j["geometry"]["spaces"][0]["widht_m"] = 2.0;
-  EXPECT_NE(error_of(j).find("field 'geometry.spaces[0].widht_m': unknown field"), std::string::npos) << error_of(j);
+  EXPECT_NE(error_of(j).find("field 'geometry.spaces[0].widht_m': unknown key"), std::string::npos) << error_of(j);
 
   j = minimal_site();
   j["access_points"][0]["runs"] = json::array({"run7"});

@@ -30,8 +30,6 @@
 
 namespace radiomap::maps {
 
-inline constexpr int kSchemaVersion = 1;
-
 /// Parameters of a build, stored in the manifest ("parameters"); `--config C.json` overrides any subset.
 struct BuildConfig {
   struct Keyframes {
@@ -113,12 +111,5 @@ struct BuildResult {
 /// Builds (or appends to) a store. Throws InputError (bad input: file, line, field), UsageError (bad request:
 /// out_dir exists without force, append store missing), IoError. Nothing is published on a throw.
 BuildResult build_store(const BuildRequest& request);
-
-/// LiDAR model by name: the presets of LidarModel::by_name() plus "planar-<beams>[-<fov_deg>[-<max_range_m>]]"
-/// (defaults: fov = beams degrees, i.e. 1 deg per beam; max range 80 m). Throws UsageError naming the known ones.
-LidarModel lidar_model_from_name(const std::string& name);
-/// The model as JSON / back (every field of LidarModel). Throws InputError(source, ...) on a bad object.
-std::string lidar_model_to_json(const LidarModel& model);
-LidarModel lidar_model_from_json(const std::string& json_text, const std::string& source);
 
 }  // namespace radiomap::maps

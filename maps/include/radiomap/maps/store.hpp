@@ -20,6 +20,9 @@
 
 namespace radiomap::maps {
 
+/// The manifest schema this radiomap reads and writes.
+inline constexpr int kSchemaVersion = 1;
+
 /// A LiDAR keyframe: the scan kept for place recognition and registration.
 struct Keyframe {
   std::uint32_t id = 0;  ///< index in keyframes()

@@ -28,9 +28,17 @@ struct LidarModel {
   static LidarModel os1_32();
   /// A single-ring planar scanner (e.g. SICK LMS with 180 beams at 1 deg), `fov_deg` wide, ranges up to max.
   static LidarModel planar(int beams, double fov_deg, double max_range_m);
-  /// Looks a preset up by name ("vlp16-hires", "os1-32"); throws UsageError naming the known ones otherwise.
+  /// The one resolver of LiDAR model names: the presets ("vlp16-hires", "os1-32") and
+  /// "planar-<beams>[-<fov_deg>[-<max_range_m>]]" (defaults: fov = beams degrees, i.e. 1 deg per beam; max range
+  /// 80 m). Throws UsageError naming the known ones otherwise.
   static LidarModel by_name(const std::string& name);
   static std::vector<std::string> preset_names();
 };
+
+/// The model as a JSON object (every field, in declaration order; what a store's manifest holds).
+std::string lidar_model_to_json(const LidarModel& model);
+/// Back from JSON: a full object, or {"name": ...} alone (by_name()). Unknown keys are errors; "name", "rings",
+/// the elevations and "azimuth_bins" are required. Throws InputError(source, "lidar_model.<field>", ...).
+LidarModel lidar_model_from_json(const std::string& json_text, const std::string& source);
 
 }  // namespace radiomap
