@@ -5,7 +5,11 @@ add_library(radiomap_maps
   src/layers.cpp
   src/config.cpp
   src/voxel.cpp
+  src/manifest.cpp
   src/store.cpp
+  src/inputs.cpp
+  src/stages.cpp
+  src/store_writer.cpp
   src/build.cpp
   src/verify.cpp
   src/export.cpp

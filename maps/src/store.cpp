@@ -2,16 +2,15 @@
 #include "radiomap/maps/store.hpp"
 
 #include <filesystem>
-#include <nlohmann/json.hpp>
 
 #include "layers.hpp"
+#include "manifest.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/text.hpp"
 #include "radiomap/io/tum.hpp"
 
 namespace fs = std::filesystem;
-using nlohmann::json;
 
 namespace radiomap::maps {
 
@@ -70,42 +69,14 @@ Store Store::open(const std::string& dir) {
   Impl& m = *s.impl_;
   m.dir = dir;
   m.manifest_text = io::read_file(manifest_path);
-  json j;
-  try {
-    j = json::parse(m.manifest_text);
-  } catch (const std::exception& e) {
-    throw InputError(manifest_path, std::string("not valid JSON: ") + e.what());
-  }
-  auto field = [&](const json& o, const char* key) -> const json& {
-    if (!o.is_object() || !o.contains(key)) throw InputError(manifest_path, 0, key, "missing");
-    return o.at(key);
-  };
-  try {
-    if (field(j, "format").get<std::string>() != "radiomap-store")
-      throw InputError(manifest_path, 0, "format", "not 'radiomap-store'");
-    m.schema_version = field(j, "schema_version").get<int>();
-    if (m.schema_version != kSchemaVersion)
-      throw InputError(manifest_path, 0, "schema_version",
-                       "schema " + std::to_string(m.schema_version) + " is not supported (this radiomap reads " +
-                           std::to_string(kSchemaVersion) + ")");
-    m.store_version = field(j, "store_version").get<int>();
-    for (const auto& l : field(j, "layers")) {
-      LayerInfo li;
-      li.name = field(l, "name").get<std::string>();
-      li.file = field(l, "file").get<std::string>();
-      li.sha256 = field(l, "sha256").get<std::string>();
-      li.bytes = field(l, "bytes").get<std::uint64_t>();
-      m.layers.push_back(std::move(li));
-    }
-    const json& lm = field(j, "lidar_model");
-    if (!lm.is_null()) m.lidar_model = lidar_model_from_json(lm.dump(), manifest_path);
-    const json& ex = field(j, "extractor");
-    if (!ex.is_null()) {
-      m.extractor_name = field(ex, "name").get<std::string>();
-      m.extractor_params = field(ex, "params").dump();
-    }
-  } catch (const json::exception& e) {
-    throw InputError(manifest_path, std::string("malformed manifest: ") + e.what());
+  const detail::Manifest manifest = detail::read_manifest(m.manifest_text, manifest_path);
+  m.schema_version = manifest.schema_version;
+  m.store_version = manifest.store_version;
+  m.layers = manifest.layers;
+  if (manifest.lidar_model) m.lidar_model = *manifest.lidar_model;
+  if (manifest.extractor_name) {
+    m.extractor_name = *manifest.extractor_name;
+    m.extractor_params = manifest.extractor_params_json;
   }
   for (const auto& l : m.layers) {
     const fs::path p = fs::path(dir) / l.file;
@@ -133,20 +104,15 @@ Store Store::open(const std::string& dir) {
   if (const auto* l = find_layer(m.layers, "aps")) m.aps = detail::read_aps_csv(path_of(*l));
   if (const auto* l = find_layer(m.layers, "octomap")) m.octomap_file = path_of(*l);
   if (const auto* l = find_layer(m.layers, "map_cloud")) m.map_cloud_file = path_of(*l);
-  try {
-    const json& counts = field(j, "counts");
-    auto check = [&](const char* key, std::size_t have) {
-      if (field(counts, key).get<std::size_t>() != have)
-        throw InputError(manifest_path, 0, std::string("counts.") + key,
-                         "manifest says " + field(counts, key).dump() + ", the layer holds " + std::to_string(have));
-    };
-    check("keyframes", m.keyframes.size());
-    check("fingerprints", m.fingerprints.size());
-    check("aps", m.aps.size());
-    check("poses", m.trajectory.size());
-  } catch (const json::exception& e) {
-    throw InputError(manifest_path, std::string("malformed manifest counts: ") + e.what());
-  }
+  auto check = [&](const char* key, std::size_t said, std::size_t have) {
+    if (said != have)
+      throw InputError(manifest_path, 0, std::string("counts.") + key,
+                       "manifest says " + std::to_string(said) + ", the layer holds " + std::to_string(have));
+  };
+  check("keyframes", manifest.counts.keyframes, m.keyframes.size());
+  check("fingerprints", manifest.counts.fingerprints, m.fingerprints.size());
+  check("aps", manifest.counts.aps, m.aps.size());
+  check("poses", manifest.counts.poses, m.trajectory.size());
   return s;
 }
 

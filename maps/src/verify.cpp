@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "layers.hpp"
+#include "manifest.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/text.hpp"
@@ -105,18 +106,42 @@ VerifyResult verify_store(const std::string& dir, const ProgressFn& progress) {
   return r;
 }
 
+namespace {
+
+detail::Manifest manifest_of(const Store& s) {
+  return detail::read_manifest(s.manifest_json(), (fs::path(s.dir()) / "manifest.json").string());
+}
+
+json counts_json(const detail::ManifestCounts& c) {
+  return {{"poses", c.poses},
+          {"keyframes", c.keyframes},
+          {"fingerprints", c.fingerprints},
+          {"aps", c.aps},
+          {"aps_with_position", c.aps_with_position},
+          {"map_points", c.map_points},
+          {"octomap_leaves", c.octomap_leaves}};
+}
+
+json timing_json(const detail::Manifest& m) {
+  json t = json::object();
+  for (const auto& [key, text] : m.timing_json) t[key] = json::parse(text);
+  return t;
+}
+
+}  // namespace
+
 std::string describe_store_json(const Store& s) {
-  const json m = json::parse(s.manifest_json());
+  const detail::Manifest m = manifest_of(s);
   nlohmann::ordered_json j;
   j["store"] = s.dir();
   j["schema_version"] = s.schema_version();
   j["store_version"] = s.store_version();
-  j["tool_version"] = m.value("tool_version", "");
-  j["sessions"] = m.at("sessions").size();
+  j["tool_version"] = m.tool_version;
+  j["sessions"] = m.sessions_json.size();
   j["lidar_model"] = s.lidar_model().name;
   j["extractor"] = s.extractor_name();
-  j["counts"] = m.at("counts");
-  j["parameters"] = m.at("parameters");
+  j["counts"] = counts_json(m.counts);
+  j["parameters"] = json::parse(m.parameters_json);
   std::uint64_t bytes = 0;
   std::size_t clouds = 0;
   nlohmann::ordered_json layers = nlohmann::ordered_json::array();
@@ -131,28 +156,29 @@ std::string describe_store_json(const Store& s) {
   j["layers"] = layers;
   j["keyframe_clouds"] = clouds;
   j["total_bytes"] = bytes;
-  if (m.contains("timing")) j["timing"] = m.at("timing");
+  j["timing"] = timing_json(m);
   return j.dump(2);
 }
 
 std::string describe_store(const Store& s) {
-  const json m = json::parse(s.manifest_json());
+  const detail::Manifest m = manifest_of(s);
   std::ostringstream o;
   o << "store          " << s.dir() << "\n";
   o << "version        " << s.store_version() << " (schema " << s.schema_version() << ", built by radiomap "
-    << m.value("tool_version", "?") << ")\n";
-  o << "sessions       " << m.at("sessions").size() << "\n";
+    << (m.tool_version.empty() ? "?" : m.tool_version) << ")\n";
+  o << "sessions       " << m.sessions_json.size() << "\n";
   o << "lidar model    " << (s.lidar_model().name.empty() ? "- (Wi-Fi-only store)" : s.lidar_model().name) << "\n";
   o << "extractor      " << (s.extractor_name().empty() ? "-" : s.extractor_name() + " " + s.extractor_params_json())
     << "\n";
-  const json& c = m.at("counts");
-  o << "trajectory     " << c.at("poses") << " poses\n";
-  o << "keyframes      " << c.at("keyframes") << "\n";
-  o << "map cloud      " << c.at("map_points") << " points\n";
-  o << "octomap        " << c.at("octomap_leaves") << " leaves\n";
-  o << "fingerprints   " << c.at("fingerprints") << "\n";
-  o << "access points  " << c.at("aps") << " (" << c.at("aps_with_position") << " with a position)\n";
-  for (const auto& sj : m.at("sessions")) {
+  const detail::ManifestCounts& c = m.counts;
+  o << "trajectory     " << c.poses << " poses\n";
+  o << "keyframes      " << c.keyframes << "\n";
+  o << "map cloud      " << c.map_points << " points\n";
+  o << "octomap        " << c.octomap_leaves << " leaves\n";
+  o << "fingerprints   " << c.fingerprints << "\n";
+  o << "access points  " << c.aps << " (" << c.aps_with_position << " with a position)\n";
+  for (const auto& text : m.sessions_json) {
+    const json sj = json::parse(text);
     const json& sc = sj.at("counts");
     o << "session " << sj.at("session") << "      frames " << sc.at("frames") << " (" << sc.at("frames_outside_span")
       << " outside the trajectory, " << sc.at("frames_empty_skipped") << " empty), Wi-Fi scans " << sc.at("wifi_scans")
@@ -171,8 +197,9 @@ std::string describe_store(const Store& s) {
   }
   o << "  keyframe clouds: " << clouds << " files\n";
   o << "total          " << bytes << " bytes\n";
-  if (m.contains("timing")) {
-    for (auto it = m.at("timing").begin(); it != m.at("timing").end(); ++it) {
+  {
+    const json timing = timing_json(m);
+    for (auto it = timing.begin(); it != timing.end(); ++it) {
       o << "timing " << it.key() << ":";
       for (auto jt = it.value().begin(); jt != it.value().end(); ++jt) {
         char buf[64];

@@ -3,17 +3,20 @@
 /// The write side of the map store: `radiomap build` (a fresh store) and `radiomap build --append` (a new
 /// published version with one more survey session). Layout and formats: docs/store.md.
 ///
-/// Pipeline (one struct per stage in build.cpp, in this order):
-///   1. poses: the pose of every LiDAR frame and every Wi-Fi scan by SE(3) interpolation on the trajectory
+/// Pipeline (maps/src/build.cpp strings the stages together; each is a struct with its config and result in
+/// maps/src/stages.hpp, in this order):
+///   0. inputs (inputs.hpp): every input read and checked before anything is written;
+///   1. frame poses (FramePoses): the pose of every LiDAR frame by SE(3) interpolation on the trajectory
 ///      (radiomap/interpolate.hpp); records outside the trajectory's time span are counted, never extrapolated;
-///   2. keyframes: a frame becomes a keyframe when the robot travelled >= min_distance_m or turned >= min_yaw_deg
-///      since the last keyframe (the first frame in the span always is one);
-///   3. the global map: every frame_stride-th frame transformed to the map frame and accumulated in a voxel
-///      grid (our own hashing: no PCL VoxelGrid and its int32 overflow); an OctoMap with ray-cast free space from
-///      the keyframes (sensor origin = the keyframe's pose), pruned;
-///   4. descriptors: per keyframe the (q, w) of make_extractor(name, lidar model, params) (when radiomap is built
-///      with radiomap_descriptors; otherwise the layer is absent and the manifest says so);
-///   5. the radio layer: one fingerprint per Wi-Fi scan inside the span, and the AP inventory.
+///   2. keyframes (KeyframeSelector): a frame becomes a keyframe when the robot travelled >= min_distance_m or
+///      turned >= min_yaw_deg since the last keyframe (the first frame in the span always is one);
+///   3. the global map (MapBuilder): every frame_stride-th frame transformed to the map frame and accumulated in
+///      a voxel grid (our own hashing: no PCL VoxelGrid and its int32 overflow); an OctoMap with ray-cast free
+///      space from the keyframes (sensor origin = the keyframe's pose), pruned;
+///   4. descriptors (DescriptorStage): per keyframe the (q, w) of make_extractor(name, lidar model, params);
+///   5. the radio layer (RadioLayer): one fingerprint per Wi-Fi scan inside the span, and the AP inventory;
+///   6. the store writer (store_writer.hpp): temporary directory, layers, checksums, manifest (manifest.hpp, the
+///      one reader and writer of manifest.json), publish.
 /// The store is written to a temporary sibling directory and published by an atomic rename (an existing store
 /// is swapped atomically with renameat2(RENAME_EXCHANGE)); on any error the temporary directory is removed and
 /// the previous store, if any, is untouched. A killed build leaves only a `.NAME.tmp-PID` sibling, which the next

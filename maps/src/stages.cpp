@@ -1,0 +1,184 @@
+// The stages of build_store() (stages.hpp).
+#include "stages.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "radiomap/error.hpp"
+#include "radiomap/interpolate.hpp"
+
+namespace radiomap::maps::detail {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double wrap_pi(double a) {
+  while (a > kPi) a -= 2 * kPi;
+  while (a < -kPi) a += 2 * kPi;
+  return a;
+}
+
+}  // namespace
+
+FramePoses::Result FramePoses::of(const Run& run) {
+  Result r;
+  for (std::size_t i = 0; i < run.scans.size(); ++i) {
+    ++r.total;
+    const auto pose = interpolate_pose(run.trajectory, run.scans[i].stamp);
+    if (!pose) {
+      ++r.outside_span;
+      continue;
+    }
+    r.in_span.push_back({i, &run.scans[i], *pose});
+  }
+  return r;
+}
+
+bool KeyframeSelector::offer(const Eigen::Isometry3d& T_map_robot) {
+  const bool first = !have_last;
+  if (have_last) travelled_m += (T_map_robot.translation() - last_position).norm();
+  last_position = T_map_robot.translation();
+  have_last = true;
+  if (first) return true;
+  const double dyaw = std::abs(wrap_pi(yaw_of(T_map_robot) - keyframe_yaw)) * 180.0 / kPi;
+  return travelled_m >= config.min_distance_m || dyaw >= config.min_yaw_deg;
+}
+
+void KeyframeSelector::accept(const Eigen::Isometry3d& T_map_robot) {
+  travelled_m = 0.0;
+  keyframe_yaw = yaw_of(T_map_robot);
+}
+
+MapBuilder::MapBuilder(const Config& cfg, const Store* previous, StageClock& clock)
+    : cfg_(cfg),
+      clock_(clock),
+      grid_(std::make_unique<VoxelGrid>(cfg.map.voxel_m)),
+      tree_(std::make_unique<octomap::OcTree>(cfg.octomap.resolution_m)) {
+  if (previous && !previous->map_cloud_path().empty()) {
+    ScopedTimer t{clock_, "carry_previous"};
+    for (const auto& p : previous->load_map_cloud()) grid_->add(p);
+    if (!tree_->readBinary(previous->octomap_path()))
+      throw InputError(previous->octomap_path(), "OctoMap could not read the previous version's .bt");
+  }
+}
+
+MapBuilder::~MapBuilder() = default;
+
+bool MapBuilder::on_stride(std::size_t in_span_index) const {
+  return in_span_index % static_cast<std::size_t>(cfg_.map.frame_stride) == 0;
+}
+
+void MapBuilder::add_frame(const std::vector<Eigen::Vector3f>& points_map) {
+  ScopedTimer t{clock_, "map_accumulate"};
+  for (const auto& p : points_map) grid_->add(p);
+}
+
+void MapBuilder::add_keyframe(const std::vector<Eigen::Vector3f>& points_map, const Eigen::Vector3d& o) {
+  ScopedTimer t{clock_, "octomap_insert"};
+  octomap::Pointcloud pc;
+  pc.reserve(points_map.size());
+  for (const auto& p : points_map) pc.push_back(p.x(), p.y(), p.z());
+  tree_->insertPointCloud(
+      pc, octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()), static_cast<float>(o.z())),
+      cfg_.octomap.max_range_m, false, true);
+}
+
+std::vector<Eigen::Vector3f> MapBuilder::map_cloud() const { return grid_->centroids(); }
+
+std::size_t MapBuilder::write_octomap(const std::string& octomap_path) {
+  tree_->prune();
+  const std::size_t leaves = tree_->getNumLeafNodes();
+  if (!tree_->writeBinary(octomap_path)) throw IoError(octomap_path + ": OctoMap could not write it");
+  return leaves;
+}
+
+DescriptorStage::Config DescriptorStage::config_for(const BuildConfig::Descriptors& cfg, const Store* previous) {
+  if (previous && !previous->extractor_name().empty())
+    return {previous->extractor_name(), previous->extractor_params_json()};
+  return {cfg.extractor, cfg.params_json};
+}
+
+DescriptorStage::DescriptorStage(const Config& cfg, const LidarModel& model)
+    : extractor(make_extractor(cfg.extractor, model, cfg.params_json)),
+      name(extractor->name()),
+      params_json(extractor->params_json()) {}
+
+RadioLayer::Result RadioLayer::build(const std::vector<Run>& runs, std::uint32_t session, const BuildConfig::Radio& cfg,
+                                     std::vector<Fingerprint>& fingerprints) {
+  Result r;
+  for (const Run& run : runs)
+    for (const WifiInput& w : run.wifi) {
+      std::size_t inside = 0;
+      for (const WifiScan& scan : w.scans) {
+        ++r.scans_total;
+        const auto pose = interpolate_pose(run.trajectory, scan.stamp);
+        if (!pose) {
+          ++r.scans_outside_span;
+          continue;
+        }
+        Fingerprint fp;
+        fp.stamp = scan.stamp;
+        fp.position_map = pose->translation();
+        fp.session = session;
+        fp.readings = scan.readings;
+        fingerprints.push_back(std::move(fp));
+        ++inside;
+      }
+      r.scans_in_span += inside;
+      if (inside == 0)
+        throw InputError(
+            w.path, "no Wi-Fi scan inside the trajectory's time span [" + std::to_string(run.trajectory.front().stamp) +
+                        ", " + std::to_string(run.trajectory.back().stamp) + "] s (its " +
+                        std::to_string(w.scans.size()) + " scans span [" + std::to_string(w.scans.front().stamp) +
+                        ", " + std::to_string(w.scans.back().stamp) + "] s)");
+    }
+  r.aps = ap_inventory(fingerprints, cfg);
+  for (const auto& a : r.aps) r.aps_with_position += a.position_valid ? 1 : 0;
+  return r;
+}
+
+std::vector<ApInfo> RadioLayer::ap_inventory(const std::vector<Fingerprint>& fps, const BuildConfig::Radio& cfg) {
+  struct Obs {
+    int rssi;
+    std::size_t fp;
+    const ApReading* reading;
+  };
+  std::map<Mac, std::vector<Obs>> by_mac;
+  for (std::size_t i = 0; i < fps.size(); ++i)
+    for (const auto& r : fps[i].readings) by_mac[r.mac].push_back({r.rssi_dbm, i, &r});
+  std::vector<ApInfo> out;
+  for (auto& [mac, obs] : by_mac) {
+    // Strongest first; ties by fingerprint order (deterministic).
+    std::stable_sort(obs.begin(), obs.end(), [](const Obs& a, const Obs& b) { return a.rssi > b.rssi; });
+    ApInfo a;
+    a.mac = mac;
+    a.ssid = obs.front().reading->ssid;
+    a.channel = obs.front().reading->channel;
+    a.times_heard = static_cast<std::uint32_t>(obs.size());
+    a.strongest_rssi_dbm = obs.front().rssi;
+    if (static_cast<int>(obs.size()) >= cfg.ap_min_fingerprints) {
+      const std::size_t n = std::min<std::size_t>(obs.size(), static_cast<std::size_t>(cfg.ap_strongest_n));
+      double wsum = 0;
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      std::vector<double> w(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        w[i] = std::pow(10.0, (obs[i].rssi - a.strongest_rssi_dbm) / 10.0);  // received power relative to max
+        c += w[i] * fps[obs[i].fp].position_map;
+        wsum += w[i];
+      }
+      c /= wsum;
+      double var = 0;
+      for (std::size_t i = 0; i < n; ++i) var += w[i] * (fps[obs[i].fp].position_map - c).head<2>().squaredNorm();
+      a.position_valid = true;
+      a.position_map = c;
+      a.position_sigma_m = std::sqrt(var / wsum);
+    }
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
+}  // namespace radiomap::maps::detail
