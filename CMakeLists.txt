@@ -38,7 +38,7 @@ configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/radiom
 #   1 descriptors, cloud_io, sim  range image + descriptor extractors; PCD/PLY through PCL; the survey simulator
 #   2 reloc, maps                 the relocalization engine (store-free); the map store and its authoring pipeline
 #   3 eval                        the evaluation protocol, the store binding, eval.json (writer and reader)
-#   4 check                       the thresholds of `radiomap check`
+#   4 check, radio                the thresholds of `radiomap check`; free space, RSSI maps and coverage gaps
 #   5 render                      everything that draws (the only VTK / OSMesa user)
 #   6 report                      the survey report (HTML + PDF) and the check's image artifacts
 #   7 tools                       the `radiomap` command (and the examples, benchmarks, tests)
@@ -50,6 +50,7 @@ add_subdirectory(src/reloc)
 add_subdirectory(maps)
 add_subdirectory(src/eval)
 add_subdirectory(src/check)
+add_subdirectory(src/radio)
 add_subdirectory(render)
 add_subdirectory(render/report)
 add_subdirectory(tools)

@@ -11,8 +11,6 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET GLOBAL osmesa)
 add_library(radiomap_render
   offscreen.cpp
   scene_check.cpp
-  radio_map.cpp
-  free_space.cpp
   canvas.cpp
   view_docs.cpp
   views_2d.cpp
@@ -22,12 +20,11 @@ add_library(radiomap_render
 )
 add_library(radiomap::render ALIAS radiomap_render)
 target_include_directories(radiomap_render PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_include_directories(radiomap_render SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 # OSMesa first, so that the GL entry points resolve to OSMesa rather than glvnd's libGL.
 target_link_libraries(radiomap_render
-  PUBLIC PkgConfig::OSMESA radiomap::core radiomap::maps radiomap::eval
+  PUBLIC PkgConfig::OSMESA radiomap::core radiomap::maps radiomap::eval radiomap::radio
   PRIVATE radiomap::cloud_io ${VTK_LIBRARIES} opencv_core opencv_imgproc opencv_imgcodecs
-          nlohmann_json::nlohmann_json ${OCTOMAP_LIBRARIES})
+          nlohmann_json::nlohmann_json)
 radiomap_set_warnings(radiomap_render)
 vtk_module_autoinit(TARGETS radiomap_render MODULES ${VTK_LIBRARIES})
 

@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "radiomap/radio/radio_map.hpp"
 #include "radiomap/render/colormap.hpp"
-#include "radiomap/render/radio_map.hpp"
 #include "radiomap/render/views.hpp"
 
 namespace radiomap::render::detail {

@@ -277,6 +277,7 @@ ViewResult render_coverage_gaps(const SiteData& site, const GapOptions& o, const
   side["unlisted_small_gaps"] = gaps.unlisted_small;
   side["colour_scale"] = {{"type", "categorical"}, {"gap_rgb", MapColours::kGap}, {"covered_rgb", covered}};
   ViewResult r = detail::publish(c.image(), side, png_path, "gaps");
+  r.gaps = gaps.gaps;
   r.extent_min = c.min();
   r.extent_max = c.max();
   return r;

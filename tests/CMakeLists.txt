@@ -8,6 +8,7 @@ function(radiomap_add_test name)
   cmake_parse_arguments(T "RENDER;CLI" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE radiomap::core GTest::gtest GTest::gtest_main ${T_LIBS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # tests/common/*.hpp
   target_compile_definitions(${name} PRIVATE
     RADIOMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     RADIOMAP_BINARY_DIR="${PROJECT_BINARY_DIR}"
@@ -36,6 +37,7 @@ add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(engine)
 add_subdirectory(maps)
+add_subdirectory(radio)
 add_subdirectory(render)
 add_subdirectory(views)
 add_subdirectory(report)

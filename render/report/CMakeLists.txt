@@ -12,6 +12,7 @@ add_library(radiomap_report
 add_library(radiomap::report ALIAS radiomap_report)
 target_include_directories(radiomap_report PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(radiomap_report
-  PUBLIC radiomap::core radiomap::maps radiomap::eval radiomap::check radiomap::render nlohmann_json::nlohmann_json
+  PUBLIC radiomap::core radiomap::maps radiomap::eval radiomap::check radiomap::radio radiomap::render
+         nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::CAIRO)
 radiomap_set_warnings(radiomap_report)

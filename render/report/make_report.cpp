@@ -29,21 +29,19 @@ struct Job {
   std::function<render::ViewResult(const std::string&)> draw;
 };
 
-std::vector<CoverageGap> gaps_from_sidecar(const std::string& sidecar_json, const std::string& source) {
-  const json side = json::parse(sidecar_json);
+/// The report's gap list from the renderer's gaps (the same numbers as its sidecar).
+std::vector<CoverageGap> coverage_gaps(const std::vector<radio::Gap>& gaps) {
   std::vector<CoverageGap> out;
-  const auto it = side.find("gaps");
-  if (it == side.end() || !it->is_array()) throw InputError(source, 0, "gaps", "missing in the renderer's sidecar");
-  for (const auto& g : *it) {
+  for (const auto& g : gaps) {
     CoverageGap c;
-    c.area_m2 = g.at("area_m2").get<double>();
-    c.centroid = {g.at("centroid_m")[0].get<double>(), g.at("centroid_m")[1].get<double>()};
-    c.bbox_min = {g.at("bbox_m").at("min")[0].get<double>(), g.at("bbox_m").at("min")[1].get<double>()};
-    c.bbox_max = {g.at("bbox_m").at("max")[0].get<double>(), g.at("bbox_m").at("max")[1].get<double>()};
+    c.area_m2 = g.area_m2;
+    c.centroid = g.centroid;
+    c.bbox_min = g.min;
+    c.bbox_max = g.max;
     std::vector<std::string> why;
-    if (g.value("cells_far_from_fingerprints", 0) > 0) why.push_back("far from fingerprints");
-    if (g.value("cells_below_rssi", 0) > 0) why.push_back("weak signal");
-    if (g.value("cells_few_aps", 0) > 0) why.push_back("too few APs");
+    if (g.cells_far > 0) why.push_back("far from fingerprints");
+    if (g.cells_weak > 0) why.push_back("weak signal");
+    if (g.cells_few_aps > 0) why.push_back("too few APs");
     for (std::size_t i = 0; i < why.size(); ++i) c.reason += (i ? ", " : "") + why[i];
     out.push_back(c);
   }
@@ -95,7 +93,7 @@ ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDo
                   "table).",
                   [&](const std::string& png) {
                     const auto r = render::render_coverage_gaps(site, render::GapOptions{}, png);
-                    figs.gaps = gaps_from_sidecar(r.sidecar_json, r.sidecar_path);
+                    figs.gaps = coverage_gaps(r.gaps);
                     figs.gaps_listed = true;
                     return r;
                   }});

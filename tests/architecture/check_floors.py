@@ -28,6 +28,7 @@ LIBRARIES = [
     ("maps", 2, "maps"),
     ("eval", 3, "src/eval"),
     ("check", 4, "src/check"),
+    ("radio", 4, "src/radio"),
     ("render", 5, "render"),
     ("report", 6, "render/report"),
     ("tools", 7, "tools"),

@@ -36,8 +36,8 @@
 #include <string>
 #include <vector>
 
+#include "radiomap/radio/radio_map.hpp"
 #include "radiomap/render/offscreen.hpp"
-#include "radiomap/render/radio_map.hpp"
 #include "radiomap/types.hpp"
 
 namespace radiomap::maps {
@@ -49,6 +49,34 @@ struct EvalDocument;
 }  // namespace radiomap::eval
 
 namespace radiomap::render {
+
+// The radio computations the views draw live below the renderer, in radiomap_radio (radiomap/radio/radio_map.hpp,
+// usable without VTK); the views take and return its types under these names.
+using radio::add_cloud_obstacles;
+using radio::CellState;
+using radio::compute_radio_layer;
+using radio::find_coverage_gaps;
+using radio::free_space_from_cloud;
+using radio::free_space_from_octomap;
+using radio::FreeSpaceConfig;
+using radio::FreeSpaceGrid;
+using radio::Gap;
+using radio::GapConfig;
+using radio::GapResult;
+using radio::geodesic_distance;
+using radio::GridGeometry;
+using radio::heatmap_mode_from_string;
+using radio::HeatmapMode;
+using radio::interpolation_method_from_string;
+using radio::InterpolationConfig;
+using radio::InterpolationMethod;
+using radio::keep_reachable_free_space;
+using radio::RadioInterpolator;
+using radio::RadioLayerConfig;
+using radio::RadioLayerResult;
+using radio::RadioSamples;
+using radio::Raster;
+using radio::to_string;
 
 /// An access point drawn as a labelled marker.
 struct ApMarker {
@@ -75,6 +103,7 @@ struct ViewResult {
   Eigen::Vector2d extent_min = Eigen::Vector2d::Zero();  ///< [m] map extent drawn (2-D map views)
   Eigen::Vector2d extent_max = Eigen::Vector2d::Zero();
   std::string sidecar_json;  ///< the sidecar as written
+  std::vector<Gap> gaps;     ///< kind "gaps": the listed coverage gaps (as in the sidecar's "gaps")
 };
 
 enum class FreeSpaceSource { Auto, Octomap, MapCloud };

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "fixtures.hpp"
+#include "common/radio_fixtures.hpp"
 #include "radiomap/error.hpp"
 
 using namespace fixtures;

@@ -1,5 +1,5 @@
 // Radio rasters on the free-space grid: geodesic reach, IDW and GP interpolation, layers and coverage gaps.
-#include "radiomap/render/radio_map.hpp"
+#include "radiomap/radio/radio_map.hpp"
 
 #include <Eigen/Cholesky>
 #include <algorithm>
@@ -10,7 +10,7 @@
 
 #include "radiomap/error.hpp"
 
-namespace radiomap::render {
+namespace radiomap::radio {
 
 void GridGeometry::validate(const std::string& what) const {
   if (!(resolution > 0.0) || !std::isfinite(resolution))
@@ -605,4 +605,4 @@ GapResult find_coverage_gaps(const FreeSpaceGrid& grid, const RadioSamples& samp
   return out;
 }
 
-}  // namespace radiomap::render
+}  // namespace radiomap::radio

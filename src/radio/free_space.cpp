@@ -8,9 +8,9 @@
 #include <limits>
 
 #include "radiomap/error.hpp"
-#include "radiomap/render/radio_map.hpp"
+#include "radiomap/radio/radio_map.hpp"
 
-namespace radiomap::render {
+namespace radiomap::radio {
 namespace {
 
 // Height of the sensor near a map point: z of the nearest trajectory pose in xy (poses thinned to 0.5 m).
@@ -274,4 +274,4 @@ std::size_t keep_reachable_free_space(FreeSpaceGrid& grid, const Trajectory& tra
   return dropped;
 }
 
-}  // namespace radiomap::render
+}  // namespace radiomap::radio

@@ -23,7 +23,7 @@
 
 #include "radiomap/types.hpp"
 
-namespace radiomap::render {
+namespace radiomap::radio {
 
 /// Where a raster lies in the map frame.
 struct GridGeometry {
@@ -267,4 +267,4 @@ std::size_t add_cloud_obstacles(FreeSpaceGrid& grid, const std::vector<Eigen::Ve
 /// grid.unreachable_cells). Throws UsageError when the trajectory is empty.
 std::size_t keep_reachable_free_space(FreeSpaceGrid& grid, const Trajectory& trajectory);
 
-}  // namespace radiomap::render
+}  // namespace radiomap::radio
