@@ -23,6 +23,13 @@ struct Piece {
   double half_width = 0;
 };
 
+bool inside_convex(const std::vector<V2>& ccw, const V2& p) {
+  const std::size_t m = ccw.size();
+  for (std::size_t i = 0; i < m; ++i)
+    if (cross(ccw[(i + 1) % m] - ccw[i], p - ccw[i]) < 0) return false;
+  return true;
+}
+
 bool strictly_inside(const Piece& pc, const V2& p) {
   const std::size_t m = pc.v.size();
   for (std::size_t i = 0; i < m; ++i)
@@ -175,7 +182,7 @@ void add_plain_wall(std::vector<Wall>& walls, const V2& a, const V2& b, const V2
 
 }  // namespace
 
-SiteGeometry build_geometry(const Site& site) {
+SiteGeometry build_geometry(const Site& site, const std::string& run) {
   SiteGeometry g;
   g.materials = site.materials;
   g.floor_z_m = site.floor_z_m;
@@ -195,7 +202,10 @@ SiteGeometry build_geometry(const Site& site) {
     // Corridor side walls (edges 0 = right, 2 = left) carry the features.
     const bool side = pc.segment >= 0 && (bp.edge == 0 || bp.edge == 2);
     if (!side || space.features.empty()) {
-      add_plain_wall(g.walls, a, b, outward, space.wall_material, pc.space, space.roughness, key, s_offset);
+      // A room's edges are south, east, north, west in this order (make_pieces), each maybe its own material.
+      const int own = pc.segment < 0 ? space.side_material[bp.edge] : -1;
+      add_plain_wall(g.walls, a, b, outward, own >= 0 ? own : space.wall_material, pc.space, space.roughness, key,
+                     s_offset);
       continue;
     }
     const bool left = bp.edge == 2;
@@ -239,6 +249,17 @@ SiteGeometry build_geometry(const Site& site) {
     add_plain_wall(g.walls, at(cursor), at(s_hi), outward, space.wall_material, pc.space, space.roughness, key, cursor);
   }
   for (const WallSpec& w : site.walls) g.walls.push_back({w.from, w.to, w.material, -1});
+  for (const Obstacle& o : site.obstacles) {
+    if (!(o.runs.empty() || (!run.empty() && o.present_in(run)))) continue;
+    int index = -1;
+    if (!o.full_height) {
+      index = static_cast<int>(g.obstacles.size());
+      g.obstacles.push_back({o.footprint, o.top_z_m, o.material});
+    }
+    const std::size_t n = o.footprint.size();
+    for (std::size_t k = 0; k < n; ++k)
+      g.walls.push_back({o.footprint[k], o.footprint[(k + 1) % n], o.material, -1, index});
+  }
   return g;
 }
 
@@ -327,7 +348,7 @@ RayCaster::RayCaster(SiteGeometry geometry, Config config)
     : geometry_(std::move(geometry)), grid_(geometry_.walls, config.cell_m) {
   walls_.reserve(geometry_.walls.size());
   for (const Wall& w : geometry_.walls)
-    walls_.push_back({w.a.x(), w.a.y(), w.b.x() - w.a.x(), w.b.y() - w.a.y(), w.material});
+    walls_.push_back({w.a.x(), w.a.y(), w.b.x() - w.a.x(), w.b.y() - w.a.y(), w.material, w.obstacle});
 }
 
 std::optional<RayHit> RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_range,
@@ -350,6 +371,7 @@ std::optional<RayHit> RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vec
   }
   double best = t_end;
   int best_wall = -1;
+  bool best_top = false;  // the hit is the flat top of the low obstacle whose side best_wall is
   const double hx = d.x(), hy = d.y();
   const double cell = grid_.cell_m();
   const Eigen::Vector2d g0 = grid_.origin();
@@ -393,8 +415,25 @@ std::optional<RayHit> RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vec
         if (t <= t_min || t >= best) continue;
         const double u = (qx * hy - qy * hx) / den;
         if (u < 0 || u > 1) continue;
+        if (w.obstacle >= 0) {
+          const ObstacleTop& ob = geometry_.obstacles[static_cast<std::size_t>(w.obstacle)];
+          if (o.z() + d.z() * t > ob.top_z_m) {
+            // The ray passes over this side; coming down, it lands on the top if it is inside the footprint there.
+            if (d.z() < 0) {
+              const double tt = (ob.top_z_m - o.z()) / d.z();
+              if (tt > t_min && tt < best &&
+                  inside_convex(ob.footprint, Eigen::Vector2d(o.x() + hx * tt, o.y() + hy * tt))) {
+                best = tt;
+                best_wall = static_cast<int>(wi);
+                best_top = true;
+              }
+            }
+            continue;
+          }
+        }
         best = t;
         best_wall = static_cast<int>(wi);
+        best_top = false;
       }
       const double t_exit = std::min(tmx, tmy);
       if (best <= t_exit || t_exit >= t1) break;
@@ -413,8 +452,9 @@ std::optional<RayHit> RayCaster::cast(const Eigen::Vector3d& o, const Eigen::Vec
   if (best_wall >= 0) {
     const WallData& w = walls_[static_cast<std::size_t>(best_wall)];
     const double el = std::hypot(w.ex, w.ey);
-    // Normal of a vertical wall is (ey, -ex, 0) / |e|.
-    hit.cos_incidence = std::abs(hx * w.ey - hy * w.ex) / el;
+    // Normal of a vertical wall is (ey, -ex, 0) / |e|; of an obstacle's top, z.
+    hit.cos_incidence = best_top ? std::abs(d.z()) : std::abs(hx * w.ey - hy * w.ex) / el;
+    hit.top = best_top;
     hit.range_m = best;
     hit.wall = best_wall;
     hit.material = w.material;

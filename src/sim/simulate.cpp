@@ -26,7 +26,17 @@ namespace radiomap::sim {
 
 SiteSimulator::SiteSimulator(Site site, std::uint64_t seed) : site_(std::move(site)), seed_(seed) {
   caster_ = std::make_unique<RayCaster>(build_geometry(site_));
+  for (const RunSpec& run : site_.runs) {
+    bool own = false;
+    for (const Obstacle& o : site_.obstacles) own = own || (!o.runs.empty() && o.present_in(run.name));
+    run_casters_.push_back(own ? std::make_unique<RayCaster>(build_geometry(site_, run.name)) : nullptr);
+  }
   radio_ = std::make_unique<RadioModel>(site_.access_points, site_.radio, caster_->geometry(), caster_->grid(), seed_);
+}
+
+const RayCaster& SiteSimulator::caster(std::size_t run) const {
+  const auto& own = run_casters_.at(run);
+  return own ? *own : *caster_;
 }
 
 RunTracks SiteSimulator::tracks(std::size_t run) const {
@@ -55,8 +65,8 @@ RunTracks SiteSimulator::tracks(std::size_t run) const {
 
 LidarScan SiteSimulator::frame(std::size_t run, const StampedPose& pose, std::size_t frame) const {
   const RunSpec& spec = site_.runs.at(run);
-  return caster_->sweep(pose.T_map_robot, spec.lidar, site_.lidar_noise, derive_seed(seed_, kStreamLidar, run, frame),
-                        pose.stamp);
+  return caster(run).sweep(pose.T_map_robot, spec.lidar, site_.lidar_noise,
+                           derive_seed(seed_, kStreamLidar, run, frame), pose.stamp);
 }
 
 void SiteSimulator::frames(std::size_t run, const Trajectory& gt, int stride, unsigned threads,

@@ -1,8 +1,11 @@
 // Site files: JSON -> Site, with errors that name the file and the JSON field path.
 #include "radiomap/sim/site.hpp"
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -32,6 +35,26 @@ bool AccessPoint::present_in(const std::string& run) const {
   for (const auto& r : runs)
     if (r == run) return true;
   return false;
+}
+
+bool Obstacle::present_in(const std::string& run) const {
+  if (runs.empty()) return true;
+  for (const auto& r : runs)
+    if (r == run) return true;
+  return false;
+}
+
+double distance_to_footprint(const Obstacle& o, const Eigen::Vector2d& p) {
+  const auto& v = o.footprint;
+  bool inside = true;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const Eigen::Vector2d a = v[i], e = v[(i + 1) % v.size()] - a;
+    if (e.x() * (p - a).y() - e.y() * (p - a).x() < 0) inside = false;
+    const double s = std::clamp((p - a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (a + s * e - p).norm());
+  }
+  return inside ? 0.0 : best;
 }
 
 int Site::run_index(const std::string& n) const {
@@ -164,7 +187,18 @@ Space parse_space(const Reader& r, const Site& site, const json& j, const std::s
     if (!(s.max.x() > s.min.x() && s.max.y() > s.min.y())) r.fail(p, "max must exceed min in x and y");
     if (r.optional(j, "features")) r.fail(Reader::join(path, "features"), "only corridors have features");
   }
-  s.wall_material = r.material(site, j, "wall", path, "concrete");
+  const json* wall = r.optional(j, "wall");
+  if (wall && wall->is_object()) {
+    // A room's sides, each its own material (an exterior wall, a glass front): {"south": .., "east": .., ...}.
+    const std::string p = Reader::join(path, "wall");
+    if (!s.is_room) r.fail(p, "only a room's wall may name a material per side (a corridor's is one name)");
+    r.known_keys(*wall, {"south", "east", "north", "west"}, p);
+    s.wall_material = site.material_index("concrete");
+    const char* sides[4] = {"south", "east", "north", "west"};
+    for (int k = 0; k < 4; ++k) s.side_material[k] = r.material(site, *wall, sides[k], p, "concrete");
+  } else {
+    s.wall_material = r.material(site, j, "wall", path, "concrete");
+  }
   if (const json* f = r.optional(j, "features")) {
     const std::string p = Reader::join(path, "features");
     r.array(*f, p);
@@ -181,6 +215,81 @@ Space parse_space(const Reader& r, const Site& site, const json& j, const std::s
     if (s.roughness.amplitude_m > 2.0) r.fail(Reader::join(p, "amplitude_m"), "must be <= 2 m");
   }
   return s;
+}
+
+// One entry of geometry.obstacles -> its copies (a grid of identical footprints).
+void parse_obstacle(const Reader& r, Site& site, const json& j, const std::string& path, int group) {
+  r.object(j, path);
+  r.known_keys(j,
+         {"name", "shape", "center", "size_m", "yaw_deg", "radius_m", "sides", "grid", "material", "height_m", "runs",
+          "note"},
+         path);
+  Obstacle o;
+  o.name = r.string(j, "name", path, "");
+  o.group = group;
+  const std::string shape = r.string(j, "shape", path, "box");
+  const Eigen::Vector2d center = r.point2(r.required(j, "center", path), Reader::join(path, "center"));
+  const double yaw = r.number(j, "yaw_deg", path, 0.0) * 3.14159265358979323846 / 180.0;
+  const Eigen::Rotation2Dd R(yaw);
+  std::vector<Eigen::Vector2d> local;
+  if (shape == "box") {
+    if (r.optional(j, "radius_m") || r.optional(j, "sides")) r.fail(path, "a box has size_m, not radius_m / sides");
+    const json& sz = r.required(j, "size_m", path);
+    const Eigen::Vector2d size = r.point2(sz, Reader::join(path, "size_m"));
+    if (!(size.x() > 0 && size.y() > 0)) r.fail(Reader::join(path, "size_m"), "both sides must be > 0");
+    const Eigen::Vector2d h = size / 2;
+    local = {{-h.x(), -h.y()}, {h.x(), -h.y()}, {h.x(), h.y()}, {-h.x(), h.y()}};
+  } else if (shape == "cylinder") {
+    if (r.optional(j, "size_m")) r.fail(Reader::join(path, "size_m"), "a cylinder has radius_m, not size_m");
+    r.required(j, "radius_m", path);
+    const double radius = r.positive(j, "radius_m", path, 1.0);
+    const double sides = r.number(j, "sides", path, 12);
+    if (sides != std::floor(sides) || sides < 3 || sides > 64)
+      r.fail(Reader::join(path, "sides"), "must be an integer in [3, 64]");
+    const int n = static_cast<int>(sides);
+    for (int k = 0; k < n; ++k) {
+      const double a = 2 * 3.14159265358979323846 * k / n;
+      local.emplace_back(radius * std::cos(a), radius * std::sin(a));
+    }
+  } else {
+    r.fail(Reader::join(path, "shape"), "unknown shape '" + shape + "' (known: box, cylinder)");
+  }
+  o.material = r.material(site, j, "material", path, "concrete");
+  const double room_height = site.ceiling_z_m - site.floor_z_m;
+  const double height = r.positive(j, "height_m", path, room_height);
+  if (height > room_height + 1e-9)
+    r.fail(Reader::join(path, "height_m"), "higher than the ceiling (" + std::to_string(room_height) + " m)");
+  o.full_height = height >= room_height - 1e-9;
+  o.top_z_m = o.full_height ? site.ceiling_z_m : site.floor_z_m + height;
+  if (const json* runs = r.optional(j, "runs")) {
+    const std::string p = Reader::join(path, "runs");
+    r.array(*runs, p);
+    if (runs->empty()) r.fail(p, "empty: list the runs in which it is there, or leave the field out (all runs)");
+    for (std::size_t i = 0; i < runs->size(); ++i) o.runs.push_back(r.string((*runs)[i], Reader::index(p, i)));
+  }
+  int nx = 1, ny = 1;
+  Eigen::Vector2d every = Eigen::Vector2d::Zero();
+  if (const json* g = r.optional(j, "grid")) {
+    const std::string p = Reader::join(path, "grid");
+    r.object(*g, p);
+    r.known_keys(*g, {"count", "every_m"}, p);
+    const Eigen::Vector2d count = r.point2(r.required(*g, "count", p), Reader::join(p, "count"));
+    if (count.x() != std::floor(count.x()) || count.y() != std::floor(count.y()) || count.minCoeff() < 1 ||
+        count.maxCoeff() > 1000)
+      r.fail(Reader::join(p, "count"), "expected [nx, ny], integers in [1, 1000]");
+    nx = static_cast<int>(count.x());
+    ny = static_cast<int>(count.y());
+    every = r.point2(r.required(*g, "every_m", p), Reader::join(p, "every_m"));
+    if ((nx > 1 && !(every.x() > 0)) || (ny > 1 && !(every.y() > 0)))
+      r.fail(Reader::join(p, "every_m"), "the spacing must be > 0 along an axis with more than one copy");
+  }
+  for (int iy = 0; iy < ny; ++iy)
+    for (int ix = 0; ix < nx; ++ix) {
+      Obstacle copy = o;
+      const Eigen::Vector2d c = center + Eigen::Vector2d(ix * every.x(), iy * every.y());
+      for (const auto& v : local) copy.footprint.push_back(c + R * v);
+      site.obstacles.push_back(std::move(copy));
+    }
 }
 
 AccessPoint parse_ap(const Reader& r, const json& j, const std::string& path) {
@@ -225,9 +334,14 @@ RunSpec parse_run(const Reader& r, const json& j, const std::string& path) {
   if (run.speed_mps > 30) r.fail(Reader::join(path, "speed_mps"), "must be <= 30 m/s");
   run.sensor_height_m = r.positive(j, "sensor_height_m", path, run.sensor_height_m);
   const std::string model = r.string(r.required(j, "lidar_model", path), Reader::join(path, "lidar_model"));
-  if (model != "vlp16-hires" && model != "os1-32")
-    r.fail(Reader::join(path, "lidar_model"), "unknown LiDAR model '" + model + "' (known: vlp16-hires, os1-32)");
-  run.lidar = LidarModel::by_name(model);
+  try {
+    run.lidar = LidarModel::by_name(model);
+  } catch (const UsageError&) {
+    r.fail(
+        Reader::join(path, "lidar_model"),
+        "unknown LiDAR model '" + model + "' (known: vlp16-hires, os1-32, planar-<beams>[-<fov_deg>[-<max_range_m>]])");
+  }
+  run.lidar.name = model;  // run.json names the model as the site file does (a planar one keeps its fov and range)
   run.start_time_s = r.non_negative(j, "start_time_s", path, 0.0);
   run.wifi_start_offset_s = r.non_negative(j, "wifi_start_offset_s", path, run.wifi_start_offset_s);
   run.platform = r.string(j, "platform", path, "legged");
@@ -319,7 +433,7 @@ Site parse_site(const std::string& json_text, const std::string& source_name) {
   site.materials = default_materials();
 
   const json& g = r.object(r.required(root, "geometry", ""), "geometry");
-  r.known_keys(g, {"floor_z_m", "ceiling_z_m", "materials", "spaces", "walls"}, "geometry");
+  r.known_keys(g, {"floor_z_m", "ceiling_z_m", "materials", "spaces", "walls", "obstacles"}, "geometry");
   site.floor_z_m = r.number(g, "floor_z_m", "geometry", 0.0);
   site.ceiling_z_m = r.number(g, "ceiling_z_m", "geometry", 3.0);
   if (!(site.ceiling_z_m > site.floor_z_m + 0.5))
@@ -342,6 +456,12 @@ Site parse_site(const std::string& json_text, const std::string& source_name) {
       spec.material = r.material(site, w, "material", p, "concrete");
       site.walls.push_back(spec);
     }
+  }
+
+  if (const json* obstacles = r.optional(g, "obstacles")) {
+    r.array(*obstacles, "geometry.obstacles");
+    for (std::size_t i = 0; i < obstacles->size(); ++i)
+      parse_obstacle(r, site, (*obstacles)[i], Reader::index("geometry.obstacles", i), static_cast<int>(i));
   }
 
   if (const json* radio = r.optional(root, "radio")) {
@@ -390,8 +510,27 @@ Site parse_site(const std::string& json_text, const std::string& source_name) {
       r.fail(Reader::join(p, "sensor_height_m"), "must be below the ceiling");
     site.runs.push_back(std::move(run));
   }
-  // Waypoint paths must stay in the free space (sampled every 0.25 m along the straight segments).
+  for (const Obstacle& o : site.obstacles)
+    for (std::size_t k = 0; k < o.runs.size(); ++k)
+      if (site.run_index(o.runs[k]) < 0)
+        r.fail(
+            Reader::index("geometry.obstacles", static_cast<std::size_t>(o.group)) + ".runs[" + std::to_string(k) + "]",
+            "no run named '" + o.runs[k] + "'");
+  // Waypoint paths must stay in the free space (sampled every 0.25 m along the straight segments) and keep
+  // kObstacleClearance from the obstacles that are there during the run.
+  constexpr double kObstacleClearance = 0.2;  // [m]
   for (std::size_t i = 0; i < site.runs.size(); ++i) {
+    std::vector<const Obstacle*> present;
+    std::vector<Eigen::AlignedBox2d> boxes;
+    for (const Obstacle& o : site.obstacles) {
+      if (!o.present_in(site.runs[i].name)) continue;
+      Eigen::AlignedBox2d box;
+      for (const auto& v : o.footprint) box.extend(v);
+      box.min().array() -= kObstacleClearance;
+      box.max().array() += kObstacleClearance;
+      present.push_back(&o);
+      boxes.push_back(box);
+    }
     const auto& w = site.runs[i].waypoints;
     for (std::size_t k = 0; k + 1 < w.size(); ++k) {
       const double len = (w[k + 1] - w[k]).norm();
@@ -401,6 +540,13 @@ Site parse_site(const std::string& json_text, const std::string& source_name) {
         if (!in_free_space(site, p)) {
           char buf[96];
           std::snprintf(buf, sizeof buf, "the path leaves the free space at (%.2f, %.2f)", p.x(), p.y());
+          r.fail(Reader::index("runs", i) + ".waypoints" + "[" + std::to_string(k + 1) + "]", buf);
+        }
+        for (std::size_t b = 0; b < present.size(); ++b) {
+          if (!boxes[b].contains(p) || distance_to_footprint(*present[b], p) >= kObstacleClearance) continue;
+          char buf[160];
+          std::snprintf(buf, sizeof buf, "the path passes within %.2f m of obstacle %d ('%s') at (%.2f, %.2f)",
+                        kObstacleClearance, present[b]->group, present[b]->name.c_str(), p.x(), p.y());
           r.fail(Reader::index("runs", i) + ".waypoints" + "[" + std::to_string(k + 1) + "]", buf);
         }
       }

@@ -40,9 +40,19 @@ double RadioModel::path_loss_rssi_dbm(std::size_t ap, const Eigen::Vector3d& x) 
 double RadioModel::wall_loss_db(std::size_t ap, const Eigen::Vector3d& x) const {
   const AccessPoint& a = aps_.at(ap);
   double loss = 0.0;
-  for (int w : grid_->walls_crossed(geometry_->walls, a.position.head<2>(), x.head<2>()))
-    loss += geometry_->materials[static_cast<std::size_t>(geometry_->walls[static_cast<std::size_t>(w)].material)]
-                .attenuation_db;
+  for (int w : grid_->walls_crossed(geometry_->walls, a.position.head<2>(), x.head<2>())) {
+    const Wall& wall = geometry_->walls[static_cast<std::size_t>(w)];
+    if (wall.obstacle >= 0) {
+      // A low obstacle's side counts only where the straight line a -> x passes below its top.
+      const Eigen::Vector2d d = x.head<2>() - a.position.head<2>(), e = wall.b - wall.a,
+                            q = wall.a - a.position.head<2>();
+      const double den = d.x() * e.y() - d.y() * e.x();
+      const double s = std::abs(den) < 1e-12 ? 0.0 : (q.x() * e.y() - q.y() * e.x()) / den;
+      const double z = a.position.z() + s * (x.z() - a.position.z());
+      if (z > geometry_->obstacles[static_cast<std::size_t>(wall.obstacle)].top_z_m) continue;
+    }
+    loss += geometry_->materials[static_cast<std::size_t>(wall.material)].attenuation_db;
+  }
   return loss;
 }
 

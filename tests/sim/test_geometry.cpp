@@ -8,9 +8,11 @@
 
 #include "radiomap/sim/geometry.hpp"
 #include "radiomap/sim/random.hpp"
+#include "sim_test_util.hpp"
 
 using namespace radiomap;
 using namespace radiomap::sim;
+using radiomap::sim::test::no_noise;
 
 namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -23,14 +25,6 @@ SiteGeometry box_room(double half, double floor_z, double ceiling_z) {
   const Eigen::Vector2d c[4] = {{-half, -half}, {half, -half}, {half, half}, {-half, half}};
   for (int i = 0; i < 4; ++i) g.walls.push_back({c[i], c[(i + 1) % 4], 0, -1});
   return g;
-}
-
-LidarNoiseConfig no_noise() {
-  LidarNoiseConfig n;
-  n.range_sigma_m = 0.0;
-  n.dropout_p = 0.0;
-  n.grazing_limit_deg = 90.0;
-  return n;
 }
 
 double seg_length(const Wall& w) { return (w.b - w.a).norm(); }

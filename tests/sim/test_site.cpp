@@ -8,10 +8,12 @@
 #include "radiomap/sim/geometry.hpp"
 #include "radiomap/sim/site.hpp"
 #include "radiomap/sim/trajectory.hpp"
+#include "sim_test_util.hpp"
 
 using namespace radiomap;
 using namespace radiomap::sim;
 using nlohmann::json;
+using radiomap::sim::test::error_of;
 
 namespace {
 json minimal_site() {
@@ -21,14 +23,6 @@ json minimal_site() {
     "access_points": [{"mac": "02:00:00:00:00:01", "ssid": "a", "channel": 6, "position": [5, 0, 2.5]}],
     "runs": [{"name": "run0", "waypoints": [[1, 0], [19, 0]], "speed_mps": 1.0, "lidar_model": "vlp16-hires"}]
   })");
-}
-std::string error_of(const json& j) {
-  try {
-    parse_site(j.dump(), "site.json");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 }  // namespace
 

@@ -16,25 +16,36 @@
 
 namespace radiomap::sim {
 
-/// One wall segment (from floor_z to ceiling_z).
+/// One wall segment (from floor_z to ceiling_z, or to the top of a low obstacle).
 struct Wall {
   Eigen::Vector2d a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();  ///< [m] end points
   int material = 0;                                                          ///< index into SiteGeometry::materials
-  int space = -1;  ///< the space whose boundary it is, -1 for an explicit wall
+  int space = -1;     ///< the space whose boundary it is, -1 for an explicit wall or an obstacle's side
+  int obstacle = -1;  ///< index into SiteGeometry::obstacles when it is a side of a low obstacle (it ends at its top)
+};
+
+/// The footprint and top of a low obstacle (one that does not reach the ceiling): its sides are walls that end at
+/// top_z_m, and its flat top is a horizontal surface beams from above can hit.
+struct ObstacleTop {
+  std::vector<Eigen::Vector2d> footprint;  ///< [m] convex, counter-clockwise
+  double top_z_m = 0.0;                    ///< [m]
+  int material = 0;                        ///< index into SiteGeometry::materials
 };
 
 /// The solid model of a site.
 struct SiteGeometry {
   std::vector<Wall> walls;
   std::vector<Material> materials;
+  std::vector<ObstacleTop> obstacles;  ///< low obstacles only (full-height ones are plain walls)
   double floor_z_m = 0.0;
   double ceiling_z_m = 3.0;
 };
 
 /// Builds the walls: the boundary of the union of the site's spaces (pieces shared by two spaces removed,
-/// coincident pieces kept once), with the corridors' features cut in and rough walls displaced, plus the
-/// explicit walls. Deterministic (depends on the site only, not on a seed).
-SiteGeometry build_geometry(const Site& site);
+/// coincident pieces kept once), with the corridors' features cut in and rough walls displaced, then the
+/// explicit walls, then the sides of the obstacles that are there (those without `runs`, plus those of `run` when
+/// it is given). Deterministic (depends on the site and `run` only, not on a seed).
+SiteGeometry build_geometry(const Site& site, const std::string& run = std::string());
 
 /// A uniform 2-D grid of wall indices (cells list the walls whose bounding box touches them).
 class WallGrid {
@@ -71,6 +82,7 @@ struct RayHit {
   int wall = -1;               ///< index of the wall hit, or kFloor / kCeiling
   int material = -1;           ///< material index (-1 for floor and ceiling)
   double cos_incidence = 1.0;  ///< |cos| of the angle between the ray and the surface normal
+  bool top = false;            ///< the flat top of a low obstacle (`wall` is then one of its sides)
   static constexpr int kFloor = -1;
   static constexpr int kCeiling = -2;
 };
@@ -84,7 +96,8 @@ class RayCaster {
   explicit RayCaster(SiteGeometry geometry) : RayCaster(std::move(geometry), Config{}) {}
   RayCaster(SiteGeometry geometry, Config config);
 
-  /// Nearest surface (wall of any material including glass, floor or ceiling) along the ray origin + t dir,
+  /// Nearest surface (wall of any material including glass, the side or top of a low obstacle, floor or
+  /// ceiling) along the ray origin + t dir,
   /// t in (t_min, max_range_m]; `dir` must be a unit vector. `ignore_wall` (>= 0) is skipped (used to continue
   /// through a glass pane). Empty when nothing is hit within range.
   std::optional<RayHit> cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m,
@@ -106,6 +119,7 @@ class RayCaster {
   struct WallData {
     double ax, ay, ex, ey;  // a and b - a
     int material;
+    int obstacle;  // -1, or the low obstacle whose side it is
   };
   SiteGeometry geometry_;
   WallGrid grid_;

@@ -74,7 +74,10 @@ class SiteSimulator {
  public:
   SiteSimulator(Site site, std::uint64_t seed);
   const Site& site() const { return site_; }
+  /// The ray caster of the site's permanent geometry (what the radio model sees).
   const RayCaster& caster() const { return *caster_; }
+  /// The ray caster of run `run`: the permanent geometry plus the obstacles that are there in that run only.
+  const RayCaster& caster(std::size_t run) const;
   const RadioModel& radio() const { return *radio_; }
   std::uint64_t seed() const { return seed_; }
 
@@ -92,6 +95,7 @@ class SiteSimulator {
   Site site_;
   std::uint64_t seed_;
   std::unique_ptr<RayCaster> caster_;
+  std::vector<std::unique_ptr<RayCaster>> run_casters_;  ///< per run; null where the run has no obstacles of its own
   std::unique_ptr<RadioModel> radio_;
 };
 

@@ -62,7 +62,8 @@ struct Space {
   double width_m = 2.4;               ///< [m] corridor width
   Eigen::Vector2d min = Eigen::Vector2d::Zero(), max = Eigen::Vector2d::Zero();  ///< room corners [m]
   int wall_material = 0;                                                         ///< index into Site::materials
-  std::vector<WallFeature> features;                                             ///< corridor only
+  int side_material[4] = {-1, -1, -1, -1};  ///< room only: south, east, north, west side's material (-1 = wall)
+  std::vector<WallFeature> features;        ///< corridor only
   Roughness roughness;
 };
 
@@ -70,6 +71,21 @@ struct Space {
 struct WallSpec {
   Eigen::Vector2d from = Eigen::Vector2d::Zero(), to = Eigen::Vector2d::Zero();  ///< [m]
   int material = 0;
+};
+
+/// A free-standing solid inside (or beside) the free space: a pillar, a rack, a parked car, a desk, a mullion.
+/// Its footprint is a convex polygon extruded from the floor to `top_z_m` (to the ceiling by default); a lower
+/// one has a flat top that LiDAR beams coming from above can hit. Obstacles with `runs` are there only in those
+/// runs (parked cars, staged pallets): the LiDAR sees them in those runs only, and the radio model ignores them.
+struct Obstacle {
+  std::string name;                        ///< the name of its entry in the site file (may be "")
+  int group = -1;                          ///< index of its entry in geometry.obstacles (one entry, many copies)
+  std::vector<Eigen::Vector2d> footprint;  ///< [m] convex polygon, counter-clockwise, map frame
+  double top_z_m = 0.0;                    ///< [m] height of its top (the ceiling for a full-height one)
+  bool full_height = true;                 ///< reaches the ceiling (no top face)
+  int material = 0;                        ///< index into Site::materials
+  std::vector<std::string> runs;           ///< runs in which it is there; empty = all
+  bool present_in(const std::string& run) const;
 };
 
 /// A Wi-Fi access point (2.4 GHz).
@@ -133,7 +149,7 @@ struct RunSpec {
   std::vector<Eigen::Vector2d> waypoints;  ///< [m] the path, >= 2 points, inside the free space
   double speed_mps = 1.39;                 ///< [m/s] along the path
   double sensor_height_m = 0.6;            ///< [m] LiDAR (= robot frame) above the floor
-  LidarModel lidar;                        ///< vlp16-hires or os1-32
+  LidarModel lidar;                        ///< vlp16-hires, os1-32 or planar-<beams>[-<fov>[-<range>]]
   double start_time_s = 0.0;               ///< [s] survey clock at the first frame
   double wifi_start_offset_s = 0.1;        ///< [s] first Wi-Fi scan starts this long after the first frame
   std::string platform = "legged";         ///< "legged" or "vehicle" (sets MotionConfig defaults)
@@ -149,6 +165,7 @@ struct Site {
   std::vector<Material> materials;
   std::vector<Space> spaces;
   std::vector<WallSpec> walls;
+  std::vector<Obstacle> obstacles;  ///< every instance of every group of geometry.obstacles, in file order
   std::vector<AccessPoint> access_points;
   RadioConfig radio;
   LidarNoiseConfig lidar_noise;
@@ -168,6 +185,9 @@ struct Site {
 Site parse_site(const std::string& json_text, const std::string& source_name);
 /// Reads and parses a site file. Throws InputError (missing file, bad JSON, bad field).
 Site load_site(const std::string& path);
+
+/// Distance [m] from a 2-D point to an obstacle's footprint (0 inside it).
+double distance_to_footprint(const Obstacle& obstacle, const Eigen::Vector2d& p);
 
 /// True when the 2-D point lies inside the union of the site's spaces (the free space).
 bool in_free_space(const Site& site, const Eigen::Vector2d& p);

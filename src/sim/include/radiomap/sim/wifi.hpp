@@ -37,7 +37,8 @@ class RadioModel {
 
   /// [dBm] P_tx - PL(d0) - 10 n log10(max(d, d0)/d0): the log-distance part only.
   double path_loss_rssi_dbm(std::size_t ap, const Eigen::Vector3d& x) const;
-  /// [dB] sum of the attenuations of the walls crossed by the straight line AP -> x (in plan).
+  /// [dB] sum of the attenuations of the walls crossed by the straight line AP -> x (in plan; a low obstacle's
+  /// side only where the line passes below its top).
   double wall_loss_db(std::size_t ap, const Eigen::Vector3d& x) const;
   /// [dB] the AP's shadowing field at x (mean 0, std shadowing_sigma_db, correlation length as configured).
   double shadowing_db(std::size_t ap, const Eigen::Vector3d& x) const;
