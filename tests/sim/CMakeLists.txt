@@ -2,6 +2,7 @@
 # timing), brute force (ray casting), PCL reading our PCD files, determinism and bad site files.
 radiomap_add_test(test_sim
   SOURCES test_geometry.cpp test_wifi.cpp test_site.cpp test_simulate.cpp test_obstacles.cpp
+          test_example_sites.cpp
   LIBS radiomap::sim nlohmann_json::nlohmann_json ${PCL_IO_LIBRARIES} ${PCL_COMMON_LIBRARIES}
   CLI LABELS sim)
 target_include_directories(test_sim SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
