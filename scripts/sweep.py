@@ -202,22 +202,26 @@ class Progress:
 
 
 def run_cmd(cmd, log_path):
-    """Runs cmd, its stdout and stderr to log_path; raises SweepError with the log's tail on failure."""
+    """Runs cmd, its stdout and stderr to log_path; returns its CPU seconds (user + system); raises SweepError
+    with the log's tail on failure."""
     with open(log_path, "w") as log:
         log.write("$ " + " ".join(shlex.quote(c) for c in cmd) + "\n")
         log.flush()
-        rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT)
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = rc = os.waitstatus_to_exitcode(status)
     if rc != 0:
         with open(log_path) as f:
             tail = f.read()[-2000:]
         raise SweepError("command failed (exit %d): %s\n%s" % (rc, " ".join(shlex.quote(c) for c in cmd), tail))
+    return usage.ru_utime + usage.ru_stime
 
 
 def cached(final, make, fresh):
     """Produces the directory `final` with make(tmp) unless it exists; publishes it by renaming a temporary
-    sibling (a half-made item is never taken for a cached one). Returns (seconds spent, cached?)."""
+    sibling (a half-made item is never taken for a cached one). Returns (wall seconds, CPU seconds, cached?)."""
     if os.path.isdir(final) and not fresh:
-        return 0.0, True
+        return 0.0, 0.0, True
     parent = os.path.dirname(final)
     os.makedirs(parent, exist_ok=True)
     tmp = os.path.join(parent, ".%s.tmp-%d" % (os.path.basename(final), os.getpid()))
@@ -225,14 +229,14 @@ def cached(final, make, fresh):
     os.makedirs(tmp)
     t0 = time.time()
     try:
-        make(tmp)
+        cpu = make(tmp)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     if os.path.isdir(final):
         shutil.rmtree(final)
     os.rename(tmp, final)
-    return time.time() - t0, False
+    return time.time() - t0, cpu, False
 
 
 def site_runs(path):
@@ -255,28 +259,28 @@ def one_site_seed(job, opt, progress):
     tag = "%s seed %d" % (name, seed)
 
     def simulate(tmp):
-        run_cmd([exe, "-q", "simulate", job["path"], "--out", os.path.join(tmp, "survey"), "--seed", str(seed),
-                 "--lidar-stride", str(ls), "--threads", "1", "--runs", map_run + "," + query_run],
-                os.path.join(tmp, "simulate.log"))
+        return run_cmd([exe, "-q", "simulate", job["path"], "--out", os.path.join(tmp, "survey"), "--seed",
+                        str(seed), "--lidar-stride", str(ls), "--threads", "1", "--runs", map_run + "," + query_run],
+                       os.path.join(tmp, "simulate.log"))
 
     progress.say("%s: simulate (LiDAR stride %d)" % (tag, ls))
     cost = {}
-    dt, hit = cached(survey, simulate, opt.fresh)
-    cost["simulate"] = dt
-    progress.say("%s: simulate %s" % (tag, "cached" if hit else "done in %.0f s" % dt))
+    dt, cpu, hit = cached(survey, simulate, opt.fresh)
+    cost["simulate"] = [dt, cpu]
+    progress.say("%s: simulate %s" % (tag, "cached" if hit else "done in %.0f s (CPU %.0f s)" % (dt, cpu)))
     build_args = shlex.split(opt.build_args)
     store_key = "%s-b%s" % (survey_key, short_hash(*build_args))
     store_dir = os.path.join(opt.out, "cache", "stores", store_key)
     mr = os.path.join(survey, "survey", map_run)
 
     def build(tmp):
-        run_cmd([exe, "-q", "build", "--trajectory", os.path.join(mr, "trajectory_estimate.tum"), "--scans",
-                 os.path.join(mr, "lidar"), "--wifi", os.path.join(mr, "wifi.log"), "--out",
-                 os.path.join(tmp, "store")] + build_args, os.path.join(tmp, "build.log"))
+        return run_cmd([exe, "-q", "build", "--trajectory", os.path.join(mr, "trajectory_estimate.tum"),
+                        "--scans", os.path.join(mr, "lidar"), "--wifi", os.path.join(mr, "wifi.log"), "--out",
+                        os.path.join(tmp, "store")] + build_args, os.path.join(tmp, "build.log"))
 
-    dt, hit = cached(store_dir, build, opt.fresh)
-    cost["build"] = dt
-    progress.say("%s: build %s" % (tag, "cached" if hit else "done in %.0f s" % dt))
+    dt, cpu, hit = cached(store_dir, build, opt.fresh)
+    cost["build"] = [dt, cpu]
+    progress.say("%s: build %s" % (tag, "cached" if hit else "done in %.0f s (CPU %.0f s)" % (dt, cpu)))
     eval_args = shlex.split(opt.eval_args)
     results = {}
     variants = [("clean", [])]
@@ -288,16 +292,16 @@ def one_site_seed(job, opt, progress):
         ev_dir = os.path.join(opt.out, "cache", "evals", key)
 
         def evaluate(tmp, extra=extra):
-            run_cmd([exe, "-q", "eval", os.path.join(store_dir, "store"), "--queries",
-                     os.path.join(survey, "survey", query_run), "--stride", str(es), "--out", tmp] + extra + eval_args,
-                    os.path.join(tmp, "eval.log"))
+            return run_cmd([exe, "-q", "eval", os.path.join(store_dir, "store"), "--queries",
+                            os.path.join(survey, "survey", query_run), "--stride", str(es), "--out", tmp]
+                           + extra + eval_args, os.path.join(tmp, "eval.log"))
 
-        dt, hit = cached(ev_dir, evaluate, opt.fresh or opt.fresh_evals)
-        cost["eval_" + which] = dt
+        dt, cpu, hit = cached(ev_dir, evaluate, opt.fresh or opt.fresh_evals)
+        cost["eval_" + which] = [dt, cpu]
         with open(os.path.join(ev_dir, "eval.json")) as f:
             results[which] = json.load(f)
         results[which + "_path"] = os.path.join(ev_dir, "eval.json")
-        progress.say("%s: eval %s %s" % (tag, which, "cached" if hit else "done in %.0f s" % dt))
+        progress.say("%s: eval %s %s" % (tag, which, "cached" if hit else "done in %.0f s (CPU %.0f s)" % (dt, cpu)))
     progress.finished(tag)
     results["cost"] = cost
     return results
@@ -387,6 +391,9 @@ def main(argv):
             jobs.append({"name": name, "path": path, "data": data, "map_run": map_run, "query_run": query_run, "seed": seed,
                          "lidar_stride": opt.lidar_stride or int(st.get("lidar_stride", 5)),
                          "eval_stride": opt.eval_stride or int(st.get("eval_stride", 1))})
+    # The heaviest chains first (settings' "weight", measured seconds of one chain), so that the last ones to
+    # finish are short and neither core idles long at the end; the table does not depend on the order.
+    jobs.sort(key=lambda j: (-float(settings.get(j["name"], {}).get("weight", 0)), j["name"], j["seed"]))
     if len({j["name"] for j in jobs}) != len({(j["name"], j["data"]) for j in jobs}):
         raise SweepError("two different site files have the same name")
     progress = Progress(len(jobs))
@@ -422,12 +429,14 @@ def main(argv):
                   100 * opt.noise[1], strides)]
     steps = {}
     for r in runs:
-        for k, v in r["cost_s"].items():
-            steps[k] = steps.get(k, 0.0) + v
+        for k, (wall, cpu) in r["cost_s"].items():
+            w0, c0 = steps.get(k, (0.0, 0.0))
+            steps[k] = (w0 + wall, c0 + cpu)
     header.append("")
-    header.append("Cost: %.0f s wall, %d at a time; seconds spent per step over all runs (0 = cached): %s; load "
-                  "average at the end %s." % (elapsed, opt.jobs, ", ".join("%s %.0f" % kv for kv in sorted(
-                      steps.items())), " / ".join("%.1f" % x for x in os.getloadavg())))
+    header.append("Cost: %.0f s wall, %d at a time; per step over all runs, wall / CPU seconds (0 = cached): %s; "
+                  "load average at the end %s." % (
+                      elapsed, opt.jobs, ", ".join("%s %.0f / %.0f" % (k, w, c) for k, (w, c) in sorted(steps.items())),
+                      " / ".join("%.1f" % x for x in os.getloadavg())))
     md = render_markdown(summary, runs, header)
     out_dir = os.path.join(opt.out, opt.label)
     os.makedirs(out_dir, exist_ok=True)
