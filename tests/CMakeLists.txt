@@ -42,6 +42,8 @@ add_subdirectory(render)
 add_subdirectory(views)
 add_subdirectory(report)
 add_subdirectory(architecture)
+# The sweep over the example sites (scripts/sweep.py): its table reader and one tiny site through the real command.
+add_subdirectory(sweep)
 
 # Formatting (.clang-format) is part of the suite: the same check as `make format-check`; `make format` mends it.
 find_program(RADIOMAP_CLANG_FORMAT clang-format REQUIRED)

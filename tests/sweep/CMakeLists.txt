@@ -1,11 +1,6 @@
 # The sweep tooling (scripts/sweep.py): its table reader against hand-computed eval.json contents, and one tiny
 # site x one seed through the real command (simulate -> build -> eval, clean and with the noise protocol), its table
 # checked against the eval.json files it made; a second engine variant reuses the cached survey and store.
-find_program(RADIOMAP_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
-if(NOT RADIOMAP_PYTHON3)
-  find_program(RADIOMAP_PYTHON3 python3 REQUIRED)
-endif()
-
 add_test(NAME sweep_table_reader
   COMMAND ${RADIOMAP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_table.py ${PROJECT_SOURCE_DIR}/scripts)
 set_tests_properties(sweep_table_reader PROPERTIES LABELS sweep)

@@ -6,6 +6,7 @@ import sys
 import unittest
 
 sys.path.insert(0, sys.argv.pop(1) if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "../../scripts"))
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 import sweep  # noqa: E402
 
 
