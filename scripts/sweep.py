@@ -283,7 +283,9 @@ def one_site_seed(job, opt, progress):
     progress.say("%s: build %s" % (tag, "cached" if hit else "done in %.0f s (CPU %.0f s)" % (dt, cpu)))
     eval_args = shlex.split(opt.eval_args)
     results = {}
-    variants = [("clean", [])]
+    # The top-1 figures come from the selection and the verification; registration (GICP) only refines the pose
+    # after them and costs most of a query's time, so the sweep skips it unless asked (--registration).
+    variants = [("clean", [] if opt.registration else ["--no-registration"])]
     if not opt.no_noise:
         variants.append(("noise", ["--lidar-noise", str(opt.noise[0]), "--noise-fraction", str(opt.noise[1]),
                                    "--no-registration"]))
@@ -330,6 +332,9 @@ def parse_args(argv):
     ap.add_argument("--noise", default="0.015,0.4", help="VARIANCE,FRACTION of the noise protocol (default "
                                                           "0.015,0.4)")
     ap.add_argument("--no-noise", action="store_true", help="skip the evaluations with the noise protocol")
+    ap.add_argument("--registration", action="store_true", help="run the registration (GICP) in the clean "
+                                                                 "evaluations too: no top-1 figure changes, the "
+                                                                 "query times then include it (default: skipped)")
     ap.add_argument("--jobs", type=int, default=2, help="site x seed chains run at once (default 2: each runs on one "
                                                         "core)")
     ap.add_argument("--label", default="", help="name of this engine variant: the table goes to OUT/LABEL/ "
@@ -423,10 +428,11 @@ def main(argv):
     header = ["# radiomap sweep: %s" % opt.label, "",
               "    scripts/sweep.py " + " ".join(shlex.quote(a) for a in argv), "",
               "Engine arguments: `%s`. Build arguments: `%s`. Seeds %s. Correct within %.1f m. Noise protocol: "
-              "variance %g on %.0f %% of the queries (`--no-registration`). LiDAR / query stride per site: %s." % (
+              "variance %g on %.0f %% of the queries. Registration (GICP) %s. LiDAR / query stride per site: %s." % (
                   opt.eval_args or "(defaults)", opt.build_args or "(defaults)", ",".join(str(s) for s in opt.seeds),
                   json.load(open(runs[0]["clean_eval"]))["config"]["correct_radius_m"], opt.noise[0],
-                  100 * opt.noise[1], strides)]
+                  100 * opt.noise[1], "in the clean evaluations only (--registration)" if opt.registration else
+                  "skipped (it does not change a top-1 figure; query times without it)", strides)]
     steps = {}
     for r in runs:
         for k, (wall, cpu) in r["cost_s"].items():
