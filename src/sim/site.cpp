@@ -221,9 +221,9 @@ Space parse_space(const Reader& r, const Site& site, const json& j, const std::s
 void parse_obstacle(const Reader& r, Site& site, const json& j, const std::string& path, int group) {
   r.object(j, path);
   r.known_keys(j,
-         {"name", "shape", "center", "size_m", "yaw_deg", "radius_m", "sides", "grid", "material", "height_m", "runs",
-          "note"},
-         path);
+               {"name", "shape", "center", "size_m", "yaw_deg", "radius_m", "sides", "grid", "material", "height_m",
+                "runs", "note"},
+               path);
   Obstacle o;
   o.name = r.string(j, "name", path, "");
   o.group = group;

@@ -271,5 +271,5 @@ TEST(RoomSides, EachSideHasItsOwnMaterial) {
       << error_of(j);
   j = hall_site();
   j["geometry"]["spaces"][0]["wall"] = json::parse(R"({"up": "glass"})");
-  EXPECT_NE(error_of(j).find("field 'geometry.spaces[0].wall.up': unknown field"), std::string::npos) << error_of(j);
+  EXPECT_NE(error_of(j).find("field 'geometry.spaces[0].wall.up': unknown key"), std::string::npos) << error_of(j);
 }
