@@ -24,3 +24,5 @@ radiomap_add_benchmark(bench_report SOURCES bench_report.cpp
   LIBS radiomap::report radiomap::check nlohmann_json::nlohmann_json RENDER)
 # The simulator: single sweeps, whole example sites in memory and written to disk.
 radiomap_add_benchmark(bench_sim SOURCES bench_sim.cpp LIBS radiomap::sim)
+# Side by side with peers built outside the repository (only when their paths are given; benchmarks/peers/run.sh).
+add_subdirectory(peers)

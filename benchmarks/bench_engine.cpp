@@ -138,12 +138,11 @@ struct World {
 void BM_Gicp(benchmark::State& state) {
   const World w;
   const LidarScan scan = test::cast_scan(w.scene, w.model, 0.7, 1.8, 0.4);
-  const auto map = reloc::voxel_downsample(w.map.map_cloud, 0.4);
-  reloc::RegistrationConfig cfg;
-  cfg.downsample_map = false;
+  const reloc::RegistrationConfig cfg;
+  const reloc::RegistrationTarget target(w.map.map_cloud, cfg);  // once per map, as the Relocalizer builds it
   const Eigen::Isometry3d guess = pose(0.7, 1.8, 0.4) * pose(0.5, 0, 10 * 3.14159265 / 180);
-  for (auto _ : state) benchmark::DoNotOptimize(reloc::register_scan(scan.points, map, guess, cfg));
-  state.counters["map_points"] = static_cast<double>(map.size());
+  for (auto _ : state) benchmark::DoNotOptimize(reloc::register_scan(scan.points, target, guess, cfg));
+  state.counters["map_points"] = static_cast<double>(target.size());
   state.counters["scan_points"] = static_cast<double>(scan.points.size());
 }
 BENCHMARK(BM_Gicp)->Unit(benchmark::kMillisecond);

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "radiomap/error.hpp"
 #include "radiomap/reloc/extractors.hpp"
@@ -29,6 +30,7 @@ struct Relocalizer::Impl {
   std::unique_ptr<PlaceIndex> places;
   std::unique_ptr<WifiIndex> wifi;
   std::unique_ptr<ScanMatcher> matcher;  ///< null when the map has no cloud or verification is off
+  RegistrationTarget target;             ///< the GICP target, built once (empty when the map has no cloud)
 
   std::size_t nearest_keyframe(const Eigen::Vector3d& p) const {
     std::size_t best = 0;
@@ -136,10 +138,11 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   impl_->map = std::move(map);
   if (impl_->cfg.run_verification && !impl_->map.map_cloud.empty())
     impl_->matcher = std::make_unique<ScanMatcher>(impl_->map.map_cloud, impl_->cfg.verification);
-  // The registration target is downsampled once here, not on every query.
-  if (impl_->cfg.registration.downsample_map && impl_->cfg.registration.voxel_m > 0) {
-    impl_->map.map_cloud = voxel_downsample(impl_->map.map_cloud, impl_->cfg.registration.voxel_m);
-    impl_->cfg.registration.downsample_map = false;
+  // The registration target (downsampled map, k-d tree, covariances) is built once here, not on every query; the
+  // map cloud itself is then dropped (the matcher keeps what it needs).
+  if (impl_->cfg.run_registration && !impl_->map.map_cloud.empty()) {
+    impl_->target = RegistrationTarget(impl_->map.map_cloud, impl_->cfg.registration);
+    impl_->map.map_cloud = impl_->target.points();
   }
 }
 Relocalizer::~Relocalizer() = default;
@@ -207,8 +210,28 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
     r.T_map_robot_guess = verified ? r.verification.entries.front().match.T_map_robot
                                    : m.map.keyframe_poses[r.anchor_keyframe] *
                                          Eigen::AngleAxisd(r.yaw_prior_rad, Eigen::Vector3d::UnitZ());
-    if (cfg.run_registration && !m.map.map_cloud.empty()) {
-      r.registration = register_scan(scan_points, m.map.map_cloud, r.T_map_robot_guess, cfg.registration);
+    if (cfg.run_registration && m.target.size() > 0) {
+      RegistrationConfig rc = cfg.registration;
+      if (!verified) rc.max_move_m = rc.max_turn_deg = 0.0;  // an unverified guess may be metres off: not checked
+      r.registration = register_scan(scan_points, m.target, r.T_map_robot_guess, rc);
+      // An ambiguous verification: its runner-up registered as well as the winner means the answer is not known.
+      const auto& ve = r.verification.entries;
+      if (verified && ve.size() >= 2 && cfg.ambiguity_margin > 0 &&
+          ve[0].match.score - ve[1].match.score < cfg.ambiguity_margin && r.registration.converged) {
+        r.runner_up_registration = register_scan(scan_points, m.target, ve[1].match.T_map_robot, rc);
+        const RegistrationResult& alt = r.runner_up_registration;
+        if (alt.converged && alt.overlap >= r.registration.overlap && alt.fitness_m2 <= r.registration.fitness_m2) {
+          char buf[256];
+          std::snprintf(buf, sizeof buf,
+                        "ambiguous: the verification's runner-up %.1f m away (score %.3f vs %.3f) registers as well or "
+                        "better (overlap %.2f vs %.2f, fitness %.3f vs %.3f m^2)",
+                        (alt.T_map_robot.translation() - r.registration.T_map_robot.translation()).norm(),
+                        ve[1].match.score, ve[0].match.score, alt.overlap, r.registration.overlap, alt.fitness_m2,
+                        r.registration.fitness_m2);
+          r.registration.converged = false;
+          r.registration.reason = buf;
+        }
+      }
     } else {
       r.registration.T_map_robot = r.T_map_robot_guess;
       r.registration.reason = cfg.run_registration ? "the map has no cloud" : "registration disabled";

@@ -47,13 +47,22 @@ struct RelocConfig {
   LidarNoiseConfig noise;      ///< max_range_m <= 0 means: the map's LiDAR model max range
   bool use_noise_test = true;  ///< false: the LiDAR candidates are never discarded
   WifiWeakConfig weak;
-  bool use_weak_test = true;     ///< false: the Wi-Fi candidates are never discarded
-  ScanMatchConfig verification;  ///< the correlative scan matcher of the verification step
-  bool run_verification = true;  ///< false: K_f is the selection's, as in the paper (the "selection only" row)
-  std::size_t verify_k = 5;      ///< [-] candidates of K_f verified (each one the centre of a search window)
-  RegistrationConfig registration;
-  bool run_registration = true;  ///< false: the pose is the candidate keyframe's pose with the yaw prior
-  RelocConfig() { noise.max_range_m = 0.0; }
+  bool use_weak_test = true;        ///< false: the Wi-Fi candidates are never discarded
+  ScanMatchConfig verification;     ///< the correlative scan matcher of the verification step
+  bool run_verification = true;     ///< false: K_f is the selection's, as in the paper (the "selection only" row)
+  std::size_t verify_k = 5;         ///< [-] candidates of K_f verified (each one the centre of a search window)
+  RegistrationConfig registration;  ///< max_move_m / max_turn_deg apply only from a verified pose
+  bool run_registration = true;     ///< false: the pose is the candidate keyframe's pose with the yaw prior
+  /// [-] when the verification's winner scores less than this above its runner-up, the runner-up is registered
+  /// too; if it registers as well (fitness no worse), the answer is ambiguous: "not converged" (0 = never)
+  double ambiguity_margin = 0.05;
+  RelocConfig() {
+    noise.max_range_m = 0.0;
+    // From a verified pose, GICP moving further than this is a slide along a corridor or a heading flip, not a
+    // correction (measured on both simulated sites: correct results moved at most 2.1 m, turned at most 3.1 deg).
+    registration.max_move_m = 3.0;
+    registration.max_turn_deg = 5.0;
+  }
 };
 
 struct LidarCandidate {
@@ -104,6 +113,9 @@ struct QueryResult {
   /// R_z(yaw prior).
   Eigen::Isometry3d T_map_robot_guess = Eigen::Isometry3d::Identity();
   RegistrationResult registration;  ///< its T_map_robot is the answer when has_pose
+  /// The verification's runner-up registered too when the winner's margin was below ambiguity_margin (else not
+  /// attempted); when it registers as well, `registration` is reported not converged ("ambiguous").
+  RegistrationResult runner_up_registration;
   StageTimes time_ms;
 };
 
