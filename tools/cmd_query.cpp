@@ -62,11 +62,13 @@ void register_query(CLI::App& app, Registry& reg) {
     }
     const Eigen::Isometry3d& T = r.registration.T_map_robot;
     const Eigen::Vector3d x = T.linear().col(0);
-    std::printf("pose T_map_robot: x %.3f y %.3f z %.3f yaw %.2f deg (registration %s, fitness %.4f m^2, %d it%s%s)\n",
-                T.translation().x(), T.translation().y(), T.translation().z(),
-                std::atan2(x.y(), x.x()) * 180.0 / 3.14159265358979323846,
-                r.registration.converged ? "converged" : "not converged", r.registration.fitness_m2,
-                r.registration.iterations, r.registration.reason.empty() ? "" : ": ", r.registration.reason.c_str());
+    std::printf(
+        "pose T_map_robot: x %.3f y %.3f z %.3f yaw %.2f deg (registration %s, fitness %.4f m^2, overlap %.2f, %d "
+        "it%s%s)\n",
+        T.translation().x(), T.translation().y(), T.translation().z(),
+        std::atan2(x.y(), x.x()) * 180.0 / 3.14159265358979323846,
+        r.registration.converged ? "converged" : "not converged", r.registration.fitness_m2, r.registration.overlap,
+        r.registration.iterations, r.registration.reason.empty() ? "" : ": ", r.registration.reason.c_str());
     std::printf("branch: %s (%s)\n", reloc::branch_name(r.selection.branch), r.selection.reason.c_str());
     std::printf("LiDAR noise variance %.3g (%s); Wi-Fi %s%s%s\n", r.noise.variance, r.noise.noisy ? "noisy" : "ok",
                 r.weak.weak ? "weak: " : "ok", r.weak.reason.c_str(), "");

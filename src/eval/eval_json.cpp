@@ -82,6 +82,15 @@ void fields(Io& io, VerificationRecord& v) {
   io("entries", v.entries);
 }
 template <class Io>
+void fields(Io& io, RunnerUpRecord& r) {
+  io("converged", r.converged);
+  io("fitness", r.fitness);
+  io("overlap", r.overlap);
+  io("reason", r.reason);
+  io("position", r.position);
+  io("translation_error_m", r.translation_error_m);
+}
+template <class Io>
 void fields(Io& io, RegistrationRecord& r) {
   io("T_map_robot", r.T_map_robot, Rule::kNullable);
   io("attempted", r.attempted);
@@ -93,6 +102,12 @@ void fields(Io& io, RegistrationRecord& r) {
   io("reason", r.reason);
   io("translation_error_m", r.translation_error_m);
   io("yaw_error_deg", r.yaw_error_deg);
+  io("overlap", r.overlap);
+  io("optimizer_converged", r.optimizer_converged);
+  io("attempts", r.attempts);
+  io("moved_m", r.moved_m);
+  io("turned_deg", r.turned_deg);
+  io("runner_up", r.runner_up);
 }
 template <class Io>
 void fields(Io& io, StageTimesRecord& s) {
@@ -213,6 +228,7 @@ RADIOMAP_EVAL_RECORD(FusedCandidateRecord)
 RADIOMAP_EVAL_RECORD(FusedRecord)
 RADIOMAP_EVAL_RECORD(VerificationEntryRecord)
 RADIOMAP_EVAL_RECORD(VerificationRecord)
+RADIOMAP_EVAL_RECORD(RunnerUpRecord)
 RADIOMAP_EVAL_RECORD(RegistrationRecord)
 RADIOMAP_EVAL_RECORD(StageTimesRecord)
 RADIOMAP_EVAL_RECORD(QueryRecord)
@@ -429,6 +445,23 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
   if (gt && r.has_pose) {
     reg.translation_error_m = (r.registration.T_map_robot.translation() - gt->T_map_robot.translation()).norm();
     reg.yaw_error_deg = yaw_error_deg(gt->T_map_robot, r.registration.T_map_robot);
+  }
+  if (r.registration.attempted) {
+    reg.overlap = r.registration.overlap;
+    reg.optimizer_converged = r.registration.optimizer_converged;
+    reg.attempts = r.registration.attempts;
+    reg.moved_m = r.registration.moved_m;
+    reg.turned_deg = r.registration.turned_deg;
+  }
+  if (r.runner_up_registration.attempted) {
+    const reloc::RegistrationResult& a = r.runner_up_registration;
+    RunnerUpRecord& ru = reg.runner_up.emplace();
+    ru.converged = a.converged;
+    ru.fitness = a.fitness_m2;
+    ru.overlap = a.overlap;
+    ru.reason = a.reason;
+    ru.position = a.T_map_robot.translation();
+    if (gt) ru.translation_error_m = (a.T_map_robot.translation() - gt->T_map_robot.translation()).norm();
   }
   q.time_ms = r.time_ms.total;
   q.stage_time_ms = {r.time_ms.descriptor, r.time_ms.lidar_search, r.time_ms.wifi_search,

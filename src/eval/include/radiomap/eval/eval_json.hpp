@@ -75,6 +75,16 @@ struct VerificationRecord {
   std::vector<VerificationEntryRecord> entries;
 };
 
+/// The verification's runner-up registered too (an ambiguous verification; RelocConfig::ambiguity_margin).
+struct RunnerUpRecord {
+  bool converged = false;
+  double fitness = 0.0;  ///< [m^2]
+  double overlap = 0.0;  ///< [-]
+  std::string reason;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m] its registered position
+  std::optional<double> translation_error_m;           ///< [m] evaluated queries only
+};
+
 struct RegistrationRecord {
   std::optional<Eigen::Matrix4d> T_map_robot;  ///< the answer; written as null when the query has no pose
   bool attempted = false;
@@ -86,6 +96,12 @@ struct RegistrationRecord {
   std::string reason;
   std::optional<double> translation_error_m;  ///< [m] evaluated queries with a pose only
   std::optional<double> yaw_error_deg;        ///< [deg]
+  // Since issue 12 (absent in older documents):
+  std::optional<double> overlap;              ///< [-] query points within overlap_distance_m of the map at the end
+  std::optional<bool> optimizer_converged;    ///< the optimiser's update fell below its thresholds
+  std::optional<int> attempts;                ///< optimisations run (1 + retries)
+  std::optional<double> moved_m, turned_deg;  ///< [m, deg] of the result from the guess
+  std::optional<RunnerUpRecord> runner_up;    ///< present when the verification was ambiguous
 };
 
 struct StageTimesRecord {
