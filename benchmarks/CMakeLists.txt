@@ -26,3 +26,7 @@ radiomap_add_benchmark(bench_report SOURCES bench_report.cpp
 radiomap_add_benchmark(bench_sim SOURCES bench_sim.cpp LIBS radiomap::sim)
 # Side by side with peers built outside the repository (only when their paths are given; benchmarks/peers/run.sh).
 add_subdirectory(peers)
+# The whole query on a real store, stage by stage, wall and CPU time (docs/benchmarks/engine.md).
+add_executable(query_timing query_timing.cpp)
+target_link_libraries(query_timing PRIVATE radiomap::eval)
+radiomap_set_warnings(query_timing)

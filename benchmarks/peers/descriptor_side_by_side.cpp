@@ -26,8 +26,8 @@
 
 #include "Scancontext.h"  // the peer's header (its directory is on the include path)
 #include "radiomap/descriptor.hpp"
-#include "radiomap/lidar_model.hpp"
 #include "radiomap/eval/queries.hpp"
+#include "radiomap/lidar_model.hpp"
 #include "radiomap/reloc/place_index.hpp"
 
 using namespace radiomap;

@@ -25,8 +25,8 @@
 #include <string>
 #include <vector>
 
-#include "radiomap/maps/store.hpp"
 #include "radiomap/eval/queries.hpp"
+#include "radiomap/maps/store.hpp"
 #include "radiomap/reloc/registration.hpp"
 
 #ifdef RADIOMAP_PEER_OPEN3D
@@ -47,6 +47,7 @@ struct Outcome {
   int iterations = 0;
   std::string reason;
   double overlap = -1, fitness_m2 = -1;  // radiomap only
+  std::size_t query_points = 0;          // radiomap only: after downsampling
 };
 
 struct Method {
@@ -137,6 +138,8 @@ int main(int argc, char** argv) {
       ours_cfg.k_covariance = std::stoi(next());
     else if (a == "--max-range")
       ours_cfg.max_range_m = std::stod(next());
+    else if (a == "--max-points")
+      ours_cfg.max_points = static_cast<std::size_t>(std::stoul(next()));
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
@@ -179,7 +182,8 @@ int main(int argc, char** argv) {
                        const auto r = reloc::register_scan(scan, ours_target, guess, ours_cfg);
                        return Outcome{
                            r.T_map_robot, r.converged, r.iterations + 1000 * r.coarse_iterations + 100000 * r.attempts,
-                           r.reason,      r.overlap,   r.fitness_m2};
+                           r.reason,      r.overlap,   r.fitness_m2,
+                           r.query_points};
                      },
                      {},
                      {}});
@@ -300,7 +304,8 @@ int main(int argc, char** argv) {
                      {"iterations", m.outcomes[q].iterations},
                      {"reason", m.outcomes[q].reason},
                      {"overlap", m.outcomes[q].overlap},
-                     {"fitness_m2", m.outcomes[q].fitness_m2}});
+                     {"fitness_m2", m.outcomes[q].fitness_m2},
+                     {"query_points", m.outcomes[q].query_points}});
     }
     const double med = median(m.times_ms);
     std::printf("| %s | %.2f | %.2f | %.3f | %.3f | %.3f | %.3f | %d / %zu | %d | %d |\n", m.name.c_str(), med,

@@ -416,7 +416,14 @@ RegistrationResult register_scan(const std::vector<Eigen::Vector3f>& scan_robot,
         "coarse_voxel_m >= 0 (with coarse_max_correspondence_m > 0) required");
   RegistrationResult r;
   r.T_map_robot = T_map_robot_guess;
-  const std::vector<Eigen::Vector3f> src_pts = downsample_scan(scan_robot, cfg.voxel_m, cfg.max_range_m);
+  std::vector<Eigen::Vector3f> src_pts = downsample_scan(scan_robot, cfg.voxel_m, cfg.max_range_m);
+  if (cfg.max_points > 0 && src_pts.size() > cfg.max_points) {
+    std::vector<Eigen::Vector3f> kept;
+    kept.reserve(cfg.max_points);
+    const double step = static_cast<double>(src_pts.size()) / static_cast<double>(cfg.max_points);
+    for (std::size_t i = 0; i < cfg.max_points; ++i) kept.push_back(src_pts[static_cast<std::size_t>(i * step)]);
+    src_pts = std::move(kept);
+  }
   r.query_points = src_pts.size();
   r.map_points = target.size();
   if (static_cast<int>(src_pts.size()) < cfg.min_points || static_cast<int>(target.size()) < cfg.min_points) {

@@ -52,6 +52,8 @@ struct RegistrationConfig {
                                     ///< converged (0 = unchecked)
   double max_turn_deg = 0.0;        ///< [deg] a result turned more than this from the guess: not converged
                                     ///< (0 = unchecked)
+  std::size_t max_points = 0;       ///< [-] query points kept after downsampling, evenly strided in scan order
+                                    ///< (0 = all)
   int min_points = 30;              ///< [-] fewer query or map points than this: not attempted
 };
 
