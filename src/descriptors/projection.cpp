@@ -1,6 +1,7 @@
 // Spherical projection of a scan to a range image (method.md (A) 1; convention in reloc/extractors.hpp).
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "fastmath.hpp"
 #include "radiomap/error.hpp"
@@ -26,6 +27,15 @@ RangeImage project_to_range_image(const LidarScan& scan, const LidarModel& model
   const float spacing =
       model.rings > 1 ? static_cast<float>((model.elevation_max_deg - model.elevation_min_deg) / (model.rings - 1))
                       : 0.0f;
+  // Uneven rings (an elevation table): ring k takes the elevations between the midpoints to its neighbours
+  // (half a spacing beyond the first and last ring), ring_of_elevation() semantics.
+  std::vector<float> bounds;
+  if (!model.ring_elevations_deg.empty() && model.rings > 1) {
+    const auto& t = model.ring_elevations_deg;
+    bounds.push_back(static_cast<float>(t[0] - 0.5 * (t[1] - t[0])));
+    for (std::size_t k = 1; k < t.size(); ++k) bounds.push_back(static_cast<float>(0.5 * (t[k - 1] + t[k])));
+    bounds.push_back(static_cast<float>(t.back() + 0.5 * (t.back() - t[t.size() - 2])));
+  }
   for (std::size_t i = 0; i < scan.points.size(); ++i) {
     const Eigen::Vector3f& p = scan.points[i];
     const float rho2 = p.x() * p.x() + p.y() * p.y();
@@ -39,6 +49,11 @@ RangeImage project_to_range_image(const LidarScan& scan, const LidarModel& model
       const float el = detail::fast_atan2(p.z(), std::sqrt(rho2)) * kRadToDeg;
       if (std::fabs(el - el_min) > 1.0f) continue;
       ring = 0;
+    } else if (!bounds.empty()) {
+      const float el = detail::fast_atan2(p.z(), std::sqrt(rho2)) * kRadToDeg;
+      if (!(el >= bounds.front() && el <= bounds.back())) continue;
+      const auto it = std::upper_bound(bounds.begin() + 1, bounds.end() - 1, el);
+      ring = static_cast<int>(it - bounds.begin()) - 1;
     } else {
       const float el = detail::fast_atan2(p.z(), std::sqrt(rho2)) * kRadToDeg;
       const long r = std::lround((el - el_min) / spacing);
