@@ -37,7 +37,7 @@ configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/radiom
 #   0 core                        types, errors, LiDAR model, PCL-free readers and writers
 #   1 descriptors, cloud_io, sim  range image + descriptor extractors; PCD/PLY through PCL; the survey simulator
 #   2 reloc, maps                 the relocalization engine (store-free); the map store and its authoring pipeline
-#   3 eval                        the evaluation protocol, the store binding, eval.json (writer and reader)
+#   3 eval, rosbag                the evaluation protocol, the store binding, eval.json; ROS 1 bags in and out
 #   4 check, radio                the thresholds of `radiomap check`; free space, RSSI maps and coverage gaps
 #   5 render                      everything that draws (the only VTK / OSMesa user)
 #   6 report                      the survey report (HTML + PDF) and the check's image artifacts
@@ -49,6 +49,7 @@ add_subdirectory(src/sim)
 add_subdirectory(src/reloc)
 add_subdirectory(maps)
 add_subdirectory(src/eval)
+add_subdirectory(src/rosbag)
 add_subdirectory(src/check)
 add_subdirectory(src/radio)
 add_subdirectory(render)

@@ -1,0 +1,19 @@
+# radiomap_rosbag (alias radiomap::rosbag): ROS 1 bags in (`radiomap import bag`) and out (`simulate --bag`), through
+# Debian's rosbag_storage and roscpp serialization (cmake/FindRosbagStorage.cmake). ROS and Boost headers stay in
+# import.cpp and export.cpp: the public headers (include/radiomap/rosbag/) are ROS-free, and nothing else links ROS.
+find_package(RosbagStorage REQUIRED)
+add_library(radiomap_rosbag
+  pointcloud2.cpp
+  lidar_models.cpp
+  import.cpp
+  export.cpp
+)
+add_library(radiomap::rosbag ALIAS radiomap_rosbag)
+target_include_directories(radiomap_rosbag PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(radiomap_rosbag
+  PUBLIC radiomap::core
+  PRIVATE radiomap::cloud_io radiomap_maps radiomap_check nlohmann_json::nlohmann_json RosbagStorage::RosbagStorage)
+radiomap_set_warnings(radiomap_rosbag)
+# rosbag's and pluginlib's headers warn under -Wpedantic / -Wshadow; they are system headers, but boost::format's
+# templates are instantiated in our files.
+set_source_files_properties(import.cpp export.cpp PROPERTIES COMPILE_OPTIONS "-Wno-shadow")
