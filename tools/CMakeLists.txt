@@ -12,10 +12,11 @@ add_executable(radiomap
   cmd_render.cpp
   cmd_report.cpp
   cmd_check.cpp
+  cmd_import.cpp
 )
 target_link_libraries(radiomap PRIVATE
-  radiomap::core radiomap::cloud_io radiomap::sim radiomap::maps radiomap::reloc radiomap::eval radiomap::check
-  radiomap::report CLI11::CLI11 nlohmann_json::nlohmann_json)
+  radiomap::core radiomap::cloud_io radiomap::sim radiomap::maps radiomap::reloc radiomap::eval radiomap::rosbag
+  radiomap::check radiomap::report CLI11::CLI11 nlohmann_json::nlohmann_json)
 radiomap_enable_rendering(radiomap)
 radiomap_set_warnings(radiomap)
 install(TARGETS radiomap RUNTIME DESTINATION bin)

@@ -38,5 +38,6 @@ void register_eval(CLI::App& app, Registry& reg);
 void register_render(CLI::App& app, Registry& reg);
 void register_report(CLI::App& app, Registry& reg);
 void register_check(CLI::App& app, Registry& reg);
+void register_import(CLI::App& app, Registry& reg);
 
 }  // namespace radiomap::cli

@@ -1,4 +1,8 @@
 // radiomap query: relocalize one LiDAR scan + one Wi-Fi scan against a store (argument parsing only).
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -13,13 +17,35 @@
 #include "radiomap/reloc/relocalizer.hpp"
 
 namespace radiomap::cli {
+namespace {
+
+/// Appends "stamp x y z qx qy qz qw" (io::write_tum's format) with one write(2) on an O_APPEND descriptor, so that
+/// concurrent queries appending to one file never interleave inside a line.
+void append_tum_line(const std::string& path, double stamp, const Eigen::Isometry3d& T) {
+  const Eigen::Quaterniond q(T.rotation());
+  const Eigen::Vector3d p = T.translation();
+  char line[256];
+  const int n = std::snprintf(line, sizeof line, "%.9f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", stamp, p.x(), p.y(),
+                              p.z(), q.x(), q.y(), q.z(), q.w());
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (fd < 0) throw IoError(path + ": cannot open for appending");
+  std::string text(line, static_cast<std::size_t>(n));
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && st.st_size == 0)
+    text = "# radiomap query: T_map_robot\n# timestamp x y z qx qy qz qw\n" + text;
+  const bool ok = ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+  if (::close(fd) != 0 || !ok) throw IoError(path + ": append failed");
+}
+
+}  // namespace
 
 void register_query(CLI::App& app, Registry& reg) {
   auto* sub = app.add_subcommand("query",
                                  "Relocalize one LiDAR scan + one Wi-Fi scan against a store: the pose, each "
                                  "modality's candidates, the branch taken and why, the registration, stage times.");
   struct Opts {
-    std::string store, scan, wifi, scorer = "sorensen";
+    std::string store, scan, wifi, scorer = "sorensen", tum;
+    double stamp = -1;
     std::size_t wifi_index = 0;
     bool json = false, no_registration = false, no_noise_test = false, no_weak_test = false, no_verification = false;
     int top = 5;
@@ -31,6 +57,10 @@ void register_query(CLI::App& app, Registry& reg) {
   sub->add_option("--wifi-index", o->wifi_index, "Which scan of the log to use (0 = first)")->capture_default_str();
   sub->add_option("--scorer", o->scorer, "Wi-Fi scorer: paper, wknn, sorensen, gaussian")->capture_default_str();
   sub->add_option("--top", o->top, "Candidates printed per modality (text output)")->capture_default_str();
+  sub->add_option("--tum", o->tum,
+                  "Append the pose as one TUM line 'stamp x y z qx qy qz qw' to this file (created with a header "
+                  "comment; nothing is appended when there is no pose)");
+  sub->add_option("--stamp", o->stamp, "Stamp of the TUM line [s] (default: the Wi-Fi scan's stamp)");
   sub->add_flag("--json", o->json, "Print the result as JSON (one element of eval.json's \"queries\")");
   sub->add_flag("--no-registration", o->no_registration, "Skip GICP: the pose is the candidate's with the yaw prior");
   sub->add_flag("--no-verification", o->no_verification,
@@ -52,6 +82,10 @@ void register_query(CLI::App& app, Registry& reg) {
     cfg.use_weak_test = !o->no_weak_test;
     const reloc::Relocalizer engine(eval::map_data_from_store(store), cfg);
     const reloc::QueryResult r = engine.query(scan, scans[o->wifi_index]);
+    if (!o->tum.empty() && r.has_pose) {
+      const double t = o->stamp >= 0 ? o->stamp : scans[o->wifi_index].stamp;
+      append_tum_line(o->tum, t, r.registration.T_map_robot);
+    }
     if (o->json) {
       std::printf("%s\n", eval::query_to_json(r).c_str());
       return kOk;

@@ -1,9 +1,12 @@
 // radiomap simulate: a site file -> survey folders in the formats real surveys come in (argument parsing only).
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 
 #include "cli.hpp"
+#include "radiomap/check/output_dir.hpp"
 #include "radiomap/error.hpp"
+#include "radiomap/rosbag/export.hpp"
 #include "radiomap/sim/simulate.hpp"
 
 namespace radiomap::cli {
@@ -23,6 +26,8 @@ void register_simulate(CLI::App& app, Registry& reg) {
     bool force = false;
     unsigned threads = 0;
     std::string format = "pcd";
+    bool bag = false;
+    std::string bag_compression = "none";
   };
   auto a = std::make_shared<Args>();
   sub->add_option("site", a->site, "Site file (JSON, see docs/simulator.md)")->required()->check(CLI::ExistingFile);
@@ -38,6 +43,12 @@ void register_simulate(CLI::App& app, Registry& reg) {
   sub->add_option("--lidar-format", a->format, "LiDAR file format: pcd (binary PCD) or bin (KITTI)")
       ->capture_default_str()
       ->check(CLI::IsMember({"pcd", "bin"}));
+  sub->add_flag("--bag", a->bag,
+                "Also write each run as a ROS 1 bag, DIR/<run>.bag (PointCloud2, Odometry, ground-truth PoseStamped, "
+                "ESP32 lines as std_msgs/String; docs/import.md), as `radiomap import bag` reads it back");
+  sub->add_option("--bag-compression", a->bag_compression, "Chunk compression of the bags: none, bz2 or lz4")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"none", "bz2", "lz4"}));
   reg.add(sub, [a, &reg]() {
     const sim::Site site = sim::load_site(a->site);
     sim::SimulationOptions opt;
@@ -48,7 +59,27 @@ void register_simulate(CLI::App& app, Registry& reg) {
     opt.threads = a->threads;
     opt.lidar_format = a->format == "bin" ? sim::LidarFileFormat::kKittiBin : sim::LidarFileFormat::kPcd;
     opt.progress = stderr_progress(reg);
-    const sim::SimulationResult res = sim::simulate_site(site, a->out, opt);
+    sim::SimulationResult res;
+    if (!a->bag) {
+      res = sim::simulate_site(site, a->out, opt);
+    } else {
+      // The folder and its bags are published together: simulated into a staging folder, bags added, renamed.
+      if (std::filesystem::exists(a->out) && !a->force)
+        throw IoError(a->out + ": already exists (use --force to replace it)");
+      check::StagedDir stage(a->out);
+      opt.force = true;  // simulate_site replaces the (empty) staging folder
+      res = sim::simulate_site(site, stage.path(), opt);
+      rosbag::BagExportOptions bo;
+      bo.compression = rosbag::bag_compression_from_name(a->bag_compression);
+      bo.progress = opt.progress;
+      for (const auto& r : res.runs) {
+        const auto b = rosbag::export_run_bag(stage.path() + "/" + r.name, stage.path() + "/" + r.name + ".bag", bo);
+        std::printf("  %s.bag: %zu clouds, %zu poses, %zu Wi-Fi scans, %.1f MB\n", r.name.c_str(), b.clouds, b.poses,
+                    b.wifi_scans, static_cast<double>(b.bytes) / 1e6);
+      }
+      stage.commit();
+      res.out_dir = stage.final_path();
+    }
     std::printf("simulated site '%s' (%zu wall segments, %zu access points) into %s\n", site.name.c_str(), res.walls,
                 site.access_points.size(), res.out_dir.c_str());
     for (const auto& r : res.runs)

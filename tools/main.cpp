@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
 
   register_doctor(app, reg);
   register_simulate(app, reg);
+  register_import(app, reg);
   register_build(app, reg);
   register_info(app, reg);
   register_verify(app, reg);
