@@ -14,6 +14,7 @@
 #include "radiomap/eval/store_binding.hpp"
 #include "radiomap/interpolate.hpp"
 #include "radiomap/io/atomic_file.hpp"
+#include "radiomap/io/tum.hpp"
 #include "radiomap/maps/store.hpp"
 
 namespace fs = std::filesystem;
@@ -252,6 +253,39 @@ std::string eval_table_markdown(const EvalResult& r) {
   return o.str();
 }
 
+EvalTrajectories eval_trajectories(const EvalResult& r) {
+  EvalTrajectories t;
+  for (const auto& q : r.queries) {
+    if (!t.ground_truth.empty() && !(q.stamp > t.ground_truth.back().stamp)) {
+      ++t.repeated_stamps;  // a second query on the same LiDAR frame: TUM stamps must increase
+      continue;
+    }
+    t.ground_truth.push_back({q.stamp, q.T_map_robot_gt});
+    if (q.result.has_pose) t.estimates.push_back({q.stamp, q.result.registration.T_map_robot});
+  }
+  return t;
+}
+
+std::string eval_queries_csv(const EvalResult& r) {
+  std::ostringstream o;
+  o << "index,stamp_s,branch,has_pose,correct,error_m,registration_error_m,yaw_error_deg,time_ms,degraded,scan_file\n";
+  for (const auto& q : r.queries) {
+    const Eigen::Vector3d gt = q.T_map_robot_gt.translation();
+    const bool has_candidate = !q.result.selection.candidates.empty();
+    const double err = has_candidate ? (q.result.selection.candidates.front().position_map - gt).norm() : 0.0;
+    o << q.index << ',' << fmt("%.9f", q.stamp) << ',' << reloc::branch_name(q.result.selection.branch) << ','
+      << (q.result.has_pose ? 1 : 0) << ',' << (has_candidate && err <= r.config.correct_radius_m ? 1 : 0) << ','
+      << (has_candidate ? fmt("%.6f", err) : "") << ',';
+    if (q.result.has_pose)
+      o << fmt("%.6f", (q.result.registration.T_map_robot.translation() - gt).norm()) << ','
+        << fmt("%.4f", yaw_error_deg(q.T_map_robot_gt, q.result.registration.T_map_robot));
+    else
+      o << ',';
+    o << ',' << fmt("%.3f", q.result.time_ms.total) << ',' << (q.degraded ? 1 : 0) << ',' << q.scan_file << '\n';
+  }
+  return o.str();
+}
+
 void write_eval_outputs(const EvalResult& r, const std::string& out_dir) {
   const fs::path dir(out_dir);
   std::error_code ec;
@@ -266,7 +300,17 @@ void write_eval_outputs(const EvalResult& r, const std::string& out_dir) {
           << fmt("%.6f", e.std) << ',' << fmt("%.6f", e.min) << ',' << fmt("%.6f", e.max) << ',' << e.count << '\n';
     }
   // All three are rendered first, then published; a failure leaves no partial file under the final names.
-  const std::string js = eval_to_json(r), md = eval_table_markdown(r);
+  const std::string js = eval_to_json(r), md = eval_table_markdown(r), qcsv = eval_queries_csv(r);
+  // TUM files for evo and other trajectory tools (`evo_ape tum ground_truth.tum estimates.tum`).
+  const EvalTrajectories tr = eval_trajectories(r);
+  const std::string what = "radiomap eval of " + r.queries_dir + " against " + r.store;
+  io::publish_file((dir / "estimates.tum").string(), [&](const std::string& tmp) {
+    io::write_tum(tmp, tr.estimates, what + ": the fused, registered pose of every query that has one");
+  });
+  io::publish_file((dir / "ground_truth.tum").string(), [&](const std::string& tmp) {
+    io::write_tum(tmp, tr.ground_truth, what + ": the ground truth of every query, at the same stamps");
+  });
+  io::write_file_atomic((dir / "queries.csv").string(), qcsv);
   io::write_file_atomic((dir / "eval.csv").string(), csv.str());
   io::write_file_atomic((dir / "table.md").string(), md);
   io::write_file_atomic((dir / "eval.json").string(), js);

@@ -96,7 +96,22 @@ double yaw_error_deg(const Eigen::Isometry3d& T_gt, const Eigen::Isometry3d& T_e
 /// The yaw of a pose [deg], as eval.json writes it.
 double yaw_deg(const Eigen::Isometry3d& T);
 
-void write_eval_outputs(const EvalResult& r, const std::string& out_dir);  ///< eval.json, eval.csv, table.md
-std::string eval_table_markdown(const EvalResult& r);                      ///< table.md (Table I layout)
+/// eval.json, eval.csv, table.md, queries.csv (eval_queries_csv), estimates.tum and ground_truth.tum
+/// (eval_trajectories, io::write_tum's format). Each file is published whole (temporary + rename).
+void write_eval_outputs(const EvalResult& r, const std::string& out_dir);
+std::string eval_table_markdown(const EvalResult& r);  ///< table.md (Table I layout)
+
+/// The evaluation as trajectories for evo & co: `estimates` = the final (fused, registered) T_map_robot of every
+/// query that has a pose, `ground_truth` = every query's truth, both at the query's LiDAR stamp. A query whose
+/// stamp is not after the previous one (two Wi-Fi scans paired with one LiDAR frame) is left out of both (counted).
+struct EvalTrajectories {
+  Trajectory estimates, ground_truth;
+  std::size_t repeated_stamps = 0;
+};
+EvalTrajectories eval_trajectories(const EvalResult& r);
+/// queries.csv: one row per query: index, stamp_s, branch, has_pose, correct (fused top-1 within correct_radius_m),
+/// error_m (fused top-1), registration_error_m and yaw_error_deg (final pose; empty without one), time_ms,
+/// degraded, scan_file.
+std::string eval_queries_csv(const EvalResult& r);
 
 }  // namespace radiomap::eval
