@@ -14,11 +14,17 @@
 #include <array>
 #include <cinttypes>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
+#include <exception>
 #include <filesystem>
+#include <functional>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <thread>
 
 #include "radiomap/check/output_dir.hpp"
 #include "radiomap/error.hpp"
@@ -43,6 +49,119 @@ constexpr std::size_t kProbeClouds = 10;  // clouds looked at to recognise the L
 std::string where(const std::string& bag, const std::string& topic, std::size_t index) {
   return bag + ": topic '" + topic + "' message " + std::to_string(index);
 }
+
+/// Deserialises messages into caller-owned objects through one reused buffer, so that a long bag does not allocate
+/// (and page-fault in) a fresh cloud per message as MessageInstance::instantiate() does. Same checks as
+/// instantiate(): the connection's MD5 sum must be the type's (or "*").
+class MessageReader {
+ public:
+  template <class T>
+  bool read(const ::rosbag::MessageInstance& m, T& msg) {
+    const std::string& md5 = m.getMD5Sum();
+    if (md5 != "*" && md5 != ros::message_traits::MD5Sum<T>::value()) return false;
+    const std::uint32_t n = m.size();
+    buf_.resize(n);
+    ros::serialization::OStream os(buf_.data(), n);
+    m.write(os);
+    ros::serialization::IStream is(buf_.data(), n);
+    ros::serialization::deserialize(is, msg);
+    return true;
+  }
+
+ private:
+  std::vector<std::uint8_t> buf_;
+};
+
+/// The kept clouds are decoded and written on a second thread while the calling thread reads the bag (rosbag's
+/// chunk reads, decompression, deserialisation and the other topics). One worker takes the clouds in order, so the
+/// output is what one thread would write. A worker error stops the pipeline and is rethrown on the caller's side.
+class CloudPipeline {
+ public:
+  struct Job {
+    sensor_msgs::PointCloud2 msg;
+    std::size_t index = 0;
+    std::string at;
+  };
+
+  CloudPipeline(std::function<void(Job&)> work, std::size_t slots) : work_(std::move(work)), jobs_(slots) {
+    for (std::size_t i = 0; i < slots; ++i) free_.push_back(i);
+    thread_ = std::thread([this] { run(); });
+  }
+  ~CloudPipeline() {
+    {
+      std::lock_guard<std::mutex> l(m_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+  /// A free job to fill (blocks while all are queued). Rethrows the worker's error.
+  Job& acquire() {
+    std::unique_lock<std::mutex> l(m_);
+    cv_.wait(l, [&] { return !free_.empty() || error_; });
+    if (error_) std::rethrow_exception(error_);
+    current_ = free_.front();
+    free_.pop_front();
+    return jobs_[current_];
+  }
+  void submit() { hand(true); }
+  void give_back() { hand(false); }
+  /// Waits until every submitted job is done; rethrows the worker's error.
+  void finish() {
+    if (const auto e = drain()) std::rethrow_exception(e);
+  }
+  /// Waits until every submitted job is done or one failed; returns the worker's error (null if none). Every
+  /// submitted cloud precedes, in the bag, the message the caller is at: its error is the first in bag order.
+  std::exception_ptr drain() {
+    std::unique_lock<std::mutex> l(m_);
+    cv_.wait(l, [&] { return (ready_.empty() && !busy_) || error_; });
+    return error_;
+  }
+
+ private:
+  void hand(bool work) {
+    {
+      std::lock_guard<std::mutex> l(m_);
+      (work ? ready_ : free_).push_back(current_);
+    }
+    cv_.notify_all();
+  }
+  void run() {
+    for (;;) {
+      std::size_t k;
+      {
+        std::unique_lock<std::mutex> l(m_);
+        cv_.wait(l, [&] { return !ready_.empty() || stop_; });
+        if (ready_.empty() || error_) return;
+        k = ready_.front();
+        ready_.pop_front();
+        busy_ = true;
+      }
+      try {
+        work_(jobs_[k]);
+      } catch (...) {
+        std::lock_guard<std::mutex> l(m_);
+        error_ = std::current_exception();
+      }
+      {
+        std::lock_guard<std::mutex> l(m_);
+        busy_ = false;
+        free_.push_back(k);
+      }
+      cv_.notify_all();
+    }
+  }
+
+  std::function<void(Job&)> work_;
+  std::vector<Job> jobs_;
+  std::deque<std::size_t> free_, ready_;
+  std::size_t current_ = 0;
+  bool busy_ = false, stop_ = false;
+  std::exception_ptr error_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::thread thread_;
+};
 
 std::string stamp_text(const ros::Time& t) {
   char buf[40];
@@ -152,20 +271,24 @@ struct PoseTopic {
   ros::Time last;
   std::size_t index = 0;
 
+  nav_msgs::Odometry odom_msg;
+  geometry_msgs::PoseStamped pose_msg;
+  MessageReader reader;
+
   void add(const ::rosbag::MessageInstance& m, const std::string& bag) {
     const std::string at = where(bag, use.topic, index);
     std_msgs::Header header;
     geometry_msgs::Pose pose;
     std::string child_frame;
     if (use.type == kOdomType) {
-      const auto msg = m.instantiate<nav_msgs::Odometry>();
-      if (!msg) throw InputError(at, "cannot be read as " + std::string(kOdomType));
+      const nav_msgs::Odometry* msg = &odom_msg;
+      if (!reader.read(m, odom_msg)) throw InputError(at, "cannot be read as " + std::string(kOdomType));
       header = msg->header;
       pose = msg->pose.pose;
       child_frame = msg->child_frame_id;
     } else {
-      const auto msg = m.instantiate<geometry_msgs::PoseStamped>();
-      if (!msg) throw InputError(at, "cannot be read as " + std::string(kPoseType));
+      const geometry_msgs::PoseStamped* msg = &pose_msg;
+      if (!reader.read(m, pose_msg)) throw InputError(at, "cannot be read as " + std::string(kPoseType));
       header = msg->header;
       pose = msg->pose;
     }
@@ -415,77 +538,106 @@ BagImportResult import_bag(const std::string& bag_path, const std::string& out_d
     std::string wifi_text = "# radiomap-esp32-log v1\n# t_s,scan,mac,rssi_dbm,channel,ssid\n";
     std::vector<std::size_t> wifi_line_message = {0, 0};  // message index of each line of wifi_text (1-based)
     const int model_rings = res.lidar_model.rings;
-    for (const ::rosbag::MessageInstance& m : view) {
-      const std::string& topic = m.getTopic();
-      reading = topic;
-      if (topic == res.odometry.topic) {
-        reading_index = odom.index;
-        odom.add(m, bag_path);
-      } else if (topic == res.ground_truth.topic) {
-        reading_index = gt.index;
-        gt.add(m, bag_path);
-      } else if (topic == res.cloud.topic) {
-        reading_index = cloud_index;
-        const std::string at = where(bag_path, topic, cloud_index);
-        const auto msg = m.instantiate<sensor_msgs::PointCloud2>();
-        if (!msg) throw InputError(at, "cannot be read as " + std::string(kCloudType));
-        if (cloud_index == 0) {
-          res.lidar_frame = msg->header.frame_id;
-        } else {
-          if (!(msg->header.stamp > last_cloud))
-            throw InputError(
-                at, 0, "header.stamp",
-                stamp_text(msg->header.stamp) + " is not after the previous cloud's " + stamp_text(last_cloud));
-          if (msg->header.frame_id != res.lidar_frame)
-            throw InputError(at, 0, "header.frame_id",
-                             "'" + msg->header.frame_id + "' after '" + res.lidar_frame + "'");
-        }
-        last_cloud = msg->header.stamp;
-        if (cloud_index % static_cast<std::size_t>(opt.lidar_stride) == 0) {
-          DecodedCloud d =
-              decode_pointcloud2(layout_of(*msg), msg->data.data(), msg->data.size(), msg->header.stamp.toSec(), at);
-          for (auto& r : d.scan.ring) {
-            if (r >= model_rings)
-              throw InputError(at, 0, "ring",
-                               "ring " + std::to_string(r) + " but the LiDAR model '" + res.lidar_model.name +
-                                   "' has " + std::to_string(model_rings) + " rings");
-            if (flip) r = static_cast<std::uint16_t>(model_rings - 1 - r);
-          }
-          if (res.point_time_field.empty())
-            res.point_time_field = d.time_field == PointTimeField::kVelodyneTime        ? "time"
-                                   : d.time_field == PointTimeField::kOusterT           ? "t"
-                                   : d.time_field == PointTimeField::kAbsoluteTimestamp ? "timestamp"
-                                                                                        : "";
-          char name[32];
-          std::snprintf(name, sizeof name, "%06zu.pcd", cloud_index);
-          io::write_pcd_binary((tmp / "lidar" / name).string(), d.scan);
-          times += stamp_text(msg->header.stamp) + "\n";
-          ++res.frames;
-          res.points += d.scan.points.size();
-          res.points_dropped_invalid += d.dropped_invalid;
-        }
-        ++cloud_index;
-      } else if (topic == res.wifi.topic) {
-        reading_index = wifi_index;
-        const auto msg = m.instantiate<std_msgs::String>();
-        if (!msg) throw InputError(where(bag_path, topic, wifi_index), "cannot be read as " + std::string(kStringType));
-        std::size_t start = 0;
-        const std::string& s = msg->data;
-        while (start <= s.size()) {
-          std::size_t end = s.find('\n', start);
-          if (end == std::string::npos) end = s.size();
-          std::string line = s.substr(start, end - start);
-          if (!line.empty() && line.back() == '\r') line.pop_back();
-          if (!line.empty() && line[0] != '#') {
-            wifi_text += line + "\n";
-            wifi_line_message.push_back(wifi_index);
-          }
-          start = end + 1;
-        }
-        ++wifi_index;
+    MessageReader reader;
+    std_msgs::String string_msg;
+    DecodedCloud d;
+    std::string pcd;
+    // The worker's side: decode, check and renumber rings, write the PCD (touches only d, pcd, times, res' counts).
+    auto write_cloud = [&](CloudPipeline::Job& job) {
+      const sensor_msgs::PointCloud2* msg = &job.msg;
+      decode_pointcloud2(layout_of(*msg), msg->data.data(), msg->data.size(), msg->header.stamp.toSec(), job.at, d);
+      for (auto& r : d.scan.ring) {
+        if (r >= model_rings)
+          throw InputError(job.at, 0, "ring",
+                           "ring " + std::to_string(r) + " but the LiDAR model '" + res.lidar_model.name + "' has " +
+                               std::to_string(model_rings) + " rings");
+        if (flip) r = static_cast<std::uint16_t>(model_rings - 1 - r);
       }
-      report_progress(opt.progress, "import", ++done, total);
+      if (res.point_time_field.empty())
+        res.point_time_field = d.time_field == PointTimeField::kVelodyneTime        ? "time"
+                               : d.time_field == PointTimeField::kOusterT           ? "t"
+                               : d.time_field == PointTimeField::kAbsoluteTimestamp ? "timestamp"
+                                                                                    : "";
+      char name[32];
+      std::snprintf(name, sizeof name, "%06zu.pcd", job.index);
+      pcd_binary_bytes(d.scan, pcd);
+      write_text(tmp / "lidar" / name, pcd);
+      times += stamp_text(msg->header.stamp) + "\n";
+      ++res.frames;
+      res.points += d.scan.points.size();
+      res.points_dropped_invalid += d.dropped_invalid;
+    };
+    CloudPipeline pipe(write_cloud, 4);
+    try {
+      for (const ::rosbag::MessageInstance& m : view) {
+        const std::string& topic = m.getTopic();
+        reading = topic;
+        if (topic == res.odometry.topic) {
+          reading_index = odom.index;
+          odom.add(m, bag_path);
+        } else if (topic == res.ground_truth.topic) {
+          reading_index = gt.index;
+          gt.add(m, bag_path);
+        } else if (topic == res.cloud.topic) {
+          reading_index = cloud_index;
+          const std::string at = where(bag_path, topic, cloud_index);
+          CloudPipeline::Job& job = pipe.acquire();
+          const sensor_msgs::PointCloud2* msg = &job.msg;
+          if (!reader.read(m, job.msg)) {
+            pipe.give_back();
+            throw InputError(at, "cannot be read as " + std::string(kCloudType));
+          }
+          if (cloud_index == 0) {
+            res.lidar_frame = msg->header.frame_id;
+          } else {
+            std::string problem, field;
+            if (!(msg->header.stamp > last_cloud)) {
+              field = "header.stamp";
+              problem = stamp_text(msg->header.stamp) + " is not after the previous cloud's " + stamp_text(last_cloud);
+            } else if (msg->header.frame_id != res.lidar_frame) {
+              field = "header.frame_id";
+              problem = "'" + msg->header.frame_id + "' after '" + res.lidar_frame + "'";
+            }
+            if (!problem.empty()) {
+              pipe.give_back();
+              throw InputError(at, 0, field, problem);
+            }
+          }
+          last_cloud = msg->header.stamp;
+          if (cloud_index % static_cast<std::size_t>(opt.lidar_stride) == 0) {
+            job.index = cloud_index;
+            job.at = at;
+            pipe.submit();
+          } else {
+            pipe.give_back();
+          }
+          ++cloud_index;
+        } else if (topic == res.wifi.topic) {
+          reading_index = wifi_index;
+          if (!reader.read(m, string_msg))
+            throw InputError(where(bag_path, topic, wifi_index), "cannot be read as " + std::string(kStringType));
+          std::size_t start = 0;
+          const std::string& s = string_msg.data;
+          while (start <= s.size()) {
+            std::size_t end = s.find('\n', start);
+            if (end == std::string::npos) end = s.size();
+            std::string line = s.substr(start, end - start);
+            if (!line.empty() && line.back() == '\r') line.pop_back();
+            if (!line.empty() && line[0] != '#') {
+              wifi_text += line + "\n";
+              wifi_line_message.push_back(wifi_index);
+            }
+            start = end + 1;
+          }
+          ++wifi_index;
+        }
+        report_progress(opt.progress, "import", ++done, total);
+      }
+    } catch (...) {
+      if (const auto e = pipe.drain()) std::rethrow_exception(e);  // an earlier cloud failed first
+      throw;
     }
+    pipe.finish();
     reading_index = 0;
     if (odom.poses.empty()) throw InputError(where(bag_path, res.odometry.topic, 0), "no message on the topic");
     res.map_frame = odom.frame;

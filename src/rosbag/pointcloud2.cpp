@@ -93,13 +93,26 @@ std::size_t point_field_size(std::uint8_t datatype) {
 
 DecodedCloud decode_pointcloud2(const CloudLayout& layout, const std::uint8_t* data, std::size_t size,
                                 double header_stamp_s, const std::string& where) {
+  DecodedCloud out;
+  decode_pointcloud2(layout, data, size, header_stamp_s, where, out);
+  return out;
+}
+
+void decode_pointcloud2(const CloudLayout& layout, const std::uint8_t* data, std::size_t size, double header_stamp_s,
+                        const std::string& where, DecodedCloud& out) {
   const PointFieldInfo* fx = nullptr;
   const PointFieldInfo* fy = nullptr;
   const PointFieldInfo* fz = nullptr;
   const PointFieldInfo* fi = nullptr;
   const PointFieldInfo* fr = nullptr;
   const PointFieldInfo* ft = nullptr;
-  DecodedCloud out;
+  out.scan.points.clear();
+  out.scan.intensity.clear();
+  out.scan.ring.clear();
+  out.point_time_s.clear();
+  out.time_field = PointTimeField::kNone;
+  out.dropped_invalid = 0;
+  out.max_ring = -1;
   for (const auto& f : layout.fields) {
     const std::size_t es = point_field_size(f.datatype);
     if (es == 0)
@@ -153,6 +166,8 @@ DecodedCloud decode_pointcloud2(const CloudLayout& layout, const std::uint8_t* d
   const bool swap = layout.is_bigendian;
   // Fast path for the common case: float32 x y z in host order.
   const bool xyz_f32 = fx->datatype == 7 && fy->datatype == 7 && fz->datatype == 7 && !swap;
+  const bool i_f32 = fi && fi->datatype == 7 && !swap;
+  const bool r_u16 = fr && fr->datatype == 4 && !swap, r_u8 = fr && fr->datatype == 2;
   for (std::uint64_t row = 0; row < h; ++row) {
     const std::uint8_t* rp = data + row * layout.row_step;
     for (std::uint64_t col = 0; col < w; ++col) {
@@ -172,9 +187,18 @@ DecodedCloud decode_pointcloud2(const CloudLayout& layout, const std::uint8_t* d
         continue;
       }
       s.points.emplace_back(x, y, z);
-      if (fi) s.intensity.push_back(static_cast<float>(load_as_double(p + fi->offset, fi->datatype, swap)));
+      if (fi) {
+        float in;
+        if (i_f32)
+          std::memcpy(&in, p + fi->offset, 4);
+        else
+          in = static_cast<float>(load_as_double(p + fi->offset, fi->datatype, swap));
+        s.intensity.push_back(in);
+      }
       if (fr) {
-        const double r = load_as_double(p + fr->offset, fr->datatype, swap);
+        std::uint16_t r16 = 0;
+        if (r_u16) std::memcpy(&r16, p + fr->offset, 2);
+        const double r = r_u16 ? r16 : r_u8 ? p[fr->offset] : load_as_double(p + fr->offset, fr->datatype, swap);
         if (r < 0 || r > 65535)
           throw InputError(where, 0, "ring", "value " + std::to_string(static_cast<long long>(r)) + " out of range");
         const auto ring = static_cast<std::uint16_t>(r);
@@ -190,7 +214,42 @@ DecodedCloud decode_pointcloud2(const CloudLayout& layout, const std::uint8_t* d
       }
     }
   }
-  return out;
+}
+
+void pcd_binary_bytes(const LidarScan& scan, std::string& out) {
+  const std::size_t n = scan.points.size();
+  const bool has_i = scan.intensity.size() == n && n > 0;
+  const bool has_r = scan.ring.size() == n && n > 0;
+  const std::size_t step = 12 + (has_i ? 4 : 0) + (has_r ? 2 : 0);
+  // PCL's generateHeaderBinary for these fields (PCD v0.7, identity viewpoint), then "DATA binary".
+  std::string h = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z";
+  h += has_i ? " intensity" : "";
+  h += has_r ? " ring" : "";
+  h += "\nSIZE 4 4 4";
+  h += has_i ? " 4" : "";
+  h += has_r ? " 2" : "";
+  h += "\nTYPE F F F";
+  h += has_i ? " F" : "";
+  h += has_r ? " U" : "";
+  h += "\nCOUNT 1 1 1";
+  h += has_i ? " 1" : "";
+  h += has_r ? " 1" : "";
+  h += "\nWIDTH " + std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) +
+       "\nDATA binary\n";
+  if (n == 0) {  // PCL refuses to write an empty binary cloud; the simulator writes the header alone, as here
+    out = h;
+    return;
+  }
+  // PCL sizes the file as the header rounded up to a 4 KiB page plus the data; the tail stays zero.
+  const std::size_t body = n * step, padded_header = (h.size() + 4095) / 4096 * 4096;
+  out.assign(padded_header + body, '\0');
+  std::memcpy(&out[0], h.data(), h.size());
+  char* p = &out[h.size()];
+  for (std::size_t i = 0; i < n; ++i, p += step) {
+    std::memcpy(p, scan.points[i].data(), 12);
+    if (has_i) std::memcpy(p + 12, &scan.intensity[i], 4);
+    if (has_r) std::memcpy(p + (has_i ? 16 : 12), &scan.ring[i], 2);
+  }
 }
 
 }  // namespace radiomap::rosbag
