@@ -26,7 +26,6 @@
 #include <optional>
 #include <thread>
 
-#include "radiomap/check/output_dir.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/interpolate.hpp"
 #include "radiomap/io/cloud.hpp"
@@ -242,6 +241,49 @@ void write_text(const fs::path& p, const std::string& text) {
   const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
   if (std::fclose(f) != 0 || !ok) throw IoError(p.string() + ": write failed");
 }
+
+/// The run directory being written: a hidden sibling `.NAME.tmp-PID`, renamed onto NAME by publish() (an existing
+/// NAME, replaced with --force, is moved aside first and removed after); removed if never published.
+class StagingDir {
+ public:
+  explicit StagingDir(const fs::path& final_dir) : final_(final_dir) {
+    const fs::path parent = final_.parent_path().empty() ? fs::path(".") : final_.parent_path();
+    tmp_ = parent / ("." + final_.filename().string() + ".tmp-" + std::to_string(::getpid()));
+    std::error_code ec;
+    fs::create_directories(parent, ec);
+    fs::remove_all(tmp_, ec);
+    if (!fs::create_directory(tmp_, ec)) throw IoError(tmp_.string() + ": cannot create (" + ec.message() + ")");
+  }
+  ~StagingDir() {
+    std::error_code ec;
+    if (!published_) fs::remove_all(tmp_, ec);
+  }
+  StagingDir(const StagingDir&) = delete;
+  StagingDir& operator=(const StagingDir&) = delete;
+  const fs::path& path() const { return tmp_; }
+  void publish() {
+    std::error_code ec;
+    const fs::path old = tmp_.parent_path() / ("." + final_.filename().string() + ".old-" + std::to_string(::getpid()));
+    const bool had = fs::exists(final_, ec);
+    if (had) {
+      fs::remove_all(old, ec);
+      fs::rename(final_, old, ec);
+      if (ec) throw IoError(final_.string() + ": cannot move the previous run directory aside: " + ec.message());
+    }
+    fs::rename(tmp_, final_, ec);
+    if (ec) {
+      std::error_code ec2;
+      if (had) fs::rename(old, final_, ec2);
+      throw IoError(final_.string() + ": cannot publish (" + ec.message() + ")");
+    }
+    published_ = true;
+    if (had) fs::remove_all(old, ec);
+  }
+
+ private:
+  fs::path final_, tmp_;
+  bool published_ = false;
+};
 
 /// One TUM line's numbers as the message holds them: stamp x y z qx qy qz qw.
 using TumRow = std::array<double, 8>;
@@ -519,7 +561,7 @@ BagImportResult import_bag(const std::string& bag_path, const std::string& out_d
     // 2. Everything, in the bag's time order, into a staging folder beside the output.
     if (fs::exists(final_out, ec) && !fs::is_directory(final_out, ec))
       throw UsageError(final_out.string() + ": exists and is not a directory");
-    check::StagedDir stage(final_out.string());
+    StagingDir stage(final_out);
     const fs::path tmp(stage.path());
     if (!res.cloud.topic.empty()) fs::create_directories(tmp / "lidar");
 
@@ -779,7 +821,7 @@ BagImportResult import_bag(const std::string& bag_path, const std::string& out_d
     j["files"] = files;
     j["notes"] = res.notes;
     write_text(tmp / "run.json", j.dump(2) + "\n");
-    stage.commit();
+    stage.publish();
   } catch (const ::rosbag::BagException& e) {
     throw InputError(where(bag_path, reading, reading_index),
                      std::string("cannot read the bag (") + e.what() + "): truncated or damaged?");

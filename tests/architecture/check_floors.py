@@ -27,6 +27,7 @@ LIBRARIES = [
     ("reloc", 2, "src/reloc"),
     ("maps", 2, "maps"),
     ("eval", 3, "src/eval"),
+    ("rosbag", 3, "src/rosbag"),
     ("check", 4, "src/check"),
     ("radio", 4, "src/radio"),
     ("render", 5, "render"),

@@ -334,7 +334,7 @@ void expect_run_equals(const fs::path& run, const Written& w, const std::string&
 bool nothing_left(const fs::path& out) {
   if (fs::exists(out)) return false;
   for (const auto& e : fs::directory_iterator(out.parent_path()))
-    if (e.path().filename().string().rfind(out.filename().string() + ".partial", 0) == 0) return false;
+    if (e.path().filename().string().rfind("." + out.filename().string() + ".tmp", 0) == 0) return false;
   return true;
 }
 
