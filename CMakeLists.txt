@@ -36,8 +36,9 @@ configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/radiom
 # floors; tests/architecture checks it on every test run.
 #   0 core                        types, errors, LiDAR model, PCL-free readers and writers
 #   1 descriptors, cloud_io, sim  range image + descriptor extractors; PCD/PLY through PCL; the survey simulator
-#   2 reloc, maps                 the relocalization engine (store-free); the map store and its authoring pipeline
-#   3 eval, rosbag                the evaluation protocol, the store binding, eval.json; ROS 1 bags in and out
+#   2 reloc, maps, rosbag         the relocalization engine (store-free); the map store and its authoring pipeline;
+#                                 ROS 1 bags in and out (the only ROS user)
+#   3 eval                        the evaluation protocol, the store binding, eval.json (writer and reader)
 #   4 check, radio                the thresholds of `radiomap check`; free space, RSSI maps and coverage gaps
 #   5 render                      everything that draws (the only VTK / OSMesa user)
 #   6 report                      the survey report (HTML + PDF) and the check's image artifacts
@@ -48,8 +49,8 @@ add_subdirectory(src/cloud_io)
 add_subdirectory(src/sim)
 add_subdirectory(src/reloc)
 add_subdirectory(maps)
-add_subdirectory(src/eval)
 add_subdirectory(src/rosbag)
+add_subdirectory(src/eval)
 add_subdirectory(src/check)
 add_subdirectory(src/radio)
 add_subdirectory(render)

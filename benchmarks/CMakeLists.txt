@@ -24,6 +24,8 @@ radiomap_add_benchmark(bench_report SOURCES bench_report.cpp
   LIBS radiomap::report radiomap::check nlohmann_json::nlohmann_json RENDER)
 # The simulator: single sweeps, whole example sites in memory and written to disk.
 radiomap_add_benchmark(bench_sim SOURCES bench_sim.cpp LIBS radiomap::sim)
+# ROS 1 bag import throughput beside `cat BAG > /dev/null` (issue 13; docs/benchmarks/rosbag.md).
+radiomap_add_benchmark(bench_rosbag SOURCES bench_rosbag.cpp LIBS radiomap::rosbag radiomap::sim)
 # Side by side with peers built outside the repository (only when their paths are given; benchmarks/peers/run.sh).
 add_subdirectory(peers)
 # The whole query on a real store, stage by stage, wall and CPU time (docs/benchmarks/engine.md).

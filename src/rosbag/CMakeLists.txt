@@ -12,7 +12,7 @@ add_library(radiomap::rosbag ALIAS radiomap_rosbag)
 target_include_directories(radiomap_rosbag PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(radiomap_rosbag
   PUBLIC radiomap::core
-  PRIVATE radiomap::cloud_io radiomap::maps nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE radiomap::cloud_io nlohmann_json::nlohmann_json Threads::Threads
           RosbagStorage::RosbagStorage)
 radiomap_set_warnings(radiomap_rosbag)
 # rosbag's and pluginlib's headers warn under -Wpedantic / -Wshadow; they are system headers, but boost::format's

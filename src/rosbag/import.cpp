@@ -31,7 +31,7 @@
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/esp32_log.hpp"
 #include "radiomap/io/tum.hpp"
-#include "radiomap/maps/build.hpp"  // lidar_model_to_json
+#include "radiomap/lidar_model.hpp"
 #include "radiomap/rosbag/pointcloud2.hpp"
 
 namespace fs = std::filesystem;
@@ -783,11 +783,11 @@ BagImportResult import_bag(const std::string& bag_path, const std::string& out_d
       const bool preset = [&] {
         for (const auto& n : LidarModel::preset_names())
           if (n == res.lidar_model.name)
-            return maps::lidar_model_to_json(LidarModel::by_name(n)) == maps::lidar_model_to_json(res.lidar_model);
+            return lidar_model_to_json(LidarModel::by_name(n)) == lidar_model_to_json(res.lidar_model);
         return false;
       }();
       j["lidar_model"] = preset ? nlohmann::ordered_json(res.lidar_model.name)
-                                : nlohmann::ordered_json::parse(maps::lidar_model_to_json(res.lidar_model));
+                                : nlohmann::ordered_json::parse(lidar_model_to_json(res.lidar_model));
       j["lidar_model_source"] = res.lidar_model_source;
       j["lidar_rate_hz"] = res.lidar_model.rate_hz;
       j["lidar_format"] = "pcd";

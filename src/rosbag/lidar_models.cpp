@@ -9,8 +9,9 @@
 #include <sstream>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/json_reader.hpp"
 #include "radiomap/io/text.hpp"
-#include "radiomap/maps/build.hpp"  // lidar_model_from_name, lidar_model_from_json
+#include "radiomap/lidar_model.hpp"
 #include "radiomap/rosbag/import.hpp"
 
 namespace fs = std::filesystem;
@@ -28,20 +29,19 @@ std::string trim(const std::string& s) {
 /// degrees), lidar_mode "<columns>x<rate>", prod_line "OS-1-64". Both the legacy flat layout and the newer one with
 /// beam_intrinsics / config_params / sensor_info objects.
 LidarModel from_ouster_metadata(const json& j, const std::string& path) {
-  auto find = [&](const char* key, const char* section) -> const json* {
-    if (j.contains(key)) return &j.at(key);
-    if (j.contains(section) && j.at(section).is_object() && j.at(section).contains(key)) return &j.at(section).at(key);
-    return nullptr;
+  const io::JsonReader r(path);
+  auto find = [&](const char* key, const char* section) -> std::pair<const json*, std::string> {
+    if (const json* v = io::JsonReader::optional(j, key)) return {v, key};
+    if (const json* s = io::JsonReader::optional(j, section); s && s->is_object())
+      if (const json* v = io::JsonReader::optional(*s, key)) return {v, io::JsonReader::join(section, key)};
+    return {nullptr, key};
   };
-  const json* angles = find("beam_altitude_angles", "beam_intrinsics");
-  if (!angles || !angles->is_array() || angles->size() < 2)
-    throw InputError(path, 0, "beam_altitude_angles", "missing or fewer than 2 beams");
+  const auto [angles, angles_path] = find("beam_altitude_angles", "beam_intrinsics");
+  if (!angles) r.fail(angles_path, "missing");
+  const json& a = r.array(*angles, angles_path);
+  if (a.size() < 2) r.fail(angles_path, "fewer than 2 beams");
   std::vector<double> table;
-  for (std::size_t i = 0; i < angles->size(); ++i) {
-    if (!(*angles)[i].is_number())
-      throw InputError(path, 0, "beam_altitude_angles[" + std::to_string(i) + "]", "not a number");
-    table.push_back((*angles)[i].get<double>());
-  }
+  for (std::size_t i = 0; i < a.size(); ++i) table.push_back(r.number(a[i], io::JsonReader::index(angles_path, i)));
   std::sort(table.begin(), table.end());  // radiomap numbers rings from the lowest up
   for (std::size_t i = 1; i < table.size(); ++i)
     if (!(table[i] > table[i - 1]))
@@ -55,15 +55,16 @@ LidarModel from_ouster_metadata(const json& j, const std::string& path) {
   m.azimuth_bins = 1024;
   m.rate_hz = 10;
   m.max_range_m = 120;
-  if (const json* mode = find("lidar_mode", "config_params"); mode && mode->is_string()) {
+  if (const auto [mode, mode_path] = find("lidar_mode", "config_params"); mode) {
+    const std::string text = r.string(*mode, mode_path);
     int cols = 0, rate = 0;
-    if (std::sscanf(mode->get<std::string>().c_str(), "%dx%d", &cols, &rate) != 2 || cols < 8 || rate < 1)
-      throw InputError(path, 0, "lidar_mode", "expected '<columns>x<rate>', found '" + mode->get<std::string>() + "'");
+    if (std::sscanf(text.c_str(), "%dx%d", &cols, &rate) != 2 || cols < 8 || rate < 1)
+      r.fail(mode_path, "expected '<columns>x<rate>', found '" + text + "'");
     m.azimuth_bins = cols;
     m.rate_hz = rate;
   }
   std::string prod = "ouster";
-  if (const json* p = find("prod_line", "sensor_info"); p && p->is_string()) prod = p->get<std::string>();
+  if (const auto [p, p_path] = find("prod_line", "sensor_info"); p) prod = r.string(*p, p_path);
   std::string name;  // "OS-1-64" -> "os1-64"
   for (char c : prod) name += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (name.rfind("os-", 0) == 0) name = "os" + name.substr(3);
@@ -108,19 +109,13 @@ LidarModel from_velodyne_yaml(const std::string& path) {
 
 LidarModel lidar_model_from_option(const std::string& v) {
   std::error_code ec;
-  if (!fs::is_regular_file(v, ec)) return maps::lidar_model_from_name(v);
+  if (!fs::is_regular_file(v, ec)) return LidarModel::by_name(v);
   const std::string ext = fs::path(v).extension().string();
   if (ext == ".yaml" || ext == ".yml") return from_velodyne_yaml(v);
   const std::string text = io::read_file(v);
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
-    throw InputError(v, std::string("not valid JSON (a LidarModel, an Ouster metadata file): ") + e.what());
-  }
-  if (j.is_object() && (j.contains("beam_altitude_angles") || j.contains("beam_intrinsics")))
-    return from_ouster_metadata(j, v);
-  return maps::lidar_model_from_json(text, v);
+  const json j = io::parse_json_object(text, v, " (a LidarModel or an Ouster metadata file)");
+  if (j.contains("beam_altitude_angles") || j.contains("beam_intrinsics")) return from_ouster_metadata(j, v);
+  return lidar_model_from_json(text, v);
 }
 
 std::vector<std::string> recognise_lidar(const std::vector<double>& el, int rings_seen) {

@@ -10,7 +10,6 @@
 
 #include "radiomap/error.hpp"
 #include "radiomap/lidar_model.hpp"
-#include "radiomap/maps/build.hpp"
 #include "radiomap/reloc/extractors.hpp"
 #include "radiomap/rosbag/import.hpp"
 #include "radiomap/rosbag/pointcloud2.hpp"
@@ -110,22 +109,22 @@ TEST(LidarTable, EveryRingOfAnUneven64RingModelLandsOnItsOwnRow) {
 
 TEST(LidarTable, JsonRoundTripKeepsTheTableAndLeavesEvenModelsAsBefore) {
   const LidarModel m = LidarModel::by_name("vlp32c");
-  const std::string j = maps::lidar_model_to_json(m);
+  const std::string j = lidar_model_to_json(m);
   EXPECT_NE(j.find("ring_elevations_deg"), std::string::npos);
-  const LidarModel back = maps::lidar_model_from_json(j, "model.json");
+  const LidarModel back = lidar_model_from_json(j, "model.json");
   EXPECT_EQ(back.ring_elevations_deg, m.ring_elevations_deg);
   EXPECT_EQ(back.rings, 32);
   // An even model's JSON has no table key (stores written before tables read and write the same bytes).
-  EXPECT_EQ(maps::lidar_model_to_json(LidarModel::vlp16_hires()),
+  EXPECT_EQ(lidar_model_to_json(LidarModel::vlp16_hires()),
             "{\"name\":\"vlp16-hires\",\"rings\":16,\"elevation_min_deg\":-10.0,\"elevation_max_deg\":10.0,"
             "\"azimuth_bins\":1800,\"azimuth_fov_deg\":360.0,\"min_range_m\":0.3,\"max_range_m\":100.0,"
             "\"rate_hz\":10.0}");
   // A table that is not increasing, or of the wrong size, is refused naming the field.
   std::string bad = j;
   bad.replace(bad.find("-25.0"), 5, "99.0");
-  EXPECT_THROW(maps::lidar_model_from_json(bad, "model.json"), InputError);
+  EXPECT_THROW(lidar_model_from_json(bad, "model.json"), InputError);
   try {
-    maps::lidar_model_from_json(
+    lidar_model_from_json(
         R"({"name":"x","rings":3,"elevation_min_deg":-1,"elevation_max_deg":1,"azimuth_bins":100,
             "ring_elevations_deg":[-1,1]})",
         "m.json");
