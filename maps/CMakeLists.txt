@@ -9,6 +9,7 @@ add_library(radiomap_maps
   src/store.cpp
   src/inputs.cpp
   src/stages.cpp
+  src/octomap_insert.cpp
   src/store_writer.cpp
   src/build.cpp
   src/verify.cpp

@@ -233,7 +233,7 @@ BuildResult build_store(const BuildRequest& req) {
   }
   const bool any_lidar = inputs.has_lidar || (previous && !previous->keyframes().empty());
   std::optional<MapBuilder> map;
-  if (any_lidar) map.emplace(MapBuilder::Config{cfg.map, cfg.octomap}, previous, clock);
+  if (any_lidar) map.emplace(MapBuilder::Config{cfg.map, cfg.octomap, req.threads}, previous, clock);
   fs::create_directories(writer.path("keyframes"));
   if (map)
     for (const Run& run : inputs.runs)

@@ -56,7 +56,8 @@ MapBuilder::MapBuilder(const Config& cfg, const Store* previous, StageClock& clo
     : cfg_(cfg),
       clock_(clock),
       grid_(std::make_unique<VoxelGrid>(cfg.map.voxel_m)),
-      tree_(std::make_unique<octomap::OcTree>(cfg.octomap.resolution_m)) {
+      tree_(std::make_unique<octomap::OcTree>(cfg.octomap.resolution_m)),
+      inserter_(std::make_unique<ScanInserter>(cfg.threads)) {
   if (previous && !previous->map_cloud_path().empty()) {
     ScopedTimer t{clock_, "carry_previous"};
     for (const auto& p : previous->load_map_cloud()) grid_->add(p);
@@ -78,18 +79,14 @@ void MapBuilder::add_frame(const std::vector<Eigen::Vector3f>& points_map) {
 
 void MapBuilder::add_keyframe(const std::vector<Eigen::Vector3f>& points_map, const Eigen::Vector3d& o) {
   ScopedTimer t{clock_, "octomap_insert"};
-  octomap::Pointcloud pc;
-  pc.reserve(points_map.size());
-  for (const auto& p : points_map) pc.push_back(p.x(), p.y(), p.z());
-  tree_->insertPointCloud(
-      pc, octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()), static_cast<float>(o.z())),
-      cfg_.octomap.max_range_m, false, true);
+  // = tree_->insertPointCloud(points, o, max_range_m, lazy_eval = true, discretize = false), rays on threads
+  inserter_->insert(*tree_, points_map, o, cfg_.octomap.max_range_m);
 }
 
 std::vector<Eigen::Vector3f> MapBuilder::map_cloud() const { return grid_->centroids(); }
 
 std::size_t MapBuilder::write_octomap(const std::string& octomap_path) {
-  tree_->prune();
+  ScanInserter::finish(*tree_);  // inner nodes refreshed, pruned: the tree insertPointCloud + prune() gives
   const std::size_t leaves = tree_->getNumLeafNodes();
   if (!tree_->writeBinary(octomap_path)) throw IoError(octomap_path + ": OctoMap could not write it");
   return leaves;

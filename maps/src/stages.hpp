@@ -12,6 +12,7 @@
 #include "inputs.hpp"
 #include "radiomap/descriptor.hpp"
 #include "radiomap/maps/build.hpp"
+#include "radiomap/maps/octomap_insert.hpp"
 #include "radiomap/maps/store.hpp"
 #include "radiomap/maps/voxel.hpp"
 
@@ -97,6 +98,7 @@ class MapBuilder {
   struct Config {
     BuildConfig::MapCloud map;
     BuildConfig::Octo octomap;
+    int threads = 0;  ///< ray-casting threads of the OctoMap insertion (0 = the machine's; same result for any)
   };
   struct Result {
     std::vector<Eigen::Vector3f> map_cloud;  ///< [m] map frame, sorted by voxel key
@@ -119,6 +121,7 @@ class MapBuilder {
   StageClock& clock_;
   std::unique_ptr<VoxelGrid> grid_;
   std::unique_ptr<octomap::OcTree> tree_;
+  std::unique_ptr<ScanInserter> inserter_;
 };
 
 // ---- Stage 4: descriptors --------------------------------------------------------------------------------------

@@ -90,6 +90,8 @@ struct BuildRequest {
   std::string append_to;  ///< "" = fresh build; else the store to extend (out_dir may equal it)
   BuildConfig config;     ///< ignored for --append: the store's own parameters are used
   ProgressFn progress;    ///< progress of the long stages (may be empty)
+  int threads = 0;        ///< worker threads of the OctoMap ray casting (0 = the machine's); the store's bytes do
+                          ///< not depend on it (not a parameter, not in the manifest)
 };
 
 struct BuildResult {
