@@ -9,21 +9,18 @@
 #include <random>
 
 #include "../tests/engine/synthetic.hpp"
+#include "radiomap/angles.hpp"
 #include "radiomap/descriptor.hpp"
 #include "radiomap/reloc/registration.hpp"
 #include "radiomap/reloc/relocalizer.hpp"
 #include "radiomap/reloc/wifi.hpp"
+#include "radiomap/voxel.hpp"
 
 namespace {
 
 using namespace radiomap;
 
-Eigen::Isometry3d pose(double x, double y, double yaw) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = Eigen::Vector3d(x, y, 0);
-  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return T;
-}
+using test::pose;
 
 void BM_Descriptor(benchmark::State& state, LidarModel model) {
   const test::Scene scene;
@@ -140,7 +137,7 @@ void BM_Gicp(benchmark::State& state) {
   const LidarScan scan = test::cast_scan(w.scene, w.model, 0.7, 1.8, 0.4);
   const reloc::RegistrationConfig cfg;
   const reloc::RegistrationTarget target(w.map.map_cloud, cfg);  // once per map, as the Relocalizer builds it
-  const Eigen::Isometry3d guess = pose(0.7, 1.8, 0.4) * pose(0.5, 0, 10 * 3.14159265 / 180);
+  const Eigen::Isometry3d guess = pose(0.7, 1.8, 0.4) * pose(0.5, 0, 10 * kPi / 180);
   for (auto _ : state) benchmark::DoNotOptimize(reloc::register_scan(scan.points, target, guess, cfg));
   state.counters["map_points"] = static_cast<double>(target.size());
   state.counters["scan_points"] = static_cast<double>(scan.points.size());

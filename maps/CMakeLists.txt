@@ -4,7 +4,6 @@ add_library(radiomap_maps
   src/sha256.cpp
   src/layers.cpp
   src/config.cpp
-  src/voxel.cpp
   src/manifest.cpp
   src/store.cpp
   src/inputs.cpp

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/atomic_file.hpp"
 
@@ -179,7 +180,7 @@ void marker(cv::Mat& img, cv::Point p, char shape, int size, cv::Scalar colour) 
     case '*': {
       std::vector<cv::Point> star;
       for (int k = 0; k < 10; ++k) {
-        const double a = -M_PI / 2 + k * M_PI / 5, r = k % 2 ? size * 0.45 : size;
+        const double a = -kPi / 2 + k * kPi / 5, r = k % 2 ? size * 0.45 : size;
         star.emplace_back(p.x + static_cast<int>(std::lround(r * std::cos(a))),
                           p.y + static_cast<int>(std::lround(r * std::sin(a))));
       }

@@ -28,6 +28,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "canvas.hpp"
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/render/views.hpp"
 
@@ -78,9 +79,9 @@ Camera3D preset_camera(const View3DOptions& o, const Bounds& b, const Trajectory
     case CameraPreset::Oblique: {
       c.view_angle_deg = 30.0;
       c.focal_point = ctr;
-      const double az = -60.0 * M_PI / 180.0, el = 40.0 * M_PI / 180.0;
+      const double az = -60.0 * kPi / 180.0, el = 40.0 * kPi / 180.0;
       const Eigen::Vector3d dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-      const double half = 0.5 * c.view_angle_deg * M_PI / 180.0;
+      const double half = 0.5 * c.view_angle_deg * kPi / 180.0;
       const double dist = radius / std::sin(std::min(half, std::atan(std::tan(half) * aspect))) * 0.9;
       c.position = ctr + dist * dir;
       c.view_up = Eigen::Vector3d::UnitZ();

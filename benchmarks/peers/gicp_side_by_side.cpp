@@ -25,9 +25,11 @@
 #include <string>
 #include <vector>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/eval/queries.hpp"
 #include "radiomap/maps/store.hpp"
 #include "radiomap/reloc/registration.hpp"
+#include "radiomap/voxel.hpp"
 
 #ifdef RADIOMAP_PEER_OPEN3D
 #include <open3d/geometry/PointCloud.h>
@@ -37,7 +39,6 @@
 
 using namespace radiomap;
 using Clock = std::chrono::steady_clock;
-constexpr double kPi = 3.14159265358979323846;
 
 namespace {
 
@@ -208,8 +209,8 @@ int main(int argc, char** argv) {
       methods.push_back(
           {"PCL GICP (radiomap before issue 12)",
            [&](const std::vector<Eigen::Vector3f>& scan, const Eigen::Isometry3d& guess) {
-             const auto src = reloc::voxel_downsample(scan, 0.5);
-             const auto tgt = reloc::voxel_downsample(crop(map, guess.translation(), 15.0), 0.5);
+             const auto src = radiomap::voxel_downsample(scan, 0.5);
+             const auto tgt = radiomap::voxel_downsample(crop(map, guess.translation(), 15.0), 0.5);
              pcl::PointCloud<pcl::PointXYZ>::Ptr s(new pcl::PointCloud<pcl::PointXYZ>),
                  t(new pcl::PointCloud<pcl::PointXYZ>);
              for (const auto& p : src) s->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));

@@ -7,13 +7,12 @@
 #include <cmath>
 #include <map>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/interpolate.hpp"
 
 namespace radiomap::maps::detail {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 double wrap_pi(double a) {
   while (a > kPi) a -= 2 * kPi;
@@ -83,7 +82,7 @@ void MapBuilder::add_keyframe(const std::vector<Eigen::Vector3f>& points_map, co
   inserter_->insert(*tree_, points_map, o, cfg_.octomap.max_range_m);
 }
 
-std::vector<Eigen::Vector3f> MapBuilder::map_cloud() const { return grid_->centroids(); }
+std::vector<Eigen::Vector3f> MapBuilder::map_cloud() const { return grid_->centroids(VoxelOrder::kZyx); }
 
 std::size_t MapBuilder::write_octomap(const std::string& octomap_path) {
   ScanInserter::finish(*tree_);  // inner nodes refreshed, pruned: the tree insertPointCloud + prune() gives

@@ -14,7 +14,7 @@
 #include "radiomap/maps/build.hpp"
 #include "radiomap/maps/octomap_insert.hpp"
 #include "radiomap/maps/store.hpp"
-#include "radiomap/maps/voxel.hpp"
+#include "radiomap/voxel.hpp"
 
 namespace octomap {
 class OcTree;
@@ -91,7 +91,7 @@ struct KeyframeSelector {
 // ---- Stage 3: map accumulation + OctoMap -----------------------------------------------------------------------
 
 /// The global map: every frame_stride-th in-span frame (and every keyframe) accumulated in a voxel grid (one
-/// centroid per voxel, maps/voxel.hpp), and an OctoMap with ray-cast free space from the keyframes (sensor origin
+/// centroid per voxel, radiomap/voxel.hpp), and an OctoMap with ray-cast free space from the keyframes (sensor origin
 /// = the keyframe's pose), pruned at the end. An --append starts from the previous version's map.
 class MapBuilder {
  public:
@@ -101,7 +101,7 @@ class MapBuilder {
     int threads = 0;  ///< ray-casting threads of the OctoMap insertion (0 = the machine's; same result for any)
   };
   struct Result {
-    std::vector<Eigen::Vector3f> map_cloud;  ///< [m] map frame, sorted by voxel key
+    std::vector<Eigen::Vector3f> map_cloud;  ///< [m] map frame, sorted by voxel (z, then y, then x)
     std::size_t octomap_leaves = 0;          ///< after pruning
   };
   /// Starts empty, or from `previous`'s map cloud and OctoMap (timed as "carry_previous").

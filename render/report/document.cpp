@@ -8,6 +8,8 @@
 #include "radiomap/error.hpp"
 #include "radiomap/report/document.hpp"
 
+#include "radiomap/io/text.hpp"
+
 namespace fs = std::filesystem;
 
 namespace radiomap::report {
@@ -37,30 +39,6 @@ Block Block::figure_of(std::string image_path, std::string caption) {
   return b;
 }
 
-std::string html_escape(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 namespace {
 
 constexpr const char* kCss = R"(body{font-family:"DejaVu Sans",Helvetica,Arial,sans-serif;font-size:14px;color:#1d1d1f;
@@ -86,39 +64,40 @@ HtmlResult write_html(const Document& doc, const std::string& dir, const std::st
   if (ec) throw IoError((root / "images").string() + ": cannot create folder: " + ec.message());
 
   std::string h = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" +
-                  html_escape(doc.title) + "</title>\n<style>\n" + kCss + "\n</style>\n</head>\n<body>\n";
-  h += "<h1>" + html_escape(doc.title) + "</h1>\n";
-  if (!doc.subtitle.empty()) h += "<p class=\"sub\">" + html_escape(doc.subtitle) + "</p>\n";
+                  io::escape_markup(doc.title) + "</title>\n<style>\n" + kCss + "\n</style>\n</head>\n<body>\n";
+  h += "<h1>" + io::escape_markup(doc.title) + "</h1>\n";
+  if (!doc.subtitle.empty()) h += "<p class=\"sub\">" + io::escape_markup(doc.subtitle) + "</p>\n";
   h += "<nav>";
-  for (const auto& s : doc.sections) h += "<a href=\"#" + s.id + "\">" + html_escape(s.title) + "</a>";
-  if (!pdf_name.empty()) h += "<a href=\"" + html_escape(pdf_name) + "\">PDF version</a>";
+  for (const auto& s : doc.sections) h += "<a href=\"#" + s.id + "\">" + io::escape_markup(s.title) + "</a>";
+  if (!pdf_name.empty()) h += "<a href=\"" + io::escape_markup(pdf_name) + "\">PDF version</a>";
   h += "</nav>\n";
 
   int fig_no = 0;
   for (const auto& s : doc.sections) {
-    h += "<section id=\"" + s.id + "\">\n<h2>" + html_escape(s.title) + "</h2>\n";
+    h += "<section id=\"" + s.id + "\">\n<h2>" + io::escape_markup(s.title) + "</h2>\n";
     for (const auto& b : s.blocks) {
       switch (b.kind) {
         case Block::Kind::kParagraph:
-          h += "<p>" + html_escape(b.text) + "</p>\n";
+          h += "<p>" + io::escape_markup(b.text) + "</p>\n";
           break;
         case Block::Kind::kKeyValues:
           h += "<dl class=\"kv\">\n";
-          for (const auto& [k, v] : b.items) h += "<dt>" + html_escape(k) + "</dt><dd>" + html_escape(v) + "</dd>\n";
+          for (const auto& [k, v] : b.items)
+            h += "<dt>" + io::escape_markup(k) + "</dt><dd>" + io::escape_markup(v) + "</dd>\n";
           h += "</dl>\n";
           break;
         case Block::Kind::kTable: {
           const Table& t = b.table;
           h += "<table>\n";
-          if (!t.caption.empty()) h += "<caption>" + html_escape(t.caption) + "</caption>\n";
+          if (!t.caption.empty()) h += "<caption>" + io::escape_markup(t.caption) + "</caption>\n";
           h += "<thead><tr>";
-          for (const auto& c : t.header) h += "<th>" + html_escape(c) + "</th>";
+          for (const auto& c : t.header) h += "<th>" + io::escape_markup(c) + "</th>";
           h += "</tr></thead>\n<tbody>\n";
           for (const auto& row : t.rows) {
             h += "<tr>";
             for (std::size_t i = 0; i < row.size(); ++i) {
               const bool num = i < t.numeric.size() && t.numeric[i];
-              h += std::string(num ? "<td class=\"num\">" : "<td>") + html_escape(row[i]) + "</td>";
+              h += std::string(num ? "<td class=\"num\">" : "<td>") + io::escape_markup(row[i]) + "</td>";
             }
             h += "</tr>\n";
           }
@@ -134,8 +113,9 @@ HtmlResult write_html(const Document& doc, const std::string& dir, const std::st
           fs::copy_file(b.figure.image_path, root / rel, fs::copy_options::overwrite_existing, ec);
           if (ec) throw IoError((root / rel).string() + ": cannot copy figure: " + ec.message());
           res.images.push_back(rel);
-          h += "<figure><img src=\"" + rel + "\" alt=\"" + html_escape(b.figure.caption) + "\"><figcaption>Figure " +
-               std::to_string(fig_no) + ". " + html_escape(b.figure.caption) + "</figcaption></figure>\n";
+          h += "<figure><img src=\"" + rel + "\" alt=\"" + io::escape_markup(b.figure.caption) +
+               "\"><figcaption>Figure " + std::to_string(fig_no) + ". " + io::escape_markup(b.figure.caption) +
+               "</figcaption></figure>\n";
           break;
         }
       }

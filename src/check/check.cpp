@@ -8,6 +8,7 @@
 
 #include "radiomap/error.hpp"
 #include "radiomap/eval/eval_json.hpp"
+#include "radiomap/io/text.hpp"
 
 namespace radiomap::check {
 namespace {
@@ -212,42 +213,6 @@ CheckResult run_check_text(const std::string& eval_json_text, const Thresholds& 
   return run_check(eval::read_eval_json(eval_json_text, source), thr, cfg, source);
 }
 
-std::string xml_escape(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (unsigned char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      case '\n':
-        out += "&#10;";
-        break;
-      case '\t':
-        out += "&#9;";
-        break;
-      default:
-        if (c < 0x20)
-          out += ' ';  // other control characters are not allowed in XML 1.0
-        else
-          out += static_cast<char>(c);
-    }
-  }
-  return out;
-}
-
 std::string to_junit_xml(const CheckResult& r) {
   auto seconds = [](double ms) {
     char buf[64];
@@ -265,16 +230,16 @@ std::string to_junit_xml(const CheckResult& r) {
   x += "  <testsuite name=\"radiomap.thresholds\" tests=\"" + std::to_string(r.thresholds.size()) + "\" failures=\"" +
        std::to_string(r.thresholds_failed) + "\" errors=\"0\" skipped=\"0\" time=\"0.000000\">\n";
   x += "    <properties>\n";
-  x += "      <property name=\"store\" value=\"" + xml_escape(r.store) + "\"/>\n";
-  x += "      <property name=\"queries_dir\" value=\"" + xml_escape(r.queries_dir) + "\"/>\n";
+  x += "      <property name=\"store\" value=\"" + io::escape_markup(r.store) + "\"/>\n";
+  x += "      <property name=\"queries_dir\" value=\"" + io::escape_markup(r.queries_dir) + "\"/>\n";
   x += "    </properties>\n";
   for (const auto& t : r.thresholds) {
-    x += "    <testcase classname=\"radiomap.thresholds\" name=\"" + xml_escape(t.name) + "\" time=\"0.000000\"";
+    x += "    <testcase classname=\"radiomap.thresholds\" name=\"" + io::escape_markup(t.name) + "\" time=\"0.000000\"";
     if (t.passed) {
       x += "/>\n";
     } else {
-      x += ">\n      <failure type=\"threshold\" message=\"" + xml_escape(t.message) + "\">" + xml_escape(t.message) +
-           "</failure>\n    </testcase>\n";
+      x += ">\n      <failure type=\"threshold\" message=\"" + io::escape_markup(t.message) + "\">" +
+           io::escape_markup(t.message) + "</failure>\n    </testcase>\n";
     }
   }
   x += "  </testsuite>\n";
@@ -285,12 +250,13 @@ std::string to_junit_xml(const CheckResult& r) {
     char name[64];
     std::snprintf(name, sizeof name, "query_%04zu", q.index);
     x += "    <testcase classname=\"radiomap.queries\" name=\"" + std::string(name) +
-         (q.scan_file.empty() ? std::string() : " " + xml_escape(q.scan_file)) + "\" time=\"" + seconds(q.time_ms) +
-         "\">\n";
+         (q.scan_file.empty() ? std::string() : " " + io::escape_markup(q.scan_file)) + "\" time=\"" +
+         seconds(q.time_ms) + "\">\n";
     if (!q.passed) {
       std::string msg;
       for (std::size_t i = 0; i < q.reasons.size(); ++i) msg += (i ? "; " : "") + q.reasons[i];
-      x += "      <failure type=\"query\" message=\"" + xml_escape(msg) + "\">" + xml_escape(msg) + "</failure>\n";
+      x += "      <failure type=\"query\" message=\"" + io::escape_markup(msg) + "\">" + io::escape_markup(msg) +
+           "</failure>\n";
     }
     x += "      <system-out>stamp " + fmt(q.stamp) + " s, fused error " + fmt(q.error_m) + " m, " +
          (q.correct ? "correct" : "wrong place") +

@@ -114,23 +114,6 @@ LidarScan from_cloud2(const pcl::PCLPointCloud2& c, const std::string& path, con
   return scan;
 }
 
-void add_field(pcl::PCLPointCloud2& c, const std::string& name, std::uint8_t type, std::uint32_t size) {
-  pcl::PCLPointField f;
-  f.name = name;
-  f.offset = c.point_step;
-  f.datatype = type;
-  f.count = 1;
-  c.fields.push_back(f);
-  c.point_step += size;
-}
-
-void write_cloud2(const std::string& path, const pcl::PCLPointCloud2& c) {
-  quiet_pcl();
-  pcl::PCDWriter w;
-  if (w.writeBinary(path, c, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity()) != 0)
-    throw IoError(path + ": cannot write the PCD");
-}
-
 }  // namespace
 
 LidarScan read_pcd(const std::string& path, const CloudReadOptions& options, CloudReadStats* stats) {
@@ -191,49 +174,6 @@ LidarScan read_scan(const std::string& path, const CloudReadOptions& options, Cl
     return s;
   }
   throw InputError(path, "unknown scan file extension '" + ext + "' (expected .pcd, .ply or .bin)");
-}
-
-void write_pcd_binary(const std::string& path, const LidarScan& scan) {
-  const std::size_t n = scan.points.size();
-  const bool has_i = scan.intensity.size() == n && n > 0;
-  const bool has_r = scan.ring.size() == n && n > 0;
-  pcl::PCLPointCloud2 c;
-  c.height = 1;
-  c.width = static_cast<std::uint32_t>(n);
-  c.is_dense = true;
-  c.point_step = 0;
-  add_field(c, "x", pcl::PCLPointField::FLOAT32, 4);
-  add_field(c, "y", pcl::PCLPointField::FLOAT32, 4);
-  add_field(c, "z", pcl::PCLPointField::FLOAT32, 4);
-  if (has_i) add_field(c, "intensity", pcl::PCLPointField::FLOAT32, 4);
-  if (has_r) add_field(c, "ring", pcl::PCLPointField::UINT16, 2);
-  c.row_step = c.point_step * c.width;
-  c.data.assign(static_cast<std::size_t>(c.row_step), 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint8_t* p = c.data.data() + i * c.point_step;
-    std::memcpy(p, scan.points[i].data(), 12);
-    if (has_i) std::memcpy(p + 12, &scan.intensity[i], 4);
-    if (has_r) std::memcpy(p + (has_i ? 16 : 12), &scan.ring[i], 2);
-  }
-  write_cloud2(path, c);
-}
-
-void write_pcd_binary(const std::string& path, const std::vector<Eigen::Vector3f>& points) {
-  LidarScan s;
-  s.points = points;
-  write_pcd_binary(path, s);
-}
-
-void write_ply_binary(const std::string& path, const std::vector<Eigen::Vector3f>& points) {
-  // Written directly (the format is three lines of header and packed floats), little-endian.
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw IoError(path + ": cannot open for writing");
-  std::fprintf(f,
-               "ply\nformat binary_little_endian 1.0\ncomment radiomap map cloud (map frame, metres)\n"
-               "element vertex %zu\nproperty float x\nproperty float y\nproperty float z\nend_header\n",
-               points.size());
-  for (const auto& p : points) std::fwrite(p.data(), sizeof(float), 3, f);
-  if (std::fclose(f) != 0) throw IoError(path + ": write failed");
 }
 
 }  // namespace radiomap::io

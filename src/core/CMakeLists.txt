@@ -1,11 +1,13 @@
 # radiomap_core (floor 0): types, the one error policy, the LiDAR model, SE(3) interpolation, progress reporting and
 # the PCL-free readers and writers (TUM, KITTI poses and .bin scans, ESP32 logs, WiGLE CSV, ILC paths, scan
-# folders, atomic files) and the one validating JSON reader. Knows nothing of drawing or of the command line.
+# folders, atomic files), the one validating JSON reader, the one point-cloud writer (binary PCD / PLY, no PCL),
+# voxel keys and downsampling (voxel.hpp) and pi (angles.hpp). Knows nothing of drawing or of the command line.
 add_library(radiomap_core
   error.cpp
   types.cpp
   lidar_model.cpp
   interpolate.cpp
+  voxel.cpp
   io/text.cpp
   io/tum.cpp
   io/esp32_log.cpp
@@ -15,6 +17,7 @@ add_library(radiomap_core
   io/wigle.cpp
   io/ilc.cpp
   io/atomic_file.cpp
+  io/cloud_write.cpp
   io/json_reader.cpp
 )
 add_library(radiomap::core ALIAS radiomap_core)

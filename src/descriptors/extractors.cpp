@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/json_reader.hpp"
 #include "radiomap/reloc/extractors.hpp"
@@ -12,7 +13,6 @@
 namespace radiomap::reloc {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kDim = kDescriptorDim;
 
 /// Scales v to unit L2 norm (left at zero when it is zero).

@@ -2,6 +2,8 @@
 // Internal helpers of src/reloc (not installed): deterministic fast math used by the range-image projection.
 #include <cmath>
 
+#include "radiomap/angles.hpp"
+
 namespace radiomap::reloc::detail {
 
 /// atan(x) for |x| <= 1, Abramowitz & Stegun 4.4.49-style minimax polynomial, |error| < 1e-7 rad.
@@ -13,8 +15,8 @@ inline float atan_unit(float x) {
 
 /// atan2(y, x) in (-pi, pi], |error| < 1e-6 rad; returns 0 for (0, 0).
 inline float fast_atan2(float y, float x) {
-  constexpr float kPi = 3.14159265358979f;
-  constexpr float kHalfPi = 1.57079632679490f;
+  constexpr float kPi = static_cast<float>(radiomap::kPi);
+  constexpr float kHalfPi = static_cast<float>(radiomap::kPi / 2);
   const float ax = std::fabs(x), ay = std::fabs(y);
   if (ax == 0.0f && ay == 0.0f) return 0.0f;
   float a;

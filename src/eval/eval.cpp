@@ -1,5 +1,6 @@
 // The evaluation protocol of method.md (Table I): queries with ground truth against a store.
 #include "radiomap/eval/eval.hpp"
+#include "radiomap/angles.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -106,7 +107,7 @@ std::string fmt(const char* f, double v) {
 
 }  // namespace
 
-double yaw_deg(const Eigen::Isometry3d& T) { return yaw_of(T) * 180.0 / 3.14159265358979323846; }
+double yaw_deg(const Eigen::Isometry3d& T) { return rad_to_deg(yaw_of(T)); }
 
 double yaw_error_deg(const Eigen::Isometry3d& T_gt, const Eigen::Isometry3d& T_est) {
   double d = yaw_deg(T_est) - yaw_deg(T_gt);

@@ -1,6 +1,7 @@
 // The evaluation's JSON documents as types: eval.json and one query's answer. The fields of every record are
 // listed once (fields() below); the reader and the writer both walk that list, so they cannot drift apart.
 #include "radiomap/eval/eval_json.hpp"
+#include "radiomap/angles.hpp"
 
 #include <cmath>
 #include <limits>
@@ -440,7 +441,7 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
   reg.fitness = r.registration.fitness_m2;
   reg.iterations = r.registration.iterations;
   reg.anchor_keyframe = r.anchor_keyframe;
-  reg.yaw_prior_deg = r.yaw_prior_rad * 180.0 / 3.14159265358979323846;
+  reg.yaw_prior_deg = rad_to_deg(r.yaw_prior_rad);
   reg.reason = r.registration.reason;
   if (gt && r.has_pose) {
     reg.translation_error_m = (r.registration.T_map_robot.translation() - gt->T_map_robot.translation()).norm();

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <limits>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/radio/radio_map.hpp"
 
@@ -150,7 +151,7 @@ FreeSpaceGrid free_space_from_cloud(const std::vector<Eigen::Vector3f>& map_clou
     if (since < config.pose_step_m && k + 1 != trajectory.size()) continue;
     since = 0;
     for (int r = 0; r < n_rays; ++r) {
-      const double a = 2.0 * M_PI * r / n_rays;
+      const double a = 2.0 * kPi * r / n_rays;
       const double dx = std::cos(a), dy = std::sin(a);
       for (double t = 0; t <= config.max_range_m; t += step) {
         const int i = g.col_of(o.x() + t * dx), j = g.row_of(o.y() + t * dy);

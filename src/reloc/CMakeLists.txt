@@ -6,7 +6,6 @@ add_library(radiomap_reloc
   wifi.cpp
   selection.cpp
   scan_match.cpp
-  registration.cpp
   gicp.cpp
   relocalizer.cpp
 )

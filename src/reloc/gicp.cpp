@@ -9,14 +9,14 @@
 #include <nanoflann.hpp>
 #include <string>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/interpolate.hpp"
 #include "radiomap/reloc/registration.hpp"
+#include "radiomap/voxel.hpp"
 
 namespace radiomap::reloc {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 /// A point and the upper triangle of its regularised covariance (xx, xy, xz, yy, yz, zz), in one cache line half.
 struct Gaussian {
@@ -168,10 +168,11 @@ std::vector<Eigen::Vector3f> downsample_scan(const std::vector<Eigen::Vector3f>&
   std::uint32_t last_slot = 0;
   for (const auto& p : points) {
     if (!p.allFinite() || p.squaredNorm() > r2) continue;
-    const auto x = static_cast<std::uint64_t>(floor_to_int(p.x() * inv) + (1 << 20));
-    const auto y = static_cast<std::uint64_t>(floor_to_int(p.y() * inv) + (1 << 20));
-    const auto z = static_cast<std::uint64_t>(floor_to_int(p.z() * inv) + (1 << 20));
-    const std::uint64_t key = ((x & 0x1fffff) << 42) | ((y & 0x1fffff) << 21) | (z & 0x1fffff);
+    const std::int64_t ix = floor_to_int(p.x() * inv), iy = floor_to_int(p.y() * inv), iz = floor_to_int(p.z() * inv);
+    if (!VoxelKey::in_range(ix) || !VoxelKey::in_range(iy) || !VoxelKey::in_range(iz))
+      throw UsageError("registration: a scan point is outside the voxel key range at leaf " + std::to_string(leaf_m) +
+                       " m");
+    const auto key = static_cast<std::uint64_t>(VoxelKey::pack(ix, iy, iz));
     if (key != last_key) {
       std::size_t h = probe(key);
       if (keys[h] == kEmpty) {

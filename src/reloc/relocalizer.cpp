@@ -1,5 +1,6 @@
 // The online relocalization pipeline of method.md (A-D) over plain map data.
 #include "radiomap/reloc/relocalizer.hpp"
+#include "radiomap/angles.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -7,6 +8,7 @@
 
 #include "radiomap/error.hpp"
 #include "radiomap/reloc/extractors.hpp"
+#include "radiomap/voxel.hpp"
 
 namespace radiomap::reloc {
 namespace {
@@ -258,7 +260,7 @@ namespace {
 /// Back-projects every pixel of `image` (pixel centres; empty pixels NaN), aligned with image.range.
 std::vector<Eigen::Vector3f> pixel_points(const RangeImage& image, const LidarModel& model) {
   std::vector<Eigen::Vector3f> p(image.range.size(), Eigen::Vector3f::Constant(std::nanf("")));
-  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  constexpr double kDeg = kPi / 180.0;
   for (int r = 0; r < image.rows; ++r) {
     const double el = model.ring_elevation_deg(model.rings - 1 - r) * kDeg;
     for (int c = 0; c < image.cols; ++c) {

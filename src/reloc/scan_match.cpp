@@ -1,5 +1,6 @@
 // Candidate verification by correlative scan matching with branch and bound (scan_match.hpp).
 #include "radiomap/reloc/scan_match.hpp"
+#include "radiomap/angles.hpp"
 
 #include <algorithm>
 #include <array>
@@ -10,11 +11,11 @@
 
 #include "radiomap/error.hpp"
 #include "radiomap/interpolate.hpp"
+#include "radiomap/voxel.hpp"
 
 namespace radiomap::reloc {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTile = 8.0;  // [m] side of the horizontal tiles the map is bucketed in
 
 std::int64_t tile_key(std::int64_t tx, std::int64_t ty) { return (tx << 32) ^ (ty & 0xffffffffLL); }
@@ -151,10 +152,7 @@ ScanMatcher::ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const S
   // of its 8 horizontal neighbours (in its layer or the ones above and below) are occupied. Walls (tall runs)
   // and the lines of a planar scanner's map (few neighbours) stay. One point per kept voxel (the first).
   const double inv = 1.0 / cfg.resolution_m;
-  constexpr std::int64_t kOff = std::int64_t{1} << 20;  // keys of cells within +-2^20 cells sort by (x, y, z)
-  auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
-    return ((x + kOff) << 42) | ((y + kOff) << 21) | (z + kOff);
-  };
+  auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) { return VoxelKey::pack(x, y, z); };  // by (x, y, z)
   auto cell_of = [&](const Eigen::Vector3f& p) {
     return std::array<std::int64_t, 3>{static_cast<std::int64_t>(std::floor(p.x() * inv)),
                                        static_cast<std::int64_t>(std::floor(p.y() * inv)),
@@ -186,7 +184,7 @@ ScanMatcher::ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const S
       for (std::int64_t dy = -1; dy <= 1; ++dy)
         for (std::int64_t dx = -1; dx <= 1; ++dx) {
           if (!dx && !dy) continue;
-          const std::int64_t n = k + (dx << 42) + (dy << 21);
+          const std::int64_t n = k + dx * VoxelKey::kStepX + dy * VoxelKey::kStepY;
           if (occupied(n) || occupied(n + 1) || occupied(n - 1)) ++around;
         }
       if (around >= 7) continue;

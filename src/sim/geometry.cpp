@@ -1,5 +1,6 @@
 // Site geometry: walls from the union of free-space pieces, the wall grid and the LiDAR ray caster.
 #include "radiomap/sim/geometry.hpp"
+#include "radiomap/angles.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -152,7 +153,7 @@ double value_noise(std::uint64_t key, double s, double wavelength) {
                                11) *
            0x1.0p-53;
   };
-  const double w = 0.5 - 0.5 * std::cos(3.14159265358979323846 * f);
+  const double w = 0.5 - 0.5 * std::cos(kPi * f);
   return knot(k) * (1 - w) + knot(k + 1) * w;
 }
 
@@ -473,7 +474,7 @@ LidarScan RayCaster::sweep(const Eigen::Isometry3d& T_map_sensor, const LidarMod
   LidarScan scan;
   scan.stamp = stamp;
   Rng rng(seed);
-  const double deg = 3.14159265358979323846 / 180.0;
+  const double deg = kPi / 180.0;
   std::vector<double> ce(static_cast<std::size_t>(model.rings)), se(ce.size());
   for (int r = 0; r < model.rings; ++r) {
     const double el = model.ring_elevation_deg(r) * deg;

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/cloud_write.hpp"
 #include "radiomap/io/esp32_log.hpp"
 #include "radiomap/io/kitti_bin.hpp"
 #include "radiomap/io/tum.hpp"
@@ -102,8 +103,6 @@ void SiteSimulator::frames(std::size_t run, const Trajectory& gt, int stride, un
   if (error) std::rethrow_exception(error);
 }
 
-void write_pcd_binary(const std::string& path, const LidarScan& scan);  // pcd.cpp
-
 namespace {
 
 void write_text_file(const fs::path& p, const std::string& text) {
@@ -182,7 +181,7 @@ SimulationResult simulate_site(const Site& site, const std::string& out_dir, con
         std::snprintf(name, sizeof name, "%06zu.%s", f, pcd ? "pcd" : "bin");
         const std::string path = (lidar_dir / name).string();
         if (pcd)
-          write_pcd_binary(path, scan);
+          io::write_pcd_binary(path, scan, io::PcdFields{true, true});  // a fixed layout, empty scans too
         else
           io::write_kitti_bin(path, scan);
         points[f / stride] = scan.points.size();

@@ -1,5 +1,6 @@
 // Site files: JSON -> Site, with errors that name the file and the JSON field path.
 #include "radiomap/sim/site.hpp"
+#include "radiomap/angles.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -229,7 +230,7 @@ void parse_obstacle(const Reader& r, Site& site, const json& j, const std::strin
   o.group = group;
   const std::string shape = r.string(j, "shape", path, "box");
   const Eigen::Vector2d center = r.point2(r.required(j, "center", path), Reader::join(path, "center"));
-  const double yaw = r.number(j, "yaw_deg", path, 0.0) * 3.14159265358979323846 / 180.0;
+  const double yaw = r.number(j, "yaw_deg", path, 0.0) * kPi / 180.0;
   const Eigen::Rotation2Dd R(yaw);
   std::vector<Eigen::Vector2d> local;
   if (shape == "box") {
@@ -248,7 +249,7 @@ void parse_obstacle(const Reader& r, Site& site, const json& j, const std::strin
       r.fail(Reader::join(path, "sides"), "must be an integer in [3, 64]");
     const int n = static_cast<int>(sides);
     for (int k = 0; k < n; ++k) {
-      const double a = 2 * 3.14159265358979323846 * k / n;
+      const double a = 2 * kPi * k / n;
       local.emplace_back(radius * std::cos(a), radius * std::sin(a));
     }
   } else {

@@ -1,5 +1,6 @@
 // Run trajectories: a planned path (lines + corner arcs) at constant speed, body motion, and a drifting estimate.
 #include "radiomap/sim/trajectory.hpp"
+#include "radiomap/angles.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +10,6 @@
 
 namespace radiomap::sim {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 using V2 = Eigen::Vector2d;
 double wrap_pi(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 }  // namespace

@@ -1,5 +1,6 @@
 // ESP32 Wi-Fi model: log-distance path loss + walls + correlated shadowing + noise, channel-hopping scan timing.
 #include "radiomap/sim/wifi.hpp"
+#include "radiomap/angles.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +9,6 @@
 
 namespace radiomap::sim {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kShadowFeatures = 64;
 }  // namespace
 

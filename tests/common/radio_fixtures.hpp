@@ -6,9 +6,13 @@
 #include <string>
 #include <vector>
 
+#include "common/test_util.hpp"
 #include "radiomap/radio/radio_map.hpp"
 
 namespace fixtures {
+
+/// A fresh scratch folder for one test.
+inline std::string temp_dir(const std::string& name) { return test_util::fresh_dir("views", name).string(); }
 
 using namespace radiomap;
 using namespace radiomap::radio;
@@ -58,13 +62,6 @@ inline std::vector<Fingerprint> grid_survey(double x0, double y0, double x1, dou
       out.push_back(fingerprint(x, y, {reading(mac, static_cast<int>(std::lround(log_distance(d))))}));
     }
   return out;
-}
-
-inline std::string temp_dir(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / ("radiomap_views_" + name);
-  std::filesystem::remove_all(p);
-  std::filesystem::create_directories(p);
-  return p.string();
 }
 
 }  // namespace fixtures

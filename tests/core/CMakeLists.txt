@@ -3,3 +3,8 @@ add_test(NAME cli_help COMMAND radiomap --help)
 add_test(NAME cli_version COMMAND radiomap --version)
 set_tests_properties(cli_version PROPERTIES PASS_REGULAR_EXPRESSION "radiomap [0-9]+\\.[0-9]+\\.[0-9]+")
 add_test(NAME cli_unknown_command_is_usage_error COMMAND sh -c "$<TARGET_FILE:radiomap> frobnicate; test $? -eq 2")
+radiomap_add_test(test_core_voxel SOURCES test_voxel.cpp LABELS core)
+# The PCL-free point-cloud writer against PCL's own writer and reader (the reference).
+radiomap_add_test(test_core_cloud_write SOURCES test_cloud_write.cpp LIBS ${PCL_IO_LIBRARIES} ${PCL_COMMON_LIBRARIES} LABELS core)
+target_include_directories(test_core_cloud_write SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(test_core_cloud_write PRIVATE ${PCL_DEFINITIONS})

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/test_util.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/atomic_file.hpp"
 
@@ -14,18 +15,6 @@ namespace fs = std::filesystem;
 using namespace radiomap;
 
 namespace {
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("radiomap_test_atomic_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 std::size_t entries(const fs::path& d) {
   std::size_t n = 0;
   for (auto it = fs::directory_iterator(d); it != fs::directory_iterator(); ++it) ++n;
@@ -41,18 +30,18 @@ TEST(AtomicFile, TemporaryIsAHiddenSiblingWithTheSameExtension) {
 }
 
 TEST(AtomicFile, WritesExactBytesAndReplacesAnOldFile) {
-  const fs::path d = fresh_dir("write");
+  const fs::path d = test_util::fresh_dir("atomic", "write");
   const fs::path f = d / "out.bin";
   const std::string bytes("a\0b\r\n\xff", 6);
   io::write_file_atomic(f.string(), bytes);
-  EXPECT_EQ(slurp(f), bytes);
+  EXPECT_EQ(test_util::read_bytes(f), bytes);
   io::write_file_atomic(f.string(), "second");
-  EXPECT_EQ(slurp(f), "second");
+  EXPECT_EQ(test_util::read_bytes(f), "second");
   EXPECT_EQ(entries(d), 1u);  // no temporary left behind
 }
 
 TEST(AtomicFile, AFailingWriterLeavesTheOldFileAndNoTemporary) {
-  const fs::path d = fresh_dir("throw");
+  const fs::path d = test_util::fresh_dir("atomic", "throw");
   const fs::path f = d / "table.md";
   io::write_file_atomic(f.string(), "old");
   EXPECT_THROW(io::publish_file(f.string(),
@@ -61,12 +50,12 @@ TEST(AtomicFile, AFailingWriterLeavesTheOldFileAndNoTemporary) {
                                   throw std::runtime_error("writer failed");
                                 }),
                std::runtime_error);
-  EXPECT_EQ(slurp(f), "old");
+  EXPECT_EQ(test_util::read_bytes(f), "old");
   EXPECT_EQ(entries(d), 1u);
 }
 
 TEST(AtomicFile, AFailedRenameNamesThePathAndRemovesTheTemporary) {
-  const fs::path d = fresh_dir("rename");
+  const fs::path d = test_util::fresh_dir("atomic", "rename");
   const fs::path target = d / "occupied";  // a non-empty folder: a file cannot be renamed onto it
   fs::create_directories(target / "inside");
   try {
@@ -80,7 +69,7 @@ TEST(AtomicFile, AFailedRenameNamesThePathAndRemovesTheTemporary) {
 }
 
 TEST(AtomicFile, AnUnwritableFolderIsAnIoError) {
-  const fs::path f = fresh_dir("missing") / "no" / "such" / "folder" / "f.txt";
+  const fs::path f = test_util::fresh_dir("atomic", "missing") / "no" / "such" / "folder" / "f.txt";
   EXPECT_THROW(io::write_file_atomic(f.string(), "x"), IoError);
   EXPECT_FALSE(fs::exists(f));
 }

@@ -5,9 +5,11 @@
 #include <filesystem>
 #include <fstream>
 
+#include "common/test_util.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/esp32_log.hpp"
 #include "radiomap/io/kitti_bin.hpp"
+#include "radiomap/io/text.hpp"
 #include "radiomap/io/tum.hpp"
 #include "radiomap/lidar_model.hpp"
 
@@ -15,21 +17,20 @@ namespace fs = std::filesystem;
 using namespace radiomap;
 
 namespace {
-fs::path tmpdir() {
-  const fs::path d = fs::temp_directory_path() / ("radiomap_test_core_" + std::to_string(::getpid()));
-  fs::create_directories(d);
+using test_util::write_text;
+const fs::path& tmpdir() {  // one scratch folder per process, emptied once
+  static const fs::path d = test_util::fresh_dir("core");
   return d;
 }
-void write_text(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string error_of(const std::function<void()>& f) { return test_util::input_error_of(f); }
 }  // namespace
+
+TEST(Text, EscapeMarkupServesHtmlAndXmlAttributesAndContent) {
+  // Entities for & < > ", numeric references for newline and tab, a space for another control character, ' kept.
+  EXPECT_EQ(io::escape_markup("a<b>&\"c'\n\t\x01z"), "a&lt;b&gt;&amp;&quot;c'&#10;&#9; z");
+  EXPECT_EQ(io::escape_markup("plain text, 3 m"), "plain text, 3 m");
+  EXPECT_EQ(io::escape_markup("\xc3\xa9"), "\xc3\xa9");  // UTF-8 passes through
+}
 
 TEST(Mac, ParseFormat) {
   Mac m = 0;

@@ -5,10 +5,19 @@
 #include <random>
 #include <vector>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/lidar_model.hpp"
 #include "radiomap/types.hpp"
 
 namespace radiomap::test {
+
+/// T_map_robot of a robot at (x, y, 0) [m] with heading yaw [rad].
+inline Eigen::Isometry3d pose(double x, double y, double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(x, y, 0);
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return T;
+}
 
 struct Pillar {
   double x, y, r;
@@ -50,7 +59,6 @@ struct Scene {
 inline LidarScan cast_scan(const Scene& scene, const LidarModel& model, double x, double y, double yaw,
                            double azimuth_offset = 0.0) {
   LidarScan scan;
-  constexpr double kPi = 3.14159265358979323846;
   const int beams = static_cast<int>(std::lround(model.azimuth_bins * model.azimuth_fov_deg / 360.0));
   for (int r = 0; r < model.rings; ++r) {
     const double el = model.ring_elevation_deg(r) * kPi / 180.0;

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/descriptor.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/reloc/extractors.hpp"
@@ -10,8 +11,6 @@
 
 namespace radiomap {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 double angle_diff_deg(double a, double b) {
   double d = std::fmod(a - b, 2 * kPi);

@@ -10,15 +10,15 @@
 #include <random>
 #include <tuple>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/reloc/registration.hpp"
 #include "radiomap/sim/simulate.hpp"
 #include "radiomap/sim/site.hpp"
+#include "radiomap/voxel.hpp"
 
 namespace radiomap {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 struct Place {
   std::vector<Eigen::Vector3f> map;  ///< map frame = the run's ground-truth frame
@@ -40,7 +40,7 @@ Place simulate_place(const std::string& site_file, std::size_t centre, std::size
     const Eigen::Isometry3f T = pose.T_map_robot.cast<float>();
     for (const auto& q : s.points) raw.push_back(T * q);
   }
-  p.map = reloc::voxel_downsample(raw, 0.1);
+  p.map = radiomap::voxel_downsample(raw, 0.1);
   const std::size_t qf = centre + 2;
   p.T_map_query = tracks.ground_truth.at(qf).T_map_robot;
   p.query = simulator.frame(0, tracks.ground_truth.at(qf), qf);

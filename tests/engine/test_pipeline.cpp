@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/eval/eval.hpp"
 #include "radiomap/eval/eval_json.hpp"
@@ -19,14 +20,8 @@ namespace {
 
 using namespace reloc;
 using namespace eval;
-constexpr double kPi = 3.14159265358979323846;
 
-Eigen::Isometry3d pose(double x, double y, double yaw) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = Eigen::Vector3d(x, y, 0);
-  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return T;
-}
+using test::pose;
 
 // Log-distance path loss from a few APs: an analytic radio map.
 WifiScan radio(double x, double y) {

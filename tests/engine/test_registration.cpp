@@ -3,20 +3,14 @@
 
 #include <cmath>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/reloc/registration.hpp"
 #include "synthetic.hpp"
 
 namespace radiomap {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-Eigen::Isometry3d pose(double x, double y, double yaw) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = Eigen::Vector3d(x, y, 0);
-  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return T;
-}
+using test::pose;
 
 TEST(Registration, GicpRecoversAKnownPerturbation) {
   const test::Scene scene;
@@ -47,14 +41,6 @@ TEST(Registration, GicpRecoversAKnownPerturbation) {
   const auto none = reloc::register_scan({}, map, T_true, cfg);
   EXPECT_FALSE(none.attempted);
   EXPECT_TRUE(none.T_map_robot.isApprox(T_true));
-}
-
-TEST(Registration, VoxelDownsampleIsTheCentroidPerVoxel) {
-  const std::vector<Eigen::Vector3f> pts = {{0.1f, 0.1f, 0.1f}, {0.3f, 0.3f, 0.3f}, {1.5f, 0.2f, 0.2f}};
-  const auto out = reloc::voxel_downsample(pts, 1.0);
-  ASSERT_EQ(out.size(), 2u);
-  EXPECT_TRUE(out[0].isApprox(Eigen::Vector3f(0.2f, 0.2f, 0.2f)));
-  EXPECT_TRUE(out[1].isApprox(Eigen::Vector3f(1.5f, 0.2f, 0.2f)));
 }
 
 }  // namespace

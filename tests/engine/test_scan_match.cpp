@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/reloc/scan_match.hpp"
 #include "synthetic.hpp"
@@ -13,15 +14,9 @@ namespace radiomap {
 namespace {
 
 using namespace reloc;
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
-Eigen::Isometry3d pose(double x, double y, double yaw) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = Eigen::Vector3d(x, y, 0);
-  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return T;
-}
+using test::pose;
 
 double yaw_of(const Eigen::Isometry3d& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
 double angle_diff(double a, double b) { return std::atan2(std::sin(a - b), std::cos(a - b)); }

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/esp32_log.hpp"
 #include "radiomap/io/kitti_poses.hpp"
@@ -22,6 +23,7 @@
 namespace fixture {
 
 namespace fs = std::filesystem;
+using radiomap::kPi;
 
 struct Motion {
   double x0 = 0.0, v = 1.0;  // [m], [m/s]
@@ -79,7 +81,6 @@ inline double cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double ma
 
 inline radiomap::LidarScan scan_at(const Eigen::Isometry3d& T_map_robot, const radiomap::LidarModel& m) {
   radiomap::LidarScan s;
-  const double kPi = 3.14159265358979323846;
   for (int r = 0; r < m.rings; ++r) {
     const double el = m.ring_elevation_deg(r) * kPi / 180;
     for (int c = 0; c < m.azimuth_bins; ++c) {

@@ -11,6 +11,8 @@
 #include <random>
 #include <set>
 
+#include "common/test_util.hpp"
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/interpolate.hpp"
 #include "radiomap/io/cloud.hpp"
@@ -20,27 +22,14 @@
 #include "radiomap/io/text.hpp"
 #include "radiomap/io/tum.hpp"
 #include "radiomap/io/wigle.hpp"
-#include "radiomap/maps/voxel.hpp"
 
 namespace fs = std::filesystem;
 using namespace radiomap;
 
 namespace {
-fs::path tmpdir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("radiomap_test_readers_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-void write_text(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test_util::write_text;
+fs::path tmpdir(const std::string& name) { return test_util::fresh_dir("readers", name); }
+std::string error_of(const std::function<void()>& f) { return test_util::input_error_of(f); }
 const std::string kShared = RADIOMAP_SHARED_DIR;
 }  // namespace
 
@@ -80,7 +69,7 @@ TEST(Interpolate, SlerpTakesTheShortArc) {
   a.linear() = Eigen::AngleAxisd(3.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   b.linear() = Eigen::AngleAxisd(-3.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   // Half way along the short arc (through +-pi), not through 0.
-  EXPECT_NEAR(std::abs(yaw_of(interpolate_se3(a, b, 0.5))), 3.14159265358979, 1e-9);
+  EXPECT_NEAR(std::abs(yaw_of(interpolate_se3(a, b, 0.5))), kPi, 1e-9);
 }
 
 TEST(Interpolate, CheckTrajectoryRejectsNanAndNonMonotonic) {
@@ -406,44 +395,4 @@ TEST(ScanDir, TimesFileKittiLayoutAndNames) {
   EXPECT_EQ(dir.times_source, "file names");
   write_text(d / "a" / "times.txt", "0.5\n");
   EXPECT_NE(error_of([&] { io::list_scans((d / "a").string()); }).find("1 stamps but 2 scan files"), std::string::npos);
-}
-
-// ---- Voxel grid --------------------------------------------------------------------------------------------------
-
-TEST(VoxelGrid, MatchesBruteForceAndSurvivesExtentsPclRejects) {
-  std::mt19937_64 rng(3);
-  // Extent 20 km at a 2 cm leaf: (1e6)^3 voxels overflow PCL's int32 index (it would return the input).
-  std::uniform_real_distribution<float> u(-10000.0f, 10000.0f), small(-0.05f, 0.05f);
-  std::vector<Eigen::Vector3f> pts;
-  for (int i = 0; i < 300; ++i) {
-    const Eigen::Vector3f c(u(rng), u(rng), u(rng) * 0.01f);
-    for (int k = 0; k < 5; ++k) pts.push_back(c + Eigen::Vector3f(small(rng), small(rng), small(rng)));
-  }
-  const double leaf = 0.02;
-  maps::VoxelGrid grid(leaf);
-  for (const auto& p : pts) grid.add(p);
-  // Brute force: group by floor(p / leaf) in an ordered map, mean in double.
-  std::map<std::tuple<long, long, long>, std::pair<Eigen::Vector3d, int>> ref;
-  for (const auto& p : pts) {
-    auto key = std::make_tuple(static_cast<long>(std::floor(p.x() / leaf)), static_cast<long>(std::floor(p.y() / leaf)),
-                               static_cast<long>(std::floor(p.z() / leaf)));
-    auto& e = ref.emplace(key, std::make_pair(Eigen::Vector3d::Zero().eval(), 0)).first->second;
-    e.first += p.cast<double>();
-    ++e.second;
-  }
-  const auto out = grid.centroids();
-  ASSERT_EQ(out.size(), ref.size());
-  std::vector<Eigen::Vector3f> expect;
-  for (const auto& [k, e] : ref) expect.push_back((e.first / e.second).cast<float>());
-  auto less = [](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
-    return std::tie(a.x(), a.y(), a.z()) < std::tie(b.x(), b.y(), b.z());
-  };
-  std::vector<Eigen::Vector3f> got = out;
-  std::sort(got.begin(), got.end(), less);
-  std::sort(expect.begin(), expect.end(), less);
-  for (std::size_t i = 0; i < got.size(); ++i)
-    ASSERT_LT((got[i] - expect[i]).norm(), 1e-3f) << i << ": " << got[i].transpose() << " vs " << expect[i].transpose();
-  EXPECT_THROW(maps::VoxelGrid(0.0), UsageError);
-  maps::VoxelGrid tiny(1e-6);
-  EXPECT_THROW(tiny.add(Eigen::Vector3f(10.0f, 0, 0)), UsageError);  // out of key range: an error, not a fallback
 }

@@ -18,6 +18,7 @@
 
 #include <octomap/OcTree.h>
 #include "fixture.hpp"
+#include "radiomap/angles.hpp"
 #include "radiomap/descriptor.hpp"
 #include "radiomap/error.hpp"
 
@@ -438,7 +439,7 @@ TEST(Store, ExportsReadBackByTheirReaders) {
   const auto& fp0 = store.fingerprints()[0];
   EXPECT_EQ(wrows[0].reading.mac, fp0.readings[0].mac);
   EXPECT_EQ(wrows[0].reading.rssi_dbm, fp0.readings[0].rssi_dbm);
-  EXPECT_NEAR(wrows[0].latitude_deg, 65.6 + fp0.position_map.y() / 6378137.0 * 180 / M_PI, 1e-8);
+  EXPECT_NEAR(wrows[0].latitude_deg, 65.6 + fp0.position_map.y() / 6378137.0 * 180 / kPi, 1e-8);
   EXPECT_DOUBLE_EQ(wrows[0].first_seen_unix, std::floor(fp0.stamp));
   // UJI matrix: header, one row per fingerprint, RSSI or +100.
   EXPECT_EQ(maps::export_uji_matrix(store, (d / "u.csv").string()), store.fingerprints().size());

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "common/test_util.hpp"
 #include "radiomap/check/check.hpp"
 #include "radiomap/check/output_dir.hpp"
 #include "radiomap/check/thresholds.hpp"
@@ -67,24 +68,6 @@ const check::ThresholdOutcome& find(const check::CheckResult& r, const std::stri
     if (t.name == name) return t;
   throw std::runtime_error("no threshold " + name);
 }
-
-std::string input_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "<no InputError>";
-}
-
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("radiomap_test_check_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-void write(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
 
 int validate_junit(const fs::path& xml, std::size_t tests, std::size_t failures, const std::string& names = "") {
   const std::string cmd = std::string(RADIOMAP_PYTHON3) + " " + RADIOMAP_SOURCE_DIR +
@@ -194,46 +177,52 @@ TEST(CheckThresholds, NullStatisticFailsAsNotMeasured) {
 }
 
 TEST(CheckThresholds, BadThresholdFilesNameTheKey) {
-  EXPECT_NE(input_error([] {
+  EXPECT_NE(test_util::input_error_of([] {
               check::parse_thresholds(R"({"min_recal_at_1": {}})", "thr.json");
             }).find("thr.json: field 'min_recal_at_1': unknown key"),
             std::string::npos);
-  EXPECT_NE(input_error([] {
+  EXPECT_NE(test_util::input_error_of([] {
               check::parse_thresholds(R"({"min_recall_at_1": {"fusion": 0.5}})", "thr.json");
             }).find("field 'min_recall_at_1.fusion': unknown mode"),
             std::string::npos);
-  EXPECT_NE(input_error([] {
+  EXPECT_NE(test_util::input_error_of([] {
               check::parse_thresholds(R"({"min_recall_at_1": {"fused": 1.5}})", "thr.json");
             }).find("'min_recall_at_1.fused': out of range"),
             std::string::npos);
-  EXPECT_NE(input_error([] {
+  EXPECT_NE(test_util::input_error_of([] {
               check::parse_thresholds(R"({"max_query_time_ms": "fast"})", "thr.json");
             }).find("'max_query_time_ms': expected a number"),
             std::string::npos);
-  EXPECT_NE(input_error([] { check::parse_thresholds("[1, 2]", "thr.json"); }).find("thr.json: expected a JSON object"),
+  EXPECT_NE(test_util::input_error_of([] {
+              check::parse_thresholds("[1, 2]", "thr.json");
+            }).find("thr.json: expected a JSON object"),
             std::string::npos);
-  EXPECT_NE(input_error([] { check::parse_thresholds("{", "thr.json"); }).find("thr.json: not valid JSON"),
-            std::string::npos);
-  EXPECT_NE(input_error([] { check::load_thresholds("/nonexistent/thr.json"); }).find("/nonexistent/thr.json"),
-            std::string::npos);
+  EXPECT_NE(
+      test_util::input_error_of([] { check::parse_thresholds("{", "thr.json"); }).find("thr.json: not valid JSON"),
+      std::string::npos);
+  EXPECT_NE(
+      test_util::input_error_of([] { check::load_thresholds("/nonexistent/thr.json"); }).find("/nonexistent/thr.json"),
+      std::string::npos);
 }
 
 TEST(CheckThresholds, BadEvalDocumentsNameTheField) {
   json e = make_eval();
   e["queries"][1].erase("time_ms");
-  EXPECT_NE(input_error([&] { run(e, "{}"); }).find("eval.json: field 'queries[1].time_ms': missing"),
+  EXPECT_NE(test_util::input_error_of([&] { run(e, "{}"); }).find("eval.json: field 'queries[1].time_ms': missing"),
             std::string::npos);
   e = make_eval();
   e["modes"].erase("wifi");
-  EXPECT_NE(input_error([&] { run(e, R"({"min_recall_at_1": {"wifi": 0.5}})"); }).find("field 'modes.wifi': missing"),
+  EXPECT_NE(test_util::input_error_of([&] {
+              run(e, R"({"min_recall_at_1": {"wifi": 0.5}})");
+            }).find("field 'modes.wifi': missing"),
             std::string::npos);
   e = make_eval();
   e["modes"]["fused"]["mean_error_m"] = "far";
-  EXPECT_NE(input_error([&] {
+  EXPECT_NE(test_util::input_error_of([&] {
               run(e, R"({"max_mean_error_m": {"fused": 5}})");
             }).find("field 'modes.fused.mean_error_m': expected a number"),
             std::string::npos);
-  EXPECT_NE(input_error([] {
+  EXPECT_NE(test_util::input_error_of([] {
               check::run_check_text("{\"queries\": ", check::Thresholds{}, check::CheckConfig{}, "x/eval.json");
             }).find("x/eval.json: not valid JSON"),
             std::string::npos);
@@ -265,23 +254,23 @@ TEST(CheckJUnit, ValidatesAndCountsAsAConsumerReadsThem) {
   const auto r = run(make_eval(), R"({"min_recall_at_1": {"fused": 0.8, "lidar": 0.4}, "max_query_time_ms": 100})");
   ASSERT_EQ(r.thresholds.size(), 3u);
   // 3 thresholds + 4 queries; failures: min_recall_at_1.fused and query 2.
-  const fs::path d = temp_dir("junit");
-  write(d / "junit.xml", check::to_junit_xml(r));
+  const fs::path d = test_util::fresh_dir("check", "junit");
+  test_util::write_text(d / "junit.xml", check::to_junit_xml(r));
   EXPECT_EQ(validate_junit(d / "junit.xml", 7, 2, "min_recall_at_1.fused 'query_0002 lidar/2.pcd'"), 0);
   // The validator can fail: wrong expected counts, and a document the schema rejects.
   EXPECT_NE(validate_junit(d / "junit.xml", 7, 3), 0);
-  write(d / "broken.xml", "<testsuites><testsuite name=\"x\" tests=\"-1\" failures=\"0\" errors=\"0\"/></testsuites>");
+  test_util::write_text(d / "broken.xml",
+                        "<testsuites><testsuite name=\"x\" tests=\"-1\" failures=\"0\" errors=\"0\"/></testsuites>");
   EXPECT_NE(validate_junit(d / "broken.xml", 0, 0), 0);
   fs::remove_all(d);
 }
 
 TEST(CheckJUnit, EscapesMarkupInNames) {
-  EXPECT_EQ(check::xml_escape("a<b>&\"c'\n"), "a&lt;b&gt;&amp;&quot;c&apos;&#10;");
   json e = make_eval();
   e["queries"][0]["scan_file"] = "weird <&> \"name\".pcd";
   e["store"] = "a&b";
-  const fs::path d = temp_dir("escape");
-  write(d / "junit.xml", check::to_junit_xml(run(e, "{}")));
+  const fs::path d = test_util::fresh_dir("check", "escape");
+  test_util::write_text(d / "junit.xml", check::to_junit_xml(run(e, "{}")));
   EXPECT_EQ(validate_junit(d / "junit.xml", 4, 1), 0);
   fs::remove_all(d);
 }
@@ -300,24 +289,24 @@ TEST(CheckSummary, JsonCarriesFailuresAndIsDeterministicOutsideTiming) {
 }
 
 TEST(CheckOutput, StagedDirPublishesAllOrNothing) {
-  const fs::path d = temp_dir("staged");
+  const fs::path d = test_util::fresh_dir("check", "staged");
   const std::string out = (d / "out").string();
   {
     check::StagedDir s(out);
-    write(fs::path(s.path()) / "a.txt", "first");
+    test_util::write_text(fs::path(s.path()) / "a.txt", "first");
     // Not committed: nothing published, staging removed.
   }
   EXPECT_FALSE(fs::exists(out));
   EXPECT_TRUE(fs::is_empty(d));
   {
     check::StagedDir s(out);
-    write(fs::path(s.path()) / "a.txt", "first");
+    test_util::write_text(fs::path(s.path()) / "a.txt", "first");
     s.commit();
   }
   EXPECT_TRUE(fs::exists(fs::path(out) / "a.txt"));
   {
     check::StagedDir s(out + "/");
-    write(fs::path(s.path()) / "b.txt", "second");
+    test_util::write_text(fs::path(s.path()) / "b.txt", "second");
     s.commit();
   }
   EXPECT_FALSE(fs::exists(fs::path(out) / "a.txt"));  // replaced whole

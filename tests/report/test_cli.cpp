@@ -13,20 +13,15 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "common/test_util.hpp"
+
 using nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-int sh(const std::string& cmd) {
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
-}
+using test_util::read_bytes;
+int sh(const std::string& cmd) { return test_util::shell(cmd); }
 
 const std::string kExe = RADIOMAP_EXE;
 const std::string kSrc = std::string(RADIOMAP_SOURCE_DIR) + "/tests/report/";
@@ -102,14 +97,14 @@ std::string run_check(const fs::path& f, const std::string& thresholds_json, con
   const std::string err = (f / (out + ".stderr")).string();
   *rc = sh(kExe + " -q check " + (f / "map.store").string() + " --eval " + (f / "check/eval/eval.json").string() +
            " --thresholds " + thr.string() + " --out " + (f / out).string() + " --no-artifacts > /dev/null 2> " + err);
-  return slurp(err);
+  return read_bytes(err);
 }
 
 }  // namespace
 
 TEST(CheckCli, ExitsOneNamingTheThresholdJustAboveAndZeroJustBelow) {
   const fs::path& f = fixture();
-  const json eval = json::parse(slurp(f / "check/eval/eval.json"));
+  const json eval = json::parse(read_bytes(f / "check/eval/eval.json"));
   // The first mode whose recall leaves room above it (the fused one may well be 100 % on this small site).
   std::string mode;
   double recall = 0.0;
@@ -151,7 +146,7 @@ TEST(EvalCli, RefusesABadVerificationOptionNamingItAndWritesNothing) {
     const int rc = sh(kExe + " -q eval " + (f / "map.store").string() + " --queries " + (f / "survey/run1").string() +
                       " " + bad + " --out " + out.string() + " > /dev/null 2> " + err);
     EXPECT_EQ(rc, 2) << bad;
-    const std::string msg = slurp(err);
+    const std::string msg = read_bytes(err);
     EXPECT_NE(msg.find(bad.substr(0, bad.find(' '))), std::string::npos) << msg;
     EXPECT_FALSE(fs::exists(out)) << bad;
   }
@@ -159,7 +154,7 @@ TEST(EvalCli, RefusesABadVerificationOptionNamingItAndWritesNothing) {
 
 TEST(CheckCli, JUnitOfTheRealEvaluationValidatesWithTheRightCounts) {
   const fs::path& f = fixture();
-  const json eval = json::parse(slurp(f / "check/eval/eval.json"));
+  const json eval = json::parse(read_bytes(f / "check/eval/eval.json"));
   const std::size_t n = eval.at("queries").size();
   std::size_t wrong = 0;
   for (const auto& q : eval["queries"])
@@ -178,7 +173,7 @@ TEST(CheckCli, JUnitOfTheRealEvaluationValidatesWithTheRightCounts) {
   EXPECT_EQ(fail_png, wrong);
   EXPECT_EQ(worst_png, std::min<std::size_t>(3, n - wrong));
   EXPECT_TRUE(fs::is_regular_file(f / "check/artifacts/trajectory.png"));
-  const json summary = json::parse(slurp(f / "check/check.json"));
+  const json summary = json::parse(read_bytes(f / "check/check.json"));
   EXPECT_TRUE(summary["passed"].get<bool>());
   EXPECT_EQ(summary["queries_failed"].get<std::size_t>(), wrong);
 }
@@ -204,9 +199,9 @@ TEST(ReportCli, RealStoreGivesARealPdfAndASelfContainedHtml) {
   ASSERT_EQ(sh("pdftoppm -r 20 -png " + pdf.string() + " " + (pages / "p").string()), 0);
   EXPECT_GE(std::distance(fs::directory_iterator(pages), fs::directory_iterator{}), 3);
   ASSERT_EQ(sh("pdftotext " + pdf.string() + " " + (f / "report.txt").string()), 0);
-  const std::string text = slurp(f / "report.txt");
+  const std::string text = read_bytes(f / "report.txt");
   // Every AP of the site file is in the inventory table.
-  const json site = json::parse(slurp(kSrc + "small_site.json"));
+  const json site = json::parse(read_bytes(kSrc + "small_site.json"));
   for (const auto& ap : site["access_points"])
     EXPECT_NE(text.find(ap["mac"].get<std::string>()), std::string::npos) << ap["mac"];
   EXPECT_NE(text.find("Table I"), std::string::npos);

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "common/test_util.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/eval/eval_json.hpp"
 #include "radiomap/maps/store.hpp"
@@ -20,23 +21,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("radiomap_test_report_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-/// Runs a command and returns its exit status (0 = success).
-int sh(const std::string& cmd) {
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
-}
+fs::path temp_dir(const std::string& name) { return test_util::fresh_dir("report", name); }
+using test_util::read_bytes;
+int sh(const std::string& cmd) { return test_util::shell(cmd); }
 
 /// A w x h test image: a colour gradient with a dark square (any PNG would do; the report only places it).
 std::string make_png(const fs::path& dir, const std::string& name, int w, int h) {
@@ -207,13 +194,13 @@ TEST(ReportFiles, PdfIsRealAndCarriesTheApTable) {
   EXPECT_EQ(pngs, r.pdf_pages);
   // pdfinfo agrees on the page count.
   ASSERT_EQ(sh("pdfinfo " + r.pdf_path + " > " + (f.dir / "info.txt").string()), 0);
-  const std::string info = slurp(f.dir / "info.txt");
+  const std::string info = read_bytes(f.dir / "info.txt");
   const auto at = info.find("Pages:");
   ASSERT_NE(at, std::string::npos);
   EXPECT_EQ(std::stoi(info.substr(at + 6)), r.pdf_pages);
   // pdftotext finds every MAC of the AP table, the SSIDs, and Table I's rows.
   ASSERT_EQ(sh("pdftotext -layout " + r.pdf_path + " " + (f.dir / "text.txt").string()), 0);
-  const std::string text = slurp(f.dir / "text.txt");
+  const std::string text = read_bytes(f.dir / "text.txt");
   for (const auto& a : f.aps) EXPECT_NE(text.find(format_mac(a.mac)), std::string::npos) << format_mac(a.mac);
   EXPECT_NE(text.find("corridor-net-1"), std::string::npos);
   EXPECT_NE(text.find("(hidden)"), std::string::npos);
@@ -232,7 +219,7 @@ TEST(ReportFiles, LongApTablePaginatesWithEveryRow) {
   fs::create_directories(out);
   const auto r = report::write_report_files(doc, out.string());
   ASSERT_EQ(sh("pdftotext " + r.pdf_path + " " + (f.dir / "text.txt").string()), 0);
-  const std::string text = slurp(f.dir / "text.txt");
+  const std::string text = read_bytes(f.dir / "text.txt");
   for (const auto& a : f.aps) EXPECT_NE(text.find(format_mac(a.mac)), std::string::npos) << format_mac(a.mac);
   EXPECT_EQ(text.find("Table I"), std::string::npos);         // no eval, no relocalization section
   if (!::testing::Test::HasFailure()) fs::remove_all(f.dir);  // kept for inspection on failure
@@ -261,7 +248,7 @@ TEST(ReportFiles, HtmlIsSelfContained) {
                " 2>/dev/null"),
             0);
   // report.json carries Table I for machines.
-  const json rj = json::parse(slurp(out / "report.json"));
+  const json rj = json::parse(read_bytes(out / "report.json"));
   bool found = false;
   for (const auto& s : rj["sections"])
     for (const auto& b : s["blocks"])
@@ -281,7 +268,7 @@ TEST(ReportFiles, SameInputsGiveIdenticalFiles) {
     report::write_report_files(doc, (f.dir / d).string());
   }
   for (const char* file : {"index.html", "report.pdf", "report.json", "images/fig01.png"})
-    EXPECT_TRUE(slurp(f.dir / "a" / file) == slurp(f.dir / "b" / file)) << file << " differs";
+    EXPECT_TRUE(read_bytes(f.dir / "a" / file) == read_bytes(f.dir / "b" / file)) << file << " differs";
   if (!::testing::Test::HasFailure()) fs::remove_all(f.dir);  // kept for inspection on failure
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/sim/geometry.hpp"
 #include "radiomap/sim/site.hpp"
 
@@ -18,7 +19,7 @@ Site example(const std::string& name) {
 
 std::optional<RayHit> horizontal(const RayCaster& c, double x, double y, double z, double az_deg, double t_min = 0,
                                  int ignore = -1) {
-  const double a = az_deg * 3.14159265358979323846 / 180.0;
+  const double a = az_deg * kPi / 180.0;
   return c.cast({x, y, z}, {std::cos(a), std::sin(a), 0.0}, 200.0, t_min, ignore);
 }
 
@@ -112,7 +113,7 @@ TEST(ExampleSites, WarehouseAislesAreBetweenRackFaces) {
   EXPECT_NEAR(hit->range_m, 10.8, 1e-9);
   // At 30 deg down from 10 m: over the rack row's side (z 10 - 1.6 tan 30 = 9.08 > 9) onto its top at
   // 1.0 / sin 30 = 2.0 m (horizontally 1.73 m, inside the row's 1.1 m depth from x = 9.2).
-  const double a = 30 * 3.14159265358979323846 / 180;
+  const double a = 30 * kPi / 180;
   const auto down = c.cast({10.8, 18.0, 10.0}, {-std::cos(a), 0, -std::sin(a)}, 100.0);
   ASSERT_TRUE(down);
   EXPECT_TRUE(down->top);

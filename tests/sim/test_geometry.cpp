@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/sim/geometry.hpp"
 #include "radiomap/sim/random.hpp"
 #include "sim_test_util.hpp"
@@ -15,7 +16,7 @@ using namespace radiomap::sim;
 using radiomap::sim::test::no_noise;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = kPi / 180.0;
 
 SiteGeometry box_room(double half, double floor_z, double ceiling_z) {
   SiteGeometry g;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/sim/geometry.hpp"
 #include "radiomap/sim/simulate.hpp"
@@ -19,7 +20,6 @@ using radiomap::sim::test::error_of;
 using radiomap::sim::test::no_noise;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
 // A 30 x 20 m hall (ceiling 6 m), a 2 x 2 grid of 0.6 m pillars, a 1.2 m high box, a cylinder and a pallet that

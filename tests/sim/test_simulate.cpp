@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/test_util.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/esp32_log.hpp"
 #include "radiomap/io/tum.hpp"
@@ -25,9 +26,9 @@ using namespace radiomap;
 using namespace radiomap::sim;
 
 namespace {
-fs::path tmpdir() {
-  const fs::path d = fs::temp_directory_path() / ("radiomap_test_sim_" + std::to_string(::getpid()));
-  fs::create_directories(d);
+// One scratch folder per process (emptied once): the cached survey and the later tests share it.
+const fs::path& tmpdir() {
+  static const fs::path d = test_util::fresh_dir("sim");
   return d;
 }
 // A 40 m L-shaped corridor with a glass window run, 13 APs (one per channel, one hidden, one temporary), two
@@ -62,17 +63,10 @@ const char* kSite = R"({
 
 Site small_site() { return parse_site(kSite, "small.json"); }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
 std::map<std::string, std::string> all_files(const fs::path& root) {
   std::map<std::string, std::string> out;
   for (const auto& e : fs::recursive_directory_iterator(root))
-    if (e.is_regular_file()) out[fs::relative(e.path(), root).string()] = slurp(e.path());
+    if (e.is_regular_file()) out[fs::relative(e.path(), root).string()] = test_util::read_bytes(e.path());
   return out;
 }
 
@@ -99,12 +93,12 @@ const Simulated& simulated() {
 
 TEST(Simulate, WritesTheContractLayout) {
   const auto& s = simulated();
-  EXPECT_EQ(slurp(s.dir / "site.json"), std::string(kSite));
+  EXPECT_EQ(test_util::read_bytes(s.dir / "site.json"), std::string(kSite));
   for (const char* run : {"there", "back"}) {
     for (const char* f :
          {"run.json", "trajectory_gt.tum", "trajectory_estimate.tum", "lidar/times.txt", "wifi.log", "wifi_gt.tum"})
       EXPECT_TRUE(fs::is_regular_file(s.dir / run / f)) << run << "/" << f;
-    const auto j = nlohmann::json::parse(slurp(s.dir / run / "run.json"));
+    const auto j = nlohmann::json::parse(test_util::read_bytes(s.dir / run / "run.json"));
     EXPECT_EQ(j["run"], run);
     EXPECT_EQ(j["lidar_model"], std::string(run) == "there" ? "vlp16-hires" : "os1-32");
     EXPECT_EQ(j["seed"], 5);
@@ -174,7 +168,7 @@ TEST(Simulate, KittiBinFormatOnRequest) {
   EXPECT_TRUE(fs::exists(dir / "back" / "lidar" / "000000.bin"));
   EXPECT_FALSE(fs::exists(dir / "there"));
   // Same points as the PCD of the same frame (same seed, same run index).
-  const auto bin = slurp(dir / "back" / "lidar" / "000000.bin");
+  const auto bin = test_util::read_bytes(dir / "back" / "lidar" / "000000.bin");
   pcl::PointCloud<pcl::PointXYZI> cloud;
   ASSERT_EQ(pcl::io::loadPCDFile((simulated().dir / "back" / "lidar" / "000000.pcd").string(), cloud), 0);
   ASSERT_EQ(bin.size(), cloud.size() * 16);
@@ -278,7 +272,7 @@ TEST(Simulate, RefusesAnExistingFolderAndLeavesNothingPartial) {
   SimulationOptions opt;
   opt.lidar_stride = 100;
   EXPECT_THROW(simulate_site(small_site(), dir.string(), opt), IoError);
-  EXPECT_EQ(slurp(dir / "keep.txt"), "mine");
+  EXPECT_EQ(test_util::read_bytes(dir / "keep.txt"), "mine");
   opt.runs = {"nope"};
   const fs::path fresh = tmpdir() / "fresh";
   fs::remove_all(fresh);
@@ -303,7 +297,8 @@ TEST(Simulate, CliWritesASurveyAndRejectsBadInput) {
   const std::string cmd = exe + " --quiet simulate " + site.string() + " --out " + dir.string() +
                           " --seed 5 --lidar-stride 4 --runs back > /dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
-  EXPECT_EQ(slurp(dir / "back" / "wifi.log"), slurp(simulated().dir / "back" / "wifi.log"));
+  EXPECT_EQ(test_util::read_bytes(dir / "back" / "wifi.log"),
+            test_util::read_bytes(simulated().dir / "back" / "wifi.log"));
   EXPECT_FALSE(fs::exists(dir / "there"));
   // Existing output: exit 3. Unknown run: exit 2.
   EXPECT_EQ(WEXITSTATUS(std::system(

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/sim/geometry.hpp"
 #include "radiomap/sim/site.hpp"
@@ -126,7 +127,7 @@ TEST(Trajectory, GroundTruthFollowsTheWaypointsAtTheSpeed) {
   run.motion.max_yaw_rate_deg_s = 1000.0;
   const PathPlan plan(run.waypoints, run.speed_mps, run.motion);
   // A 90 deg corner of radius 2 cuts 2 m from each leg and adds a quarter circle: 30 - 4 + pi.
-  const double pi = 3.14159265358979323846;
+  const double pi = kPi;
   EXPECT_NEAR(plan.length_m(), 26.0 + pi, 1e-9);
   EXPECT_NEAR(plan.duration_s(), (26.0 + pi) / 2.0, 1e-9);
   const Trajectory gt = generate_ground_truth(run, 0.0, 10.0, 1);
@@ -157,5 +158,5 @@ TEST(Trajectory, UTurnReachesTheWaypointAndTurnsInPlace) {
   EXPECT_NEAR(plan.duration_s(), 20.0 + 2.0, 1e-9);  // 180 deg at 90 deg/s
   EXPECT_NEAR(plan.at(10.0).xy.x(), 10.0, 1e-9);
   EXPECT_NEAR(plan.at(12.0).xy.x(), 10.0, 1e-9);
-  EXPECT_NEAR(std::abs(plan.at(12.0).yaw), 3.14159265358979323846, 1e-9);
+  EXPECT_NEAR(std::abs(plan.at(12.0).yaw), kPi, 1e-9);
 }

@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "fixtures.hpp"
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/text.hpp"
 
@@ -30,7 +31,7 @@ Eigen::Vector2d project(const Camera3D& cam, const Eigen::Vector3d& p, int W, in
     const Eigen::Vector3d q = p - cam.focal_point;
     return {W / 2.0 + s * xc.dot(q), H / 2.0 - s * yc.dot(q)};
   }
-  const double f = (H / 2.0) / std::tan(cam.view_angle_deg * M_PI / 360.0);
+  const double f = (H / 2.0) / std::tan(cam.view_angle_deg * radiomap::kPi / 360.0);
   const double depth = -zc.dot(d);
   return {W / 2.0 + f * xc.dot(d) / depth, H / 2.0 - f * yc.dot(d) / depth};
 }

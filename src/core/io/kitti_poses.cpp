@@ -10,18 +10,14 @@ namespace radiomap::io {
 
 namespace {
 std::vector<double> read_times_impl(const std::string& path, bool ordered) {
-  const auto lines = read_lines(path);
   std::vector<double> out;
-  for (std::size_t n = 0; n < lines.size(); ++n) {
-    const auto tok = split_ws(lines[n]);
-    if (tok.empty() || tok[0][0] == '#') continue;
-    if (tok.size() != 1)
-      throw InputError(path, n + 1, "", "expected one stamp per line, found " + std::to_string(tok.size()) + " fields");
-    const double t = parse_double(tok[0], path, n + 1, "stamp");
-    if (ordered && !out.empty() && !(t > out.back()))
-      throw InputError(path, n + 1, "stamp", "timestamp " + tok[0] + " is not after the previous one");
-    out.push_back(t);
-  }
+  for_each_numeric_record(path, {"stamp"}, "one stamp per line",
+                          [&](std::size_t line_no, const std::vector<double>& v, const std::vector<std::string>& tok) {
+                            if (ordered && !out.empty() && !(v[0] > out.back()))
+                              throw InputError(path, line_no, "stamp",
+                                               "timestamp " + tok[0] + " is not after the previous one");
+                            out.push_back(v[0]);
+                          });
   if (out.empty()) throw InputError(path, "no timestamp in the file");
   return out;
 }
@@ -39,42 +35,35 @@ void write_times(const std::string& path, const std::vector<double>& stamps) {
 
 Trajectory read_kitti_poses(const std::string& poses_path, const std::string& times_path, bool skip_non_monotonic,
                             std::size_t* skipped) {
-  static const char* kFields[12] = {"r11", "r12", "r13", "tx", "r21", "r22", "r23", "ty", "r31", "r32", "r33", "tz"};
   const std::vector<double> times = skip_non_monotonic ? read_times_unordered(times_path) : read_times(times_path);
   std::size_t index = 0, dropped = 0;
-  const auto lines = read_lines(poses_path);
   Trajectory traj;
   std::size_t last_line = 0;
-  for (std::size_t n = 0; n < lines.size(); ++n) {
-    const std::size_t ln = n + 1;
-    const auto tok = split_ws(lines[n]);
-    if (tok.empty() || tok[0][0] == '#') continue;
-    if (tok.size() != 12)
-      throw InputError(poses_path, ln, "",
-                       "expected 12 fields (row-major 3x4 [R | t]), found " + std::to_string(tok.size()));
-    double v[12];
-    for (int i = 0; i < 12; ++i) v[i] = parse_double(tok[i], poses_path, ln, kFields[i]);
-    Eigen::Matrix3d R;
-    R << v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10];
-    const double ortho = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-    if (ortho > 1e-3 || R.determinant() < 0)
-      throw InputError(poses_path, ln, "r11..r33",
-                       "rotation is not orthonormal (max |R^T R - I| = " + std::to_string(ortho) + ", det " +
-                           std::to_string(R.determinant()) + ")");
-    if (index >= times.size())
-      throw InputError(poses_path, ln, "",
-                       "more poses than stamps in " + times_path + " (" + std::to_string(times.size()) + ")");
-    StampedPose p;
-    p.stamp = times[index++];
-    last_line = ln;
-    if (!traj.empty() && !(p.stamp > traj.back().stamp)) {
-      ++dropped;  // only reachable with skip_non_monotonic (read_times() checks the order otherwise)
-      continue;
-    }
-    p.T_map_robot.linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
-    p.T_map_robot.translation() = Eigen::Vector3d(v[3], v[7], v[11]);
-    traj.push_back(p);
-  }
+  for_each_numeric_record(
+      poses_path, {"r11", "r12", "r13", "tx", "r21", "r22", "r23", "ty", "r31", "r32", "r33", "tz"},
+      "12 fields (row-major 3x4 [R | t])",
+      [&](std::size_t ln, const std::vector<double>& v, const std::vector<std::string>&) {
+        Eigen::Matrix3d R;
+        R << v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10];
+        const double ortho = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+        if (ortho > 1e-3 || R.determinant() < 0)
+          throw InputError(poses_path, ln, "r11..r33",
+                           "rotation is not orthonormal (max |R^T R - I| = " + std::to_string(ortho) + ", det " +
+                               std::to_string(R.determinant()) + ")");
+        if (index >= times.size())
+          throw InputError(poses_path, ln, "",
+                           "more poses than stamps in " + times_path + " (" + std::to_string(times.size()) + ")");
+        StampedPose p;
+        p.stamp = times[index++];
+        last_line = ln;
+        if (!traj.empty() && !(p.stamp > traj.back().stamp)) {
+          ++dropped;  // only reachable with skip_non_monotonic (read_times() checks the order otherwise)
+          return;
+        }
+        p.T_map_robot.linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
+        p.T_map_robot.translation() = Eigen::Vector3d(v[3], v[7], v[11]);
+        traj.push_back(p);
+      });
   if (traj.empty()) throw InputError(poses_path, "no pose in the file");
   if (skipped) *skipped = dropped;
   if (index != times.size())

@@ -75,4 +75,53 @@ std::vector<std::string> read_lines(const std::string& path) {
   return lines;
 }
 
+void for_each_numeric_record(
+    const std::string& path, const std::vector<const char*>& fields, const std::string& layout,
+    const std::function<void(std::size_t, const std::vector<double>&, const std::vector<std::string>&)>& on_record) {
+  const auto lines = read_lines(path);
+  std::vector<double> values(fields.size());
+  for (std::size_t n = 0; n < lines.size(); ++n) {
+    const std::size_t line_no = n + 1;
+    const auto tok = split_ws(lines[n]);
+    if (tok.empty() || tok[0][0] == '#') continue;
+    if (tok.size() != fields.size())
+      throw InputError(path, line_no, "", "expected " + layout + ", found " + std::to_string(tok.size()) + " fields");
+    for (std::size_t i = 0; i < fields.size(); ++i) values[i] = parse_double(tok[i], path, line_no, fields[i]);
+    on_record(line_no, values, tok);
+  }
+}
+
+std::string escape_markup(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (unsigned char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\n':
+        out += "&#10;";
+        break;
+      case '\t':
+        out += "&#9;";
+        break;
+      default:
+        if (c < 0x20)
+          out += ' ';  // other control characters are not allowed in XML 1.0
+        else
+          out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
+
 }  // namespace radiomap::io

@@ -10,32 +10,24 @@
 namespace radiomap::io {
 
 Trajectory read_tum(const std::string& path) {
-  static const char* kFields[8] = {"stamp", "x", "y", "z", "qx", "qy", "qz", "qw"};
-  const auto lines = read_lines(path);
   Trajectory traj;
-  for (std::size_t n = 0; n < lines.size(); ++n) {
-    const std::size_t line_no = n + 1;
-    const auto tok = split_ws(lines[n]);
-    if (tok.empty() || tok[0][0] == '#') continue;
-    if (tok.size() != 8)
-      throw InputError(path, line_no, "",
-                       "expected 8 fields 'stamp x y z qx qy qz qw', found " + std::to_string(tok.size()));
-    double v[8];
-    for (int i = 0; i < 8; ++i) v[i] = parse_double(tok[i], path, line_no, kFields[i]);
-    Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
-    const double norm = q.norm();
-    if (std::abs(norm - 1.0) > 1e-3)
-      throw InputError(path, line_no, "qx qy qz qw", "quaternion is not unit (norm " + std::to_string(norm) + ")");
-    q.normalize();
-    if (!traj.empty() && !(v[0] > traj.back().stamp))
-      throw InputError(path, line_no, "stamp", "timestamp " + tok[0] + " is not after the previous one");
-    StampedPose p;
-    p.stamp = v[0];
-    p.T_map_robot = Eigen::Isometry3d::Identity();
-    p.T_map_robot.linear() = q.toRotationMatrix();
-    p.T_map_robot.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
-    traj.push_back(p);
-  }
+  for_each_numeric_record(
+      path, {"stamp", "x", "y", "z", "qx", "qy", "qz", "qw"}, "8 fields 'stamp x y z qx qy qz qw'",
+      [&](std::size_t line_no, const std::vector<double>& v, const std::vector<std::string>& tok) {
+        Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
+        const double norm = q.norm();
+        if (std::abs(norm - 1.0) > 1e-3)
+          throw InputError(path, line_no, "qx qy qz qw", "quaternion is not unit (norm " + std::to_string(norm) + ")");
+        q.normalize();
+        if (!traj.empty() && !(v[0] > traj.back().stamp))
+          throw InputError(path, line_no, "stamp", "timestamp " + tok[0] + " is not after the previous one");
+        StampedPose p;
+        p.stamp = v[0];
+        p.T_map_robot = Eigen::Isometry3d::Identity();
+        p.T_map_robot.linear() = q.toRotationMatrix();
+        p.T_map_robot.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
+        traj.push_back(p);
+      });
   if (traj.empty()) throw InputError(path, "no pose in the file");
   return traj;
 }

@@ -79,7 +79,4 @@ struct PdfResult {
 /// not a readable PNG, IoError when cairo fails to write.
 PdfResult write_pdf(const Document& doc, const std::string& pdf_path, const PdfConfig& cfg = {});
 
-/// HTML-escapes text (&, <, >, ").
-std::string html_escape(const std::string& text);
-
 }  // namespace radiomap::report

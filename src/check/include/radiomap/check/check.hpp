@@ -80,7 +80,4 @@ std::string to_summary_json(const CheckResult& r);
 /// The one-line reasons of every failed threshold, in order.
 std::vector<std::string> failure_lines(const CheckResult& r);
 
-/// Escapes text for XML attribute and element content (&, <, >, ", ' and control characters).
-std::string xml_escape(const std::string& text);
-
 }  // namespace radiomap::check

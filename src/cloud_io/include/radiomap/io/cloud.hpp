@@ -1,8 +1,9 @@
 #pragma once
 /// @file cloud.hpp
-/// Point-cloud files through PCL: PCD (ascii, binary, binary_compressed) and PLY, plus dispatch to the KITTI
-/// .bin reader. Lives in the small target `radiomap_cloud_io` (alias radiomap::cloud_io) so that radiomap_core
-/// does not link PCL; no PCL type appears in this header.
+/// Reading point-cloud files through PCL: PCD (ascii, binary, binary_compressed) and PLY, plus dispatch to the
+/// KITTI .bin reader (the writers are PCL-free, in core: radiomap/io/cloud_write.hpp, included here). Lives in the
+/// small target `radiomap_cloud_io` (alias radiomap::cloud_io) so that radiomap_core does not link PCL; no PCL type
+/// appears in this header.
 ///
 /// Reading: fields x, y, z (float32 or float64) are required; `intensity` (any numeric type) and `ring`
 /// (any integer type) are taken when present. Points with a non-finite coordinate (the NaN "no return" of an
@@ -11,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "radiomap/io/cloud_write.hpp"  // the writers (write_pcd_binary, write_ply_binary) live in core
 #include "radiomap/types.hpp"
 
 namespace radiomap::io {
@@ -31,14 +33,5 @@ LidarScan read_pcd(const std::string& path, const CloudReadOptions& options = {}
 LidarScan read_ply(const std::string& path, const CloudReadOptions& options = {}, CloudReadStats* stats = nullptr);
 /// By extension: .pcd, .ply, .bin (KITTI). Throws InputError for another extension. stamp is left at 0.
 LidarScan read_scan(const std::string& path, const CloudReadOptions& options = {}, CloudReadStats* stats = nullptr);
-
-/// Writes a binary PCD with fields x y z (float32), plus intensity (float32) and ring (uint16) when the scan has
-/// them (sizes equal to points). Unorganised (height 1), viewpoint identity. Byte-identical for the same scan.
-/// Throws IoError.
-void write_pcd_binary(const std::string& path, const LidarScan& scan);
-/// Writes an x y z binary PCD.
-void write_pcd_binary(const std::string& path, const std::vector<Eigen::Vector3f>& points);
-/// Writes a binary little-endian PLY with float x y z vertices. Throws IoError.
-void write_ply_binary(const std::string& path, const std::vector<Eigen::Vector3f>& points);
 
 }  // namespace radiomap::io

@@ -102,7 +102,4 @@ RegistrationResult register_scan(const std::vector<Eigen::Vector3f>& scan_robot,
                                  const std::vector<Eigen::Vector3f>& map_points,
                                  const Eigen::Isometry3d& T_map_robot_guess, const RegistrationConfig& cfg);
 
-/// Voxel-grid downsampling (centroid per occupied voxel), output sorted by voxel key (deterministic).
-std::vector<Eigen::Vector3f> voxel_downsample(const std::vector<Eigen::Vector3f>& points, double leaf_m);
-
 }  // namespace radiomap::reloc

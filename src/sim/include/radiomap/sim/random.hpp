@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <random>
 
+#include "radiomap/angles.hpp"
+
 namespace radiomap::sim {
 
 /// SplitMix64 finaliser: a fixed bijection of 64-bit words with good avalanche (used to derive seeds).
@@ -53,7 +55,7 @@ class Rng {
     while (u1 <= 0.0) u1 = uniform();
     const double u2 = uniform();
     const double r = std::sqrt(-2.0 * std::log(u1));
-    const double a = 2.0 * 3.14159265358979323846 * u2;
+    const double a = 2.0 * kPi * u2;
     spare_ = r * std::sin(a);
     has_spare_ = true;
     return r * std::cos(a);

@@ -103,8 +103,4 @@ class SiteSimulator {
 /// name or a stride < 1, IoError when out_dir exists (and not options.force) or writing fails.
 SimulationResult simulate_site(const Site& site, const std::string& out_dir, const SimulationOptions& options);
 
-/// Writes a scan as a binary PCD file (fields x y z intensity as float32, ring as uint16; sensor frame), the
-/// layout pcl::io::savePCDFileBinary writes for such a point type. Throws IoError.
-void write_pcd_binary(const std::string& path, const LidarScan& scan);
-
 }  // namespace radiomap::sim

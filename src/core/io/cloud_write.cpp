@@ -1,0 +1,84 @@
+// The one point-cloud writer (cloud_write.hpp): binary PCD in PCL's layout, binary PLY.
+#include "radiomap/io/cloud_write.hpp"
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "radiomap/error.hpp"
+
+namespace radiomap::io {
+namespace {
+
+constexpr std::size_t kPage = 4096;  // PCL stretches a binary PCD to page size + data size
+
+void write_all(const std::string& path, const std::string& header, const std::vector<std::uint8_t>& data,
+               std::size_t zero_fill) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw IoError(path + ": cannot open for writing");
+  bool ok = std::fwrite(header.data(), 1, header.size(), f) == header.size();
+  if (ok && !data.empty()) ok = std::fwrite(data.data(), 1, data.size(), f) == data.size();
+  const std::vector<std::uint8_t> zeros(zero_fill, 0);
+  if (ok && zero_fill > 0) ok = std::fwrite(zeros.data(), 1, zeros.size(), f) == zeros.size();
+  if (std::fclose(f) != 0 || !ok) throw IoError(path + ": write failed");
+}
+
+}  // namespace
+
+void write_pcd_binary(const std::string& path, const LidarScan& scan, PcdFields fields) {
+  const std::size_t n = scan.points.size();
+  const std::size_t step = 12 + (fields.intensity ? 4 : 0) + (fields.ring ? 2 : 0);
+  std::string names = "x y z", sizes = "4 4 4", types = "F F F", counts = "1 1 1";
+  if (fields.intensity) names += " intensity", sizes += " 4", types += " F", counts += " 1";
+  if (fields.ring) names += " ring", sizes += " 2", types += " U", counts += " 1";
+  const std::string header = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " + names + "\nSIZE " +
+                             sizes + "\nTYPE " + types + "\nCOUNT " + counts + "\nWIDTH " + std::to_string(n) +
+                             "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) + "\nDATA binary\n";
+  if (header.size() > kPage) throw IoError(path + ": PCD header longer than a page");
+  std::vector<std::uint8_t> data(n * step, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint8_t* p = data.data() + i * step;
+    std::memcpy(p, scan.points[i].data(), 12);
+    std::size_t at = 12;
+    if (fields.intensity) {
+      const float v = i < scan.intensity.size() ? scan.intensity[i] : 0.0f;
+      std::memcpy(p + at, &v, 4);
+      at += 4;
+    }
+    if (fields.ring) {
+      const std::uint16_t v = i < scan.ring.size() ? scan.ring[i] : 0;
+      std::memcpy(p + at, &v, 2);
+    }
+  }
+  write_all(path, header, data, kPage - header.size());
+}
+
+void write_pcd_binary(const std::string& path, const LidarScan& scan) {
+  const std::size_t n = scan.points.size();
+  PcdFields fields;
+  fields.intensity = n > 0 && scan.intensity.size() == n;
+  fields.ring = n > 0 && scan.ring.size() == n;
+  write_pcd_binary(path, scan, fields);
+}
+
+void write_pcd_binary(const std::string& path, const std::vector<Eigen::Vector3f>& points) {
+  LidarScan s;
+  s.points = points;
+  write_pcd_binary(path, s, PcdFields{});
+}
+
+void write_ply_binary(const std::string& path, const std::vector<Eigen::Vector3f>& points) {
+  // Written directly (the format is three lines of header and packed floats), little-endian.
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw IoError(path + ": cannot open for writing");
+  std::fprintf(f,
+               "ply\nformat binary_little_endian 1.0\ncomment radiomap map cloud (map frame, metres)\n"
+               "element vertex %zu\nproperty float x\nproperty float y\nproperty float z\nend_header\n",
+               points.size());
+  bool ok = true;
+  for (const auto& p : points) ok = ok && std::fwrite(p.data(), sizeof(float), 3, f) == 3;
+  if (std::fclose(f) != 0 || !ok) throw IoError(path + ": write failed");
+}
+
+}  // namespace radiomap::io
