@@ -1,6 +1,7 @@
 # The `radiomap` command (floor 7): argument parsing only; every subcommand calls the libraries.
 add_executable(radiomap
   main.cpp
+  engine_options.cpp
   cmd_doctor.cpp
   cmd_simulate.cpp
   cmd_build.cpp

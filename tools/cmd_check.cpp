@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "cli.hpp"
+#include "engine_options.hpp"
 #include "radiomap/check/check.hpp"
 #include "radiomap/check/output_dir.hpp"
 #include "radiomap/check/thresholds.hpp"
@@ -26,10 +27,11 @@ void register_check(CLI::App& app, Registry& reg) {
       "eval.csv, table.md) and OUT/artifacts/ (an overlay for every failing query and the worst passing ones).\n"
       "Exit 0: every threshold holds; 1: one failed (one line per failure on stderr); 3: bad input.");
   struct Opts {
-    std::string store, queries, thresholds, out, eval, scorer = "sorensen";
+    std::string store, queries, thresholds, out, eval;
     int worst = 3;
-    bool no_registration = false, no_artifacts = false;
+    bool no_artifacts = false;
     eval::EvalConfig cfg;
+    EngineSwitches engine;
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("STORE", o->store, "Map store directory")->required();
@@ -39,15 +41,8 @@ void register_check(CLI::App& app, Registry& reg) {
   sub->add_option("--eval", o->eval, "Check this eval.json instead of running the evaluation");
   sub->add_option("--worst", o->worst, "Overlays for this many of the worst passing queries")->capture_default_str();
   sub->add_flag("--no-artifacts", o->no_artifacts, "Do not render overlay images");
-  sub->add_option("--stride", o->cfg.query_stride, "Every n-th Wi-Fi scan is a query")->capture_default_str();
-  sub->add_option("--radius", o->cfg.correct_radius_m, "A candidate is correct within this distance [m]")
-      ->capture_default_str();
-  sub->add_option("--lidar-noise", o->cfg.lidar_noise_var, "Noise variance on the normalised range image")
-      ->capture_default_str();
-  sub->add_option("--noise-fraction", o->cfg.noise_fraction, "Fraction of queries degraded")->capture_default_str();
-  sub->add_option("--seed", o->cfg.seed, "Seed of the degradation")->capture_default_str();
-  sub->add_option("--scorer", o->scorer, "Wi-Fi scorer: paper, wknn, sorensen, gaussian")->capture_default_str();
-  sub->add_flag("--no-registration", o->no_registration, "Skip GICP (no registration error is measured)");
+  add_protocol_options(sub, o->cfg);
+  add_engine_options(sub, o->engine, o->cfg.reloc);
   reg.add(sub, [o, &reg]() -> int {
     // Thresholds first: a bad file fails before any work.
     const check::Thresholds thr = check::load_thresholds(o->thresholds);
@@ -59,8 +54,7 @@ void register_check(CLI::App& app, Registry& reg) {
     const bool ran = o->eval.empty();
     if (ran) {
       eval::EvalConfig cfg = o->cfg;
-      cfg.reloc.wifi.scorer = o->scorer;
-      cfg.reloc.run_registration = !o->no_registration;
+      o->engine.apply(cfg.reloc);
       evaluated = eval::evaluate(store, o->queries, cfg, progress);
       eval_text = eval::eval_to_json(evaluated);
       eval_source = "eval.json (evaluation of " + o->queries + ")";

@@ -8,6 +8,8 @@
 #include <string>
 
 #include "cli.hpp"
+#include "engine_options.hpp"
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/eval/eval_json.hpp"
 #include "radiomap/eval/store_binding.hpp"
@@ -44,29 +46,26 @@ void register_query(CLI::App& app, Registry& reg) {
                                  "Relocalize one LiDAR scan + one Wi-Fi scan against a store: the pose, each "
                                  "modality's candidates, the branch taken and why, the registration, stage times.");
   struct Opts {
-    std::string store, scan, wifi, scorer = "sorensen", tum;
+    std::string store, scan, wifi, tum;
     double stamp = -1;
     std::size_t wifi_index = 0;
-    bool json = false, no_registration = false, no_noise_test = false, no_weak_test = false, no_verification = false;
+    bool json = false;
     int top = 5;
+    reloc::RelocConfig cfg;
+    EngineSwitches engine;
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("STORE", o->store, "Map store directory")->required();
   sub->add_option("--scan", o->scan, "LiDAR scan (.pcd, .ply or KITTI .bin), sensor = robot frame")->required();
   sub->add_option("--wifi", o->wifi, "Wi-Fi scan: an ESP32 log (radiomap-esp32-log v1)")->required();
   sub->add_option("--wifi-index", o->wifi_index, "Which scan of the log to use (0 = first)")->capture_default_str();
-  sub->add_option("--scorer", o->scorer, "Wi-Fi scorer: paper, wknn, sorensen, gaussian")->capture_default_str();
   sub->add_option("--top", o->top, "Candidates printed per modality (text output)")->capture_default_str();
   sub->add_option("--tum", o->tum,
                   "Append the pose as one TUM line 'stamp x y z qx qy qz qw' to this file (created with a header "
                   "comment; nothing is appended when there is no pose)");
   sub->add_option("--stamp", o->stamp, "Stamp of the TUM line [s] (default: the Wi-Fi scan's stamp)");
   sub->add_flag("--json", o->json, "Print the result as JSON (one element of eval.json's \"queries\")");
-  sub->add_flag("--no-registration", o->no_registration, "Skip GICP: the pose is the candidate's with the yaw prior");
-  sub->add_flag("--no-verification", o->no_verification,
-                "Skip the scan-matching verification of the first candidates (the paper's selection alone)");
-  sub->add_flag("--no-noise-test", o->no_noise_test, "Never discard the LiDAR candidates");
-  sub->add_flag("--no-weak-test", o->no_weak_test, "Never discard the Wi-Fi candidates");
+  add_engine_options(sub, o->engine, o->cfg);
   reg.add(sub, [o]() {
     const maps::Store store = maps::Store::open(o->store);
     const LidarScan scan = io::read_scan(o->scan);
@@ -74,12 +73,8 @@ void register_query(CLI::App& app, Registry& reg) {
     if (o->wifi_index >= scans.size())
       throw UsageError("--wifi-index " + std::to_string(o->wifi_index) + ": the log has " +
                        std::to_string(scans.size()) + " scans");
-    reloc::RelocConfig cfg;
-    cfg.wifi.scorer = o->scorer;
-    cfg.run_registration = !o->no_registration;
-    cfg.run_verification = !o->no_verification;
-    cfg.use_noise_test = !o->no_noise_test;
-    cfg.use_weak_test = !o->no_weak_test;
+    reloc::RelocConfig cfg = o->cfg;
+    o->engine.apply(cfg);
     const reloc::Relocalizer engine(eval::map_data_from_store(store), cfg);
     const reloc::QueryResult r = engine.query(scan, scans[o->wifi_index]);
     if (!o->tum.empty() && r.has_pose) {
@@ -99,8 +94,7 @@ void register_query(CLI::App& app, Registry& reg) {
     std::printf(
         "pose T_map_robot: x %.3f y %.3f z %.3f yaw %.2f deg (registration %s, fitness %.4f m^2, overlap %.2f, %d "
         "it%s%s)\n",
-        T.translation().x(), T.translation().y(), T.translation().z(),
-        std::atan2(x.y(), x.x()) * 180.0 / 3.14159265358979323846,
+        T.translation().x(), T.translation().y(), T.translation().z(), rad_to_deg(std::atan2(x.y(), x.x())),
         r.registration.converged ? "converged" : "not converged", r.registration.fitness_m2, r.registration.overlap,
         r.registration.iterations, r.registration.reason.empty() ? "" : ": ", r.registration.reason.c_str());
     std::printf("branch: %s (%s)\n", reloc::branch_name(r.selection.branch), r.selection.reason.c_str());

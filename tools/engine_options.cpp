@@ -1,0 +1,52 @@
+// The engine and evaluation options shared by query, eval and check (engine_options.hpp).
+#include "engine_options.hpp"
+
+namespace radiomap::cli {
+
+void EngineSwitches::apply(reloc::RelocConfig& cfg) const {
+  cfg.wifi.scorer = scorer;
+  cfg.run_registration = !no_registration;
+  cfg.run_verification = !no_verification;
+  cfg.verification.use_map_score = !no_map_score;
+  cfg.use_noise_test = !no_noise_test;
+  cfg.use_weak_test = !no_weak_test;
+}
+
+void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& cfg) {
+  sub->add_option("--scorer", sw.scorer, "Wi-Fi scorer: paper, wknn, sorensen, gaussian")->capture_default_str();
+  sub->add_option("--agree-radius", cfg.selection.agree_radius_m,
+                  "Intersection by place: LiDAR and Wi-Fi candidates agree within this distance [m]")
+      ->capture_default_str();
+  sub->add_option("--noise-threshold", cfg.noise.variance_threshold,
+                  "Immerkaer variance (normalised image) at or above which LiDAR is noisy")
+      ->capture_default_str();
+  sub->add_flag("--no-registration", sw.no_registration,
+                "Skip GICP: the pose is the candidate's with the yaw prior (faster; no registration error)");
+  sub->add_flag("--no-verification", sw.no_verification,
+                "Skip the scan-matching verification of the first candidates (the paper's selection alone)");
+  sub->add_flag("--no-map-score", sw.no_map_score,
+                "Verification: rank by the scan score alone (how well the map explains the scan), not x the map score");
+  sub->add_option("--verify-k", cfg.verify_k,
+                  "Candidates of the selection verified by scan matching (--no-verification for none)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  sub->add_option("--verify-radius", cfg.verification.search_radius_m,
+                  "Scan matching searches this far around each verified candidate [m]")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  sub->add_flag("--no-noise-test", sw.no_noise_test, "Never discard the LiDAR candidates");
+  sub->add_flag("--no-weak-test", sw.no_weak_test, "Never discard the Wi-Fi candidates");
+}
+
+void add_protocol_options(CLI::App* sub, eval::EvalConfig& cfg) {
+  sub->add_option("--stride", cfg.query_stride, "Every n-th Wi-Fi scan is a query")->capture_default_str();
+  sub->add_option("--radius", cfg.correct_radius_m, "A candidate is correct within this distance [m]")
+      ->capture_default_str();
+  sub->add_option("--lidar-noise", cfg.lidar_noise_var,
+                  "Variance of Gaussian noise added to the normalised range image of degraded queries")
+      ->capture_default_str();
+  sub->add_option("--noise-fraction", cfg.noise_fraction, "Fraction of queries degraded")->capture_default_str();
+  sub->add_option("--seed", cfg.seed, "Seed of the degradation")->capture_default_str();
+}
+
+}  // namespace radiomap::cli

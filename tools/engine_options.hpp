@@ -1,0 +1,32 @@
+#pragma once
+/// @file engine_options.hpp
+/// The command-line options that configure the relocalization engine and the evaluation, in one place: `query`,
+/// `eval` and `check` add the same options with the same names, ranges, help and defaults.
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "radiomap/eval/eval.hpp"
+#include "radiomap/reloc/relocalizer.hpp"
+
+namespace radiomap::cli {
+
+/// The engine switches (the negative flags and the scorer name); the numeric options are bound to the
+/// RelocConfig itself.
+struct EngineSwitches {
+  std::string scorer = "sorensen";
+  bool no_registration = false, no_verification = false, no_map_score = false, no_noise_test = false,
+       no_weak_test = false;
+  /// Writes the switches into `cfg`.
+  void apply(reloc::RelocConfig& cfg) const;
+};
+
+/// Adds the engine's options to `sub`: --scorer, --agree-radius, --noise-threshold, --verify-k, --verify-radius,
+/// --no-registration, --no-verification, --no-map-score, --no-noise-test, --no-weak-test. They write into `sw`
+/// and `cfg`, which must outlive parsing.
+void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& cfg);
+
+/// Adds the evaluation protocol's options to `sub` (eval and check): --stride, --radius, --lidar-noise,
+/// --noise-fraction, --seed. They write into `cfg`.
+void add_protocol_options(CLI::App* sub, eval::EvalConfig& cfg);
+
+}  // namespace radiomap::cli
