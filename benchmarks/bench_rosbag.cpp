@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <system_error>
 #include <vector>
 
 #include "radiomap/rosbag/export.hpp"
@@ -23,14 +24,22 @@ using namespace radiomap;
 
 namespace {
 
+/// The benchmark's scratch folder (the simulated run, its bag, the import), removed when the process exits.
 const fs::path& work() {
-  static const fs::path d = [] {
+  struct Dir {
+    fs::path path;
+    ~Dir() {
+      std::error_code ec;
+      fs::remove_all(path, ec);
+    }
+  };
+  static const Dir d{[] {
     const fs::path p = fs::temp_directory_path() / ("radiomap_bench_rosbag_" + std::to_string(::getpid()));
     fs::remove_all(p);
     fs::create_directories(p);
     return p;
-  }();
-  return d;
+  }()};
+  return d.path;
 }
 
 const fs::path& bag() {

@@ -22,6 +22,7 @@
 #include "radiomap/io/text.hpp"
 #include "radiomap/io/tum.hpp"
 #include "radiomap/lidar_model.hpp"
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace radiomap;
@@ -31,15 +32,7 @@ namespace {
 const std::string kExe = RADIOMAP_EXE;
 constexpr double kDeg = M_PI / 180.0;
 
-fs::path root() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("radiomap_test_bag_import_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
+const fs::path& root() { return radiomap::test::scratch_dir("radiomap_test_bag_import_"); }
 
 struct CmdResult {
   int code;

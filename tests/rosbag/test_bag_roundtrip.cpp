@@ -18,6 +18,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "scratch_dir.hpp"
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -26,15 +28,7 @@ namespace {
 const std::string kExe = RADIOMAP_EXE;
 const std::string kSrc = RADIOMAP_SOURCE_DIR;
 
-fs::path root() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("radiomap_test_bag_roundtrip_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
+const fs::path& root() { return radiomap::test::scratch_dir("radiomap_test_bag_roundtrip_"); }
 
 std::string slurp(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);

@@ -13,6 +13,7 @@
 #include "radiomap/reloc/extractors.hpp"
 #include "radiomap/rosbag/import.hpp"
 #include "radiomap/rosbag/pointcloud2.hpp"
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace radiomap;
@@ -21,15 +22,7 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-fs::path tmp_dir() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("radiomap_test_lidar_models_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
+const fs::path& tmp_dir() { return radiomap::test::scratch_dir("radiomap_test_lidar_models_"); }
 
 Eigen::Vector3f polar(double range, double az_deg, double el_deg) {
   return Eigen::Vector3f(static_cast<float>(range * std::cos(el_deg * kDeg) * std::cos(az_deg * kDeg)),
