@@ -65,8 +65,10 @@ def run_figures(clean, noise):
         out["modes"][key] = {"top1": m["top1_recall"], "mean_error_m": m["mean_error_m"],
                              "median_error_m": m["median_error_m"]}
     radius = clean["config"]["correct_radius_m"]
+    lk, wk = clean["config"].get("lidar_k", 10), clean["config"].get("wifi_k", 10)
     branches = {}
-    misses = {"count": 0, "branches": {}, "in_lidar_k": 0, "in_wifi_k": 0, "in_fused_k": 0}
+    misses = {"count": 0, "branches": {}, "in_lidar_k": 0, "in_wifi_k": 0, "in_fused_k": 0,
+              "lost_at": {"retrieval": 0, "selection": 0, "verification": 0, "not_verified": 0}}
     for q in clean["queries"]:
         f = q["fused"]
         branches[f["branch"]] = branches.get(f["branch"], 0) + 1
@@ -77,6 +79,18 @@ def run_figures(clean, noise):
         misses["in_lidar_k"] += within(q["lidar_candidates"], radius)
         misses["in_wifi_k"] += within(q["wifi_candidates"], radius)
         misses["in_fused_k"] += within(f["candidates"], radius)
+        # The stage that lost the right place: neither top list held it (retrieval), the selection left it out of
+        # K_f (selection), or it was in K_f but not first: scan-matched and outscored (verification) or ranked
+        # beyond the candidates the verification looks at (not_verified).
+        right = [c for c in f["candidates"] if c.get("error_m", float("inf")) <= radius]
+        if not within(q["lidar_candidates"][:lk], radius) and not within(q["wifi_candidates"][:wk], radius):
+            misses["lost_at"]["retrieval"] += 1
+        elif not right:
+            misses["lost_at"]["selection"] += 1
+        elif any(c.get("verify_score", -1.0) >= 0 for c in right):
+            misses["lost_at"]["verification"] += 1
+        else:
+            misses["lost_at"]["not_verified"] += 1
     out["branches"] = branches
     out["misses"] = misses
     return out
@@ -161,17 +175,22 @@ def render_markdown(summary, runs, header_lines):
         o.append("| %s | %d | %s |" % (r["site"], r["seed"],
                                        " | ".join(pct(r["figures"]["modes"][m]["top1"]) for m in modes)))
     o.append("")
-    o.append("Fused misses of the clean evaluation: the branch taken, and whether a right place (within the radius) "
-             "was among the LiDAR candidates (K_l), the Wi-Fi candidates (K_w) or the selection (K_f):")
+    o.append("Fused misses of the clean evaluation: the branch taken, whether a right place (within the radius) "
+             "was among the LiDAR candidates (K_l), the Wi-Fi candidates (K_w) or the selection (K_f), and the stage "
+             "that lost it (retrieval: in neither the first lidar_k nor the first wifi_k; selection: left out of K_f; "
+             "verification: in K_f, scan-matched and outscored; not verified: in K_f beyond the verified ones):")
     o.append("")
-    o.append("| site | seed | queries | misses | branches of the misses | right place in K_l / K_w / K_f |")
-    o.append("|---|---|---|---|---|---|")
+    o.append("| site | seed | queries | misses | branches of the misses | right place in K_l / K_w / K_f | lost at: "
+             "retrieval / selection / verification / not verified |")
+    o.append("|---|---|---|---|---|---|---|")
     for r in sorted(runs, key=lambda r: (r["site"], r["seed"])):
         mi = r["figures"]["misses"]
         br = ", ".join("%s %d" % (b, n) for b, n in sorted(mi["branches"].items())) or "-"
-        o.append("| %s | %d | %d | %d | %s | %d / %d / %d |" % (r["site"], r["seed"], r["figures"]["queries"],
-                                                               mi["count"], br, mi["in_lidar_k"], mi["in_wifi_k"],
-                                                               mi["in_fused_k"]))
+        la = mi.get("lost_at", {})
+        o.append("| %s | %d | %d | %d | %s | %d / %d / %d | %s |" % (
+            r["site"], r["seed"], r["figures"]["queries"], mi["count"], br, mi["in_lidar_k"], mi["in_wifi_k"],
+            mi["in_fused_k"], " / ".join(str(la.get(k, 0)) for k in ("retrieval", "selection", "verification",
+                                                                      "not_verified"))))
     return "\n".join(o) + "\n"
 
 

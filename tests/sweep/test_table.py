@@ -22,10 +22,13 @@ def evaluation(top1s, means, median_ms, queries):
             "modes": {n: mode(t, m) for n, t, m in zip(names, top1s, means)}, "queries": queries}
 
 
-def query(correct, branch, lidar_err, wifi_err, fused_err):
+def query(correct, branch, lidar_err, wifi_err, fused_err, verified=()):
+    """fused_err: the K_f errors in order; verified: indices into it that carry a verification score."""
     return {"lidar_candidates": [{"error_m": e} for e in lidar_err],
             "wifi_candidates": [{"error_m": e} for e in wifi_err],
-            "fused": {"correct": correct, "branch": branch, "candidates": [{"error_m": e} for e in fused_err]}}
+            "fused": {"correct": correct, "branch": branch,
+                      "candidates": [{"error_m": e, "verify_score": 0.5 if i in verified else -1.0}
+                                     for i, e in enumerate(fused_err)]}}
 
 
 class TableReader(unittest.TestCase):
@@ -33,7 +36,7 @@ class TableReader(unittest.TestCase):
         # Site "a", seeds 1 and 2; site "b", seed 1 only. Clean and noisy evaluations.
         qa1 = [query(True, "fused", [0.5], [1.0], [0.4]),
                query(False, "lidar_only", [20.0, 2.5], [9.0], [20.0, 8.0]),  # right place in K_l only
-               query(False, "union_fallback", [15.0], [2.9, 40.0], [15.0, 2.0]),  # in K_w and K_f
+               query(False, "union_fallback", [15.0], [2.9, 40.0], [15.0, 2.0], verified=(0, 1)),  # in K_w, K_f
                query(True, "fused", [1.0], [1.0], [1.0])]
         qa2 = [query(True, "fused", [0.5], [1.0], [0.4]), query(True, "wifi_only", [30.0], [1.0], [1.0])]
         qb1 = [query(False, "fused", [3.5], [3.01], [5.0]), query(True, "fused", [0.2], [0.3], [0.1])]
@@ -83,6 +86,10 @@ class TableReader(unittest.TestCase):
         self.assertEqual(m["count"], 2)
         self.assertEqual(m["branches"], {"lidar_only": 1, "union_fallback": 1})
         self.assertEqual((m["in_lidar_k"], m["in_wifi_k"], m["in_fused_k"]), (1, 1, 1))
+        # qa1[1]: right place in K_l only, K_f without it -> selection; qa1[2]: in K_f, verified, outscored.
+        self.assertEqual(m["lost_at"], {"retrieval": 0, "selection": 1, "verification": 1, "not_verified": 0})
+        # qb1[0]: in neither list -> retrieval.
+        self.assertEqual(self.runs[2]["figures"]["misses"]["lost_at"]["retrieval"], 1)
         mb = self.runs[2]["figures"]["misses"]
         self.assertEqual((mb["count"], mb["in_lidar_k"], mb["in_wifi_k"], mb["in_fused_k"]), (1, 0, 0, 0))
         self.assertEqual(self.runs[1]["figures"]["branches"], {"fused": 1, "wifi_only": 1})
@@ -93,7 +100,12 @@ class TableReader(unittest.TestCase):
         # fused - best single row: a 75.0 - 87.5 = -12.5, b 50 - 50 = 0.
         self.assertIn("| fused - best single row (points) | -12.5 | +0.0 | | |", md)
         self.assertIn("| a | 1,2 | 3 | 40.0 ms | 50.0 % | fused 3, lidar_only 1, union_fallback 1, wifi_only 1 |", md)
-        self.assertIn("| a | 1 | 4 | 2 | lidar_only 1, union_fallback 1 | 1 / 1 / 1 |", md)
+        self.assertIn("| a | 1 | 4 | 2 | lidar_only 1, union_fallback 1 | 1 / 1 / 1 | 0 / 1 / 1 / 0 |", md)
+        # Right place in K_f but beyond the verified candidates: not verified.
+        f = sweep.run_figures(evaluation([0, 0, 0, 0, 0], [1, 1, 1, 1, 1], 5.0,
+                                         [query(False, "lidar_only", [9.0, 1.0], [9.0], [9.0, 1.0], verified=(0,))]),
+                              None)
+        self.assertEqual(f["misses"]["lost_at"], {"retrieval": 0, "selection": 0, "verification": 0, "not_verified": 1})
 
     def test_without_the_noise_runs_the_noise_modes_are_left_out(self):
         qa = [query(True, "fused", [0.5], [1.0], [0.4])]
