@@ -104,7 +104,7 @@ TEST(Esp32Log, BadRecords) {
   const fs::path p = tmpdir() / "bad.log";
   write_text(p, "1.0,0,02:4f:1a:00:00:07,-61,1,\"a\"\n1.1,0,02:4f:1a:00:00:07,-62,1,\"a\"\n");
   EXPECT_NE(error_of([&] { io::read_esp32_log(p.string()); }).find("bad.log:2: field 'mac'"), std::string::npos);
-  write_text(p, "1.0,0,02:4f:1a:00:00:07,-61,99,\"a\"\n");
+  write_text(p, "1.0,0,02:4f:1a:00:00:07,-61,200,\"a\"\n");
   EXPECT_NE(error_of([&] { io::read_esp32_log(p.string()); }).find(":1: field 'channel'"), std::string::npos);
   write_text(p, "1.0,0,02:4f:1a:00:00:07,loud,1,\"a\"\n");
   EXPECT_NE(error_of([&] { io::read_esp32_log(p.string()); }).find(":1: field 'rssi_dbm'"), std::string::npos);

@@ -16,11 +16,20 @@ int channel_of_frequency(int freq_mhz) {
   return 0;
 }
 
+int band_of_frequency(int freq_mhz) {
+  const int ch = channel_of_frequency(freq_mhz);
+  if (ch == 0) return 0;
+  if (freq_mhz <= 2484) return 2;
+  if (freq_mhz <= 5900) return 5;
+  return 6;
+}
+
 IlcPath read_ilc_path(const std::string& path, double max_age_s) {
   const auto lines = read_lines(path);
   IlcPath out;
   std::map<long long, std::vector<std::pair<double, double>>> waypoints;  // unix_ms -> positions (merged)
   std::map<long long, WifiScan> scans;                                    // unix_ms -> scan
+  std::map<long long, std::vector<int>> freqs;                            // unix_ms -> freq_MHz per reading
   bool any_record = false;
   for (std::size_t n = 0; n < lines.size(); ++n) {
     const std::size_t ln = n + 1;
@@ -52,6 +61,7 @@ IlcPath read_ilc_path(const std::string& path, double max_age_s) {
       const long long last_seen = parse_int(f[6], path, ln, "last_seen_unix_ms");
       any_record = true;
       WifiScan& scan = scans[t];
+      std::vector<int>& scan_freq = freqs[t];
       scan.stamp = static_cast<double>(t) / 1000.0;
       if (max_age_s >= 0 && static_cast<double>(t - last_seen) > max_age_s * 1000.0) {
         ++out.stale_dropped;
@@ -60,10 +70,13 @@ IlcPath read_ilc_path(const std::string& path, double max_age_s) {
       // A BSSID listed twice in one scan keeps its strongest reading.
       auto it =
           std::find_if(scan.readings.begin(), scan.readings.end(), [&](const ApReading& a) { return a.mac == r.mac; });
-      if (it == scan.readings.end())
+      if (it == scan.readings.end()) {
         scan.readings.push_back(std::move(r));
-      else if (r.rssi_dbm > it->rssi_dbm)
+        scan_freq.push_back(static_cast<int>(freq));
+      } else if (r.rssi_dbm > it->rssi_dbm) {
+        scan_freq[static_cast<std::size_t>(it - scan.readings.begin())] = static_cast<int>(freq);
         *it = std::move(r);
+      }
     }
     // Other record types (TYPE_BEACON, sensors) are not used.
   }
@@ -80,7 +93,10 @@ IlcPath read_ilc_path(const std::string& path, double max_age_s) {
     out.waypoints.push_back(p);
   }
   for (auto& [t, scan] : scans)
-    if (!scan.readings.empty()) out.scans.push_back(std::move(scan));
+    if (!scan.readings.empty()) {
+      out.scans.push_back(std::move(scan));
+      out.freq_mhz.push_back(std::move(freqs[t]));
+    }
   return out;
 }
 

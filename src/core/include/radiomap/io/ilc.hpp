@@ -11,9 +11,10 @@
 namespace radiomap::io {
 
 struct IlcPath {
-  Trajectory waypoints;           ///< TYPE_WAYPOINT, sorted by time (duplicated stamps merged)
-  std::vector<WifiScan> scans;    ///< TYPE_WIFI grouped by unix_ms; channel derived from freq_MHz
-  std::size_t stale_dropped = 0;  ///< records whose last_seen is older than the scan by more than max_age_s
+  Trajectory waypoints;                    ///< TYPE_WAYPOINT, sorted by time (duplicated stamps merged)
+  std::vector<WifiScan> scans;             ///< TYPE_WIFI grouped by unix_ms; channel derived from freq_MHz
+  std::vector<std::vector<int>> freq_mhz;  ///< aligned with scans[i].readings: each reading's freq_MHz
+  std::size_t stale_dropped = 0;           ///< records whose last_seen is older than the scan by more than max_age_s
 };
 
 /// Reads one path file. `max_age_s`: drop records whose last_seen_unix_ms is older than the scan stamp by more
@@ -22,5 +23,9 @@ IlcPath read_ilc_path(const std::string& path, double max_age_s = 2.0);
 
 /// Channel number of a Wi-Fi centre frequency (2412 -> 1, ..., 2484 -> 14, 5180 -> 36, ...); 0 if unknown.
 int channel_of_frequency(int freq_mhz);
+
+/// Band of a Wi-Fi centre frequency: 2 (2.4 GHz: 2412-2484), 5 (5 GHz: 5000-5900), 6 (6 GHz: 5955-7115), 0 else.
+/// 6 GHz channel numbers (1-233) overlap the 2.4 GHz ones: a channel alone does not tell 6 GHz from 2.4 GHz.
+int band_of_frequency(int freq_mhz);
 
 }  // namespace radiomap::io
