@@ -19,6 +19,8 @@ add_library(radiomap_core
   io/atomic_file.cpp
   io/cloud_write.cpp
   io/json_reader.cpp
+  io/staged_dir.cpp
+  io/ilc_import.cpp
 )
 add_library(radiomap::core ALIAS radiomap_core)
 target_include_directories(radiomap_core PUBLIC

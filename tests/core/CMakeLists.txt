@@ -1,4 +1,4 @@
-radiomap_add_test(test_core SOURCES test_io_basic.cpp test_atomic_file.cpp LABELS core)
+radiomap_add_test(test_core SOURCES test_io_basic.cpp test_atomic_file.cpp test_ilc_import.cpp LIBS nlohmann_json::nlohmann_json LABELS core)
 add_test(NAME cli_help COMMAND radiomap --help)
 add_test(NAME cli_version COMMAND radiomap --version)
 set_tests_properties(cli_version PROPERTIES PASS_REGULAR_EXPRESSION "radiomap [0-9]+\\.[0-9]+\\.[0-9]+")
