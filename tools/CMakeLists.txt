@@ -14,6 +14,7 @@ add_executable(radiomap
   cmd_report.cpp
   cmd_check.cpp
   cmd_import.cpp
+  wifi_options.cpp
 )
 target_link_libraries(radiomap PRIVATE
   radiomap::core radiomap::cloud_io radiomap::sim radiomap::maps radiomap::reloc radiomap::eval radiomap::rosbag

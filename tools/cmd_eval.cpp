@@ -6,6 +6,7 @@
 #include "engine_options.hpp"
 #include "radiomap/eval/eval.hpp"
 #include "radiomap/maps/store.hpp"
+#include "wifi_options.hpp"
 
 namespace radiomap::cli {
 
@@ -15,6 +16,7 @@ void register_eval(CLI::App& app, Registry& reg) {
                                  "per-rank errors for LiDAR, Wi-Fi and fused (Table I), registration error, times.");
   struct Opts {
     std::string store, queries, out;
+    WifiOptions wifi;
     eval::EvalConfig cfg;
     EngineSwitches engine;
   };
@@ -24,6 +26,7 @@ void register_eval(CLI::App& app, Registry& reg) {
   sub->add_option("--out", o->out, "Write eval.json, eval.csv and table.md into this directory");
   add_protocol_options(sub, o->cfg);
   sub->add_option("--max-rank", o->cfg.max_rank, "recall@N for N = 1..this")->capture_default_str();
+  add_wifi_options(sub, o->wifi);
   sub->add_option("--extractor", o->cfg.extractor,
                   "Recompute the keyframe descriptors with this extractor (fourier, scancontext, histogram, onnx)");
   sub->add_option("--extractor-params", o->cfg.extractor_params, "Its parameters as a JSON object");
@@ -31,6 +34,7 @@ void register_eval(CLI::App& app, Registry& reg) {
   reg.add(sub, [o, &reg]() {
     eval::EvalConfig cfg = o->cfg;
     o->engine.apply(cfg.reloc);
+    apply_wifi_options(o->wifi, cfg.reloc);
     const maps::Store store = maps::Store::open(o->store);
     const eval::EvalResult r = eval::evaluate(store, o->queries, cfg, stderr_progress(reg));
     if (!o->out.empty()) eval::write_eval_outputs(r, o->out);

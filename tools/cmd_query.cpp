@@ -17,6 +17,7 @@
 #include "radiomap/io/esp32_log.hpp"
 #include "radiomap/maps/store.hpp"
 #include "radiomap/reloc/relocalizer.hpp"
+#include "wifi_options.hpp"
 
 namespace radiomap::cli {
 namespace {
@@ -48,6 +49,7 @@ void register_query(CLI::App& app, Registry& reg) {
   struct Opts {
     std::string store, scan, wifi, tum;
     double stamp = -1;
+    WifiOptions wifi_opts;
     std::size_t wifi_index = 0;
     bool json = false;
     int top = 5;
@@ -59,6 +61,7 @@ void register_query(CLI::App& app, Registry& reg) {
   sub->add_option("--scan", o->scan, "LiDAR scan (.pcd, .ply or KITTI .bin), sensor = robot frame")->required();
   sub->add_option("--wifi", o->wifi, "Wi-Fi scan: an ESP32 log (radiomap-esp32-log v1)")->required();
   sub->add_option("--wifi-index", o->wifi_index, "Which scan of the log to use (0 = first)")->capture_default_str();
+  add_wifi_options(sub, o->wifi_opts);
   sub->add_option("--top", o->top, "Candidates printed per modality (text output)")->capture_default_str();
   sub->add_option("--tum", o->tum,
                   "Append the pose as one TUM line 'stamp x y z qx qy qz qw' to this file (created with a header "
@@ -75,6 +78,7 @@ void register_query(CLI::App& app, Registry& reg) {
                        std::to_string(scans.size()) + " scans");
     reloc::RelocConfig cfg = o->cfg;
     o->engine.apply(cfg);
+    apply_wifi_options(o->wifi_opts, cfg);
     const reloc::Relocalizer engine(eval::map_data_from_store(store), cfg);
     const reloc::QueryResult r = engine.query(scan, scans[o->wifi_index]);
     if (!o->tum.empty() && r.has_pose) {

@@ -42,9 +42,11 @@ std::vector<Eigen::Vector3d> positions(const EvalQuery& q, const std::string& mo
   std::vector<Eigen::Vector3d> p;
   if (mode == "lidar")
     for (const auto& c : q.result.lidar) p.push_back(c.position_map);
-  else if (mode == "wifi")
+  else if (mode == "wifi") {
     for (const auto& c : q.result.wifi) p.push_back(c.position_map);
-  else if (mode == "fused")
+    // Rank 1 of the Wi-Fi row is the Wi-Fi position estimate (relocalizer.hpp), the others the fingerprints.
+    if (!p.empty() && q.result.wifi_position.valid) p.front() = q.result.wifi_position.position;
+  } else if (mode == "fused")
     for (const auto& c : q.result.selection.candidates) p.push_back(c.position_map);
   else if (mode == "fused_selection_only")
     for (const auto& c : q.selection_only.candidates) p.push_back(c.position_map);

@@ -128,6 +128,8 @@ void fields(Io& io, QueryRecord& q) {
   io("gt_yaw_deg", q.gt_yaw_deg);
   io("lidar_candidates", q.lidar_candidates);
   io("wifi_candidates", q.wifi_candidates);
+  io("wifi_position", q.wifi_position);
+  io("wifi_position_error_m", q.wifi_position_error_m);
   io("fused", q.fused);
   io("verification", q.verification);
   io("registration", q.registration);
@@ -196,6 +198,10 @@ void fields(Io& io, EvalConfigRecord& c) {
   io("wifi_scorer", c.wifi_scorer);
   io("lidar_k", c.lidar_k);
   io("wifi_k", c.wifi_k);
+  io("wifi_position", c.wifi_position);
+  io("wifi_position_k", c.wifi_position_k);
+  io("wifi_kernel_width", c.wifi_kernel_width);
+  io("ap_grouping", c.ap_grouping);
   io("agree_radius_m", c.agree_radius_m);
   io("noise_variance_threshold", c.noise_variance_threshold);
   io("use_noise_test", c.use_noise_test);
@@ -393,6 +399,10 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
     q.lidar_candidates.push_back({c.keyframe, c.position_map, -c.distance, err(c.position_map)});
   for (const auto& c : r.wifi)
     q.wifi_candidates.push_back({c.fingerprint, c.position_map, c.score, c.shared_aps, err(c.position_map)});
+  if (r.wifi_position.valid) {
+    q.wifi_position = r.wifi_position.position;
+    q.wifi_position_error_m = err(r.wifi_position.position);
+  }
   FusedRecord& f = q.fused.emplace();
   if (!r.selection.candidates.empty()) {
     const Eigen::Vector3d p = r.selection.candidates.front().position_map;
@@ -488,6 +498,10 @@ EvalDocument to_document(const EvalResult& r) {
   k.wifi_scorer = c.reloc.wifi.scorer;
   k.lidar_k = c.reloc.selection.lidar_k;
   k.wifi_k = c.reloc.selection.wifi_k;
+  k.wifi_position = reloc::to_string(c.reloc.wifi_position.method);
+  k.wifi_position_k = reloc::wifi_position_matches_needed(c.reloc.wifi_position);
+  k.wifi_kernel_width = c.reloc.wifi_position.kernel_width;
+  k.ap_grouping = c.reloc.wifi.grouping.enabled;
   k.agree_radius_m = c.reloc.selection.agree_radius_m;
   k.noise_variance_threshold = c.reloc.noise.variance_threshold;
   k.use_noise_test = c.reloc.use_noise_test;

@@ -4,6 +4,8 @@
 add_library(radiomap_reloc
   place_index.cpp
   wifi.cpp
+  wifi_groups.cpp
+  wifi_position.cpp
   selection.cpp
   scan_match.cpp
   gicp.cpp

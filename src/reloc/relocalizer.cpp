@@ -2,6 +2,7 @@
 #include "radiomap/reloc/relocalizer.hpp"
 #include "radiomap/angles.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -137,6 +138,7 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   impl_->extractor = make_extractor(map.extractor_name, map.lidar_model, map.extractor_params_json);
   impl_->places = std::make_unique<PlaceIndex>(q_vectors(map.descriptors));
   impl_->wifi = std::make_unique<WifiIndex>(map.fingerprints, cfg.wifi);
+  estimate_wifi_position({}, {}, cfg.wifi.scorer, cfg.wifi_position);  // refuses an invalid configuration now
   impl_->map = std::move(map);
   if (impl_->cfg.run_verification && !impl_->map.map_cloud.empty())
     impl_->matcher = std::make_unique<ScanMatcher>(impl_->map.map_cloud, impl_->cfg.verification);
@@ -183,8 +185,13 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
 
   // (B) Wi-Fi top-k through the inverted index.
   t0 = Clock::now();
-  for (const WifiMatch& wm : m.wifi->query(wifi, cfg.report_k))
+  const std::vector<WifiMatch> wm_all =
+      m.wifi->query(wifi, std::max(cfg.report_k, wifi_position_matches_needed(cfg.wifi_position)));
+  for (std::size_t i = 0; i < wm_all.size() && i < cfg.report_k; ++i) {
+    const WifiMatch& wm = wm_all[i];
     r.wifi.push_back({wm.fingerprint, m.map.fingerprints[wm.fingerprint].position_map, wm.score, wm.shared_aps});
+  }
+  r.wifi_position = estimate_wifi_position(wm_all, m.map.fingerprints, cfg.wifi.scorer, cfg.wifi_position);
   r.time_ms.wifi_search = ms_since(t0);
 
   // (C) evaluation and selection.

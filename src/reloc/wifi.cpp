@@ -50,7 +50,12 @@ std::vector<WifiIndex::Ap> WifiIndex::select(const std::vector<ApReading>& readi
   std::vector<Ap> aps;
   aps.reserve(readings.size());
   for (const auto& r : readings)
-    if (r.rssi_dbm >= cfg_.min_rssi_dbm) aps.push_back({r.mac, static_cast<double>(r.rssi_dbm)});
+    if (r.rssi_dbm >= cfg_.min_rssi_dbm)
+      aps.push_back({grouping_.representative(r.mac), static_cast<double>(r.rssi_dbm)});
+  // Virtual APs of one radio: one AP, its strongest reading.
+  std::sort(aps.begin(), aps.end(),
+            [](const Ap& a, const Ap& b) { return a.mac < b.mac || (a.mac == b.mac && a.rssi > b.rssi); });
+  aps.erase(std::unique(aps.begin(), aps.end(), [](const Ap& a, const Ap& b) { return a.mac == b.mac; }), aps.end());
   if (kind_ == kPaper && static_cast<int>(aps.size()) > cfg_.paper_n) {
     // Strongest first (ties by MAC, deterministic); keep the N strongest, or the paper's literal rule.
     std::sort(aps.begin(), aps.end(),
@@ -65,7 +70,7 @@ std::vector<WifiIndex::Ap> WifiIndex::select(const std::vector<ApReading>& readi
 }
 
 WifiIndex::WifiIndex(std::vector<Fingerprint> fingerprints, const WifiConfig& cfg)
-    : cfg_(cfg), kind_(kind_of(cfg.scorer)), fps_(std::move(fingerprints)) {
+    : cfg_(cfg), kind_(kind_of(cfg.scorer)), grouping_(fingerprints, cfg.grouping), fps_(std::move(fingerprints)) {
   if (cfg_.paper_n < 1) throw UsageError("WifiConfig::paper_n must be >= 1");
   if (!(cfg_.gaussian_sigma_db > 0)) throw UsageError("WifiConfig::gaussian_sigma_db must be > 0");
   if (!(cfg_.missing_dbm < 0)) throw UsageError("WifiConfig::missing_dbm must be < 0");

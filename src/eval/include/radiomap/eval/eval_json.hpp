@@ -118,7 +118,9 @@ struct QueryRecord {
   std::optional<double> gt_yaw_deg;
   std::vector<LidarCandidateRecord> lidar_candidates;
   std::vector<WifiCandidateRecord> wifi_candidates;
-  std::optional<FusedRecord> fused;  ///< absent (or null) in a document that lacks it
+  std::optional<Eigen::Vector3d> wifi_position;  ///< [m] the Wi-Fi position estimate (the Wi-Fi row's rank 1)
+  std::optional<double> wifi_position_error_m;   ///< [m] its distance to the ground truth
+  std::optional<FusedRecord> fused;              ///< absent (or null) in a document that lacks it
   VerificationRecord verification;
   std::optional<RegistrationRecord> registration;  ///< absent or null: not registered
   std::optional<double> time_ms;                   ///< [ms] timing: not deterministic
@@ -163,6 +165,10 @@ struct EvalConfigRecord {
   std::optional<int> query_stride;
   std::optional<std::string> extractor, extractor_params, wifi_scorer;
   std::optional<std::size_t> lidar_k, wifi_k;
+  std::optional<std::string> wifi_position;    ///< "kernel", "weighted-knn", "fingerprint"
+  std::optional<std::size_t> wifi_position_k;  ///< matches the position estimate uses
+  std::optional<double> wifi_kernel_width;     ///< [-] the kernel's relative width
+  std::optional<bool> ap_grouping;             ///< virtual APs of one radio counted once
   std::optional<double> agree_radius_m, noise_variance_threshold;
   std::optional<bool> use_noise_test, use_weak_test, run_registration, run_verification;
   std::optional<std::size_t> verify_k;

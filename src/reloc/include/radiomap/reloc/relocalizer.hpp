@@ -26,6 +26,7 @@
 #include "radiomap/reloc/scan_match.hpp"
 #include "radiomap/reloc/selection.hpp"
 #include "radiomap/reloc/wifi.hpp"
+#include "radiomap/reloc/wifi_position.hpp"
 
 namespace radiomap::reloc {
 
@@ -41,11 +42,12 @@ struct MapData {
 };
 
 struct RelocConfig {
-  std::size_t report_k = 25;   ///< [-] candidates kept per modality (for recall@N up to this N)
-  SelectionConfig selection;   ///< K_l / K_w sizes taken into the intersection, agreement radius
-  WifiConfig wifi;             ///< scorer and its parameters
-  LidarNoiseConfig noise;      ///< max_range_m <= 0 means: the map's LiDAR model max range
-  bool use_noise_test = true;  ///< false: the LiDAR candidates are never discarded
+  std::size_t report_k = 25;         ///< [-] candidates kept per modality (for recall@N up to this N)
+  SelectionConfig selection;         ///< K_l / K_w sizes taken into the intersection, agreement radius
+  WifiConfig wifi;                   ///< scorer and its parameters
+  WifiPositionConfig wifi_position;  ///< where Wi-Fi alone places the query (wifi_position.hpp)
+  LidarNoiseConfig noise;            ///< max_range_m <= 0 means: the map's LiDAR model max range
+  bool use_noise_test = true;        ///< false: the LiDAR candidates are never discarded
   WifiWeakConfig weak;
   bool use_weak_test = true;        ///< false: the Wi-Fi candidates are never discarded
   ScanMatchConfig verification;     ///< the correlative scan matcher of the verification step
@@ -101,7 +103,11 @@ struct VerificationResult {
 struct QueryResult {
   Descriptor descriptor;              ///< of the query scan
   std::vector<LidarCandidate> lidar;  ///< K_l (report_k)
-  std::vector<WifiCandidate> wifi;    ///< K_w (report_k)
+  std::vector<WifiCandidate> wifi;    ///< K_w (report_k), each at its fingerprint's position
+  /// Where Wi-Fi alone places the query (RelocConfig::wifi_position, by default a kernel-weighted mean of the best
+  /// matches): the Wi-Fi row's rank-1 answer. The selection compares places, so it uses the candidates' own
+  /// fingerprint positions, not this.
+  WifiPositionEstimate wifi_position;
   LidarNoiseResult noise;
   WifiWeakResult weak;
   SelectionResult selection;        ///< branch, reason, K_f (after verification: re-ranked, verified positions)

@@ -17,12 +17,16 @@
 ///   x = ((rssi - missing_dbm) / -missing_dbm)^e (Torres-Sospedra et al. 2015), a missing AP = 0; score = -d.
 /// - "gaussian": soft overlap: sum over shared APs of exp(-(s_q - s_f)^2 / (2 sigma^2)), divided by the size of
 ///   the union of the two AP sets (a Jaccard index whose matches are weighted by RSSI agreement).
+/// AP selection, before any scorer: readings weaker than min_rssi_dbm are ignored, and the virtual APs of one radio
+/// (wifi_groups.hpp, learned from the fingerprints when the index is built) count as one AP, read at the strongest
+/// of their readings, in the fingerprints and in the query alike.
 /// Thread safety: a WifiIndex is immutable after construction; query() and query_dense() are thread-safe.
 #include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "radiomap/reloc/wifi_groups.hpp"
 #include "radiomap/types.hpp"
 
 namespace radiomap::reloc {
@@ -36,6 +40,7 @@ struct WifiConfig {
   double powed_exponent = 2.718281828;  ///< [-] exponent e of the powed representation (sorensen)
   double gaussian_sigma_db = 6.0;       ///< [dB] kernel width of "gaussian"
   int min_rssi_dbm = -127;              ///< [dBm] readings weaker than this are ignored (query and map)
+  ApGroupingConfig grouping{};          ///< virtual APs of one radio counted once (wifi_groups.hpp)
 };
 
 /// One Wi-Fi candidate.
@@ -55,6 +60,8 @@ class WifiIndex {
 
   const WifiConfig& config() const { return cfg_; }
   const std::vector<Fingerprint>& fingerprints() const { return fps_; }
+  /// The virtual-AP groups learned from the fingerprints (none when cfg.grouping.enabled is false).
+  const ApGrouping& grouping() const { return grouping_; }
 
   /// The top-k candidates through the inverted index (sorted by decreasing score, then increasing index).
   std::vector<WifiMatch> query(const WifiScan& scan, std::size_t k) const;
@@ -71,6 +78,7 @@ class WifiIndex {
 
   WifiConfig cfg_;
   int kind_ = 0;
+  ApGrouping grouping_;
   std::vector<Fingerprint> fps_;
   std::vector<std::vector<Ap>> fp_aps_;  ///< per fingerprint: the selected APs, sorted by MAC
   std::vector<double> fp_total_;         ///< per fingerprint: scorer-specific sum over its own APs
