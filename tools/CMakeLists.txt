@@ -14,6 +14,7 @@ add_executable(radiomap
   cmd_report.cpp
   cmd_check.cpp
   cmd_import.cpp
+  cmd_import_ilc.cpp
   wifi_options.cpp
 )
 target_link_libraries(radiomap PRIVATE

@@ -39,5 +39,7 @@ void register_render(CLI::App& app, Registry& reg);
 void register_report(CLI::App& app, Registry& reg);
 void register_check(CLI::App& app, Registry& reg);
 void register_import(CLI::App& app, Registry& reg);
+/// `radiomap import ilc` (cmd_import_ilc.cpp), registered under `import` by register_import().
+void register_import_ilc(CLI::App& import, Registry& reg);
 
 }  // namespace radiomap::cli

@@ -79,9 +79,11 @@ void register_import_bag(CLI::App& import, Registry& reg) {
 void register_import(CLI::App& app, Registry& reg) {
   auto* sub = app.add_subcommand("import",
                                  "Bring a recorded survey into radiomap's run-directory layout (docs/import.md). "
-                                 "Kinds: bag (ROS 1 bags).");
+                                 "Kinds: bag (ROS 1 bags), ilc (phone Wi-Fi walks of the Indoor Location "
+                                 "Competition).");
   sub->require_subcommand(1);
   register_import_bag(*sub, reg);
+  register_import_ilc(*sub, reg);
 }
 
 }  // namespace radiomap::cli

@@ -4,3 +4,4 @@ radiomap_add_test(test_maps_store SOURCES test_store.cpp LIBS radiomap::maps nlo
 target_include_directories(test_maps_store SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 radiomap_add_test(test_maps_octomap_insert SOURCES test_octomap_insert.cpp LIBS radiomap::maps radiomap::sim ${OCTOMAP_LIBRARIES} LABELS maps)
 target_include_directories(test_maps_octomap_insert SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+radiomap_add_test(test_maps_import_ilc SOURCES test_import_ilc.cpp LIBS radiomap::maps CLI LABELS maps)

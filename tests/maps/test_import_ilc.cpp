@@ -1,0 +1,135 @@
+// `radiomap import ilc` as a user runs it: a floor folder -> runs that `radiomap build` takes; bad input exits 3
+// naming file and line and writes nothing; the real ILC floors import into a store whose fingerprints are the
+// map run's scans (reference: an independent count over the raw walk files).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "radiomap/io/esp32_log.hpp"
+#include "radiomap/io/text.hpp"
+#include "radiomap/maps/store.hpp"
+
+namespace fs = std::filesystem;
+using namespace radiomap;
+
+namespace {
+const std::string kExe = RADIOMAP_EXE;
+const std::string kShared = RADIOMAP_SHARED_DIR;
+
+fs::path fresh(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("radiomap_test_import_ilc_" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+void write_text(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+struct CmdResult {
+  int code;
+  std::string out;
+};
+CmdResult run(const std::string& args, const fs::path& dir) {
+  const fs::path log = dir / "cmd.log";
+  const int st = std::system((kExe + " " + args + " > " + log.string() + " 2>&1").c_str());
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, io::read_file(log.string())};
+}
+
+/// Three walks: a (index 0) is the query walk, b and c the map walks; one scan each, inside the waypoints.
+void write_floor(const fs::path& floor) {
+  fs::create_directories(floor / "paths");
+  write_text(floor / "paths/a.txt",
+             "1000\tTYPE_WAYPOINT\t0\t0\n3000\tTYPE_WAYPOINT\t2\t0\n"
+             "2000\tTYPE_WIFI\tnet\taa:bb:cc:00:00:01\t-50\t2412\t2000\n");
+  write_text(floor / "paths/b.txt",
+             "10000\tTYPE_WAYPOINT\t0\t0\n12000\tTYPE_WAYPOINT\t0\t4\n"
+             "11000\tTYPE_WIFI\tnet\taa:bb:cc:00:00:01\t-55\t2412\t11000\n"
+             "11000\tTYPE_WIFI\tfive\taa:bb:cc:00:00:02\t-65\t5180\t11000\n");
+  write_text(floor / "paths/c.txt",
+             "20000\tTYPE_WAYPOINT\t5\t0\n22000\tTYPE_WAYPOINT\t5\t2\n"
+             "21000\tTYPE_WIFI\tnet\taa:bb:cc:00:00:01\t-60\t2412\t21000\n");
+}
+}  // namespace
+
+TEST(ImportIlc, FloorToRunsThatBuildTakes) {
+  const fs::path d = fresh("ok");
+  write_floor(d / "floor");
+  const auto r = run("import ilc " + (d / "floor").string() + " --out " + (d / "runs").string(), d);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("query    1 walks,      1 Wi-Fi scans"), std::string::npos) << r.out;
+  const auto b = run("build --quiet --trajectory " + (d / "runs/map/trajectory_gt.tum").string() + " --wifi " +
+                         (d / "runs/map/wifi.log").string() + " --out " + (d / "store").string(),
+                     d);
+  ASSERT_EQ(b.code, 0) << b.out;
+  const maps::Store s = maps::Store::open((d / "store").string());
+  ASSERT_EQ(s.fingerprints().size(), 2u);  // b's scan at (0, 2), c's at (5, 1)
+  EXPECT_NEAR((s.fingerprints()[0].position_map - Eigen::Vector3d(0, 2, 0)).norm(), 0.0, 1e-6);
+  EXPECT_NEAR((s.fingerprints()[1].position_map - Eigen::Vector3d(5, 1, 0)).norm(), 0.0, 1e-6);
+  EXPECT_EQ(s.fingerprints()[0].readings.size(), 2u);  // the 5 GHz reading travels through the log
+  // An existing output is refused without --force (exit 3), replaced with it.
+  EXPECT_EQ(run("import ilc " + (d / "floor").string() + " --out " + (d / "runs").string(), d).code, 3);
+  EXPECT_EQ(run("import ilc " + (d / "floor").string() + " --out " + (d / "runs").string() + " --force", d).code, 0);
+}
+
+TEST(ImportIlc, BadInputExitsThreeAndWritesNothing) {
+  const fs::path d = fresh("bad");
+  write_floor(d / "floor");
+  write_text(d / "floor/paths/c.txt", "20000\tTYPE_WAYPOINT\t5\t0\n21000\tTYPE_WIFI\tnet\tnot-a-mac\t-60\t2412\t0\n");
+  auto r = run("import ilc " + (d / "floor").string() + " --out " + (d / "runs").string(), d);
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("c.txt:2: field 'bssid'"), std::string::npos) << r.out;
+  std::set<std::string> left;
+  for (const auto& e : fs::directory_iterator(d)) left.insert(e.path().filename().string());
+  EXPECT_EQ(left, (std::set<std::string>{"cmd.log", "floor"}));  // no runs/, no staging sibling
+  r = run("import ilc " + (d / "nowhere").string() + " --out " + (d / "runs").string(), d);
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("paths: no such folder"), std::string::npos) << r.out;
+  EXPECT_EQ(
+      run("import ilc " + (d / "floor").string() + " --out " + (d / "runs").string() + " --query-every 1", d).code,
+      2);  // a usage error
+}
+
+TEST(RealData, IlcFloorImportsIntoAStore) {
+  const fs::path floor = kShared + "/data/wifi-ilc-site2-f8";
+  if (!fs::exists(floor / "paths"))
+    GTEST_SKIP() << "shared data not present: " << floor << " (set RADIOMAP_SHARED_DIR)";
+  const fs::path d = fresh("real");
+  ASSERT_EQ(run("import ilc " + floor.string() + " --out " + (d / "runs").string(), d).code, 0);
+  ASSERT_EQ(run("build --quiet --trajectory " + (d / "runs/map/trajectory_gt.tum").string() + " --wifi " +
+                    (d / "runs/map/wifi.log").string() + " --out " + (d / "store").string(),
+                d)
+                .code,
+            0);
+  // Reference: walks in file-name order, i % 3 != 0 are map walks; their distinct TYPE_WIFI stamps with a record
+  // seen within 2 s of the scan, inside the walk's waypoint span, on 2.4 or 5 GHz.
+  std::vector<fs::path> walks;
+  for (const auto& e : fs::directory_iterator(floor / "paths")) walks.push_back(e.path());
+  std::sort(walks.begin(), walks.end());
+  std::size_t expect = 0;
+  for (std::size_t i = 0; i < walks.size(); ++i) {
+    if (i % 3 == 0) continue;
+    double t0 = 1e300, t1 = -1e300;
+    std::set<long long> scans;
+    const auto lines = io::read_lines(walks[i].string());
+    for (const auto& line : lines) {
+      const auto f = io::split_char(line, '\t');
+      if (f.size() > 3 && f[1] == "TYPE_WAYPOINT") {
+        t0 = std::min(t0, std::stod(f[0]));
+        t1 = std::max(t1, std::stod(f[0]));
+      }
+    }
+    for (const auto& line : lines) {
+      const auto f = io::split_char(line, '\t');
+      if (f.size() < 7 || f[1] != "TYPE_WIFI") continue;
+      const long long t = std::stoll(f[0]), seen = std::stoll(f[6]);
+      const int mhz = std::stoi(f[5]);
+      const bool band = (mhz >= 2412 && mhz <= 2484) || (mhz >= 5160 && mhz <= 5885);
+      if (t - seen <= 2000 && band && t >= t0 && t <= t1) scans.insert(t);
+    }
+    expect += scans.size();
+  }
+  EXPECT_EQ(maps::Store::open((d / "store").string()).fingerprints().size(), expect);
+}
