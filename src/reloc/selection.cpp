@@ -14,7 +14,24 @@ NoiseEstimate immerkaer_variance(const std::vector<float>& values, int rows, int
   if (rows < 0 || cols < 0 || values.size() != static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols))
     throw UsageError("immerkaer_variance: values.size() != rows * cols");
   NoiseEstimate est;
-  if (rows < 3 || cols < 3) return est;
+  if (cols < 3) return est;
+  if (rows < 3) {
+    // One or two rows (a planar scanner): the 1-D kernel [1, -2, 1] along each row, over the windows of three
+    // valid pixels. E[(I*k)^2] = 6 sigma^2 for white noise (1 + 4 + 1), so the estimate is the same sigma^2.
+    double sum1 = 0.0;
+    for (int r = 0; r < rows; ++r) {
+      const float* row = values.data() + static_cast<std::size_t>(r) * cols;
+      for (int c = 1; c + 1 < cols; ++c) {
+        if (row[c - 1] < 0.0f || row[c] < 0.0f || row[c + 1] < 0.0f) continue;
+        const double v = static_cast<double>(row[c - 1]) - 2.0 * row[c] + static_cast<double>(row[c + 1]);
+        sum1 += v * v;
+        ++est.windows;
+      }
+    }
+    if (est.windows > 0) est.variance = sum1 / (6.0 * static_cast<double>(est.windows));
+    est.one_row = true;
+    return est;
+  }
   double sum = 0.0;
   auto at = [&](int r, int c) { return static_cast<double>(values[static_cast<std::size_t>(r) * cols + c]); };
   for (int r = 1; r + 1 < rows; ++r) {

@@ -1,6 +1,7 @@
 // Engine stages against references: brute force, the dense scorer, analytic noise, hand-computed scores.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -169,6 +170,46 @@ TEST(Immerkaer, EstimatesAddedGaussianNoise) {
   lin[55] = -1.0f;
   EXPECT_EQ(immerkaer_variance(lin, 10, 10).windows, 64u - 9u);
   EXPECT_THROW(immerkaer_variance(lin, 3, 3), UsageError);
+}
+
+// A planar scanner's image (one or two rows) has no 3x3 window: the 1-D kernel [1, -2, 1] along the rows gives
+// the same variance of added Gaussian noise (within 10 %), zero on a linear profile, and skips invalid pixels.
+TEST(Immerkaer, EstimatesNoiseOnOneRow) {
+  const int cols = 20000;
+  std::mt19937_64 rng(5);
+  for (const int rows : {1, 2}) {
+    for (double sigma : {0.01, 0.05, 0.12}) {
+      std::vector<float> img(static_cast<std::size_t>(rows) * cols);
+      for (int r = 0; r < rows; ++r)
+        for (int c = 0; c < cols; ++c) {
+          const double smooth = 2.0 + 0.2 * std::sin(c * 0.002) + 0.00001 * c + 0.05 * r;
+          img[static_cast<std::size_t>(r) * cols + c] = static_cast<float>(smooth + sigma * gauss(rng));
+        }
+      const NoiseEstimate est = immerkaer_variance(img, rows, cols);
+      EXPECT_TRUE(est.one_row);
+      EXPECT_EQ(est.windows, static_cast<std::size_t>(rows * (cols - 2)));
+      EXPECT_NEAR(est.variance, sigma * sigma, 0.1 * sigma * sigma) << "rows " << rows << " sigma " << sigma;
+    }
+  }
+  std::vector<float> lin(50);
+  for (int i = 0; i < 50; ++i) lin[static_cast<std::size_t>(i)] = 0.3f + 0.01f * static_cast<float>(i);
+  EXPECT_NEAR(immerkaer_variance(lin, 1, 50).variance, 0.0, 1e-10);
+  EXPECT_EQ(immerkaer_variance(lin, 1, 50).windows, 48u);
+  lin[10] = -1.0f;  // an invalid pixel drops the three windows that hold it
+  EXPECT_EQ(immerkaer_variance(lin, 1, 50).windows, 45u);
+  EXPECT_EQ(immerkaer_variance(std::vector<float>(2, 0.5f), 1, 2).windows, 0u);
+  // The noise test on a one-row range image: a clean planar profile is not noisy, the evaluation's degradation
+  // (variance 0.015 on the normalised image) is.
+  RangeImage im;
+  im.rows = 1;
+  im.cols = 360;
+  im.range.resize(360);
+  for (int c = 0; c < 360; ++c) im.range[static_cast<std::size_t>(c)] = static_cast<float>(4.0 + std::sin(c * 0.03));
+  LidarNoiseConfig cfg;
+  cfg.max_range_m = 30.0;
+  EXPECT_FALSE(lidar_noise_test(im, cfg).noisy);
+  for (auto& v : im.range) v = static_cast<float>(std::clamp(v / 30.0 + std::sqrt(0.015) * gauss(rng), 0.0, 1.0) * 30.0);
+  EXPECT_TRUE(lidar_noise_test(im, cfg).noisy);
 }
 
 TEST(WifiWeak, FlagsEachClause) {

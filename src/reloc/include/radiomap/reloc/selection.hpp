@@ -15,10 +15,15 @@ namespace radiomap::reloc {
 /// Immerkaer's fast noise variance estimate (J. Immerkaer, "Fast Noise Variance Estimation", CVIU 1996).
 /// Convolves `values` (rows x cols, row-major) with N = [[1,-2,1],[-2,4,-2],[1,-2,1]] over the interior pixels
 /// whose 3x3 window holds no invalid pixel (value < 0), and returns sigma^2 = sum (I*N)^2 / (36 * windows).
-/// Returns 0 when no window is valid. Throws UsageError when values.size() != rows * cols.
+/// An image of one or two rows (a planar scanner) has no 3x3 window: it is convolved along each row with the 1-D
+/// kernel k = [1, -2, 1] over the windows of three valid pixels, sigma^2 = sum (I*k)^2 / (6 * windows) (6 = the
+/// sum of k's squared weights, so both give the variance of white noise; both cancel a linear trend).
+/// Returns 0 when no window is valid (fewer than 3 columns, or every window holds an invalid pixel). Throws
+/// UsageError when values.size() != rows * cols.
 struct NoiseEstimate {
   double variance = 0.0;    ///< sigma^2 in the units of `values` squared
-  std::size_t windows = 0;  ///< number of 3x3 windows used
+  std::size_t windows = 0;  ///< number of windows used (3x3, or 1x3 when one_row)
+  bool one_row = false;     ///< the 1-D kernel was used (fewer than 3 rows)
 };
 NoiseEstimate immerkaer_variance(const std::vector<float>& values, int rows, int cols);
 
