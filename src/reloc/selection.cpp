@@ -17,19 +17,28 @@ NoiseEstimate immerkaer_variance(const std::vector<float>& values, int rows, int
   if (cols < 3) return est;
   if (rows < 3) {
     // One or two rows (a planar scanner): the 1-D kernel [1, -2, 1] along each row, over the windows of three
-    // valid pixels. E[(I*k)^2] = 6 sigma^2 for white noise (1 + 4 + 1), so the estimate is the same sigma^2.
-    double sum1 = 0.0;
+    // valid pixels, with a robust scale: a one-row profile's structure (a wall seen at a grazing angle, a door's
+    // edge, the far end of a corridor) gives a few large responses, which a mean square would read as noise, while
+    // noise gives a response in every window. For white noise v = (I*k) ~ N(0, 6 sigma^2), so
+    // sigma^2 = (1.4826 median |v|)^2 / 6.
+    std::vector<double> a;
+    a.reserve(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols));
     for (int r = 0; r < rows; ++r) {
       const float* row = values.data() + static_cast<std::size_t>(r) * cols;
       for (int c = 1; c + 1 < cols; ++c) {
         if (row[c - 1] < 0.0f || row[c] < 0.0f || row[c + 1] < 0.0f) continue;
-        const double v = static_cast<double>(row[c - 1]) - 2.0 * row[c] + static_cast<double>(row[c + 1]);
-        sum1 += v * v;
-        ++est.windows;
+        a.push_back(std::abs(static_cast<double>(row[c - 1]) - 2.0 * row[c] + static_cast<double>(row[c + 1])));
       }
     }
-    if (est.windows > 0) est.variance = sum1 / (6.0 * static_cast<double>(est.windows));
+    est.windows = a.size();
     est.one_row = true;
+    if (a.empty()) return est;
+    const auto mid = a.begin() + static_cast<std::ptrdiff_t>(a.size() / 2);
+    std::nth_element(a.begin(), mid, a.end());
+    double med = *mid;
+    if (a.size() % 2 == 0) med = 0.5 * (med + *std::max_element(a.begin(), mid));
+    const double s = 1.482602218505602 * med;
+    est.variance = s * s / 6.0;
     return est;
   }
   double sum = 0.0;

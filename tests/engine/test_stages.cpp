@@ -191,6 +191,21 @@ TEST(Immerkaer, EstimatesNoiseOnOneRow) {
       EXPECT_NEAR(est.variance, sigma * sigma, 0.1 * sigma * sigma) << "rows " << rows << " sigma " << sigma;
     }
   }
+  // Structure (a step of 0.3 every 50 pixels: 4 % of the windows) does not read as noise: within 20 % of the
+  // added noise's variance, where the mean square of the responses is ~7 times it.
+  {
+    const double sigma = 0.01;
+    std::vector<float> img(static_cast<std::size_t>(cols));
+    double ms = 0.0;
+    for (int c = 0; c < cols; ++c)
+      img[static_cast<std::size_t>(c)] = static_cast<float>(1.0 + 0.3 * ((c / 50) % 2) + sigma * gauss(rng));
+    for (int c = 1; c + 1 < cols; ++c) {
+      const double v = img[c - 1] - 2.0 * img[c] + img[c + 1];
+      ms += v * v / 6.0 / (cols - 2);
+    }
+    EXPECT_GT(ms, 5 * sigma * sigma);
+    EXPECT_NEAR(immerkaer_variance(img, 1, cols).variance, sigma * sigma, 0.2 * sigma * sigma);
+  }
   std::vector<float> lin(50);
   for (int i = 0; i < 50; ++i) lin[static_cast<std::size_t>(i)] = 0.3f + 0.01f * static_cast<float>(i);
   EXPECT_NEAR(immerkaer_variance(lin, 1, 50).variance, 0.0, 1e-10);
@@ -208,7 +223,8 @@ TEST(Immerkaer, EstimatesNoiseOnOneRow) {
   LidarNoiseConfig cfg;
   cfg.max_range_m = 30.0;
   EXPECT_FALSE(lidar_noise_test(im, cfg).noisy);
-  for (auto& v : im.range) v = static_cast<float>(std::clamp(v / 30.0 + std::sqrt(0.015) * gauss(rng), 0.0, 1.0) * 30.0);
+  for (auto& v : im.range)
+    v = static_cast<float>(std::clamp(v / 30.0 + std::sqrt(0.015) * gauss(rng), 0.0, 1.0) * 30.0);
   EXPECT_TRUE(lidar_noise_test(im, cfg).noisy);
 }
 

@@ -16,8 +16,11 @@ namespace radiomap::reloc {
 /// Convolves `values` (rows x cols, row-major) with N = [[1,-2,1],[-2,4,-2],[1,-2,1]] over the interior pixels
 /// whose 3x3 window holds no invalid pixel (value < 0), and returns sigma^2 = sum (I*N)^2 / (36 * windows).
 /// An image of one or two rows (a planar scanner) has no 3x3 window: it is convolved along each row with the 1-D
-/// kernel k = [1, -2, 1] over the windows of three valid pixels, sigma^2 = sum (I*k)^2 / (6 * windows) (6 = the
-/// sum of k's squared weights, so both give the variance of white noise; both cancel a linear trend).
+/// kernel k = [1, -2, 1] over the windows of three valid pixels, with a robust scale, sigma^2 = (1.4826 median
+/// |I*k|)^2 / 6 (6 = the sum of k's squared weights: both give the variance of white noise; both cancel a linear
+/// trend). The median, not the mean square: a single row has no second direction to cancel its structure, whose
+/// few large responses (edges, grazing walls) would otherwise read as noise (measured on the real 2-D logs:
+/// docs/evaluation.md).
 /// Returns 0 when no window is valid (fewer than 3 columns, or every window holds an invalid pixel). Throws
 /// UsageError when values.size() != rows * cols.
 struct NoiseEstimate {
