@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <tuple>
 #include <unordered_map>
 
@@ -25,14 +26,25 @@ struct Point2 {
   float x, y;
 };
 
-/// One square grid per seed: the map slice's occupancy, its likelihood field and the field's coarse upper bound.
+/// A map point and the stamp of the earliest observation it stands for (-inf when the map has no stamps).
+struct MapPoint {
+  Eigen::Vector3f p;
+  double stamp;
+};
+
+/// One square grid per seed: the map slice's occupancy, its likelihood field and the field's max-pool pyramid
+/// (the branch and bound's upper bounds). The buffers are reused from seed to seed and call to call (one
+/// workspace per thread), so that a query does not pay for fresh pages.
 struct Field {
   int size = 0;  // cells per side; the seed sits at the centre of cell (half, half)
   int half = 0;
-  std::vector<std::uint8_t> occ;
-  std::vector<float> mx, my;        // [m] mean of the map points of each occupied cell, from the grid's corner
-  std::vector<float> fine, coarse;  // row-major, index = y * size + x
+  std::vector<std::uint32_t> cnt;
+  std::vector<float> mx, my;  // [m] mean of the map points of each occupied cell, from the grid's corner
+  /// pyramid[0] = the likelihood field; pyramid[h](x, y) = its max over [x, x + 2^h) x [y, y + 2^h). Row-major,
+  /// index = y * size + x.
+  std::vector<std::vector<float>> pyramid;
   std::size_t occupied = 0;
+  bool occ(std::size_t i) const { return cnt[i] != 0; }
 };
 
 /// Offsets (dx, dy) and values exp(-d^2 / (2 sigma^2)) of the cells within 3 sigma.
@@ -48,13 +60,13 @@ std::vector<std::tuple<int, int, float>> gaussian_kernel(double res, double sigm
   return kernel;
 }
 
-/// The likelihood field of an occupancy grid: the max of the kernel over the occupied cells near each cell.
-std::vector<float> likelihood_field(const std::vector<std::uint8_t>& occ, int size,
-                                    const std::vector<std::tuple<int, int, float>>& kernel) {
-  std::vector<float> f(occ.size(), 0.0f);
+/// The likelihood field of an occupancy grid into `f`: the max of the kernel over the occupied cells near each cell.
+void likelihood_field(const std::vector<std::uint32_t>& cnt, int size,
+                      const std::vector<std::tuple<int, int, float>>& kernel, std::vector<float>& f) {
+  f.assign(cnt.size(), 0.0f);
   for (int y = 0; y < size; ++y)
     for (int x = 0; x < size; ++x) {
-      if (!occ[static_cast<std::size_t>(y) * size + x]) continue;
+      if (!cnt[static_cast<std::size_t>(y) * size + x]) continue;
       for (const auto& [dx, dy, v] : kernel) {
         const int xx = x + dx, yy = y + dy;
         if (xx < 0 || yy < 0 || xx >= size || yy >= size) continue;
@@ -62,27 +74,28 @@ std::vector<float> likelihood_field(const std::vector<std::uint8_t>& occ, int si
         c = std::max(c, v);
       }
     }
-  return f;
 }
 
 }  // namespace
 
 struct ScanMatcher::Impl {
   ScanMatchConfig cfg;
-  std::unordered_map<std::int64_t, std::vector<Eigen::Vector3f>> tiles;
+  std::unordered_map<std::int64_t, std::vector<MapPoint>> tiles;
+  std::vector<std::tuple<int, int, float>> kernel;
 
-  /// The seed's slice of the map as a likelihood field centred on (cx, cy).
-  Field build_field(double cx, double cy, double cz) const {
+  /// The seed's slice of the map as a likelihood field centred on (cx, cy), from the map points observed before
+  /// `before_stamp`, into `f` (its buffers reused).
+  void build_field(double cx, double cy, double cz, double before_stamp, Field& f) const {
     const double res = cfg.resolution_m;
     const int radius_cells = static_cast<int>(std::ceil(cfg.search_radius_m / res));
     const int range_cells = static_cast<int>(std::ceil(cfg.max_range_m / res)) + 1;
-    Field f;
-    f.half = radius_cells + cfg.coarse_cells + range_cells + 1;
+    f.half = radius_cells + (1 << cfg.levels) + range_cells + 1;
     f.size = 2 * f.half + 1;
+    f.occupied = 0;
     const std::size_t n = static_cast<std::size_t>(f.size) * f.size;
-    std::vector<std::uint8_t> occ(n, 0);
-    std::vector<float> sx(n, 0.0f), sy(n, 0.0f);
-    std::vector<std::uint32_t> cnt(n, 0);
+    f.cnt.assign(n, 0);
+    f.mx.assign(n, 0.0f);
+    f.my.assign(n, 0.0f);
     const double ox = cx - (f.half + 0.5) * res, oy = cy - (f.half + 0.5) * res;
     const double ex = ox + f.size * res, ey = oy + f.size * res;
     const auto t0x = static_cast<std::int64_t>(std::floor(ox / kTile)),
@@ -93,64 +106,68 @@ struct ScanMatcher::Impl {
       for (std::int64_t ty = t0y; ty <= t1y; ++ty) {
         const auto it = tiles.find(tile_key(tx, ty));
         if (it == tiles.end()) continue;
-        for (const auto& p : it->second) {
-          if (std::abs(p.z() - cz) > cfg.band_m) continue;
+        for (const auto& [p, stamp] : it->second) {
+          if (!(stamp < before_stamp) || std::abs(p.z() - cz) > cfg.band_m) continue;
           const int ix = static_cast<int>(std::floor((p.x() - ox) / res));
           const int iy = static_cast<int>(std::floor((p.y() - oy) / res));
           if (ix < 0 || iy < 0 || ix >= f.size || iy >= f.size) continue;
           const std::size_t i = static_cast<std::size_t>(iy) * f.size + ix;
-          sx[i] += p.x() - ox;
-          sy[i] += p.y() - oy;
-          ++cnt[i];
+          f.mx[i] += static_cast<float>(p.x() - ox);
+          f.my[i] += static_cast<float>(p.y() - oy);
+          ++f.cnt[i];
         }
       }
     for (std::size_t i = 0; i < n; ++i)
-      if (cnt[i]) {
-        occ[i] = 1;
-        sx[i] /= static_cast<float>(cnt[i]);
-        sy[i] /= static_cast<float>(cnt[i]);
+      if (f.cnt[i]) {
+        f.mx[i] /= static_cast<float>(f.cnt[i]);
+        f.my[i] /= static_cast<float>(f.cnt[i]);
         ++f.occupied;
       }
-    f.mx = std::move(sx);
-    f.my = std::move(sy);
-    f.fine = likelihood_field(occ, f.size, gaussian_kernel(res, cfg.sigma_m));
-    f.occ = std::move(occ);
-    // coarse(x, y) = max of fine over [x, x + c) x [y, y + c): an upper bound for every translation of a node.
-    const int c = cfg.coarse_cells;
-    std::vector<float> row(n, 0.0f);
-    for (int y = 0; y < f.size; ++y)
-      for (int x = 0; x < f.size; ++x) {
-        float m = 0.0f;
-        for (int a = 0; a < c && x + a < f.size; ++a)
-          m = std::max(m, f.fine[static_cast<std::size_t>(y) * f.size + x + a]);
-        row[static_cast<std::size_t>(y) * f.size + x] = m;
-      }
-    f.coarse.assign(n, 0.0f);
-    for (int y = 0; y < f.size; ++y)
-      for (int x = 0; x < f.size; ++x) {
-        float m = 0.0f;
-        for (int b = 0; b < c && y + b < f.size; ++b)
-          m = std::max(m, row[static_cast<std::size_t>(y + b) * f.size + x]);
-        f.coarse[static_cast<std::size_t>(y) * f.size + x] = m;
-      }
-    return f;
+    f.pyramid.resize(static_cast<std::size_t>(cfg.levels) + 1);
+    likelihood_field(f.cnt, f.size, kernel, f.pyramid[0]);
+    // pyramid[h](x, y) = max of pyramid[h - 1] at (x, y), (x + s, y), (x, y + s), (x + s, y + s), s = 2^(h - 1):
+    // an upper bound of the field for every translation of a node of 2^h x 2^h cells.
+    for (int h = 1; h <= cfg.levels; ++h) {
+      const std::vector<float>& a = f.pyramid[static_cast<std::size_t>(h - 1)];
+      std::vector<float>& b = f.pyramid[static_cast<std::size_t>(h)];
+      b.assign(n, 0.0f);
+      const int st = 1 << (h - 1);
+      for (int y = 0; y < f.size; ++y)
+        for (int x = 0; x < f.size; ++x) {
+          const std::size_t i = static_cast<std::size_t>(y) * f.size + x;
+          float m = a[i];
+          if (x + st < f.size) m = std::max(m, a[i + static_cast<std::size_t>(st)]);
+          if (y + st < f.size) {
+            const std::size_t j = i + static_cast<std::size_t>(st) * f.size;
+            m = std::max(m, a[j]);
+            if (x + st < f.size) m = std::max(m, a[j + static_cast<std::size_t>(st)]);
+          }
+          b[i] = m;
+        }
+    }
   }
 };
 
-ScanMatcher::ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const ScanMatchConfig& cfg)
+ScanMatcher::ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const ScanMatchConfig& cfg,
+                         const std::vector<double>& point_stamps)
     : impl_(std::make_unique<Impl>()) {
   if (!(cfg.resolution_m > 0) || !(cfg.sigma_m > 0) || !(cfg.band_m > 0) || !(cfg.max_range_m > cfg.min_range_m) ||
-      !(cfg.search_radius_m >= 0) || !(cfg.yaw_step_deg > 0) || !(cfg.yaw_window_deg >= 0) || cfg.coarse_cells < 1 ||
-      cfg.max_points < 1)
+      !(cfg.search_radius_m >= 0) || !(cfg.yaw_step_deg > 0) || !(cfg.yaw_window_deg >= 0) || cfg.levels < 0 ||
+      cfg.levels > 8 || cfg.max_points < 1)
     throw UsageError(
         "ScanMatchConfig: resolution_m, sigma_m, band_m, yaw_step_deg > 0; max_range_m > min_range_m; "
-        "search_radius_m, yaw_window_deg >= 0; coarse_cells, max_points >= 1 required");
+        "search_radius_m, yaw_window_deg >= 0; levels in [0, 8]; max_points >= 1 required");
+  if (!point_stamps.empty() && point_stamps.size() != map_points.size())
+    throw UsageError("ScanMatcher: " + std::to_string(point_stamps.size()) + " stamps for " +
+                     std::to_string(map_points.size()) + " map points");
   impl_->cfg = cfg;
+  impl_->kernel = gaussian_kernel(cfg.resolution_m, cfg.sigma_m);
   // The map's horizontal surfaces (floors, ceilings) are dropped: inside the slice they would look like walls
   // everywhere (a sensor mounted low has the floor in its slice). On a grid of resolution_m voxels, a voxel is a
   // horizontal surface when its column holds fewer than 3 consecutive occupied voxels around it and at least 7
   // of its 8 horizontal neighbours (in its layer or the ones above and below) are occupied. Walls (tall runs)
-  // and the lines of a planar scanner's map (few neighbours) stay. One point per kept voxel (the first).
+  // and the lines of a planar scanner's map (few neighbours) stay. One point per kept voxel: its earliest (by
+  // stamp, then by index), which carries the voxel's first observation.
   const double inv = 1.0 / cfg.resolution_m;
   auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) { return VoxelKey::pack(x, y, z); };  // by (x, y, z)
   auto cell_of = [&](const Eigen::Vector3f& p) {
@@ -158,19 +175,26 @@ ScanMatcher::ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const S
                                        static_cast<std::int64_t>(std::floor(p.y() * inv)),
                                        static_cast<std::int64_t>(std::floor(p.z() * inv))};
   };
-  std::vector<std::pair<std::int64_t, std::uint32_t>> keys;  // (voxel key, first point index)
+  const bool stamped = !point_stamps.empty();
+  struct Key {
+    std::int64_t first;  // voxel key
+    double stamp;
+    std::uint32_t index;
+    bool operator<(const Key& o) const { return std::tie(first, stamp, index) < std::tie(o.first, o.stamp, o.index); }
+  };
+  std::vector<Key> keys;
   keys.reserve(map_points.size());
   for (std::size_t i = 0; i < map_points.size(); ++i) {
     if (!map_points[i].allFinite()) continue;
     const auto c = cell_of(map_points[i]);
-    keys.push_back({key(c[0], c[1], c[2]), static_cast<std::uint32_t>(i)});
+    keys.push_back({key(c[0], c[1], c[2]), stamped ? point_stamps[i] : 0.0, static_cast<std::uint32_t>(i)});
   }
   std::sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end(), [](const auto& a, const auto& b) { return a.first == b.first; }),
+  keys.erase(std::unique(keys.begin(), keys.end(), [](const Key& a, const Key& b) { return a.first == b.first; }),
              keys.end());
   auto occupied = [&](std::int64_t k) {
     const auto it =
-        std::lower_bound(keys.begin(), keys.end(), k, [](const auto& e, std::int64_t v) { return e.first < v; });
+        std::lower_bound(keys.begin(), keys.end(), k, [](const Key& e, std::int64_t v) { return e.first < v; });
     return it != keys.end() && it->first == k;
   };
   for (std::size_t i = 0; i < keys.size(); ++i) {
@@ -189,11 +213,11 @@ ScanMatcher::ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const S
         }
       if (around >= 7) continue;
     }
-    const auto& p = map_points[keys[i].second];
+    const auto& p = map_points[keys[i].index];
     impl_
         ->tiles[tile_key(static_cast<std::int64_t>(std::floor(p.x() / kTile)),
                          static_cast<std::int64_t>(std::floor(p.y() / kTile)))]
-        .push_back(p);
+        .push_back({p, stamped ? keys[i].stamp : -std::numeric_limits<double>::infinity()});
   }
 }
 ScanMatcher::~ScanMatcher() = default;
@@ -288,7 +312,7 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
         const long ix = px + std::lround(d * dx / res), iy = py + std::lround(d * dy / res);
         if (ix < 0 || iy < 0 || ix >= f.size || iy >= f.size) break;
         const std::size_t i = static_cast<std::size_t>(iy) * f.size + ix;
-        if (!f.occ[i]) continue;
+        if (!f.occ(i)) continue;
         const double hx = f.mx[i] - rx, hy = f.my[i] - ry;
         sum += query_likelihood(cy * hx + sy * hy, -sy * hx + cy * hy);
         ++hits;
@@ -301,14 +325,19 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
   const float inv_n = 1.0f / static_cast<float>(pts.size());
   const int radius_cells = static_cast<int>(std::ceil(cfg.search_radius_m / res));
   const int r2 = static_cast<int>(std::floor((cfg.search_radius_m / res) * (cfg.search_radius_m / res) + 1e-9));
-  const int c = cfg.coarse_cells;
-  const int n_side = static_cast<int>(std::floor(cfg.yaw_window_deg / cfg.yaw_step_deg + 1e-9));
-  const int headings = cfg.both_headings ? 2 : 1;
+  const int top = cfg.levels;
+  // The yaws of one heading: prior + j * step, |j| <= window / step; when that spans the circle, one heading of
+  // evenly spaced yaws over 360 deg instead (the "both headings" split is then moot).
+  int n_side = static_cast<int>(std::floor(cfg.yaw_window_deg / cfg.yaw_step_deg + 1e-9));
+  const bool full_circle = (2 * n_side + 1) * cfg.yaw_step_deg >= 360.0 - 1e-9;
+  const int n_full = static_cast<int>(std::ceil(360.0 / cfg.yaw_step_deg - 1e-9));
+  const int headings = cfg.both_headings && !full_circle ? 2 : 1;
+  thread_local Field f;  // reused buffers (see Field)
 
   for (const ScanMatchSeed& seed : seeds) {
     const Eigen::Vector3d t0 = seed.T_map_robot.translation();
     const double yaw0 = yaw_of(seed.T_map_robot);
-    const Field f = impl_->build_field(t0.x(), t0.y(), t0.z());
+    impl_->build_field(t0.x(), t0.y(), t0.z(), seed.map_before_stamp, f);
     SeedMatch sm;
     sm.map_cells = f.occupied;
     const std::ptrdiff_t centre = static_cast<std::ptrdiff_t>(f.half) * f.size + f.half;
@@ -321,8 +350,10 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
         // Offsets of the rotated points (in cells, as linear indices) for each yaw of this heading.
         std::vector<double> yaws;
         std::vector<std::vector<std::ptrdiff_t>> offsets;
-        for (int j = -n_side; j <= n_side; ++j) {
-          const double yaw = yaw0 + h * kPi + j * cfg.yaw_step_deg * kPi / 180.0;
+        const int j0 = full_circle ? 0 : -n_side, j1 = full_circle ? n_full - 1 : n_side;
+        for (int j = j0; j <= j1; ++j) {
+          const double yaw =
+              full_circle ? yaw0 + 2.0 * kPi * j / n_full : yaw0 + h * kPi + j * cfg.yaw_step_deg * kPi / 180.0;
           const double cs = std::cos(yaw), sn = std::sin(yaw);
           std::vector<std::ptrdiff_t> off;
           off.reserve(pts.size());
@@ -334,44 +365,68 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
           yaws.push_back(yaw);
           offsets.push_back(std::move(off));
         }
-        // Coarse nodes: translations [tx, tx + c) x [ty, ty + c) with at least one inside the disc.
+        // A node: the translations [tx, tx + 2^level) x [ty, ty + 2^level) of one yaw; its bound = the mean of
+        // pyramid[level] under the points, >= the score of each of its translations. Only nodes with a
+        // translation inside the disc exist.
         struct Node {
           float bound;
-          int yaw, tx, ty;
+          int level, yaw, tx, ty;
         };
+        auto in_disc = [&](int tx, int ty, int w) {
+          if (tx > radius_cells || ty > radius_cells) return false;
+          const int nx = std::clamp(0, tx, tx + w - 1), ny = std::clamp(0, ty, ty + w - 1);
+          return nx * nx + ny * ny <= r2;
+        };
+        auto bound_of = [&](int level, int yi, int tx, int ty) {
+          const float* base = f.pyramid[static_cast<std::size_t>(level)].data() + centre +
+                              static_cast<std::ptrdiff_t>(ty) * f.size + tx;
+          float s = 0.0f;
+          for (const std::ptrdiff_t o : offsets[static_cast<std::size_t>(yi)]) s += base[o];
+          ++r.poses_scored;
+          return s * inv_n;
+        };
+        auto by_bound = [](const Node& a, const Node& b) {
+          return std::tie(b.bound, a.yaw, a.ty, a.tx) < std::tie(a.bound, b.yaw, b.ty, b.tx);
+        };
+        const int wtop = 1 << top;
         std::vector<Node> nodes;
         for (std::size_t yi = 0; yi < yaws.size(); ++yi)
-          for (int ty = -radius_cells; ty <= radius_cells; ty += c)
-            for (int tx = -radius_cells; tx <= radius_cells; tx += c) {
-              const int nx = std::clamp(0, tx, tx + c - 1), ny = std::clamp(0, ty, ty + c - 1);
-              if (nx * nx + ny * ny > r2) continue;
-              const float* base = f.coarse.data() + centre + static_cast<std::ptrdiff_t>(ty) * f.size + tx;
-              float s = 0.0f;
-              for (const std::ptrdiff_t o : offsets[yi]) s += base[o];
-              nodes.push_back({s * inv_n, static_cast<int>(yi), tx, ty});
-              ++r.poses_scored;
-            }
-        std::sort(nodes.begin(), nodes.end(), [](const Node& a, const Node& b) {
-          return std::tie(b.bound, a.yaw, a.ty, a.tx) < std::tie(a.bound, b.yaw, b.ty, b.tx);
-        });
+          for (int ty = -radius_cells; ty <= radius_cells; ty += wtop)
+            for (int tx = -radius_cells; tx <= radius_cells; tx += wtop)
+              if (in_disc(tx, ty, wtop))
+                nodes.push_back({bound_of(top, static_cast<int>(yi), tx, ty), top, static_cast<int>(yi), tx, ty});
+        std::sort(nodes.begin(), nodes.end(), by_bound);
         Best& b = best_h[h];
-        for (const Node& nd : nodes) {
-          if (nd.bound <= b.scan) break;
-          for (int bb = 0; bb < c; ++bb)
-            for (int a = 0; a < c; ++a) {
-              const int tx = nd.tx + a, ty = nd.ty + bb;
-              if (tx > radius_cells || ty > radius_cells || tx * tx + ty * ty > r2) continue;
-              const float* base = f.fine.data() + centre + static_cast<std::ptrdiff_t>(ty) * f.size + tx;
-              float s = 0.0f;
-              for (const std::ptrdiff_t o : offsets[nd.yaw]) s += base[o];
-              ++r.poses_scored;
-              if (s * inv_n > b.scan) {
-                b.scan = s * inv_n;
-                b.yaw = yaws[nd.yaw];
-                b.tx = tx;
-                b.ty = ty;
-              }
+        // Best-first depth-first descent: a node is split into its four children (best bound first) unless its
+        // bound cannot beat the best score found; a level-0 node is one pose and its bound is its score.
+        std::vector<Node> stack;
+        for (const Node& root : nodes) {
+          if (root.bound <= b.scan) break;
+          stack.push_back(root);
+          while (!stack.empty()) {
+            const Node nd = stack.back();
+            stack.pop_back();
+            if (nd.bound <= b.scan) continue;
+            if (nd.level == 0) {
+              b.scan = nd.bound;
+              b.yaw = yaws[static_cast<std::size_t>(nd.yaw)];
+              b.tx = nd.tx;
+              b.ty = nd.ty;
+              continue;
             }
+            const int w = 1 << (nd.level - 1);
+            Node kids[4];
+            int nk = 0;
+            for (int bb = 0; bb < 2; ++bb)
+              for (int aa = 0; aa < 2; ++aa) {
+                const int tx = nd.tx + aa * w, ty = nd.ty + bb * w;
+                if (!in_disc(tx, ty, w)) continue;
+                kids[nk++] = {bound_of(nd.level - 1, nd.yaw, tx, ty), nd.level - 1, nd.yaw, tx, ty};
+              }
+            for (int i = 1; i < nk; ++i)  // insertion sort of at most 4
+              for (int k = i; k > 0 && by_bound(kids[k], kids[k - 1]); --k) std::swap(kids[k], kids[k - 1]);
+            for (int k = nk - 1; k >= 0; --k) stack.push_back(kids[k]);  // the best is popped first
+          }
         }
         if (b.scan >= 0) {
           b.map = map_score(f, b.tx, b.ty, b.yaw);

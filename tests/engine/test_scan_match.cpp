@@ -66,7 +66,7 @@ TEST(ScanMatcher, BranchAndBoundFindsTheExhaustiveSearchsBest) {
   ScanMatchConfig bnb;
   bnb.both_headings = false;
   ScanMatchConfig exhaustive = bnb;
-  exhaustive.coarse_cells = 1;  // the bound is then the score itself: every pose is scored
+  exhaustive.levels = 0;  // every pose is scored
   const ScanMatcher a(cloud, bnb), b(cloud, exhaustive);
   const LidarScan scan = test::cast_scan(scene, model(), 2.2, 4.1, -0.8, 0.1 * kDeg);
   const std::vector<ScanMatchSeed> seeds{{pose(4.0, 3.0, -0.8 + 2 * kDeg)}, {pose(-7.0, -2.0, 1.0)}};
@@ -157,7 +157,7 @@ TEST(ScanMatcher, RejectsAnInvalidConfig) {
   cfg.max_range_m = cfg.min_range_m;
   EXPECT_THROW(ScanMatcher({}, cfg), UsageError);
   cfg = ScanMatchConfig{};
-  cfg.coarse_cells = 0;
+  cfg.levels = -1;
   EXPECT_THROW(ScanMatcher({}, cfg), UsageError);
 }
 

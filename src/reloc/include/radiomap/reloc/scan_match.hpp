@@ -22,9 +22,13 @@
 ///   occupied cell centre (d <= 3 sigma, else 0).
 /// - Scan score of a pose (x, y, yaw): the mean of L over the query points it places (the map explains the
 ///   scan). The search covers the translations on the resolution_m grid within search_radius_m of the seed and
-///   the yaws prior +- yaw_window_deg (step yaw_step_deg; also prior + 180 deg when both_headings); per heading
-///   its best pose is exact on that grid (branch and bound, coarse nodes of coarse_cells^2 translations bounded
-///   by the field's max-pool).
+///   the yaws prior +- yaw_window_deg (step yaw_step_deg; also prior + 180 deg when both_headings; a window that
+///   spans the circle searches every yaw_step_deg of the circle as one heading); per heading its best pose is
+///   exact on that grid (best-first branch and bound over `levels` levels of nodes of 2^l x 2^l translations,
+///   each bounded by the field's max-pool over its extent; levels = 0 scores every pose).
+/// - Stamps (optional): a map built with per-point stamps can be searched as it was before a time: a seed's
+///   map_before_stamp keeps only the points observed before it (a voxel's stamp is its earliest point's). The
+///   self-query protocols use it (a frame is matched against the part of the log before it).
 /// - Map score of that pose (the scan explains the map): the map slice is ray-cast from the pose over 360
 ///   azimuths (0.1 m steps, min_range_m to max_range_m); each first hit, at the mean of its cell's map points,
 ///   scores exp(-d^2 / (2 sigma^2)) with d its distance to the nearest query point (0 beyond 3 sigma); the mean.
@@ -35,6 +39,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -52,7 +57,8 @@ struct ScanMatchConfig {
                                  ///< error: median 0.15 deg, tail to 5-7 deg on the simulated sites)
   double yaw_step_deg = 0.5;     ///< [deg]
   bool both_headings = true;     ///< also search the prior + 180 deg (a corridor's w profile is near-symmetric)
-  int coarse_cells = 4;          ///< [cells] translation step of the branch and bound's coarse level
+  int levels = 2;                ///< [-] branch-and-bound levels above the fine grid (top nodes: 2^levels cells a
+                                 ///< side; 0 = exhaustive search), in [0, 8]
   std::size_t max_points = 800;  ///< [-] query points kept (evenly strided after downsampling)
   std::size_t min_points = 30;   ///< [-] fewer query points or map cells than this: not attempted
   bool use_map_score = true;     ///< false: a seed's score is the scan score alone (measured worse: evaluation.md)
@@ -61,6 +67,8 @@ struct ScanMatchConfig {
 /// Where to search: a candidate's map position and a heading hypothesis for the robot.
 struct ScanMatchSeed {
   Eigen::Isometry3d T_map_robot = Eigen::Isometry3d::Identity();  ///< centre (x, y, z) and prior yaw of the search
+  /// [s] only the map points observed before this stamp are matched (needs a stamped map; +inf = all)
+  double map_before_stamp = std::numeric_limits<double>::infinity();
 };
 
 /// The best pose found around one seed.
@@ -84,9 +92,11 @@ struct ScanMatchResult {
 
 class ScanMatcher {
  public:
-  /// Indexes `map_points` (map frame) in horizontal tiles. Throws UsageError for a non-positive resolution,
-  /// sigma, step or range, or coarse_cells < 1.
-  ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const ScanMatchConfig& cfg);
+  /// Indexes `map_points` (map frame) in horizontal tiles. `point_stamps`, empty or one per point, are the times
+  /// the points were observed [s] (ScanMatchSeed::map_before_stamp). Throws UsageError for a non-positive
+  /// resolution, sigma, step or range, levels outside [0, 8], or a stamp count that is neither 0 nor the points'.
+  ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const ScanMatchConfig& cfg,
+              const std::vector<double>& point_stamps = {});
   ~ScanMatcher();
   ScanMatcher(ScanMatcher&&) noexcept;
   ScanMatcher& operator=(ScanMatcher&&) noexcept;
