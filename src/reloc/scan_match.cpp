@@ -40,9 +40,11 @@ struct Field {
   int half = 0;
   std::vector<std::uint32_t> cnt;
   std::vector<float> mx, my;  // [m] mean of the map points of each occupied cell, from the grid's corner
-  /// pyramid[0] = the likelihood field; pyramid[h](x, y) = its max over [x, x + 2^h) x [y, y + 2^h). Row-major,
+  /// pyramid[0] = the likelihood field; pyramid[h](x, y) = its max over [x, x + w_h) x [y, y + w_h), w_h = the
+  /// node width of level h (ScanMatchConfig::coarse_cells^h). Row-major,
   /// index = y * size + x.
   std::vector<std::vector<float>> pyramid;
+  std::vector<float> row;  // scratch of the pyramid's separable max
   std::size_t occupied = 0;
   bool occ(std::size_t i) const { return cnt[i] != 0; }
 };
@@ -83,13 +85,20 @@ struct ScanMatcher::Impl {
   std::unordered_map<std::int64_t, std::vector<MapPoint>> tiles;
   std::vector<std::tuple<int, int, float>> kernel;
 
+  /// Node width [cells] of branch-and-bound level h: coarse_cells^h.
+  int node_width(int h) const {
+    int w = 1;
+    for (int i = 0; i < h; ++i) w *= cfg.coarse_cells;
+    return w;
+  }
+
   /// The seed's slice of the map as a likelihood field centred on (cx, cy), from the map points observed before
   /// `before_stamp`, into `f` (its buffers reused).
   void build_field(double cx, double cy, double cz, double before_stamp, Field& f) const {
     const double res = cfg.resolution_m;
     const int radius_cells = static_cast<int>(std::ceil(cfg.search_radius_m / res));
     const int range_cells = static_cast<int>(std::ceil(cfg.max_range_m / res)) + 1;
-    f.half = radius_cells + (1 << cfg.levels) + range_cells + 1;
+    f.half = radius_cells + node_width(cfg.levels) + range_cells + 1;
     f.size = 2 * f.half + 1;
     f.occupied = 0;
     const std::size_t n = static_cast<std::size_t>(f.size) * f.size;
@@ -112,8 +121,8 @@ struct ScanMatcher::Impl {
           const int iy = static_cast<int>(std::floor((p.y() - oy) / res));
           if (ix < 0 || iy < 0 || ix >= f.size || iy >= f.size) continue;
           const std::size_t i = static_cast<std::size_t>(iy) * f.size + ix;
-          f.mx[i] += static_cast<float>(p.x() - ox);
-          f.my[i] += static_cast<float>(p.y() - oy);
+          f.mx[i] += p.x() - ox;  // in double, then rounded to float (as the sums always were)
+          f.my[i] += p.y() - oy;
           ++f.cnt[i];
         }
       }
@@ -125,24 +134,29 @@ struct ScanMatcher::Impl {
       }
     f.pyramid.resize(static_cast<std::size_t>(cfg.levels) + 1);
     likelihood_field(f.cnt, f.size, kernel, f.pyramid[0]);
-    // pyramid[h](x, y) = max of pyramid[h - 1] at (x, y), (x + s, y), (x, y + s), (x + s, y + s), s = 2^(h - 1):
-    // an upper bound of the field for every translation of a node of 2^h x 2^h cells.
+    // pyramid[h](x, y) = max of pyramid[h - 1] over the b x b offsets (i s, j s), s = b^(h - 1), b = coarse_cells:
+    // the max of the field over [x, x + b^h)^2, an upper bound for every translation of a node of that size.
+    const int bf = cfg.coarse_cells;
     for (int h = 1; h <= cfg.levels; ++h) {
       const std::vector<float>& a = f.pyramid[static_cast<std::size_t>(h - 1)];
       std::vector<float>& b = f.pyramid[static_cast<std::size_t>(h)];
-      b.assign(n, 0.0f);
-      const int st = 1 << (h - 1);
+      const int st = node_width(h - 1);
+      std::vector<float>& row = f.row;  // max over the b offsets along x, then along y
+      row.assign(n, 0.0f);
       for (int y = 0; y < f.size; ++y)
         for (int x = 0; x < f.size; ++x) {
-          const std::size_t i = static_cast<std::size_t>(y) * f.size + x;
-          float m = a[i];
-          if (x + st < f.size) m = std::max(m, a[i + static_cast<std::size_t>(st)]);
-          if (y + st < f.size) {
-            const std::size_t j = i + static_cast<std::size_t>(st) * f.size;
-            m = std::max(m, a[j]);
-            if (x + st < f.size) m = std::max(m, a[j + static_cast<std::size_t>(st)]);
-          }
-          b[i] = m;
+          float m = 0.0f;
+          for (int i = 0; i < bf && x + i * st < f.size; ++i)
+            m = std::max(m, a[static_cast<std::size_t>(y) * f.size + x + i * st]);
+          row[static_cast<std::size_t>(y) * f.size + x] = m;
+        }
+      b.assign(n, 0.0f);
+      for (int y = 0; y < f.size; ++y)
+        for (int x = 0; x < f.size; ++x) {
+          float m = 0.0f;
+          for (int j = 0; j < bf && y + j * st < f.size; ++j)
+            m = std::max(m, row[static_cast<std::size_t>(y + j * st) * f.size + x]);
+          b[static_cast<std::size_t>(y) * f.size + x] = m;
         }
     }
   }
@@ -152,11 +166,11 @@ ScanMatcher::ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const S
                          const std::vector<double>& point_stamps)
     : impl_(std::make_unique<Impl>()) {
   if (!(cfg.resolution_m > 0) || !(cfg.sigma_m > 0) || !(cfg.band_m > 0) || !(cfg.max_range_m > cfg.min_range_m) ||
-      !(cfg.search_radius_m >= 0) || !(cfg.yaw_step_deg > 0) || !(cfg.yaw_window_deg >= 0) || cfg.levels < 0 ||
-      cfg.levels > 8 || cfg.max_points < 1)
+      !(cfg.search_radius_m >= 0) || !(cfg.yaw_step_deg > 0) || !(cfg.yaw_window_deg >= 0) || cfg.coarse_cells < 1 ||
+      cfg.coarse_cells > 16 || cfg.levels < 0 || cfg.levels > 6 || cfg.max_points < 1)
     throw UsageError(
         "ScanMatchConfig: resolution_m, sigma_m, band_m, yaw_step_deg > 0; max_range_m > min_range_m; "
-        "search_radius_m, yaw_window_deg >= 0; levels in [0, 8]; max_points >= 1 required");
+        "search_radius_m, yaw_window_deg >= 0; coarse_cells in [1, 16]; levels in [0, 6]; max_points >= 1 required");
   if (!point_stamps.empty() && point_stamps.size() != map_points.size())
     throw UsageError("ScanMatcher: " + std::to_string(point_stamps.size()) + " stamps for " +
                      std::to_string(map_points.size()) + " map points");
@@ -365,9 +379,9 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
           yaws.push_back(yaw);
           offsets.push_back(std::move(off));
         }
-        // A node: the translations [tx, tx + 2^level) x [ty, ty + 2^level) of one yaw; its bound = the mean of
-        // pyramid[level] under the points, >= the score of each of its translations. Only nodes with a
-        // translation inside the disc exist.
+        // A node: the translations [tx, tx + w) x [ty, ty + w) of one yaw, w = the node width of its level; its
+        // bound = the mean of pyramid[level] under the points, >= the score of each of its translations. Only
+        // nodes with a translation inside the disc exist.
         struct Node {
           float bound;
           int level, yaw, tx, ty;
@@ -388,7 +402,16 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
         auto by_bound = [](const Node& a, const Node& b) {
           return std::tie(b.bound, a.yaw, a.ty, a.tx) < std::tie(a.bound, b.yaw, b.ty, b.tx);
         };
-        const int wtop = 1 << top;
+        Best& b = best_h[h];
+        auto consider = [&](float score, int yi, int tx, int ty) {
+          if (score > b.scan) {
+            b.scan = score;
+            b.yaw = yaws[static_cast<std::size_t>(yi)];
+            b.tx = tx;
+            b.ty = ty;
+          }
+        };
+        const int wtop = impl_->node_width(top);
         std::vector<Node> nodes;
         for (std::size_t yi = 0; yi < yaws.size(); ++yi)
           for (int ty = -radius_cells; ty <= radius_cells; ty += wtop)
@@ -396,36 +419,39 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
               if (in_disc(tx, ty, wtop))
                 nodes.push_back({bound_of(top, static_cast<int>(yi), tx, ty), top, static_cast<int>(yi), tx, ty});
         std::sort(nodes.begin(), nodes.end(), by_bound);
-        Best& b = best_h[h];
-        // Best-first depth-first descent: a node is split into its four children (best bound first) unless its
-        // bound cannot beat the best score found; a level-0 node is one pose and its bound is its score.
-        std::vector<Node> stack;
+        // Best-first depth-first descent: a node whose bound cannot beat the best score found is dropped; a level-1
+        // node's poses are scored in row order, a higher node is split into its children (best bound first).
+        const int bf = cfg.coarse_cells;
+        std::vector<Node> stack, kids;
         for (const Node& root : nodes) {
           if (root.bound <= b.scan) break;
+          if (root.level == 0) {
+            consider(root.bound, root.yaw, root.tx, root.ty);
+            continue;
+          }
           stack.push_back(root);
           while (!stack.empty()) {
             const Node nd = stack.back();
             stack.pop_back();
             if (nd.bound <= b.scan) continue;
-            if (nd.level == 0) {
-              b.scan = nd.bound;
-              b.yaw = yaws[static_cast<std::size_t>(nd.yaw)];
-              b.tx = nd.tx;
-              b.ty = nd.ty;
+            const int w = impl_->node_width(nd.level - 1);
+            if (nd.level == 1) {
+              for (int bb = 0; bb < bf; ++bb)
+                for (int aa = 0; aa < bf; ++aa) {
+                  const int tx = nd.tx + aa, ty = nd.ty + bb;
+                  if (in_disc(tx, ty, 1)) consider(bound_of(0, nd.yaw, tx, ty), nd.yaw, tx, ty);
+                }
               continue;
             }
-            const int w = 1 << (nd.level - 1);
-            Node kids[4];
-            int nk = 0;
-            for (int bb = 0; bb < 2; ++bb)
-              for (int aa = 0; aa < 2; ++aa) {
+            kids.clear();
+            for (int bb = 0; bb < bf; ++bb)
+              for (int aa = 0; aa < bf; ++aa) {
                 const int tx = nd.tx + aa * w, ty = nd.ty + bb * w;
-                if (!in_disc(tx, ty, w)) continue;
-                kids[nk++] = {bound_of(nd.level - 1, nd.yaw, tx, ty), nd.level - 1, nd.yaw, tx, ty};
+                if (in_disc(tx, ty, w))
+                  kids.push_back({bound_of(nd.level - 1, nd.yaw, tx, ty), nd.level - 1, nd.yaw, tx, ty});
               }
-            for (int i = 1; i < nk; ++i)  // insertion sort of at most 4
-              for (int k = i; k > 0 && by_bound(kids[k], kids[k - 1]); --k) std::swap(kids[k], kids[k - 1]);
-            for (int k = nk - 1; k >= 0; --k) stack.push_back(kids[k]);  // the best is popped first
+            std::sort(kids.begin(), kids.end(), by_bound);
+            for (auto it = kids.rbegin(); it != kids.rend(); ++it) stack.push_back(*it);  // the best is popped first
           }
         }
         if (b.scan >= 0) {

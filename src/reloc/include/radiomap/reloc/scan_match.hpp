@@ -24,8 +24,8 @@
 ///   scan). The search covers the translations on the resolution_m grid within search_radius_m of the seed and
 ///   the yaws prior +- yaw_window_deg (step yaw_step_deg; also prior + 180 deg when both_headings; a window that
 ///   spans the circle searches every yaw_step_deg of the circle as one heading); per heading its best pose is
-///   exact on that grid (best-first branch and bound over `levels` levels of nodes of 2^l x 2^l translations,
-///   each bounded by the field's max-pool over its extent; levels = 0 scores every pose).
+///   exact on that grid (best-first branch and bound over `levels` levels of nodes of coarse_cells^l translations
+///   a side, each bounded by the field's max-pool over its extent; levels = 0 scores every pose).
 /// - Stamps (optional): a map built with per-point stamps can be searched as it was before a time: a seed's
 ///   map_before_stamp keeps only the points observed before it (a voxel's stamp is its earliest point's). The
 ///   self-query protocols use it (a frame is matched against the part of the log before it).
@@ -57,8 +57,10 @@ struct ScanMatchConfig {
                                  ///< error: median 0.15 deg, tail to 5-7 deg on the simulated sites)
   double yaw_step_deg = 0.5;     ///< [deg]
   bool both_headings = true;     ///< also search the prior + 180 deg (a corridor's w profile is near-symmetric)
-  int levels = 2;                ///< [-] branch-and-bound levels above the fine grid (top nodes: 2^levels cells a
-                                 ///< side; 0 = exhaustive search), in [0, 8]
+  int coarse_cells = 4;          ///< [cells] each branch-and-bound level's nodes are this many times wider (per
+                                 ///< side) than the level's below, in [1, 16]
+  int levels = 1;                ///< [-] branch-and-bound levels above the fine grid (top nodes: coarse_cells^levels
+                                 ///< cells a side; 0 = every pose scored), in [0, 6]
   std::size_t max_points = 800;  ///< [-] query points kept (evenly strided after downsampling)
   std::size_t min_points = 30;   ///< [-] fewer query points or map cells than this: not attempted
   bool use_map_score = true;     ///< false: a seed's score is the scan score alone (measured worse: evaluation.md)
