@@ -1,5 +1,6 @@
 // radiomap build: author a map store from a survey (maps/build.hpp). Argument parsing only.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "cli.hpp"
@@ -19,20 +20,27 @@ void register_build(CLI::App& app, Registry& reg) {
       "must be an ILC path file (its TYPE_WAYPOINT lines are its trajectory). Formats: docs/store.md.");
   struct Opts {
     maps::SurveyInput in;
-    std::string out, config, lidar_model, append;
+    std::string run, out, config, lidar_model, append;
     bool force = false, skip_non_monotonic = false;
   };
   auto o = std::make_shared<Opts>();
-  sub->add_option("--trajectory", o->in.trajectory, "Trajectory: TUM, KITTI 3x4 poses (+ times.txt) or ILC path file");
+  auto* run_opt = sub->add_option(
+      "--run", o->run,
+      "A run directory (simulate, import): its trajectory_estimate.tum, lidar/ and wifi.log where present, and "
+      "its build.json as --config unless one is given");
+  auto* traj_opt = sub->add_option("--trajectory", o->in.trajectory,
+                                   "Trajectory: TUM, KITTI 3x4 poses (+ times.txt) or ILC path file");
   sub->add_option("--trajectory-format", o->in.trajectory_format, "auto, tum, kitti or ilc")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "tum", "kitti", "ilc"}));
   sub->add_option("--trajectory-times", o->in.trajectory_times,
                   "KITTI poses: the times file (default: times.txt beside)");
-  sub->add_option("--scans", o->in.scans_dir, "Directory of LiDAR scans (.pcd, .ply, KITTI .bin)");
+  auto* scans_opt = sub->add_option("--scans", o->in.scans_dir, "Directory of LiDAR scans (.pcd, .ply, KITTI .bin)");
   sub->add_option("--scan-times", o->in.scans_times,
                   "Times file of the scans (default: DIR/times.txt, DIR/../times.txt, else the file names)");
-  sub->add_option("--wifi", o->in.wifi, "Wi-Fi inputs: ESP32 logs, WiGLE CSVs, ILC path files (repeatable)");
+  auto* wifi_opt =
+      sub->add_option("--wifi", o->in.wifi, "Wi-Fi inputs: ESP32 logs, WiGLE CSVs, ILC path files (repeatable)");
+  run_opt->excludes(traj_opt)->excludes(scans_opt)->excludes(wifi_opt);
   sub->add_option("--out", o->out, "The store directory to publish (default with --append: the appended store)");
   sub->add_option("--config", o->config, "JSON with build parameters (docs/store.md); not with --append");
   sub->add_option("--lidar-model", o->lidar_model,
@@ -45,16 +53,31 @@ void register_build(CLI::App& app, Registry& reg) {
   reg.add(sub, [o, &reg]() {
     maps::BuildRequest req;
     req.input = o->in;
+    std::string config = o->config;
+    if (!o->run.empty()) {
+      namespace fs = std::filesystem;
+      const fs::path run(o->run);
+      if (!fs::is_directory(run)) throw InputError(o->run, "not a directory (expected a run directory)");
+      req.input.trajectory = (run / "trajectory_estimate.tum").string();
+      if (!fs::exists(req.input.trajectory))
+        throw InputError(req.input.trajectory, "missing (the run's trajectory for the map)");
+      if (fs::is_directory(run / "lidar")) req.input.scans_dir = (run / "lidar").string();
+      if (fs::exists(run / "wifi.log")) req.input.wifi = {(run / "wifi.log").string()};
+      if (config.empty() && o->append.empty() && fs::exists(run / "build.json")) {
+        config = (run / "build.json").string();
+        say("using the run's build parameters " + config);
+      }
+    }
     req.out_dir = o->out;
     req.force = o->force;
     req.append_to = o->append;
     if (req.out_dir.empty() && req.append_to.empty()) throw UsageError("build: --out STORE is required");
-    if (!o->config.empty()) {
+    if (!config.empty()) {
       if (!o->append.empty())
         throw UsageError(
             "build: --config cannot be used with --append (the store's own "
             "parameters are used)");
-      req.config = maps::BuildConfig::from_json(io::read_file(o->config), o->config);
+      req.config = maps::BuildConfig::from_json(io::read_file(config), config);
     }
     if (o->skip_non_monotonic) {
       if (!o->append.empty()) throw UsageError("build: --skip-non-monotonic cannot be used with --append");

@@ -22,7 +22,10 @@ void register_eval(CLI::App& app, Registry& reg) {
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("STORE", o->store, "Map store directory")->required();
-  sub->add_option("--queries", o->queries, "Query run directory (trajectory_gt.tum, lidar/, wifi.log)")->required();
+  sub->add_option("--queries", o->queries,
+                  "Query run directory: trajectory_gt.tum and lidar/ and/or wifi.log (a LiDAR-only run queries its "
+                  "frames, a Wi-Fi-only run its scans); a protocol.json in it is honoured (docs/evaluation.md)")
+      ->required();
   sub->add_option("--out", o->out, "Write eval.json, eval.csv and table.md into this directory");
   add_protocol_options(sub, o->cfg);
   sub->add_option("--max-rank", o->cfg.max_rank, "recall@N for N = 1..this")->capture_default_str();

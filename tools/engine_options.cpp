@@ -39,7 +39,12 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
 }
 
 void add_protocol_options(CLI::App* sub, eval::EvalConfig& cfg) {
-  sub->add_option("--stride", cfg.query_stride, "Every n-th Wi-Fi scan is a query")->capture_default_str();
+  sub->add_option("--stride", cfg.query_stride,
+                  "Every n-th Wi-Fi scan is a query (every n-th LiDAR frame in a LiDAR-only run)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_flag("--horizontal", cfg.horizontal,
+                "Errors and correctness on the horizontal distance (ground truth with a poor altitude)");
   sub->add_option("--radius", cfg.correct_radius_m, "A candidate is correct within this distance [m]")
       ->capture_default_str();
   sub->add_option("--lidar-noise", cfg.lidar_noise_var,

@@ -25,7 +25,7 @@ struct EngineSwitches {
 /// and `cfg`, which must outlive parsing.
 void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& cfg);
 
-/// Adds the evaluation protocol's options to `sub` (eval and check): --stride, --radius, --lidar-noise,
+/// Adds the evaluation protocol's options to `sub` (eval and check): --stride, --horizontal, --radius, --lidar-noise,
 /// --noise-fraction, --seed. They write into `cfg`.
 void add_protocol_options(CLI::App* sub, eval::EvalConfig& cfg);
 

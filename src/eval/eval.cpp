@@ -55,7 +55,8 @@ std::vector<Eigen::Vector3d> positions(const EvalQuery& q, const std::string& mo
   return p;
 }
 
-ModeStats mode_stats(const std::vector<EvalQuery>& queries, const std::string& mode, int max_rank, double radius) {
+ModeStats mode_stats(const std::vector<EvalQuery>& queries, const std::string& mode, int max_rank, double radius,
+                     bool horizontal) {
   ModeStats s;
   const std::size_t R = static_cast<std::size_t>(max_rank);
   s.recall_at.assign(R, 0.0);
@@ -65,7 +66,7 @@ ModeStats mode_stats(const std::vector<EvalQuery>& queries, const std::string& m
     const Eigen::Vector3d gt = q.T_map_robot_gt.translation();
     std::size_t first_correct = R;
     for (std::size_t i = 0; i < p.size() && i < R; ++i) {
-      const double e = (p[i] - gt).norm();
+      const double e = horizontal ? (p[i] - gt).head<2>().norm() : (p[i] - gt).norm();
       err[i].push_back(e);
       if (e <= radius && first_correct == R) first_correct = i;
     }
@@ -122,8 +123,11 @@ void summarize(EvalResult& r) {
   const EvalConfig& cfg = r.config;
   r.num_queries = r.queries.size();
   r.modes.clear();
-  for (const char* m : {"lidar", "wifi", "fused", "fused_no_noise_test", "fused_selection_only"})
-    r.modes[m] = mode_stats(r.queries, m, cfg.max_rank, cfg.correct_radius_m);
+  std::vector<const char*> modes;
+  if (r.kind == RunKind::kLidarWifi) modes = {"lidar", "wifi", "fused", "fused_no_noise_test", "fused_selection_only"};
+  if (r.kind == RunKind::kLidar) modes = {"lidar", "fused", "fused_no_noise_test", "fused_selection_only"};
+  if (r.kind == RunKind::kWifi) modes = {"wifi", "fused"};
+  for (const char* m : modes) r.modes[m] = mode_stats(r.queries, m, cfg.max_rank, cfg.correct_radius_m, cfg.horizontal);
   std::vector<double> te, ye, tt, sd, sl, sw, ss, sv, sr;
   std::size_t with_pose = 0, converged = 0;
   for (const auto& q : r.queries) {
@@ -137,7 +141,8 @@ void summarize(EvalResult& r) {
     if (!q.result.has_pose) continue;
     ++with_pose;
     converged += q.result.registration.converged;
-    te.push_back((q.result.registration.T_map_robot.translation() - q.T_map_robot_gt.translation()).norm());
+    const Eigen::Vector3d d = q.result.registration.T_map_robot.translation() - q.T_map_robot_gt.translation();
+    te.push_back(cfg.horizontal ? d.head<2>().norm() : d.norm());
     ye.push_back(yaw_error_deg(q.T_map_robot_gt, q.result.registration.T_map_robot));
   }
   auto stat = [](const std::vector<double>& v) {
@@ -167,13 +172,14 @@ void summarize(EvalResult& r) {
 }
 
 EvalResult evaluate_queries(const reloc::Relocalizer& engine, const std::vector<EvalInput>& inputs,
-                            const EvalConfig& cfg, const ProgressFn& progress) {
+                            const EvalConfig& cfg, const ProgressFn& progress, RunKind kind) {
   if (cfg.max_rank < 1) throw UsageError("EvalConfig::max_rank must be >= 1");
   if (cfg.noise_fraction < 0 || cfg.noise_fraction > 1)
     throw UsageError("EvalConfig::noise_fraction must be in [0, 1]");
   if (cfg.lidar_noise_var < 0) throw UsageError("EvalConfig::lidar_noise_var must be >= 0");
   EvalResult r;
   r.config = cfg;
+  r.kind = kind;
   std::mt19937_64 rng(cfg.seed);
   const LidarModel& model = engine.map().lidar_model;
   const double max_r = model.max_range_m, min_r = model.min_range_m;
@@ -187,6 +193,16 @@ EvalResult evaluate_queries(const reloc::Relocalizer& engine, const std::vector<
     q.T_map_robot_gt = in.T_map_robot_gt;
     // One draw per query, in order, whatever the fraction: the degraded set is a prefix-stable function of seed.
     const double u = static_cast<double>(rng() >> 11) / 9007199254740992.0;
+    reloc::QueryOptions opt;
+    opt.map_before_stamp = in.map_before_stamp;
+    if (!in.has_lidar) {  // a Wi-Fi-only query: nothing to degrade, no LiDAR stage
+      q.result = engine.query_wifi(in.wifi, opt);
+      q.without_noise_test = q.result.selection;
+      q.selection_only = q.result.selection;
+      r.queries.push_back(std::move(q));
+      report_progress(progress, "eval", i + 1, inputs.size());
+      continue;
+    }
     q.degraded = cfg.noise_fraction > 0 && sigma > 0 && u < cfg.noise_fraction;
     // Projected once: the query, the "no noise test" re-run and the degradation all use this image.
     const auto t_proj = std::chrono::steady_clock::now();
@@ -198,9 +214,9 @@ EvalResult evaluate_queries(const reloc::Relocalizer& engine, const std::vector<
         const double n = v / max_r + sigma * normal(rng);
         v = static_cast<float>(std::clamp(n, min_r / max_r, 1.0) * max_r);
       }
-      q.result = engine.query(img, reloc::range_image_points(img, model), in.wifi);
+      q.result = engine.query(img, reloc::range_image_points(img, model), in.wifi, opt);
     } else {
-      q.result = engine.query(img, in.scan.points, in.wifi);  // = query(scan, wifi), the projection timed above
+      q.result = engine.query(img, in.scan.points, in.wifi, opt);  // = query(scan, wifi), projection timed above
       q.result.time_ms.descriptor += proj_ms;
       q.result.time_ms.total += proj_ms;
     }
@@ -219,9 +235,14 @@ EvalResult evaluate(const maps::Store& store, const std::string& queries_dir, co
                     const ProgressFn& progress) {
   EvalConfig c = cfg;
   c.reloc.report_k = std::max<std::size_t>(c.reloc.report_k, static_cast<std::size_t>(std::max(1, cfg.max_rank)));
-  const std::vector<EvalInput> inputs = load_queries(queries_dir, cfg.query_stride);
-  const reloc::Relocalizer engine(map_data_from_store(store, c.extractor, c.extractor_params), c.reloc);
-  EvalResult r = evaluate_queries(engine, inputs, c, progress);
+  const QuerySet set = load_query_set(queries_dir, cfg.query_stride);
+  // A self-query protocol matches each query against the map as it was before it: the map cloud is rebuilt from
+  // the keyframe clouds with their stamps (store_binding.hpp).
+  BindOptions bind;
+  bind.stamped_map_cloud = !set.protocol.name.empty();
+  const reloc::Relocalizer engine(map_data_from_store(store, c.extractor, c.extractor_params, bind), c.reloc);
+  EvalResult r = evaluate_queries(engine, set.inputs, c, progress, set.kind);
+  r.protocol = set.protocol;
   r.store = store.dir();
   r.queries_dir = queries_dir;
   return r;
@@ -231,11 +252,16 @@ std::string eval_table_markdown(const EvalResult& r) {
   std::ostringstream o;
   o << "| | top-1 recall | mean error | std error | median error | recall@5 | recall@10 |\n";
   o << "|---|---|---|---|---|---|---|\n";
-  const std::pair<const char*, const char*> rows[] = {{"lidar", "LiDAR-based"},
-                                                      {"wifi", "Wi-Fi-based"},
-                                                      {"fused", "LiDAR + Wi-Fi"},
-                                                      {"fused_no_noise_test", "LiDAR + Wi-Fi, no noise test"},
-                                                      {"fused_selection_only", "LiDAR + Wi-Fi, selection only"}};
+  std::vector<std::pair<const char*, const char*>> rows = {{"lidar", "LiDAR-based"},
+                                                           {"wifi", "Wi-Fi-based"},
+                                                           {"fused", "LiDAR + Wi-Fi"},
+                                                           {"fused_no_noise_test", "LiDAR + Wi-Fi, no noise test"},
+                                                           {"fused_selection_only", "LiDAR + Wi-Fi, selection only"}};
+  if (r.kind == RunKind::kLidar)
+    rows = {{"lidar", "LiDAR descriptor (K_l)"},
+            {"fused", "LiDAR, verified (the engine)"},
+            {"fused_no_noise_test", "LiDAR, verified, no noise test"}};
+  if (r.kind == RunKind::kWifi) rows = {{"wifi", "Wi-Fi-based"}};
   for (const auto& [key, label] : rows) {
     const auto it = r.modes.find(key);
     if (it == r.modes.end()) continue;
@@ -245,14 +271,21 @@ std::string eval_table_markdown(const EvalResult& r) {
       << " | " << fmt("%.2f m", s.std_error_m) << " | " << fmt("%.2f m", s.median_error_m) << " | " << rec(5) << " | "
       << rec(10) << " |\n";
   }
-  o << "\n" << r.num_queries << " queries, correct within " << fmt("%.1f", r.config.correct_radius_m) << " m";
+  o << "\n" << r.num_queries << " queries";
+  if (r.kind != RunKind::kLidarWifi) o << " (" << run_kind_name(r.kind) << "-only run)";
+  if (!r.protocol.name.empty())
+    o << ", protocol " << r.protocol.name << " (each against the map before its last "
+      << r.protocol.exclude_recent_frames << " frames)";
+  o << ", correct within " << fmt("%.1f", r.config.correct_radius_m) << " m"
+    << (r.config.horizontal ? " (horizontal)" : "");
   if (r.config.noise_fraction > 0)
     o << ", noise variance " << fmt("%g", r.config.lidar_noise_var) << " on "
       << fmt("%.0f", 100 * r.config.noise_fraction) << " % of the scans";
-  o << ". Registration: translation error median " << fmt("%.3f", r.translation_error_m.median)
-    << " m, yaw error median " << fmt("%.2f", r.yaw_error_deg.median) << " deg, converged "
-    << fmt("%.1f", 100 * r.converged_fraction) << " %. Query time median " << fmt("%.1f", r.timing_median_ms)
-    << " ms.\n";
+  if (r.kind != RunKind::kWifi)
+    o << ". Registration: translation error median " << fmt("%.3f", r.translation_error_m.median)
+      << " m, yaw error median " << fmt("%.2f", r.yaw_error_deg.median) << " deg, converged "
+      << fmt("%.1f", 100 * r.converged_fraction) << " %";
+  o << ". Query time median " << fmt("%.1f", r.timing_median_ms) << " ms.\n";
   return o.str();
 }
 

@@ -136,6 +136,7 @@ void fields(Io& io, QueryRecord& q) {
   io("time_ms", q.time_ms);
   io("stage_time_ms", q.stage_time_ms);
   io("degraded", q.degraded);
+  io("map_before_stamp", q.map_before_stamp);
 }
 template <class Io>
 void fields(Io& io, RankErrorRecord& e) {
@@ -209,6 +210,10 @@ void fields(Io& io, EvalConfigRecord& c) {
   io("run_registration", c.run_registration);
   io("run_verification", c.run_verification);
   io("verify_k", c.verify_k);
+  io("horizontal", c.horizontal);
+  io("queries_kind", c.queries_kind);
+  io("protocol", c.protocol);
+  io("exclude_recent_frames", c.exclude_recent_frames);
   io("verification", c.verification);
 }
 template <class Io>
@@ -393,7 +398,8 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
   }
   auto err = [&](const Eigen::Vector3d& p) -> std::optional<double> {
     if (!gt) return std::nullopt;
-    return (p - gt->T_map_robot.translation()).norm();
+    const Eigen::Vector3d d = p - gt->T_map_robot.translation();
+    return gt->horizontal ? d.head<2>().norm() : d.norm();
   };
   for (const auto& c : r.lidar)
     q.lidar_candidates.push_back({c.keyframe, c.position_map, -c.distance, err(c.position_map)});
@@ -454,7 +460,7 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
   reg.yaw_prior_deg = rad_to_deg(r.yaw_prior_rad);
   reg.reason = r.registration.reason;
   if (gt && r.has_pose) {
-    reg.translation_error_m = (r.registration.T_map_robot.translation() - gt->T_map_robot.translation()).norm();
+    reg.translation_error_m = err(r.registration.T_map_robot.translation());
     reg.yaw_error_deg = yaw_error_deg(gt->T_map_robot, r.registration.T_map_robot);
   }
   if (r.registration.attempted) {
@@ -509,6 +515,12 @@ EvalDocument to_document(const EvalResult& r) {
   k.run_registration = c.reloc.run_registration;
   k.run_verification = c.reloc.run_verification;
   k.verify_k = c.reloc.verify_k;
+  if (c.horizontal) k.horizontal = true;
+  if (r.kind != RunKind::kLidarWifi) k.queries_kind = run_kind_name(r.kind);
+  if (!r.protocol.name.empty()) {
+    k.protocol = r.protocol.name;
+    k.exclude_recent_frames = r.protocol.exclude_recent_frames;
+  }
   const auto& v = c.reloc.verification;
   k.verification = EvalConfigRecord::Verification{v.resolution_m, v.sigma_m,         v.band_m,
                                                   v.max_range_m,  v.search_radius_m, v.yaw_window_deg,
@@ -532,9 +544,11 @@ EvalDocument to_document(const EvalResult& r) {
       StageTimesRecord{st.descriptor, st.lidar_search, st.wifi_search, st.selection, st.verification, st.registration}};
   auto& qs = d.queries.emplace();
   for (const auto& q : r.queries) {
-    const QueryTruth gt{q.index, q.stamp, q.scan_file, q.T_map_robot_gt, c.correct_radius_m};
+    const QueryTruth gt{q.index, q.stamp, q.scan_file, q.T_map_robot_gt, c.correct_radius_m, c.horizontal};
     QueryRecord rec = to_record(q.result, &gt);
     rec.degraded = q.degraded;
+    if (q.result.map_before_stamp < std::numeric_limits<double>::infinity())
+      rec.map_before_stamp = q.result.map_before_stamp;
     qs.push_back(std::move(rec));
   }
   return d;

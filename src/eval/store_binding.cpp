@@ -7,17 +7,30 @@
 namespace radiomap::eval {
 
 reloc::MapData map_data_from_store(const maps::Store& store, const std::string& extractor_name,
-                                   const std::string& extractor_params_json) {
+                                   const std::string& extractor_params_json, const BindOptions& options) {
   reloc::MapData m;
   m.lidar_model = store.lidar_model();
   m.extractor_name = store.extractor_name();
   m.extractor_params_json = store.extractor_params_json();
-  for (const auto& k : store.keyframes()) m.keyframe_poses.push_back(k.T_map_robot);
+  for (const auto& k : store.keyframes()) {
+    m.keyframe_poses.push_back(k.T_map_robot);
+    m.keyframe_stamps.push_back(k.stamp);
+  }
   m.descriptors = store.descriptors();
   m.fingerprints = store.fingerprints();
   bool has_cloud = false;
   for (const auto& l : store.layers()) has_cloud = has_cloud || l.name == "map_cloud";
-  if (has_cloud) m.map_cloud = store.load_map_cloud();
+  if (options.stamped_map_cloud) {
+    for (std::size_t i = 0; i < store.keyframes().size(); ++i) {
+      const Eigen::Isometry3f T = store.keyframes()[i].T_map_robot.cast<float>();
+      for (const auto& p : store.load_keyframe_cloud(i).points) {
+        m.map_cloud.push_back(T * p);
+        m.map_cloud_stamps.push_back(store.keyframes()[i].stamp);
+      }
+    }
+  } else if (has_cloud) {
+    m.map_cloud = store.load_map_cloud();
+  }
   if (m.extractor_name.empty()) m.extractor_name = "fourier";
   if (!extractor_name.empty()) {
     m.extractor_name = extractor_name;

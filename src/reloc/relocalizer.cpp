@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <limits>
+#include <tuple>
 
 #include "radiomap/error.hpp"
 #include "radiomap/reloc/extractors.hpp"
@@ -16,6 +19,42 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// The registration target of a stamped map: per leaf_m voxel its earliest point (by stamp, then index), in
+/// increasing stamp order, so that the map as it was before a stamp is a prefix.
+void stamped_downsample(const std::vector<Eigen::Vector3f>& pts, const std::vector<double>& stamps, double leaf_m,
+                        std::vector<Eigen::Vector3f>& out, std::vector<double>& out_stamps) {
+  struct Entry {
+    std::int64_t x, y, z;
+    double stamp;
+    std::size_t index;
+  };
+  std::vector<Entry> e;
+  e.reserve(pts.size());
+  const double inv = 1.0 / leaf_m;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (!pts[i].allFinite()) continue;
+    e.push_back({static_cast<std::int64_t>(std::floor(pts[i].x() * inv)),
+                 static_cast<std::int64_t>(std::floor(pts[i].y() * inv)),
+                 static_cast<std::int64_t>(std::floor(pts[i].z() * inv)), stamps[i], i});
+  }
+  std::sort(e.begin(), e.end(), [](const Entry& a, const Entry& b) {
+    return std::tie(a.x, a.y, a.z, a.stamp, a.index) < std::tie(b.x, b.y, b.z, b.stamp, b.index);
+  });
+  std::vector<std::pair<double, std::size_t>> kept;
+  for (std::size_t i = 0; i < e.size(); ++i)
+    if (i == 0 || e[i].x != e[i - 1].x || e[i].y != e[i - 1].y || e[i].z != e[i - 1].z)
+      kept.push_back({e[i].stamp, e[i].index});
+  std::sort(kept.begin(), kept.end());
+  out.clear();
+  out_stamps.clear();
+  for (const auto& [t, i] : kept) {
+    out.push_back(pts[i]);
+    out_stamps.push_back(t);
+  }
+}
 
 std::vector<DescriptorVector> q_vectors(const std::vector<Descriptor>& d) {
   std::vector<DescriptorVector> q;
@@ -33,12 +72,44 @@ struct Relocalizer::Impl {
   std::unique_ptr<PlaceIndex> places;
   std::unique_ptr<WifiIndex> wifi;
   std::unique_ptr<ScanMatcher> matcher;  ///< null when the map has no cloud or verification is off
-  RegistrationTarget target;             ///< the GICP target, built once (empty when the map has no cloud)
+  RegistrationTarget target;             ///< the GICP target, built once (empty when the map has no cloud or is
+                                         ///< stamped: then built per query from the map before its stamp)
+  std::vector<double> reg_stamps;        ///< stamped maps: the registration target's stamps (increasing)
 
-  std::size_t nearest_keyframe(const Eigen::Vector3d& p) const {
+  bool keyframe_allowed(std::size_t i, double before) const {
+    return !(before < kInf) || map.keyframe_stamps[i] < before;
+  }
+
+  /// The k nearest keyframes by q among those observed before `before` (exact: the unfiltered search is widened
+  /// until k pass or every keyframe was seen).
+  std::vector<PlaceMatch> lidar_knn(const DescriptorVector& q, std::size_t k, double before) const {
+    if (!(before < kInf)) return places->knn(q, k);
+    for (std::size_t kk = std::max<std::size_t>(k, 1);; kk *= 4) {
+      const std::vector<PlaceMatch> m = places->knn(q, kk);
+      std::vector<PlaceMatch> out;
+      for (const PlaceMatch& x : m)
+        if (keyframe_allowed(x.index, before) && out.size() < k) out.push_back(x);
+      if (out.size() == k || m.size() < kk) return out;
+    }
+  }
+
+  /// The same for the fingerprints (a fingerprint's stamp is its own).
+  std::vector<WifiMatch> wifi_knn(const WifiScan& scan, std::size_t k, double before) const {
+    if (!(before < kInf)) return wifi->query(scan, k);
+    for (std::size_t kk = std::max<std::size_t>(k, 1);; kk *= 4) {
+      const std::vector<WifiMatch> m = wifi->query(scan, kk);
+      std::vector<WifiMatch> out;
+      for (const WifiMatch& x : m)
+        if (map.fingerprints[x.fingerprint].stamp < before && out.size() < k) out.push_back(x);
+      if (out.size() == k || m.size() < kk) return out;
+    }
+  }
+
+  std::size_t nearest_keyframe(const Eigen::Vector3d& p, double before) const {
     std::size_t best = 0;
     double bd = 1e300;
     for (std::size_t i = 0; i < map.keyframe_poses.size(); ++i) {
+      if (!keyframe_allowed(i, before)) continue;
       const double d = (map.keyframe_poses[i].translation() - p).squaredNorm();
       if (d < bd) {
         bd = d;
@@ -56,14 +127,15 @@ struct Relocalizer::Impl {
   }
 
   /// The keyframe whose w gives a candidate's heading prior: its own for a LiDAR candidate, else the nearest.
-  std::size_t anchor_of(const FusedCandidate& c) const {
-    return c.lidar_rank >= 0 ? c.lidar_id : nearest_keyframe(c.position_map);
+  std::size_t anchor_of(const FusedCandidate& c, double before) const {
+    return c.lidar_rank >= 0 ? c.lidar_id : nearest_keyframe(c.position_map, before);
   }
 
   /// The verification step: scan-matches the query around each of the first verify_k candidates of `sel`, then
   /// orders those by score (ties: selection order), moves each to its matched position and drops one that lands
   /// within two field cells of a better one. The other candidates keep their order behind them.
-  VerificationResult verify(SelectionResult& sel, const Descriptor& query, const RangeImage& image, bool noisy) const {
+  VerificationResult verify(SelectionResult& sel, const Descriptor& query, const RangeImage& image, bool noisy,
+                            double before) const {
     VerificationResult v;
     if (!cfg.run_verification) {
       v.reason = "verification disabled";
@@ -81,6 +153,10 @@ struct Relocalizer::Impl {
       v.reason = "no candidate";
       return v;
     }
+    if (before < kInf && map.map_cloud_stamps.empty()) {
+      v.reason = "the map cloud has no stamps: it cannot be matched as it was before the query";
+      return v;
+    }
     const std::size_t n = std::min(cfg.verify_k, sel.candidates.size());
     std::vector<ScanMatchSeed> seeds;
     std::vector<VerificationResult::Entry> entries;
@@ -88,13 +164,14 @@ struct Relocalizer::Impl {
       const FusedCandidate& c = sel.candidates[i];
       VerificationResult::Entry e;
       e.selection_rank = i;
-      e.anchor_keyframe = anchor_of(c);
+      e.anchor_keyframe = anchor_of(c, before);
       e.seed_position = c.position_map;
       const Eigen::Isometry3d& kf = map.keyframe_poses[e.anchor_keyframe];
       ScanMatchSeed s;
       s.T_map_robot = kf * Eigen::AngleAxisd(extractor->yaw_between(map.descriptors[e.anchor_keyframe], query),
                                              Eigen::Vector3d::UnitZ());
       s.T_map_robot.translation() = Eigen::Vector3d(c.position_map.x(), c.position_map.y(), kf.translation().z());
+      s.map_before_stamp = before;
       seeds.push_back(s);
       entries.push_back(e);
     }
@@ -133,6 +210,12 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   if (map.descriptors.size() != map.keyframe_poses.size())
     throw UsageError("Relocalizer: " + std::to_string(map.descriptors.size()) + " descriptors for " +
                      std::to_string(map.keyframe_poses.size()) + " keyframes");
+  if (!map.keyframe_stamps.empty() && map.keyframe_stamps.size() != map.keyframe_poses.size())
+    throw UsageError("Relocalizer: " + std::to_string(map.keyframe_stamps.size()) + " keyframe stamps for " +
+                     std::to_string(map.keyframe_poses.size()) + " keyframes");
+  if (!map.map_cloud_stamps.empty() && map.map_cloud_stamps.size() != map.map_cloud.size())
+    throw UsageError("Relocalizer: " + std::to_string(map.map_cloud_stamps.size()) + " map cloud stamps for " +
+                     std::to_string(map.map_cloud.size()) + " points");
   impl_->cfg = cfg;
   if (!(impl_->cfg.noise.max_range_m > 0)) impl_->cfg.noise.max_range_m = map.lidar_model.max_range_m;
   impl_->extractor = make_extractor(map.extractor_name, map.lidar_model, map.extractor_params_json);
@@ -141,12 +224,25 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   estimate_wifi_position({}, {}, cfg.wifi.scorer, cfg.wifi_position);  // refuses an invalid configuration now
   impl_->map = std::move(map);
   if (impl_->cfg.run_verification && !impl_->map.map_cloud.empty())
-    impl_->matcher = std::make_unique<ScanMatcher>(impl_->map.map_cloud, impl_->cfg.verification);
-  // The registration target (downsampled map, k-d tree, covariances) is built once here, not on every query; the
-  // map cloud itself is then dropped (the matcher keeps what it needs).
-  if (impl_->cfg.run_registration && !impl_->map.map_cloud.empty()) {
-    impl_->target = RegistrationTarget(impl_->map.map_cloud, impl_->cfg.registration);
-    impl_->map.map_cloud = impl_->target.points();
+    impl_->matcher =
+        std::make_unique<ScanMatcher>(impl_->map.map_cloud, impl_->cfg.verification, impl_->map.map_cloud_stamps);
+  if (impl_->map.map_cloud_stamps.empty()) {
+    // The registration target (downsampled map, k-d tree, covariances) is built once here, not on every query; the
+    // map cloud itself is then dropped (the matcher keeps what it needs).
+    if (impl_->cfg.run_registration && !impl_->map.map_cloud.empty()) {
+      impl_->target = RegistrationTarget(impl_->map.map_cloud, impl_->cfg.registration);
+      impl_->map.map_cloud = impl_->target.points();
+    }
+  } else {
+    // A stamped map: its earliest point per voxel, in stamp order, so that the map before a stamp is a prefix (the
+    // target is built per query from that prefix).
+    std::vector<Eigen::Vector3f> pts;
+    const double leaf = impl_->cfg.registration.downsample_map && impl_->cfg.registration.voxel_m > 0
+                            ? impl_->cfg.registration.voxel_m
+                            : 1e-3;
+    stamped_downsample(impl_->map.map_cloud, impl_->map.map_cloud_stamps, leaf, pts, impl_->reg_stamps);
+    impl_->map.map_cloud = std::move(pts);
+    impl_->map.map_cloud_stamps = impl_->reg_stamps;
   }
 }
 Relocalizer::~Relocalizer() = default;
@@ -157,21 +253,25 @@ const MapData& Relocalizer::map() const { return impl_->map; }
 const RelocConfig& Relocalizer::config() const { return impl_->cfg; }
 const DescriptorExtractor& Relocalizer::extractor() const { return *impl_->extractor; }
 
-QueryResult Relocalizer::query(const LidarScan& scan, const WifiScan& wifi) const {
+QueryResult Relocalizer::query(const LidarScan& scan, const WifiScan& wifi, const QueryOptions& options) const {
   const auto t0 = Clock::now();
   const RangeImage image = impl_->extractor->project(scan);
   const double t_proj = ms_since(t0);
-  QueryResult r = query(image, scan.points, wifi);
+  QueryResult r = query(image, scan.points, wifi, options);
   r.time_ms.descriptor += t_proj;
   r.time_ms.total += t_proj;
   return r;
 }
 
 QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen::Vector3f>& scan_points,
-                               const WifiScan& wifi) const {
+                               const WifiScan& wifi, const QueryOptions& options) const {
   const Impl& m = *impl_;
   const RelocConfig& cfg = m.cfg;
+  const double before = options.map_before_stamp;
+  if (before < kInf && m.map.keyframe_stamps.empty() && !m.map.keyframe_poses.empty())
+    throw UsageError("a query against the map before a stamp needs the keyframes' stamps (MapData::keyframe_stamps)");
   QueryResult r;
+  r.map_before_stamp = before;
   const auto t_all = Clock::now();
 
   // (A) descriptor, k-d tree top-k.
@@ -179,14 +279,14 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
   r.descriptor = m.extractor->extract(image);
   r.time_ms.descriptor = ms_since(t0);
   t0 = Clock::now();
-  for (const PlaceMatch& pm : m.places->knn(r.descriptor.q, cfg.report_k))
+  for (const PlaceMatch& pm : m.lidar_knn(r.descriptor.q, cfg.report_k, before))
     r.lidar.push_back({pm.index, m.map.keyframe_poses[pm.index].translation(), pm.distance});
   r.time_ms.lidar_search = ms_since(t0);
 
   // (B) Wi-Fi top-k through the inverted index.
   t0 = Clock::now();
   const std::vector<WifiMatch> wm_all =
-      m.wifi->query(wifi, std::max(cfg.report_k, wifi_position_matches_needed(cfg.wifi_position)));
+      m.wifi_knn(wifi, std::max(cfg.report_k, wifi_position_matches_needed(cfg.wifi_position)), before);
   for (std::size_t i = 0; i < wm_all.size() && i < cfg.report_k; ++i) {
     const WifiMatch& wm = wm_all[i];
     r.wifi.push_back({wm.fingerprint, m.map.fingerprints[wm.fingerprint].position_map, wm.score, wm.shared_aps});
@@ -205,7 +305,7 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
 
   // Verification of the first candidates by scan matching against the map.
   t0 = Clock::now();
-  r.verification = m.verify(r.selection, r.descriptor, image, noisy);
+  r.verification = m.verify(r.selection, r.descriptor, image, noisy, before);
   r.time_ms.verification = ms_since(t0);
 
   // (D) yaw prior from w, GICP around the best candidate (from its verified pose when there is one).
@@ -214,20 +314,36 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
     const FusedCandidate& best = r.selection.candidates.front();
     r.has_pose = true;
     const bool verified = r.verification.attempted && !r.verification.entries.empty();
-    r.anchor_keyframe = verified ? r.verification.entries.front().anchor_keyframe : m.anchor_of(best);
+    r.anchor_keyframe = verified ? r.verification.entries.front().anchor_keyframe : m.anchor_of(best, before);
     r.yaw_prior_rad = m.extractor->yaw_between(m.map.descriptors[r.anchor_keyframe], r.descriptor);
     r.T_map_robot_guess = verified ? r.verification.entries.front().match.T_map_robot
                                    : m.map.keyframe_poses[r.anchor_keyframe] *
                                          Eigen::AngleAxisd(r.yaw_prior_rad, Eigen::Vector3d::UnitZ());
-    if (cfg.run_registration && m.target.size() > 0) {
+    // A stamped map: the target is the map before the query's stamp (all of it without a bound).
+    RegistrationTarget prefix;
+    const RegistrationTarget* target = &m.target;
+    if (cfg.run_registration && !m.reg_stamps.empty()) {
+      const auto n = static_cast<std::size_t>(std::lower_bound(m.reg_stamps.begin(), m.reg_stamps.end(), before) -
+                                              m.reg_stamps.begin());
+      if (n > 0)
+        prefix =
+            RegistrationTarget(std::vector<Eigen::Vector3f>(m.map.map_cloud.begin(),
+                                                            m.map.map_cloud.begin() + static_cast<std::ptrdiff_t>(n)),
+                               cfg.registration);
+      target = &prefix;
+    }
+    if (cfg.run_registration && !m.map.map_cloud.empty() && (before < kInf) && m.reg_stamps.empty()) {
+      r.registration.T_map_robot = r.T_map_robot_guess;
+      r.registration.reason = "the map cloud has no stamps: it cannot be registered to as it was before the query";
+    } else if (cfg.run_registration && target->size() > 0) {
       RegistrationConfig rc = cfg.registration;
       if (!verified) rc.max_move_m = rc.max_turn_deg = 0.0;  // an unverified guess may be metres off: not checked
-      r.registration = register_scan(scan_points, m.target, r.T_map_robot_guess, rc);
+      r.registration = register_scan(scan_points, *target, r.T_map_robot_guess, rc);
       // An ambiguous verification: its runner-up registered as well as the winner means the answer is not known.
       const auto& ve = r.verification.entries;
       if (verified && ve.size() >= 2 && cfg.ambiguity_margin > 0 &&
           ve[0].match.score - ve[1].match.score < cfg.ambiguity_margin && r.registration.converged) {
-        r.runner_up_registration = register_scan(scan_points, m.target, ve[1].match.T_map_robot, rc);
+        r.runner_up_registration = register_scan(scan_points, *target, ve[1].match.T_map_robot, rc);
         const RegistrationResult& alt = r.runner_up_registration;
         if (alt.converged && alt.overlap >= r.registration.overlap && alt.fitness_m2 <= r.registration.fitness_m2) {
           char buf[256];
@@ -251,6 +367,33 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
   return r;
 }
 
+QueryResult Relocalizer::query_wifi(const WifiScan& wifi, const QueryOptions& options) const {
+  const Impl& m = *impl_;
+  const RelocConfig& cfg = m.cfg;
+  QueryResult r;
+  r.has_lidar = false;
+  r.map_before_stamp = options.map_before_stamp;
+  const auto t_all = Clock::now();
+  auto t0 = Clock::now();
+  const std::vector<WifiMatch> wm_all = m.wifi_knn(
+      wifi, std::max(cfg.report_k, wifi_position_matches_needed(cfg.wifi_position)), options.map_before_stamp);
+  for (std::size_t i = 0; i < wm_all.size() && i < cfg.report_k; ++i) {
+    const WifiMatch& wm = wm_all[i];
+    r.wifi.push_back({wm.fingerprint, m.map.fingerprints[wm.fingerprint].position_map, wm.score, wm.shared_aps});
+  }
+  r.wifi_position = estimate_wifi_position(wm_all, m.map.fingerprints, cfg.wifi.scorer, cfg.wifi_position);
+  r.time_ms.wifi_search = ms_since(t0);
+  t0 = Clock::now();
+  r.weak = wifi_weak_test(wifi, r.wifi.empty() ? nullptr : &m.map.fingerprints[r.wifi.front().fingerprint], cfg.weak);
+  r.selection = m.select(r, false, cfg.use_weak_test && r.weak.weak);
+  if (!r.selection.candidates.empty()) r.selection.reason = "no LiDAR scan: Wi-Fi candidates only";
+  r.time_ms.selection = ms_since(t0);
+  r.verification.reason = "no LiDAR scan";
+  r.registration.reason = "no LiDAR scan: the answer is a place, not a pose";
+  r.time_ms.total = ms_since(t_all);
+  return r;
+}
+
 SelectionResult Relocalizer::reselect(const QueryResult& r, bool lidar_noisy, bool wifi_weak) const {
   return impl_->select(r, lidar_noisy, wifi_weak);
 }
@@ -258,7 +401,7 @@ SelectionResult Relocalizer::reselect(const QueryResult& r, bool lidar_noisy, bo
 SelectionResult Relocalizer::reselect(const QueryResult& r, const RangeImage& image, bool lidar_noisy,
                                       bool wifi_weak) const {
   SelectionResult s = impl_->select(r, lidar_noisy, wifi_weak);
-  impl_->verify(s, r.descriptor, image, lidar_noisy);
+  if (r.has_lidar) impl_->verify(s, r.descriptor, image, lidar_noisy, r.map_before_stamp);
   return s;
 }
 

@@ -281,6 +281,107 @@ TEST(Eval, EvaluatesPlainQueriesAndWritesTheDocuments) {
   std::filesystem::remove_all(out);
 }
 
+// The map as it was before a stamp (the self-query protocols): the LiDAR candidates are exactly the nearest among
+// the keyframes recorded before it (the reference: an exhaustive search over those keyframes alone), the Wi-Fi
+// candidates only fingerprints recorded before it; a map cloud without stamps is not verified against.
+TEST(Relocalizer, AnswersFromTheMapAsItWasBeforeAStamp) {
+  World w;
+  for (std::size_t i = 0; i < w.map.keyframe_poses.size(); ++i) {
+    w.map.keyframe_stamps.push_back(static_cast<double>(i));
+    w.map.fingerprints[i].stamp = static_cast<double>(i);
+  }
+  RelocConfig cfg;
+  cfg.report_k = 8;
+  cfg.run_registration = false;
+  const Relocalizer engine(w.map, cfg);
+  const LidarScan s = test::cast_scan(w.scene, w.model, 7.0, 2.5, 1.0);
+  QueryOptions opt;
+  opt.map_before_stamp = 20.0;  // keyframes 0..19
+  const QueryResult r = engine.query(s, radio(7.0, 2.5), opt);
+  std::vector<DescriptorVector> allowed;
+  for (std::size_t i = 0; i < 20; ++i) allowed.push_back(w.map.descriptors[i].q);
+  const auto ref = brute_force_knn(allowed, r.descriptor.q, 8);
+  ASSERT_EQ(r.lidar.size(), ref.size());
+  for (std::size_t k = 0; k < ref.size(); ++k) EXPECT_EQ(r.lidar[k].keyframe, ref[k].index) << k;
+  ASSERT_FALSE(r.wifi.empty());
+  for (const auto& c : r.wifi) EXPECT_LT(c.fingerprint, 20u);
+  for (const auto& c : r.selection.candidates)  // keyframes 0..19 lie at x <= -1 m
+    EXPECT_LE(c.position_map.x(), w.map.keyframe_poses[19].translation().x() + 1e-9);
+  EXPECT_NE(r.verification.reason.find("no stamps"), std::string::npos) << r.verification.reason;
+  // Without a bound: the whole map (keyframes past 19 exist near the query, x = 6.5 .. 8).
+  const QueryResult all = engine.query(s, radio(7.0, 2.5));
+  bool later = false;
+  for (const auto& c : all.lidar) later = later || c.keyframe >= 20;
+  EXPECT_TRUE(later);
+}
+
+// A LiDAR-only query (no Wi-Fi reading) is K_f = K_l and verified; a Wi-Fi-only query is K_f = K_w, with no pose.
+TEST(Relocalizer, AnswersLidarOnlyAndWifiOnlyQueries) {
+  const World w;
+  RelocConfig cfg;
+  cfg.run_registration = false;
+  const Relocalizer engine(w.map, cfg);
+  const LidarScan s = test::cast_scan(w.scene, w.model, 2.5, 5.0, 0.4);
+  const QueryResult l = engine.query(s, WifiScan{});
+  EXPECT_EQ(l.selection.branch, Branch::kLidarOnly);
+  EXPECT_TRUE(l.wifi.empty());
+  EXPECT_GT(l.verification.entries.size(), 0u) << l.verification.reason;
+  ASSERT_FALSE(l.selection.candidates.empty());
+  EXPECT_LT((l.selection.candidates[0].position_map - Eigen::Vector3d(2.5, 5.0, 0)).head<2>().norm(), 1.0);
+  const QueryResult f = engine.query_wifi(radio(2.5, 5.0));
+  EXPECT_FALSE(f.has_lidar);
+  EXPECT_FALSE(f.has_pose);
+  EXPECT_TRUE(f.lidar.empty());
+  EXPECT_EQ(f.selection.branch, Branch::kWifiOnly);
+  ASSERT_FALSE(f.selection.candidates.empty());
+  for (std::size_t k = 0; k < std::min<std::size_t>(f.selection.candidates.size(), f.wifi.size()); ++k)
+    EXPECT_EQ(f.selection.candidates[k].wifi_id, f.wifi[k].fingerprint) << k;
+}
+
+// --horizontal: a candidate 1 m off horizontally and 5 m off vertically is correct only on the horizontal distance.
+TEST(Eval, HorizontalErrorsIgnoreTheAltitude) {
+  for (const bool horizontal : {false, true}) {
+    EvalResult r;
+    r.kind = RunKind::kLidar;
+    r.config.max_rank = 1;
+    r.config.horizontal = horizontal;
+    EvalQuery q;
+    LidarCandidate c;
+    c.position_map = Eigen::Vector3d(1, 0, 5);
+    q.result.lidar.push_back(c);
+    r.queries.push_back(q);
+    summarize(r);
+    EXPECT_EQ(r.modes.count("wifi"), 0u);  // a LiDAR-only run has no Wi-Fi row
+    EXPECT_DOUBLE_EQ(r.modes.at("lidar").rank_error[0].mean, horizontal ? 1.0 : std::sqrt(26.0));
+    EXPECT_DOUBLE_EQ(r.modes.at("lidar").top1_recall, horizontal ? 1.0 : 0.0);
+  }
+}
+
+// A LiDAR-only evaluation: no Wi-Fi row, the engine's row from the verified LiDAR candidates.
+TEST(Eval, EvaluatesALidarOnlyRun) {
+  const World w;
+  EvalConfig cfg;
+  cfg.reloc.run_registration = false;
+  const Relocalizer engine(w.map, cfg.reloc);
+  std::vector<EvalInput> in;
+  // Within 0.4 m of a keyframe, headings far from the keyframes' (as in FindsKnownPosesOfARayCastScene).
+  for (const auto& [x, y, yaw] : std::vector<std::tuple<double, double, double>>{
+           {-7.2, -1.7, 2.0}, {0.7, 2.3, -1.0}, {5.1, 5.8, 0.3}, {11.2, -1.8, -2.8}}) {
+    EvalInput e;
+    e.index = in.size();
+    e.scan = test::cast_scan(w.scene, w.model, x, y, yaw, 0.2 * kPi / 180);
+    e.T_map_robot_gt = pose(x, y, yaw);
+    in.push_back(e);
+  }
+  const EvalResult r = evaluate_queries(engine, in, cfg, {}, RunKind::kLidar);
+  EXPECT_EQ(r.modes.count("wifi"), 0u);
+  EXPECT_DOUBLE_EQ(r.modes.at("fused").top1_recall, 1.0);
+  const auto j = nlohmann::json::parse(eval_to_json(r));
+  EXPECT_EQ(j["config"]["queries_kind"], "lidar");
+  EXPECT_FALSE(j["modes"].contains("wifi"));
+  EXPECT_NE(eval_table_markdown(r).find("lidar-only run"), std::string::npos);
+}
+
 // eval.json through the one writer and the one reader: the document read back holds the evaluation it was written
 // from (compared with the engine's results, field by field), and writing it again gives the same text.
 TEST(EvalJson, WriteThenReadGivesTheEvaluationBack) {

@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "common/test_util.hpp"
 
@@ -149,6 +151,61 @@ TEST(EvalCli, RefusesABadVerificationOptionNamingItAndWritesNothing) {
     const std::string msg = read_bytes(err);
     EXPECT_NE(msg.find(bad.substr(0, bad.find(' '))), std::string::npos) << msg;
     EXPECT_FALSE(fs::exists(out)) << bad;
+  }
+}
+
+// LiDAR-only and Wi-Fi-only query runs through `radiomap eval` (copies of the fixture's run1 without wifi.log, resp.
+// without lidar/): the queries are every --stride-th LiDAR frame (their stamps those of lidar/times.txt), resp.
+// every Wi-Fi scan (their count that of wifi_gt.tum, one pose per scan); the modes reported are the run's.
+// `build --run` takes the same run directory as the explicit --trajectory/--scans/--wifi form.
+TEST(EvalCli, EvaluatesLidarOnlyAndWifiOnlyRuns) {
+  const fs::path& f = fixture();
+  const fs::path lo = f / "run1_lidar_only", wo = f / "run1_wifi_only";
+  fs::remove_all(lo);
+  fs::remove_all(wo);
+  fs::create_directories(lo);
+  fs::create_directories(wo);
+  fs::create_directory_symlink(f / "survey/run1/lidar", lo / "lidar");
+  fs::copy_file(f / "survey/run1/trajectory_gt.tum", lo / "trajectory_gt.tum");
+  for (const char* n : {"trajectory_gt.tum", "wifi.log", "wifi_gt.tum"}) fs::copy_file(f / "survey/run1" / n, wo / n);
+  auto lines = [](const fs::path& p) {
+    std::vector<std::string> v;
+    std::ifstream in(p);
+    for (std::string l; std::getline(in, l);)
+      if (!l.empty() && l[0] != '#') v.push_back(l);
+    return v;
+  };
+  const std::string store = (f / "map.store").string();
+  ASSERT_EQ(sh(kExe + " -q eval " + store + " --queries " + lo.string() + " --stride 3 --no-registration --out " +
+               (f / "ev_lidar").string() + " > /dev/null"),
+            0);
+  const json el = json::parse(read_bytes(f / "ev_lidar/eval.json"));
+  const std::vector<std::string> times = lines(f / "survey/run1/lidar/times.txt");
+  ASSERT_EQ(el["queries"].size(), (times.size() + 2) / 3);
+  for (std::size_t k = 0; k < el["queries"].size(); ++k)
+    EXPECT_NEAR(el["queries"][k]["stamp"].get<double>(), std::stod(times[3 * k]), 1e-6) << k;
+  EXPECT_EQ(el["config"]["queries_kind"], "lidar");
+  EXPECT_FALSE(el["modes"].contains("wifi"));
+  EXPECT_NEAR(el["modes"]["lidar"]["top1_recall"].get<double>(), top1_recall(el, "lidar"), 1e-9);
+  for (const auto& q : el["queries"]) EXPECT_TRUE(q["wifi_candidates"].empty());
+
+  ASSERT_EQ(sh(kExe + " -q eval " + store + " --queries " + wo.string() + " --out " + (f / "ev_wifi").string() +
+               " > /dev/null"),
+            0);
+  const json ew = json::parse(read_bytes(f / "ev_wifi/eval.json"));
+  EXPECT_EQ(ew["queries"].size(), lines(wo / "wifi_gt.tum").size());
+  EXPECT_EQ(ew["config"]["queries_kind"], "wifi");
+  EXPECT_FALSE(ew["modes"].contains("lidar"));
+  EXPECT_NEAR(ew["modes"]["wifi"]["top1_recall"].get<double>(), top1_recall(ew, "wifi"), 1e-9);
+
+  // build --run: the same keyframes and fingerprints as the fixture's store built from the explicit inputs.
+  const fs::path st2 = f / "map_run.store";
+  fs::remove_all(st2);
+  ASSERT_EQ(sh(kExe + " -q build --run " + (f / "survey/run0").string() + " --out " + st2.string() + " > /dev/null"),
+            0);
+  for (const char* file : {"keyframes.csv", "descriptors.npy", "fingerprints.csv"}) {
+    ASSERT_TRUE(fs::exists(f / "map.store" / file)) << file;
+    EXPECT_EQ(read_bytes(st2 / file), read_bytes(f / "map.store" / file)) << file;
   }
 }
 

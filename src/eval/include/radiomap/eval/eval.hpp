@@ -31,13 +31,17 @@ struct EvalConfig {
   double lidar_noise_var = 0.0;   ///< [-] variance of the noise added to the normalised range image
   double noise_fraction = 0.0;    ///< [-] fraction of the queries degraded
   std::uint64_t seed = 1;         ///< seed of the degradation draw and of the noise
-  int query_stride = 1;           ///< [-] every n-th Wi-Fi scan is a query
+  int query_stride = 1;           ///< [-] every n-th Wi-Fi scan (LiDAR frame in a LiDAR-only run) is a query
+  bool horizontal = false;        ///< errors (and so correctness) on the horizontal distance, for ground truth
+                                  ///< whose altitude is poor
   reloc::RelocConfig reloc;       ///< the engine's configuration (report_k is raised to max_rank)
   std::string extractor;          ///< "" = the store's; else recompute keyframe descriptors with this extractor
   std::string extractor_params;   ///< its parameters (JSON object, "" = defaults)
 };
 
-/// Statistics of one mode ("lidar", "wifi", "fused", "fused_no_noise_test", "fused_selection_only").
+/// Statistics of one mode ("lidar", "wifi", "fused", "fused_no_noise_test", "fused_selection_only"). "fused" is
+/// always the whole engine's answer; a LiDAR-only run has no "wifi" mode, a Wi-Fi-only run only "wifi" and
+/// "fused".
 struct ModeStats {
   std::vector<double> recall_at;  ///< [max_rank] index 0 = N = 1: fraction of queries with a correct candidate
                                   ///< among their first N
@@ -53,7 +57,7 @@ struct ModeStats {
 
 /// One evaluated query: its ground truth and the engine's full answer.
 struct EvalQuery {
-  std::size_t index = 0;  ///< index of the Wi-Fi scan in wifi.log
+  std::size_t index = 0;  ///< EvalInput::index
   double stamp = 0.0;     ///< [s] stamp of the LiDAR frame used
   std::string scan_file;
   Eigen::Isometry3d T_map_robot_gt = Eigen::Isometry3d::Identity();
@@ -67,6 +71,8 @@ struct EvalResult {
   std::string store;
   std::string queries_dir;
   EvalConfig config;
+  RunKind kind = RunKind::kLidarWifi;  ///< what the query run held (queries.hpp)
+  QueryProtocol protocol;              ///< its self-query protocol (name "" when none)
   std::size_t num_queries = 0;
   std::map<std::string, ModeStats> modes;
   struct Stat {
@@ -84,9 +90,10 @@ struct EvalResult {
 EvalResult evaluate(const maps::Store& store, const std::string& queries_dir, const EvalConfig& cfg,
                     const ProgressFn& progress = {});
 
-/// The same on plain data (queries.hpp; used by the tests and by evaluate()).
+/// The same on plain data (queries.hpp; used by the tests and by evaluate()). `kind` only selects the modes
+/// reported (each input says itself whether it has a LiDAR scan).
 EvalResult evaluate_queries(const reloc::Relocalizer& engine, const std::vector<EvalInput>& inputs,
-                            const EvalConfig& cfg, const ProgressFn& progress = {});
+                            const EvalConfig& cfg, const ProgressFn& progress = {}, RunKind kind = RunKind::kLidarWifi);
 
 /// Recomputes the per-mode statistics of `r.queries` (used by evaluate_queries()).
 void summarize(EvalResult& r);

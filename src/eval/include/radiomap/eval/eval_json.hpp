@@ -126,6 +126,7 @@ struct QueryRecord {
   std::optional<double> time_ms;                   ///< [ms] timing: not deterministic
   StageTimesRecord stage_time_ms;                  ///< [ms] timing
   std::optional<bool> degraded;                    ///< noise was added (evaluated queries only)
+  std::optional<double> map_before_stamp;          ///< [s] a self-query protocol's bound (written when finite)
 };
 
 struct RankErrorRecord {
@@ -172,6 +173,11 @@ struct EvalConfigRecord {
   std::optional<double> agree_radius_m, noise_variance_threshold;
   std::optional<bool> use_noise_test, use_weak_test, run_registration, run_verification;
   std::optional<std::size_t> verify_k;
+  /// Written only when they differ from the defaults (so an evaluation of a paired run reads as before):
+  std::optional<bool> horizontal;            ///< errors are horizontal distances (written when true)
+  std::optional<std::string> queries_kind;   ///< "lidar" or "wifi" (written when not "lidar+wifi", queries.hpp)
+  std::optional<std::string> protocol;       ///< the self-query protocol ("self_revisit"), when the run has one
+  std::optional<int> exclude_recent_frames;  ///< its window [frames]
   struct Verification {
     std::optional<double> resolution_m, sigma_m, band_m, max_range_m, search_radius_m, yaw_window_deg, yaw_step_deg;
     std::optional<bool> both_headings, use_map_score;
@@ -202,6 +208,7 @@ struct QueryTruth {
   std::string scan_file;
   Eigen::Isometry3d T_map_robot = Eigen::Isometry3d::Identity();
   double correct_radius_m = 3.0;  ///< [m]
+  bool horizontal = false;        ///< errors on the horizontal distance
 };
 QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* truth = nullptr);
 

@@ -12,10 +12,17 @@ class Store;
 
 namespace radiomap::eval {
 
-/// The engine's plain map data from a store (keyframe poses, descriptors, extractor, fingerprints, map cloud).
-/// With a non-empty `extractor_name`, the keyframe descriptors are recomputed from the store's keyframe clouds
-/// with that extractor (to compare extractors on one store); otherwise the store's descriptors are used.
+struct BindOptions {
+  /// Make the map cloud stamped (reloc::MapData::map_cloud_stamps), for queries against the map as it was before
+  /// a time (the self-query protocols): the union of the keyframe clouds in the map frame, each point stamped
+  /// with its keyframe's stamp, instead of the store's map cloud (which has no stamps). Loads every keyframe cloud.
+  bool stamped_map_cloud = false;
+};
+
+/// The engine's plain map data from a store (keyframe poses and stamps, descriptors, extractor, fingerprints, map
+/// cloud). With a non-empty `extractor_name`, the keyframe descriptors are recomputed from the store's keyframe
+/// clouds with that extractor (to compare extractors on one store); otherwise the store's descriptors are used.
 reloc::MapData map_data_from_store(const maps::Store& store, const std::string& extractor_name = "",
-                                   const std::string& extractor_params_json = "");
+                                   const std::string& extractor_params_json = "", const BindOptions& options = {});
 
 }  // namespace radiomap::eval

@@ -15,6 +15,7 @@
 ///
 /// A Relocalizer is immutable after construction; query() is thread-safe.
 #include <Eigen/Geometry>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -39,6 +40,20 @@ struct MapData {
   std::vector<Descriptor> descriptors;            ///< aligned with keyframe_poses
   std::vector<Fingerprint> fingerprints;
   std::vector<Eigen::Vector3f> map_cloud;  ///< [m] map frame (registration target); may be empty
+  /// Stamps, for queries against the map as it was before a time (QueryOptions::map_before_stamp, the self-query
+  /// protocols): keyframe_stamps [s] aligned with keyframe_poses (a fingerprint's is its own stamp), and
+  /// map_cloud_stamps [s] per map_cloud point, the earliest observation it stands for. Empty = not stamped.
+  std::vector<double> keyframe_stamps;
+  std::vector<double> map_cloud_stamps;
+};
+
+/// Per-query options.
+struct QueryOptions {
+  /// [s] relocalize against the map as it was before this stamp: only keyframes, fingerprints and map points
+  /// observed before it are candidates, verified against or registered to (+inf: the whole map). A finite bound
+  /// needs a stamped map (MapData); without map_cloud_stamps the verification and registration are skipped and
+  /// say why.
+  double map_before_stamp = std::numeric_limits<double>::infinity();
 };
 
 struct RelocConfig {
@@ -101,9 +116,11 @@ struct VerificationResult {
 };
 
 struct QueryResult {
-  Descriptor descriptor;              ///< of the query scan
-  std::vector<LidarCandidate> lidar;  ///< K_l (report_k)
-  std::vector<WifiCandidate> wifi;    ///< K_w (report_k), each at its fingerprint's position
+  bool has_lidar = true;  ///< false: a Wi-Fi-only query (no LiDAR stage ran)
+  double map_before_stamp = std::numeric_limits<double>::infinity();  ///< [s] QueryOptions::map_before_stamp
+  Descriptor descriptor;                                              ///< of the query scan
+  std::vector<LidarCandidate> lidar;                                  ///< K_l (report_k)
+  std::vector<WifiCandidate> wifi;  ///< K_w (report_k), each at its fingerprint's position
   /// Where Wi-Fi alone places the query (RelocConfig::wifi_position, by default a kernel-weighted mean of the best
   /// matches): the Wi-Fi row's rank-1 answer. The selection compares places, so it uses the candidates' own
   /// fingerprint positions, not this.
@@ -134,12 +151,16 @@ class Relocalizer {
   Relocalizer(Relocalizer&&) noexcept;
   Relocalizer& operator=(Relocalizer&&) noexcept;
 
-  /// Relocalizes one LiDAR scan (sensor = robot frame) + one Wi-Fi scan.
-  QueryResult query(const LidarScan& scan, const WifiScan& wifi) const;
+  /// Relocalizes one LiDAR scan (sensor = robot frame) + one Wi-Fi scan. An empty Wi-Fi scan (no reading) makes
+  /// a LiDAR-only query: K_f = K_l ("lidar_only", reason "no Wi-Fi candidate"), verified as any other.
+  QueryResult query(const LidarScan& scan, const WifiScan& wifi, const QueryOptions& options = {}) const;
   /// The same from an already projected (possibly degraded) range image; `scan_points` are the points used for
   /// registration (robot frame).
-  QueryResult query(const RangeImage& image, const std::vector<Eigen::Vector3f>& scan_points,
-                    const WifiScan& wifi) const;
+  QueryResult query(const RangeImage& image, const std::vector<Eigen::Vector3f>& scan_points, const WifiScan& wifi,
+                    const QueryOptions& options = {}) const;
+  /// A Wi-Fi-only query (no LiDAR scan): K_f = K_w ("wifi_only", reason "no LiDAR scan"), neither verified nor
+  /// registered (has_pose = false: the answer is a place, K_f[0]).
+  QueryResult query_wifi(const WifiScan& wifi, const QueryOptions& options = {}) const;
   /// Re-runs only the selection of `r` with other switches, without the verification (the paper's rule; the
   /// evaluation's "selection only" row).
   SelectionResult reselect(const QueryResult& r, bool lidar_noisy, bool wifi_weak) const;
