@@ -15,6 +15,7 @@ add_executable(radiomap
   cmd_check.cpp
   cmd_import.cpp
   cmd_import_ilc.cpp
+  cmd_import_lidar2d.cpp
   wifi_options.cpp
 )
 target_link_libraries(radiomap PRIVATE

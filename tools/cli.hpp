@@ -39,7 +39,8 @@ void register_render(CLI::App& app, Registry& reg);
 void register_report(CLI::App& app, Registry& reg);
 void register_check(CLI::App& app, Registry& reg);
 void register_import(CLI::App& app, Registry& reg);
-/// `radiomap import ilc` (cmd_import_ilc.cpp), registered under `import` by register_import().
+/// `import` kinds (cmd_import_<kind>.cpp), registered under `import` by register_import().
 void register_import_ilc(CLI::App& import, Registry& reg);
+void register_import_lidar2d(CLI::App& import, Registry& reg);
 
 }  // namespace radiomap::cli

@@ -1,5 +1,6 @@
 // radiomap import <kind>: recorded surveys in other tools' formats -> a run directory (argument parsing only).
-// Kinds: `bag` (ROS 1 bags, src/rosbag/import.hpp). Each kind is one sub-subcommand registered here.
+// Kinds: `bag` (ROS 1 bags, src/rosbag/import.hpp); `lidar2d` (tools/cmd_import_lidar2d.cpp). Each kind is one
+// sub-subcommand registered here.
 #include <cstdio>
 #include <memory>
 
@@ -80,10 +81,12 @@ void register_import(CLI::App& app, Registry& reg) {
   auto* sub = app.add_subcommand("import",
                                  "Bring a recorded survey into radiomap's run-directory layout (docs/import.md). "
                                  "Kinds: bag (ROS 1 bags), ilc (phone Wi-Fi walks of the Indoor Location "
-                                 "Competition).");
+                                 "Competition), lidar2d (Carmen-converted 2-D LiDAR logs with corrected poses, "
+                                 "docs/evaluation.md).");
   sub->require_subcommand(1);
   register_import_bag(*sub, reg);
   register_import_ilc(*sub, reg);
+  register_import_lidar2d(*sub, reg);
 }
 
 }  // namespace radiomap::cli

@@ -5,6 +5,7 @@ add_library(radiomap_eval
   queries.cpp
   eval.cpp
   eval_json.cpp
+  import_lidar2d.cpp
 )
 add_library(radiomap::eval ALIAS radiomap_eval)
 target_include_directories(radiomap_eval PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -3,11 +3,14 @@
 // the file and the field.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "radiomap/error.hpp"
+#include "radiomap/eval/import_lidar2d.hpp"
 #include "radiomap/eval/queries.hpp"
 #include "radiomap/io/esp32_log.hpp"
 #include "radiomap/io/kitti_bin.hpp"
@@ -165,6 +168,118 @@ TEST_F(RunDir, BadRunsNameTheFileAndTheField) {
   fs::remove(dir + "/protocol.json");
   fs::remove(dir + "/trajectory_gt.tum");
   EXPECT_NE(error_of().find("trajectory_gt.tum"), std::string::npos) << error_of();
+}
+
+// A fake lidar2d log: two laps of a 10 m x 10 m square, 1 m per frame (40 frames a lap), a planar scanner of 180
+// beams at 1 deg from -90 deg (a few beams dropped as no-returns). With a window of 5 frames and 3 m, the
+// revisits are analytic: frames 37..39 (within 3 m of frame 0 across the loop's closure) and all of the second lap.
+class Lidar2dLog : public ::testing::Test {
+ protected:
+  std::string log, out;
+  void SetUp() override {
+    const std::string base = std::string(RADIOMAP_BINARY_DIR) + "/test-lidar2d-" +
+                             ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    log = base + "-log";
+    out = base + "-run";
+    fs::remove_all(log);
+    fs::remove_all(out);
+    fs::create_directories(log + "/velodyne");
+    std::ofstream poses(log + "/poses_tum.txt"), times(log + "/times.txt");
+    poses << "# timestamp_s x y z qx qy qz qw\n";
+    for (int i = 0; i < 80; ++i) {
+      const int k = i % 40, side = k / 10, d = k % 10;
+      const double x = side == 0 ? d : side == 1 ? 10 : side == 2 ? 10 - d : 0;
+      const double y = side == 0 ? 0 : side == 1 ? d : side == 2 ? 10 : 10 - d;
+      poses << 5.0 + i << " " << x << " " << y << " 0 0 0 0 1\n";
+      times << (i == 20 ? 18.5 : 1.0 * i) << "\n";  // one step back at line 21
+      LidarScan s;
+      for (int b = 0; b < 180; ++b) {
+        if (b % 7 == 3) continue;  // no return
+        const double a = (-90.0 + b) * 3.14159265358979323846 / 180, r = 4.0 + 0.01 * b;
+        s.points.emplace_back(static_cast<float>(r * std::cos(a)), static_cast<float>(r * std::sin(a)), 0.0f);
+      }
+      char name[32];
+      std::snprintf(name, sizeof name, "/velodyne/%06d.bin", i);
+      io::write_kitti_bin(log + name, s);
+    }
+  }
+  void TearDown() override {
+    fs::remove_all(log);
+    fs::remove_all(out);
+  }
+  Lidar2dImportOptions opts() const {
+    Lidar2dImportOptions o;
+    o.exclude_recent_frames = 5;
+    o.revisit_radius_m = 3.0;
+    return o;
+  }
+  std::string error_of() {
+    try {
+      import_lidar2d(log, out, opts());
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  }
+};
+
+TEST_F(Lidar2dLog, ImportsARunWithItsRevisitProtocol) {
+  const Lidar2dImportResult r = import_lidar2d(log, out, opts());
+  EXPECT_EQ(r.frames, 80u);
+  EXPECT_EQ(r.lidar_model.rings, 1);
+  EXPECT_NEAR(r.lidar_model.azimuth_fov_deg, 180.0, 1e-9);
+  EXPECT_EQ(r.lidar_model.azimuth_bins, 360);  // 180 beams at 1 deg over the full circle
+  EXPECT_NE(r.stamps_source.find("line 21"), std::string::npos) << r.stamps_source;
+  const QuerySet s = load_query_set(out, 1);
+  EXPECT_EQ(s.kind, RunKind::kLidar);
+  EXPECT_EQ(s.protocol.exclude_recent_frames, 5);
+  std::vector<std::size_t> expect = {37, 38, 39};
+  for (std::size_t i = 40; i < 80; ++i) expect.push_back(i);
+  EXPECT_EQ(s.protocol.query_frames, expect);
+  ASSERT_EQ(s.inputs.size(), expect.size());
+  // Re-timed by index (the median step is 1 s): query i sees the map before frame i - 5's stamp.
+  EXPECT_DOUBLE_EQ(s.inputs[0].stamp, 37.0);
+  EXPECT_DOUBLE_EQ(s.inputs[0].map_before_stamp, 32.0);
+  EXPECT_NEAR(s.inputs[3].T_map_robot_gt.translation().x(), 0.0, 1e-9);  // frame 40 = frame 0's pose
+  EXPECT_NEAR(s.inputs[3].T_map_robot_gt.translation().y(), 0.0, 1e-9);
+  EXPECT_EQ(s.inputs[3].scan.points.size(), 180u - 26u);
+  EXPECT_TRUE(fs::exists(out + "/trajectory_estimate.tum"));
+  EXPECT_TRUE(fs::exists(out + "/build.json"));
+  EXPECT_TRUE(fs::exists(out + "/run.json"));
+  // An existing run is not replaced without force.
+  EXPECT_THROW(import_lidar2d(log, out, opts()), UsageError);
+}
+
+TEST_F(Lidar2dLog, BadLogsNameFileLineAndFieldAndWriteNothing) {
+  {
+    std::ofstream p(log + "/poses_tum.txt", std::ios::app);
+    p << "85 1 2 0 0 0 zero 1\n";
+  }
+  std::string e = error_of();
+  EXPECT_NE(e.find("poses_tum.txt:82"), std::string::npos) << e;
+  EXPECT_NE(e.find("qz"), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(out));
+  {
+    std::ofstream p(log + "/poses_tum.txt", std::ios::app);
+    p << "\n";
+  }
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(log + "/poses_tum.txt");
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+  }
+  {
+    std::ofstream p(log + "/poses_tum.txt");
+    for (std::size_t i = 0; i + 2 < lines.size(); ++i) p << lines[i] << "\n";  // 79 poses for 80 scans
+  }
+  e = error_of();
+  EXPECT_NE(e.find("79 poses for 80 scans"), std::string::npos) << e;
+  fs::remove(log + "/times.txt");
+  e = error_of();
+  EXPECT_NE(e.find("times.txt"), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& f : fs::directory_iterator(fs::path(out).parent_path()))
+    EXPECT_NE(f.path().filename().string().rfind("." + fs::path(out).filename().string(), 0), 0u) << f.path();
 }
 
 }  // namespace
