@@ -237,9 +237,7 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
     // A stamped map: its earliest point per voxel, in stamp order, so that the map before a stamp is a prefix (the
     // target is built per query from that prefix).
     std::vector<Eigen::Vector3f> pts;
-    const double leaf = impl_->cfg.registration.downsample_map && impl_->cfg.registration.voxel_m > 0
-                            ? impl_->cfg.registration.voxel_m
-                            : 1e-3;
+    const double leaf = impl_->cfg.registration.map_voxel_m > 0 ? impl_->cfg.registration.map_voxel_m : 1e-3;
     stamped_downsample(impl_->map.map_cloud, impl_->map.map_cloud_stamps, leaf, pts, impl_->reg_stamps);
     impl_->map.map_cloud = std::move(pts);
     impl_->map.map_cloud_stamps = impl_->reg_stamps;
