@@ -1,8 +1,8 @@
 // Real-data protocols of issue 5 (the data sets' READMEs), through the engine library:
 //  - Wi-Fi-only on wifi-ilc-site2-f8: walks sorted by name, every third walk (0, 3, 6, ...) queries, the others
 //    build the radio map; every scorer beside the plain weighted k-NN baseline (Euclidean, missing = -100 dBm).
-//  - LiDAR-only on lidar2d-intel: every frame i with a true revisit (some j < i - 50 within 3 m) queries the
-//    frames j < i - 50; every extractor (the "histogram" one is the plain range-histogram baseline).
+// (The LiDAR-only protocol of the lidar2d-* logs runs through the product now: radiomap import lidar2d, build
+// --run, eval; docs/evaluation.md "Real 2-D LiDAR".)
 // Prints Markdown tables: recall@1 within 3 m, mean and median error.
 //
 //   real_data_eval [SHARED_DATA_DIR]      (default: ../shared/data beside the source tree)
@@ -16,9 +16,7 @@
 #include "radiomap/descriptor.hpp"
 #include "radiomap/interpolate.hpp"
 #include "radiomap/io/ilc.hpp"
-#include "radiomap/io/kitti_bin.hpp"
 #include "radiomap/io/text.hpp"
-#include "radiomap/reloc/place_index.hpp"
 #include "radiomap/reloc/wifi.hpp"
 
 namespace fs = std::filesystem;
@@ -98,54 +96,12 @@ void wifi_ilc(const fs::path& dir) {
   }
 }
 
-void lidar_intel(const fs::path& dir) {
-  // poses_tum.txt repeats some stamps (read_tum rejects that by contract): read x, y here, in file order.
-  std::vector<StampedPose> poses;
-  for (const auto& line : io::read_lines((dir / "poses_tum.txt").string())) {
-    if (line.empty() || line[0] == '#') continue;
-    const auto f = io::split_ws(line);
-    if (f.size() != 8) continue;
-    StampedPose p;
-    p.stamp = std::stod(f[0]);
-    p.T_map_robot.translation() = Eigen::Vector3d(std::stod(f[1]), std::stod(f[2]), 0.0);
-    poses.push_back(p);
-  }
-  std::vector<fs::path> bins;
-  for (const auto& e : fs::directory_iterator(dir / "velodyne"))
-    if (e.path().extension() == ".bin") bins.push_back(e.path());
-  std::sort(bins.begin(), bins.end());
-  const std::size_t n = std::min(bins.size(), poses.size());
-  std::vector<LidarScan> scans;
-  for (std::size_t i = 0; i < n; ++i) scans.push_back(io::read_kitti_bin(bins[i].string()));
-  const LidarModel model = LidarModel::planar(180, 180, 80);
-  std::printf("\n### LiDAR only, lidar2d-intel (%zu scans, planar 180 deg)\n\n", n);
-  std::printf("| extractor | recall@1 (3 m) | mean error | median error | queries |\n|---|---|---|---|---|\n");
-  for (const std::string name : {"fourier", "scancontext", "histogram"}) {
-    const auto ex = make_extractor(name, model);
-    std::vector<DescriptorVector> q;
-    for (const auto& s : scans) q.push_back(ex->extract(s).q);
-    std::vector<double> err;
-    for (std::size_t i = 51; i < n; ++i) {
-      const Eigen::Vector3d pi = poses[i].T_map_robot.translation();
-      bool revisit = false;
-      for (std::size_t j = 0; j + 50 < i && !revisit; ++j)
-        revisit = (poses[j].T_map_robot.translation() - pi).norm() <= 3.0;
-      if (!revisit) continue;
-      const std::vector<DescriptorVector> db(q.begin(), q.begin() + static_cast<std::ptrdiff_t>(i - 50));
-      const auto m = reloc::brute_force_knn(db, q[i], 1);
-      err.push_back((poses[m[0].index].T_map_robot.translation() - pi).norm());
-    }
-    print_row(name + (name == "histogram" ? " (range-histogram baseline)" : ""), summarize(err));
-  }
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   const fs::path shared = argc > 1 ? fs::path(argv[1]) : fs::path(RADIOMAP_SOURCE_DIR) / ".." / "shared" / "data";
   try {
     wifi_ilc(shared / "wifi-ilc-site2-f8");
-    lidar_intel(shared / "lidar2d-intel");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "real_data_eval: error: %s\n", e.what());
     return 3;
