@@ -270,7 +270,7 @@ TEST_F(Lidar2dLog, BadLogsNameFileLineAndFieldAndWriteNothing) {
   }
   {
     std::ofstream p(log + "/poses_tum.txt");
-    for (std::size_t i = 0; i + 2 < lines.size(); ++i) p << lines[i] << "\n";  // 79 poses for 80 scans
+    for (std::size_t i = 0; i + 3 < lines.size(); ++i) p << lines[i] << "\n";  // 79 poses for 80 scans
   }
   e = error_of();
   EXPECT_NE(e.find("79 poses for 80 scans"), std::string::npos) << e;
