@@ -111,21 +111,14 @@ void BM_Import(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * fs::file_size(b)));
 }
 
+// Both run warm (cold:0) and with the page cache dropped first (cold:1). CPU = the process's CPU time (both
+// threads, user + system), a figure the machine's other load does not inflate.
+void warm_and_cold(benchmark::internal::Benchmark* b) {
+  b->ArgName("cold")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+}
+
 }  // namespace
 
-BENCHMARK(BM_Cat)
-    ->ArgName("cold")
-    ->Arg(0)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime();
-// CPU = the process's CPU time (both threads, user + system), a figure the machine's other load does not inflate.
-BENCHMARK(BM_Import)
-    ->ArgName("cold")
-    ->Arg(0)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime();
+BENCHMARK(BM_Cat)->Apply(warm_and_cold);
+BENCHMARK(BM_Import)->Apply(warm_and_cold);
 BENCHMARK_MAIN();

@@ -18,17 +18,11 @@
 #include "radiomap/eval/store_binding.hpp"
 #include "radiomap/maps/store.hpp"
 #include "radiomap/reloc/relocalizer.hpp"
+#include "radiomap/statistics.hpp"
 
 using namespace radiomap;
 
 namespace {
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 double thread_cpu_ms() {
   timespec ts{};
@@ -78,7 +72,8 @@ int main(int argc, char** argv) {
   std::printf(
       "| whole query (wall) | whole query (CPU) | descriptor | LiDAR search | Wi-Fi search | selection | "
       "verification | registration |\n|---|---|---|---|---|---|---|---|\n");
-  std::printf("| %.2f ms | %.2f ms | %.2f | %.3f | %.3f | %.3f | %.2f | %.2f |\n", median(total), median(cpu),
-              median(desc), median(lidar), median(wifi), median(sel), median(ver), median(reg));
+  std::printf("| %.2f ms | %.2f ms | %.2f | %.3f | %.3f | %.3f | %.2f | %.2f |\n", median(total, 0.0), median(cpu, 0.0),
+              median(desc, 0.0), median(lidar, 0.0), median(wifi, 0.0), median(sel, 0.0), median(ver, 0.0),
+              median(reg, 0.0));
   return 0;
 }

@@ -27,20 +27,15 @@
 #include "Scancontext.h"  // the peer's header (its directory is on the include path)
 #include "radiomap/descriptor.hpp"
 #include "radiomap/eval/queries.hpp"
+#include "radiomap/io/atomic_file.hpp"
 #include "radiomap/lidar_model.hpp"
 #include "radiomap/reloc/place_index.hpp"
+#include "radiomap/statistics.hpp"
 
 using namespace radiomap;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
@@ -157,7 +152,7 @@ int main(int argc, char** argv) {
                         {"rounds", rounds},
                         {"mean_points_per_scan", static_cast<double>(points) / static_cast<double>(all.size())},
                         {"methods", nlohmann::json::array()}};
-  const double peer_ms = median(methods.back().times_ms);
+  const double peer_ms = median(methods.back().times_ms, 0.0);
   std::printf("| method | median ms per scan | ratio (Scan Context / method) | top-1 recall | top-5 recall |\n");
   std::printf("|---|---|---|---|---|\n");
   for (Method& m : methods) {
@@ -199,7 +194,7 @@ int main(int argc, char** argv) {
         top5 += any;
       }
     }
-    const double med = median(m.times_ms);
+    const double med = median(m.times_ms, 0.0);
     const double r1 = static_cast<double>(top1) / static_cast<double>(qs.size());
     const double r5 = static_cast<double>(top5) / static_cast<double>(qs.size());
     std::printf("| %s | %.3f | %.2f | %.1f %% | %.1f %% |\n", m.name.c_str(), med, peer_ms / med, 100 * r1, 100 * r5);
@@ -209,12 +204,6 @@ int main(int argc, char** argv) {
                               {"top1_recall", r1},
                               {"top5_recall", r5}});
   }
-  if (!json_out.empty()) {
-    std::FILE* f = std::fopen(json_out.c_str(), "w");
-    if (!f) return 3;
-    const std::string s = out.dump(1);
-    std::fwrite(s.data(), 1, s.size(), f);
-    std::fclose(f);
-  }
+  if (!json_out.empty()) io::write_file_atomic(json_out, out.dump(1));  // throws IoError naming the file
   return 0;
 }

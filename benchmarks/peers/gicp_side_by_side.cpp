@@ -27,8 +27,10 @@
 
 #include "radiomap/angles.hpp"
 #include "radiomap/eval/queries.hpp"
+#include "radiomap/io/atomic_file.hpp"
 #include "radiomap/maps/store.hpp"
 #include "radiomap/reloc/registration.hpp"
+#include "radiomap/statistics.hpp"
 #include "radiomap/voxel.hpp"
 
 #ifdef RADIOMAP_PEER_OPEN3D
@@ -57,13 +59,6 @@ struct Method {
   std::vector<double> times_ms;
   std::vector<Outcome> outcomes;  // of round 0, per query
 };
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 std::vector<Eigen::Vector3f> crop(const std::vector<Eigen::Vector3f>& map, const Eigen::Vector3d& c, double r) {
   std::vector<Eigen::Vector3f> out;
@@ -281,7 +276,7 @@ int main(int argc, char** argv) {
                         {"map_points", map.size()},
                         {"target_build_ms", {{"radiomap", ours_target_ms}, {"small_gicp", sg_target_ms}}},
                         {"methods", nlohmann::json::array()}};
-  const double ours_median = median(methods[0].times_ms);
+  const double ours_median = median(methods[0].times_ms, 0.0);
   std::printf(
       "| method | median ms | ratio (method / radiomap) | err median m | err max m | rot median deg | "
       "rot max deg | within 0.5 m | converged | converged but > 0.5 m or > 2 deg "
@@ -308,27 +303,21 @@ int main(int argc, char** argv) {
                      {"fitness_m2", m.outcomes[q].fitness_m2},
                      {"query_points", m.outcomes[q].query_points}});
     }
-    const double med = median(m.times_ms);
+    const double med = median(m.times_ms, 0.0);
     std::printf("| %s | %.2f | %.2f | %.3f | %.3f | %.3f | %.3f | %d / %zu | %d | %d |\n", m.name.c_str(), med,
-                med / ours_median, median(et), *std::max_element(et.begin(), et.end()), median(er),
+                med / ours_median, median(et, 0.0), *std::max_element(et.begin(), et.end()), median(er, 0.0),
                 *std::max_element(er.begin(), er.end()), within, queries.size(), conv, conv_wrong);
     out["methods"].push_back({{"name", m.name},
                               {"median_ms", med},
                               {"ratio_to_radiomap", med / ours_median},
-                              {"translation_error_median_m", median(et)},
+                              {"translation_error_median_m", median(et, 0.0)},
                               {"translation_error_max_m", *std::max_element(et.begin(), et.end())},
-                              {"rotation_error_median_deg", median(er)},
+                              {"rotation_error_median_deg", median(er, 0.0)},
                               {"within_0_5_m", within},
                               {"converged", conv},
                               {"converged_but_wrong", conv_wrong},
                               {"queries", per}});
   }
-  if (!json_out.empty()) {
-    std::FILE* f = std::fopen(json_out.c_str(), "w");
-    if (!f) return 3;
-    const std::string s = out.dump(1);
-    std::fwrite(s.data(), 1, s.size(), f);
-    std::fclose(f);
-  }
+  if (!json_out.empty()) io::write_file_atomic(json_out, out.dump(1));  // throws IoError naming the file
   return 0;
 }

@@ -9,6 +9,7 @@
 #include "radiomap/error.hpp"
 #include "radiomap/eval/eval_json.hpp"
 #include "radiomap/io/text.hpp"
+#include "radiomap/statistics.hpp"
 
 namespace radiomap::check {
 namespace {
@@ -21,14 +22,6 @@ std::string fmt(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.6g", v);
   return buf;
-}
-
-/// Median by the usual rule (mean of the two middle values for an even count); NaN when empty.
-double median(std::vector<double> v) {
-  if (v.empty()) return kNaN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 ThresholdOutcome judge(std::string name, std::string quantity, std::string unit, bool is_min, double limit,

@@ -17,6 +17,7 @@
 #include "radiomap/io/atomic_file.hpp"
 #include "radiomap/io/tum.hpp"
 #include "radiomap/maps/store.hpp"
+#include "radiomap/statistics.hpp"
 
 namespace fs = std::filesystem;
 
@@ -30,12 +31,8 @@ double normal(std::mt19937_64& rng) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
 }
 
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+/// eval.json writes 0 for the median of an empty sample (a stage that never ran).
+double median_of(const std::vector<double>& v) { return median(v, 0.0); }
 
 /// The candidate positions of one mode for one query, in rank order.
 std::vector<Eigen::Vector3d> positions(const EvalQuery& q, const std::string& mode) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/json_reader.hpp"
 #include "radiomap/io/text.hpp"
@@ -87,7 +88,7 @@ LidarModel from_velodyne_yaml(const std::string& path) {
     std::string v = l.substr(k + 16);
     const std::size_t c = v.find_first_of(",}");
     if (c != std::string::npos) v = v.substr(0, c);
-    table.push_back(io::parse_double(trim(v), path, n + 1, "vert_correction") * 180.0 / M_PI);
+    table.push_back(rad_to_deg(io::parse_double(trim(v), path, n + 1, "vert_correction")));
   }
   if (table.size() < 2) throw InputError(path, "no 'vert_correction' of at least 2 lasers (a velodyne calibration?)");
   std::sort(table.begin(), table.end());

@@ -4,6 +4,7 @@ add_test(NAME cli_version COMMAND radiomap --version)
 set_tests_properties(cli_version PROPERTIES PASS_REGULAR_EXPRESSION "radiomap [0-9]+\\.[0-9]+\\.[0-9]+")
 add_test(NAME cli_unknown_command_is_usage_error COMMAND sh -c "$<TARGET_FILE:radiomap> frobnicate; test $? -eq 2")
 radiomap_add_test(test_core_voxel SOURCES test_voxel.cpp LABELS core)
+radiomap_add_test(test_core_statistics SOURCES test_statistics.cpp LABELS core)
 # The PCL-free point-cloud writer against PCL's own writer and reader (the reference).
 radiomap_add_test(test_core_cloud_write SOURCES test_cloud_write.cpp LIBS ${PCL_IO_LIBRARIES} ${PCL_COMMON_LIBRARIES} LABELS core)
 target_include_directories(test_core_cloud_write SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <random>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/lidar_model.hpp"
 #include "radiomap/reloc/extractors.hpp"
@@ -20,7 +21,7 @@ using namespace radiomap;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = radiomap::kPi / 180.0;
 
 const fs::path& tmp_dir() { return radiomap::test::scratch_dir("radiomap_test_lidar_models_"); }
 
