@@ -1,6 +1,8 @@
 // radiomap import bag: a ROS 1 bag -> a run directory (import.hpp). The only file of the importer that includes
 // ROS headers (rosbag_storage, roscpp serialization, the message packages).
 #include "radiomap/rosbag/import.hpp"
+#include "radiomap/angles.hpp"
+#include "radiomap/rosbag/bag_damage.hpp"
 
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
@@ -175,12 +177,12 @@ void open_bag(::rosbag::Bag& bag, const std::string& path) {
   try {
     bag.open(path, ::rosbag::bagmode::Read);
   } catch (const ::rosbag::BagUnindexedException&) {
+    // rosbag_storage reads nothing of a bag without its index: walk the records to say where it stops.
     throw InputError(path,
-                     "the bag is not indexed (its recording was not closed): 'rosbag reindex' on a copy mends it");
+                     "the bag is not indexed (run 'rosbag reindex' on a copy): " + locate_bag_damage(path).describe());
   } catch (const ::rosbag::BagException& e) {
-    const auto size = fs::file_size(path, ec);
-    throw InputError(path, "cannot open the bag (" + std::string(e.what()) + "; " + std::to_string(size) +
-                               " bytes: truncated or not a ROS 1 bag?)");
+    throw InputError(path,
+                     "cannot open the bag (" + std::string(e.what()) + "): " + locate_bag_damage(path).describe());
   }
 }
 
@@ -478,7 +480,7 @@ BagImportResult import_bag(const std::string& bag_path, const std::string& out_d
         }
         for (std::size_t i = 0; i < d.scan.points.size(); ++i) {
           const auto& p = d.scan.points[i];
-          const double el = std::atan2(double(p.z()), std::hypot(double(p.x()), double(p.y()))) * 180.0 / M_PI;
+          const double el = rad_to_deg(std::atan2(double(p.z()), std::hypot(double(p.x()), double(p.y()))));
           probe.sum_deg[d.scan.ring[i]] += el;
           ++probe.count[d.scan.ring[i]];
         }

@@ -15,13 +15,19 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <random>
+#include <regex>
+#include <sstream>
 
+#include "radiomap/angles.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/esp32_log.hpp"
 #include "radiomap/io/text.hpp"
 #include "radiomap/io/tum.hpp"
 #include "radiomap/lidar_model.hpp"
+#include "radiomap/rosbag/bag_damage.hpp"
 #include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -30,7 +36,7 @@ using namespace radiomap;
 namespace {
 
 const std::string kExe = RADIOMAP_EXE;
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = radiomap::kPi / 180.0;
 
 const fs::path& root() { return radiomap::test::scratch_dir("radiomap_test_bag_import_"); }
 
@@ -498,13 +504,21 @@ TEST(BagImport, BadBagsExit3NamingBagTopicAndMessageAndLeaveNothing) {
   std::memset(&patched[k + 10], 0, 8);
   const fs::path unindexed = root() / "unindexed.bag";
   std::ofstream(unindexed, std::ios::binary).write(patched.data(), static_cast<std::streamsize>(patched.size()));
-  for (const auto& [bag, what] :
-       {std::pair<fs::path, std::string>{truncated, "truncated"}, {unindexed, "not indexed"}}) {
+  // What each still holds, by what this test wrote: the unindexed bag all of it (61 odometry messages, 5
+  // clouds, 2 Wi-Fi messages, in that order); the truncated one is checked against python3-rosbag's reindex
+  // below (DamagedBagsNameTopicAndMessage).
+  const std::vector<std::pair<fs::path, std::vector<std::string>>> damaged = {
+      {truncated, {"truncated", "inside chunk", "topic '/velodyne_points' message"}},
+      {unindexed,
+       {"not indexed", "no index was written", "61 messages on '/dlo/odom' (nav_msgs/Odometry)",
+        "5 messages on '/velodyne_points' (sensor_msgs/PointCloud2)", "2 messages on '/esp32/wifi'",
+        "the last complete message is topic '/esp32/wifi' message 1"}}};
+  for (const auto& [bag, expect] : damaged) {
     const fs::path out = root() / (bag.stem().string() + "_run");
     const auto r = run("import bag " + bag.string() + " --out " + out.string());
     EXPECT_EQ(r.code, 3) << r.out;
     EXPECT_NE(r.out.find(bag.string()), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find(what), std::string::npos) << r.out;
+    for (const auto& e : expect) EXPECT_NE(r.out.find(e), std::string::npos) << e << "\n" << r.out;
     EXPECT_TRUE(nothing_left(out));
   }
   // Several candidates: a usage error listing them, with the option to choose.
@@ -527,4 +541,110 @@ TEST(BagImport, BadBagsExit3NamingBagTopicAndMessageAndLeaveNothing) {
   std::ofstream(kept / "marker") << "old";
   EXPECT_EQ(run("import bag " + truncated.string() + " --out " + kept.string() + " --force").code, 3);
   EXPECT_EQ(io::read_file((kept / "marker").string()), "old");
+}
+
+namespace {
+
+/// "N messages on 'TOPIC'" pairs of an error message.
+std::map<std::string, std::size_t> readable_counts(const std::string& text) {
+  std::map<std::string, std::size_t> counts;
+  const std::regex re(R"((\d+) messages? on '([^']+)')");
+  for (std::sregex_iterator it(text.begin(), text.end(), re), end; it != end; ++it)
+    counts[(*it)[2]] = static_cast<std::size_t>(std::stoul((*it)[1]));
+  return counts;
+}
+
+}  // namespace
+
+// Bags cut short at several points, each compression: the error names the bag, the chunk the file ends in, the
+// topic and index of the last complete message, and the messages still readable per topic, which must equal what
+// python3-rosbag's reindex (Debian's peer implementation, run on a copy) recovers from the same file.
+TEST(BagImport, DamagedBagsNameTopicAndMessageAsPythonRosbagReindexFindsThem) {
+  if (std::system("/usr/bin/python3 -c 'import rosbag' > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "Debian's python3-rosbag is not installed (/usr/bin/python3 cannot import rosbag)";
+  const fs::path script = root() / "reindex.py";
+  std::ofstream(script) << R"(import sys, shutil, rosbag
+shutil.copy(sys.argv[1], sys.argv[2])
+b = rosbag.Bag(sys.argv[2], 'a', allow_unindexed=True)
+try:
+    for _ in b.reindex():
+        pass
+finally:
+    b.close()
+for t, v in sorted(rosbag.Bag(sys.argv[2]).get_type_and_topic_info().topics.items()):
+    print(t, v.message_count)
+)";
+  const std::vector<std::pair<::rosbag::compression::CompressionType, std::string>> codecs = {
+      {::rosbag::compression::Uncompressed, "none"},
+      {::rosbag::compression::BZ2, "bz2"},
+      {::rosbag::compression::LZ4, "lz4"}};
+  for (const auto& [codec, name] : codecs) {
+    BagSpec spec;
+    spec.compression = codec;
+    spec.clouds = 8;
+    const fs::path whole = root() / ("whole_" + name + ".bag");
+    write_bag(whole, spec);
+    const std::string bytes = io::read_file(whole.string());
+    int cuts_with_messages = 0;  // a cut early enough can leave nothing a reindex keeps; most must not
+    for (const int percent : {35, 60, 85}) {
+      const std::string tag = name + " cut at " + std::to_string(percent) + " %";
+      const fs::path cut = root() / ("cut_" + name + "_" + std::to_string(percent) + ".bag");
+      std::ofstream(cut, std::ios::binary)
+          .write(bytes.data(), static_cast<std::streamsize>(bytes.size() * percent / 100));
+      const fs::path out = root() / "cut_run";
+      const auto r = run("import bag " + cut.string() + " --out " + out.string());
+      EXPECT_EQ(r.code, 3) << tag << ": " << r.out;
+      EXPECT_NE(r.out.find(cut.string()), std::string::npos) << tag << ": " << r.out;
+      EXPECT_NE(r.out.find("truncated: the file ends ("), std::string::npos) << tag << ": " << r.out;
+      EXPECT_NE(r.out.find("the last complete message is topic '"), std::string::npos) << tag << ": " << r.out;
+      EXPECT_TRUE(nothing_left(out)) << tag;
+      // The reference: python3-rosbag's reindex of a copy.
+      const fs::path log = root() / "reindex.log";
+      const std::string cmd = "/usr/bin/python3 " + script.string() + " " + cut.string() + " " +
+                              (root() / "reindexed.bag").string() + " > " + log.string() + " 2>&1";
+      ASSERT_EQ(std::system(cmd.c_str()), 0) << tag << ": " << io::read_file(log.string());
+      std::map<std::string, std::size_t> expected;
+      std::istringstream py(io::read_file(log.string()));
+      for (std::string topic, n; py >> topic >> n;) expected[topic] = static_cast<std::size_t>(std::stoul(n));
+      std::map<std::string, std::size_t> got = readable_counts(r.out);
+      for (auto it = got.begin(); it != got.end();) it = it->second == 0 ? got.erase(it) : std::next(it);
+      for (auto it = expected.begin(); it != expected.end();) it = it->second == 0 ? expected.erase(it) : std::next(it);
+      if (!expected.empty()) ++cuts_with_messages;
+      EXPECT_EQ(got, expected) << tag << ": " << r.out;
+    }
+    EXPECT_GE(cuts_with_messages, 2) << name;
+  }
+}
+
+// The damage walk reads untrusted bytes: on every prefix of a bag and on bags with bytes overwritten at random it
+// must return (no crash, no exception, no runaway allocation) and never call a cut bag sound.
+TEST(BagDamage, EveryPrefixAndRandomCorruptionIsDescribedNotTrusted) {
+  BagSpec spec;
+  spec.compression = ::rosbag::compression::LZ4;
+  const fs::path whole = root() / "walk_whole.bag";
+  write_bag(whole, spec);
+  const std::string bytes = io::read_file(whole.string());
+  const auto sound = radiomap::rosbag::locate_bag_damage(whole.string());
+  EXPECT_FALSE(sound.truncated);
+  EXPECT_FALSE(sound.index_missing);
+  EXPECT_TRUE(sound.problem.empty()) << sound.problem;
+  ASSERT_EQ(sound.topics.size(), 3u);
+  EXPECT_EQ(sound.topics[0].messages, 61u);  // what write_bag wrote: 61 odometry, 5 clouds, 2 Wi-Fi messages
+  EXPECT_EQ(sound.topics[1].messages, 5u);
+  EXPECT_EQ(sound.topics[2].messages, 2u);
+  const fs::path f = root() / "walk_mutated.bag";
+  for (std::size_t n = 0; n < bytes.size(); n += 37) {
+    std::ofstream(f, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(n));
+    const auto d = radiomap::rosbag::locate_bag_damage(f.string());
+    EXPECT_TRUE(d.truncated || d.index_missing || !d.problem.empty() || !d.version2) << "prefix of " << n << " bytes";
+    EXPECT_FALSE(d.describe().empty());
+  }
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 300; ++trial) {
+    std::string m = bytes;
+    std::uniform_int_distribution<std::size_t> at(0, m.size() - 1);
+    for (int k = 0; k < 1 + trial % 8; ++k) m[at(rng)] = static_cast<char>(rng());
+    std::ofstream(f, std::ios::binary).write(m.data(), static_cast<std::streamsize>(m.size()));
+    EXPECT_NO_THROW(radiomap::rosbag::locate_bag_damage(f.string()).describe()) << "trial " << trial;
+  }
 }
