@@ -1,7 +1,9 @@
 // radiomap: one command with git-style subcommands. This file only wires them and maps errors to exit codes.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <new>
 
 #include "cli.hpp"
 #include "radiomap/error.hpp"
@@ -85,6 +87,14 @@ int main(int argc, char** argv) {
     return kBadInput;
   } catch (const radiomap::Error& e) {
     say(std::string("error: ") + e.what());
+    return kBadInput;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A file-system call failed (mkdir, link, copy on a full disk...): an I/O error naming the path, not a bug.
+    say(std::string("error: ") + e.what());
+    return kBadInput;
+  } catch (const std::bad_alloc&) {
+    // The machine, not the input: exit 3 like every other resource failure, and say what ran out.
+    say("error: out of memory (the process could not allocate more; free memory or raise its limit, e.g. ulimit -v)");
     return kBadInput;
   } catch (const std::exception& e) {
     say(std::string("internal error: ") + e.what());

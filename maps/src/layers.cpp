@@ -8,21 +8,11 @@
 
 #include "radiomap/error.hpp"
 #include "radiomap/io/esp32_log.hpp"
+#include "radiomap/io/file_writer.hpp"
 #include "radiomap/io/text.hpp"
 
 namespace radiomap::maps::detail {
 namespace {
-
-using FilePtr = std::unique_ptr<std::FILE, int (*)(std::FILE*)>;
-
-FilePtr open_w(const std::string& path) {
-  FilePtr f(std::fopen(path.c_str(), "wb"), &std::fclose);
-  if (!f) throw IoError(path + ": cannot open for writing");
-  return f;
-}
-void close_w(FilePtr& f, const std::string& path) {
-  if (std::fclose(f.release()) != 0) throw IoError(path + ": write failed");
-}
 
 /// Splits the first `n` comma-separated fields; the rest of the line (which may hold commas) is the last one.
 std::vector<std::string> split_n(const std::string& line, std::size_t n, const std::string& path, std::size_t ln) {
@@ -79,11 +69,7 @@ std::string fmt(double v) {
   return std::string(buf, r.ptr);
 }
 
-void write_text_file(const std::string& path, const std::string& text) {
-  auto f = open_w(path);
-  if (std::fwrite(text.data(), 1, text.size(), f.get()) != text.size()) throw IoError(path + ": write failed");
-  close_w(f, path);
-}
+void write_text_file(const std::string& path, const std::string& text) { io::write_file(path, text); }
 
 void write_keyframes_csv(const std::string& path, const std::vector<Keyframe>& keyframes) {
   std::string s = "# radiomap keyframes v1: T_map_robot per keyframe (metres, unit quaternion)\n";

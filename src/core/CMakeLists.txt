@@ -21,6 +21,7 @@ add_library(radiomap_core
   io/json_reader.cpp
   io/staged_dir.cpp
   io/ilc_import.cpp
+  io/file_writer.cpp
 )
 add_library(radiomap::core ALIAS radiomap_core)
 target_include_directories(radiomap_core PUBLIC

@@ -17,6 +17,7 @@
 #include "radiomap/error.hpp"
 #include "radiomap/io/cloud_write.hpp"
 #include "radiomap/io/esp32_log.hpp"
+#include "radiomap/io/file_writer.hpp"
 #include "radiomap/io/kitti_bin.hpp"
 #include "radiomap/io/tum.hpp"
 #include "radiomap/sim/random.hpp"
@@ -105,12 +106,7 @@ void SiteSimulator::frames(std::size_t run, const Trajectory& gt, int stride, un
 
 namespace {
 
-void write_text_file(const fs::path& p, const std::string& text) {
-  std::FILE* f = std::fopen(p.c_str(), "wb");
-  if (!f) throw IoError(p.string() + ": cannot open for writing");
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) throw IoError(p.string() + ": write failed");
-}
+void write_text_file(const fs::path& p, const std::string& text) { io::write_file(p.string(), text); }
 
 double round6(double v) { return std::round(v * 1e6) / 1e6; }
 

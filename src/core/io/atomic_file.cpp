@@ -4,10 +4,10 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 #include <system_error>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/file_writer.hpp"
 
 namespace radiomap::io {
 namespace fs = std::filesystem;
@@ -36,13 +36,7 @@ void publish_file(const std::string& path, const std::function<void(const std::s
 }
 
 void write_file_atomic(const std::string& path, std::string_view bytes) {
-  publish_file(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError(path + ": cannot open " + tmp + " for writing");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) throw IoError(path + ": write failed (" + tmp + ")");
-  });
+  publish_file(path, [&](const std::string& tmp) { write_file(tmp, bytes); });
 }
 
 }  // namespace radiomap::io

@@ -4,6 +4,7 @@
 #include <unordered_set>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/file_writer.hpp"
 #include "radiomap/io/text.hpp"
 
 namespace radiomap::io {
@@ -54,11 +55,20 @@ bool unquote_ssid(const std::string& quoted, std::string& out) {
   return true;
 }
 
+namespace {
+std::string fmt_time(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6f", t);
+  return buf;
+}
+}  // namespace
+
 std::vector<WifiScan> read_esp32_log(const std::string& path) {
   const auto lines = read_lines(path);
   std::vector<WifiScan> scans;
   std::vector<double> time_sum;
   long long current_scan = -1;
+  double last_t = 0.0;
   std::unordered_set<Mac> macs_in_scan;
   for (std::size_t n = 0; n < lines.size(); ++n) {
     const std::size_t ln = n + 1;
@@ -88,8 +98,19 @@ std::vector<WifiScan> read_esp32_log(const std::string& path) {
     r.channel = static_cast<int>(ch);
     if (!unquote_ssid(f[5], r.ssid)) throw InputError(path, ln, "ssid", "not a quoted SSID (" + f[5] + ")");
     if (scan < current_scan) throw InputError(path, ln, "scan", "scan counter decreases (" + f[1] + ")");
+    // Wi-Fi logs are strict (docs/store.md): the survey clock never goes backwards.
+    if (!scans.empty() && t < last_t)
+      throw InputError(path, ln, "t_s", "time goes backwards (" + f[0] + " after " + fmt_time(last_t) + ")");
+    last_t = t;
     if (scan != current_scan) {
-      if (!scans.empty()) scans.back().stamp = time_sum.back() / static_cast<double>(scans.back().readings.size());
+      if (!scans.empty()) {
+        scans.back().stamp = time_sum.back() / static_cast<double>(scans.back().readings.size());
+        if (scans.size() >= 2 && !(scans.back().stamp > scans[scans.size() - 2].stamp))
+          throw InputError(path, ln - 1, "t_s",
+                           "scan " + std::to_string(current_scan) +
+                               " is not later than the scan before it (mean time " + fmt_time(scans.back().stamp) +
+                               ")");
+      }
       scans.emplace_back();
       time_sum.push_back(0.0);
       macs_in_scan.clear();
@@ -102,23 +123,25 @@ std::vector<WifiScan> read_esp32_log(const std::string& path) {
   }
   if (scans.empty()) throw InputError(path, "no Wi-Fi record in the file");
   scans.back().stamp = time_sum.back() / static_cast<double>(scans.back().readings.size());
+  if (scans.size() >= 2 && !(scans.back().stamp > scans[scans.size() - 2].stamp))
+    throw InputError(
+        path, "the last scan is not later than the scan before it (mean time " + fmt_time(scans.back().stamp) + ")");
   return scans;
 }
 
 void write_esp32_log(const std::string& path, const std::vector<WifiScan>& scans,
                      const std::vector<std::vector<double>>& record_stamps) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw IoError(path + ": cannot open for writing");
-  std::fprintf(f, "# radiomap-esp32-log v1\n# t_s,scan,mac,rssi_dbm,channel,ssid\n");
+  FileWriter f(path);
+  f.printf("# radiomap-esp32-log v1\n# t_s,scan,mac,rssi_dbm,channel,ssid\n");
   for (std::size_t i = 0; i < scans.size(); ++i) {
     for (std::size_t j = 0; j < scans[i].readings.size(); ++j) {
       const auto& r = scans[i].readings[j];
       const double t = (i < record_stamps.size() && j < record_stamps[i].size()) ? record_stamps[i][j] : scans[i].stamp;
-      std::fprintf(f, "%.6f,%zu,%s,%d,%d,%s\n", t, i, format_mac(r.mac).c_str(), r.rssi_dbm, r.channel,
-                   quote_ssid(r.ssid).c_str());
+      f.printf("%.6f,%zu,%s,%d,%d,%s\n", t, i, format_mac(r.mac).c_str(), r.rssi_dbm, r.channel,
+               quote_ssid(r.ssid).c_str());
     }
   }
-  if (std::fclose(f) != 0) throw IoError(path + ": write failed");
+  f.close();
 }
 
 }  // namespace radiomap::io

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/file_writer.hpp"
 #include "radiomap/io/text.hpp"
 
 namespace radiomap::io {
@@ -31,14 +32,13 @@ LidarScan read_kitti_bin(const std::string& path) {
 }
 
 void write_kitti_bin(const std::string& path, const LidarScan& scan) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw IoError(path + ": cannot open for writing");
+  FileWriter f(path);
   for (std::size_t i = 0; i < scan.points.size(); ++i) {
     const float v[4] = {scan.points[i].x(), scan.points[i].y(), scan.points[i].z(),
                         i < scan.intensity.size() ? scan.intensity[i] : 0.0f};
-    std::fwrite(v, sizeof(float), 4, f);
+    f.write(v, sizeof v);
   }
-  if (std::fclose(f) != 0) throw IoError(path + ": write failed");
+  f.close();
 }
 
 }  // namespace radiomap::io

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/file_writer.hpp"
 #include "radiomap/io/text.hpp"
 
 namespace radiomap::io {
@@ -27,10 +28,9 @@ std::vector<double> read_times(const std::string& path) { return read_times_impl
 std::vector<double> read_times_unordered(const std::string& path) { return read_times_impl(path, false); }
 
 void write_times(const std::string& path, const std::vector<double>& stamps) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw IoError(path + ": cannot open for writing");
-  for (const double t : stamps) std::fprintf(f, "%.9f\n", t);
-  if (std::fclose(f) != 0) throw IoError(path + ": write failed");
+  FileWriter f(path);
+  for (const double t : stamps) f.printf("%.9f\n", t);
+  f.close();
 }
 
 Trajectory read_kitti_poses(const std::string& poses_path, const std::string& times_path, bool skip_non_monotonic,
@@ -73,14 +73,13 @@ Trajectory read_kitti_poses(const std::string& poses_path, const std::string& ti
 }
 
 void write_kitti_poses(const std::string& path, const Trajectory& trajectory) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw IoError(path + ": cannot open for writing");
+  FileWriter f(path);
   for (const auto& p : trajectory) {
     const Eigen::Matrix<double, 3, 4> M = p.T_map_robot.matrix().topRows<3>();
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 4; ++c) std::fprintf(f, "%.9e%c", M(r, c), (r == 2 && c == 3) ? '\n' : ' ');
+      for (int c = 0; c < 4; ++c) f.printf("%.9e%c", M(r, c), (r == 2 && c == 3) ? '\n' : ' ');
   }
-  if (std::fclose(f) != 0) throw IoError(path + ": write failed");
+  f.close();
 }
 
 }  // namespace radiomap::io

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/file_writer.hpp"
 #include "radiomap/io/text.hpp"
 
 namespace radiomap::io {
@@ -33,17 +34,15 @@ Trajectory read_tum(const std::string& path) {
 }
 
 void write_tum(const std::string& path, const Trajectory& trajectory, const std::string& header_comment) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw IoError(path + ": cannot open for writing");
-  if (!header_comment.empty()) std::fprintf(f, "# %s\n", header_comment.c_str());
-  std::fprintf(f, "# timestamp x y z qx qy qz qw\n");
+  FileWriter f(path);
+  if (!header_comment.empty()) f.printf("# %s\n", header_comment.c_str());
+  f.printf("# timestamp x y z qx qy qz qw\n");
   for (const auto& p : trajectory) {
     const Eigen::Quaterniond q(p.T_map_robot.rotation());
     const Eigen::Vector3d t = p.T_map_robot.translation();
-    std::fprintf(f, "%.9f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", p.stamp, t.x(), t.y(), t.z(), q.x(), q.y(), q.z(),
-                 q.w());
+    f.printf("%.9f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", p.stamp, t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
   }
-  if (std::fclose(f) != 0) throw IoError(path + ": write failed");
+  f.close();
 }
 
 }  // namespace radiomap::io

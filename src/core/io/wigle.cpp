@@ -7,6 +7,7 @@
 #include <map>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/file_writer.hpp"
 #include "radiomap/io/text.hpp"
 #include "radiomap/version.hpp"
 
@@ -80,7 +81,8 @@ bool parse_utc(const std::string& text, double& unix_s) {
   return true;
 }
 
-std::vector<WigleRow> read_wigle_rows(const std::string& path) {
+std::vector<WigleRow> read_wigle_rows(const std::string& path, WigleStats* stats) {
+  WigleStats st;
   const auto lines = read_lines(path);
   std::size_t n = 0;
   while (n < lines.size() && lines[n].empty()) ++n;
@@ -107,6 +109,7 @@ std::vector<WigleRow> read_wigle_rows(const std::string& path) {
   for (++n; n < lines.size(); ++n) {
     const std::size_t ln = n + 1;
     if (lines[n].empty()) continue;
+    ++st.rows;
     if (!split_csv(lines[n], f)) throw InputError(path, ln, "", "unterminated quoted field");
     if (f.size() < header.size())
       throw InputError(path, ln, "",
@@ -114,10 +117,19 @@ std::vector<WigleRow> read_wigle_rows(const std::string& path) {
     WigleRow r;
     r.type = c_type >= 0 ? f[c_type] : "WIFI";
     if (r.type != "WIFI") {
+      static const char* kOtherRadios[] = {"BT", "BLE", "GSM", "CDMA", "WCDMA", "LTE", "NR"};
+      if (std::none_of(std::begin(kOtherRadios), std::end(kOtherRadios), [&](const char* t) { return r.type == t; }))
+        throw InputError(path, ln, "Type",
+                         "'" + r.type.substr(0, 40) + (r.type.size() > 40 ? "...'" : "'") +
+                             " is not a WiGLE record type (WIFI, BT, BLE, GSM, CDMA, WCDMA, LTE, NR)");
+      ++st.skipped_rows;
       rows.push_back(std::move(r));
       continue;
     }
-    if (f[c_mac].empty()) continue;
+    if (f[c_mac].empty()) {
+      ++st.skipped_rows;
+      continue;
+    }
     if (!parse_mac(f[c_mac], r.reading.mac))
       throw InputError(path, ln, "MAC", "not a MAC address ('" + f[c_mac] + "')");
     r.reading.ssid = f[c_ssid];
@@ -136,12 +148,13 @@ std::vector<WigleRow> read_wigle_rows(const std::string& path) {
     rows.push_back(std::move(r));
   }
   if (!any_wifi) throw InputError(path, "no WIFI row in the file");
+  if (stats) *stats = st;
   return rows;
 }
 
-std::vector<WifiScan> read_wigle_csv(const std::string& path) {
+std::vector<WifiScan> read_wigle_csv(const std::string& path, WigleStats* stats) {
   std::map<double, WifiScan> by_second;
-  for (auto& r : read_wigle_rows(path)) {
+  for (auto& r : read_wigle_rows(path, stats)) {
     if (r.type != "WIFI") continue;
     WifiScan& s = by_second[r.first_seen_unix];
     s.stamp = r.first_seen_unix;
@@ -158,22 +171,21 @@ std::vector<WifiScan> read_wigle_csv(const std::string& path) {
 }
 
 void write_wigle_csv(const std::string& path, const std::vector<WigleRow>& rows) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw IoError(path + ": cannot open for writing");
-  std::fprintf(f,
-               "WigleWifi-1.4,appRelease=radiomap-%s,model=radiomap,release=%s,device=radiomap,display=none,"
-               "board=none,brand=radiomap\n",
-               kVersion, kVersion);
-  std::fprintf(f,
-               "MAC,SSID,AuthMode,FirstSeen,Channel,RSSI,CurrentLatitude,CurrentLongitude,AltitudeMeters,"
-               "AccuracyMeters,Type\n");
+  FileWriter f(path);
+  f.printf(
+      "WigleWifi-1.4,appRelease=radiomap-%s,model=radiomap,release=%s,device=radiomap,display=none,"
+      "board=none,brand=radiomap\n",
+      kVersion, kVersion);
+  f.printf(
+      "MAC,SSID,AuthMode,FirstSeen,Channel,RSSI,CurrentLatitude,CurrentLongitude,AltitudeMeters,"
+      "AccuracyMeters,Type\n");
   for (const auto& r : rows) {
-    std::fprintf(f, "%s,%s,%s,%s,%d,%d,%.9f,%.9f,%.3f,%.3f,%s\n", format_mac(r.reading.mac).c_str(),
-                 csv_field(r.reading.ssid).c_str(), csv_field(r.auth_mode).c_str(),
-                 format_utc(r.first_seen_unix).c_str(), r.reading.channel, r.reading.rssi_dbm, r.latitude_deg,
-                 r.longitude_deg, r.altitude_m, r.accuracy_m, csv_field(r.type).c_str());
+    f.printf("%s,%s,%s,%s,%d,%d,%.9f,%.9f,%.3f,%.3f,%s\n", format_mac(r.reading.mac).c_str(),
+             csv_field(r.reading.ssid).c_str(), csv_field(r.auth_mode).c_str(), format_utc(r.first_seen_unix).c_str(),
+             r.reading.channel, r.reading.rssi_dbm, r.latitude_deg, r.longitude_deg, r.altitude_m, r.accuracy_m,
+             csv_field(r.type).c_str());
   }
-  if (std::fclose(f) != 0) throw IoError(path + ": write failed");
+  f.close();
 }
 
 }  // namespace radiomap::io

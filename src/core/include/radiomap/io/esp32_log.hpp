@@ -22,7 +22,8 @@
 namespace radiomap::io {
 
 /// Reads a log into scans (in file order). Throws InputError naming file, line and field on any malformed
-/// record, a decreasing scan counter, a MAC repeated within one scan, or a file with no record.
+/// record, a decreasing scan counter, a record time earlier than the one before it, a scan whose stamp is not
+/// after the previous scan's, a MAC repeated within one scan, or a file with no record.
 std::vector<WifiScan> read_esp32_log(const std::string& path);
 
 /// Writes scans; `record_stamps[i][j]` is the time of scans[i].readings[j] (empty: use the scan stamp).

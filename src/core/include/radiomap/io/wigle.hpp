@@ -9,7 +9,8 @@
 /// - Fields follow RFC 4180 (a field with ',' or '"' is double-quoted; '"' doubled). Columns are found by their
 ///   header names, so later versions' extra columns (Frequency, RCOIs, MfgrId) are accepted.
 /// - FirstSeen is "YYYY-MM-DD HH:MM:SS", read as UTC; whole seconds.
-/// - Rows whose Type is not WIFI (BT, BLE, GSM, LTE, ...) are skipped; so are rows of an empty MAC.
+/// - Rows whose Type is another radio of WiGLE's (BT, BLE, GSM, CDMA, WCDMA, LTE, NR) are skipped and counted; so
+///   are rows of an empty MAC. A Type WiGLE does not write (a junk row) is an error naming the line.
 /// - For survey input there is no scan counter: rows with the same FirstSeen second form one scan (a MAC seen
 ///   twice in one second keeps its strongest RSSI).
 #include <string>
@@ -30,11 +31,18 @@ struct WigleRow {
   std::string type = "WIFI";
 };
 
-/// Reads every row (all types). Throws InputError (file, line, field) on a missing header, a missing column, a
-/// malformed MAC / number / date in a WIFI row, or a file without a WIFI row.
-std::vector<WigleRow> read_wigle_rows(const std::string& path);
+struct WigleStats {
+  std::size_t rows = 0;          ///< data rows read
+  std::size_t skipped_rows = 0;  ///< rows of another radio type or without a MAC (not Wi-Fi readings)
+};
+
+/// Reads every row (all types but rows without a MAC, which are counted in `stats`). Throws InputError (file, line,
+/// field) on a missing header, a missing column, an unknown Type, a malformed MAC / number / date in a WIFI row, or
+/// a file without a WIFI row.
+std::vector<WigleRow> read_wigle_rows(const std::string& path, WigleStats* stats = nullptr);
+
 /// Reads a WiGLE CSV into scans grouped by FirstSeen (WIFI rows only), sorted by stamp.
-std::vector<WifiScan> read_wigle_csv(const std::string& path);
+std::vector<WifiScan> read_wigle_csv(const std::string& path, WigleStats* stats = nullptr);
 /// Writes a WiGLE 1.4 CSV (pre-header with appRelease=radiomap-<version>). Throws IoError.
 void write_wigle_csv(const std::string& path, const std::vector<WigleRow>& rows);
 
