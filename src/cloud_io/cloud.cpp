@@ -11,7 +11,9 @@
 #include <filesystem>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/file_writer.hpp"
 #include "radiomap/io/kitti_bin.hpp"
+#include "radiomap/io/pcd_file.hpp"
 
 namespace radiomap::io {
 namespace {
@@ -56,6 +58,16 @@ double read_value(const std::uint8_t* p, std::uint8_t datatype) {
       std::memcpy(&v, p, 4);
       return v;
     }
+    case pcl::PCLPointField::INT64: {
+      std::int64_t v;
+      std::memcpy(&v, p, 8);
+      return static_cast<double>(v);
+    }
+    case pcl::PCLPointField::UINT64: {
+      std::uint64_t v;
+      std::memcpy(&v, p, 8);
+      return static_cast<double>(v);
+    }
     case pcl::PCLPointField::FLOAT32: {
       float v;
       std::memcpy(&v, p, 4);
@@ -79,6 +91,13 @@ LidarScan from_cloud2(const pcl::PCLPointCloud2& c, const std::string& path, con
   if (!fx || !fy || !fz) throw InputError(path, "field 'x', 'y' or 'z' missing from the cloud");
   const auto* fi = find_field(c, "intensity");
   const auto* fr = find_field(c, "ring");
+  for (const auto* f : {fx, fy, fz, fi, fr})
+    if (f && static_cast<std::uint64_t>(f->offset) + pcl::getFieldSize(f->datatype) > c.point_step)
+      throw InputError(path, 0, f->name, "lies outside the point (offset " + std::to_string(f->offset) + ")");
+  if ((fx->datatype != pcl::PCLPointField::FLOAT32 && fx->datatype != pcl::PCLPointField::FLOAT64) ||
+      (fy->datatype != pcl::PCLPointField::FLOAT32 && fy->datatype != pcl::PCLPointField::FLOAT64) ||
+      (fz->datatype != pcl::PCLPointField::FLOAT32 && fz->datatype != pcl::PCLPointField::FLOAT64))
+    throw InputError(path, 0, "x y z", "must be float32 or float64 (TYPE F, SIZE 4 or 8)");
   const std::size_t n = static_cast<std::size_t>(c.width) * c.height;
   if (c.data.size() < n * c.point_step)
     throw InputError(path, "data holds " + std::to_string(c.data.size()) + " bytes, header announces " +
@@ -119,7 +138,11 @@ LidarScan from_cloud2(const pcl::PCLPointCloud2& c, const std::string& path, con
 LidarScan read_pcd(const std::string& path, const CloudReadOptions& options, CloudReadStats* stats) {
   quiet_pcl();
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "cannot open for reading");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(
+        path, std::filesystem::is_directory(path, ec) ? "is a directory, not a PCD file" : "cannot open for reading");
+  // Our strict check first: the header against the file's size and body, before PCL allocates what it announces.
+  const PcdLayout layout = check_pcd_file(path);
   pcl::PCDReader reader;
   pcl::PCLPointCloud2 header;
   Eigen::Vector4f origin;
@@ -128,20 +151,25 @@ LidarScan read_pcd(const std::string& path, const CloudReadOptions& options, Clo
   unsigned int data_idx = 0;
   if (reader.readHeader(path, header, origin, orientation, version, data_type, data_idx) < 0)
     throw InputError(path, "not a PCD file (unreadable header)");
-  // PCL checks this too for binary files, but only with a console message; make it a named error.
-  if (data_type == 1) {
-    const auto size = std::filesystem::file_size(path, ec);
-    const std::uint64_t need = static_cast<std::uint64_t>(data_idx) +
-                               static_cast<std::uint64_t>(header.width) * header.height * header.point_step;
-    if (!ec && size < need)
-      throw InputError(path, "file is " + std::to_string(size) + " bytes, its header announces " +
-                                 std::to_string(need) + ": truncated PCD");
-  }
+  // PCL must read the header as the check did, or the check's bounds say nothing about what PCL allocates.
+  const std::uint64_t pcl_points = static_cast<std::uint64_t>(header.width) * header.height;
+  if (pcl_points != layout.points || header.point_step != layout.point_step ||
+      (data_type != 0 && data_idx != layout.data_offset))
+    throw InputError(path, "PCL reads this header as " + std::to_string(pcl_points) + " points of " +
+                               std::to_string(header.point_step) + " bytes, not as written (" +
+                               std::to_string(layout.points) + " of " + std::to_string(layout.point_step) + ")");
   pcl::PCLPointCloud2 cloud;
-  if (static_cast<std::uint64_t>(header.width) * header.height == 0) {
+  if (pcl_points == 0) {
     cloud = header;  // PCL's reader crashes on a binary body of 0 points: do not call it
-  } else if (reader.read(path, cloud, origin, orientation, version) < 0) {
-    throw InputError(path, "malformed or truncated PCD (PCL could not read the data)");
+  } else {
+    int rc = 0;
+    try {
+      rc = reader.read(path, cloud, origin, orientation, version);
+    } catch (const std::bad_alloc&) {
+      throw IoError(path + ": out of memory reading " + std::to_string(layout.points) + " points (" +
+                    std::to_string(layout.points * layout.point_step) + " bytes)");
+    }
+    if (rc < 0) throw InputError(path, "malformed or truncated PCD (PCL could not read the data)");
   }
   return from_cloud2(cloud, path, options, stats);
 }

@@ -22,6 +22,7 @@ add_library(radiomap_core
   io/staged_dir.cpp
   io/ilc_import.cpp
   io/file_writer.cpp
+  io/pcd_file.cpp
 )
 add_library(radiomap::core ALIAS radiomap_core)
 target_include_directories(radiomap_core PUBLIC

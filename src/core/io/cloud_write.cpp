@@ -7,6 +7,7 @@
 #include <string>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/file_writer.hpp"
 
 namespace radiomap::io {
 namespace {
@@ -15,13 +16,13 @@ constexpr std::size_t kPage = 4096;  // PCL stretches a binary PCD to page size 
 
 void write_all(const std::string& path, const std::string& header, const std::vector<std::uint8_t>& data,
                std::size_t zero_fill) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw IoError(path + ": cannot open for writing");
-  bool ok = std::fwrite(header.data(), 1, header.size(), f) == header.size();
-  if (ok && !data.empty()) ok = std::fwrite(data.data(), 1, data.size(), f) == data.size();
-  const std::vector<std::uint8_t> zeros(zero_fill, 0);
-  if (ok && zero_fill > 0) ok = std::fwrite(zeros.data(), 1, zeros.size(), f) == zeros.size();
-  if (std::fclose(f) != 0 || !ok) throw IoError(path + ": write failed");
+  // Plain write(2) through FileWriter, never a memory map (PCL's writer fills one, which dies of SIGBUS on a full
+  // disk): a full disk is IoError "PATH: cannot write: no space left on device".
+  FileWriter f(path);
+  f.write(header);
+  if (!data.empty()) f.write(data.data(), data.size());
+  f.zeros(zero_fill);
+  f.close();
 }
 
 }  // namespace
@@ -70,15 +71,13 @@ void write_pcd_binary(const std::string& path, const std::vector<Eigen::Vector3f
 
 void write_ply_binary(const std::string& path, const std::vector<Eigen::Vector3f>& points) {
   // Written directly (the format is three lines of header and packed floats), little-endian.
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw IoError(path + ": cannot open for writing");
-  std::fprintf(f,
-               "ply\nformat binary_little_endian 1.0\ncomment radiomap map cloud (map frame, metres)\n"
-               "element vertex %zu\nproperty float x\nproperty float y\nproperty float z\nend_header\n",
-               points.size());
-  bool ok = true;
-  for (const auto& p : points) ok = ok && std::fwrite(p.data(), sizeof(float), 3, f) == 3;
-  if (std::fclose(f) != 0 || !ok) throw IoError(path + ": write failed");
+  FileWriter f(path);
+  f.printf(
+      "ply\nformat binary_little_endian 1.0\ncomment radiomap map cloud (map frame, metres)\n"
+      "element vertex %zu\nproperty float x\nproperty float y\nproperty float z\nend_header\n",
+      points.size());
+  for (const auto& p : points) f.write(p.data(), 3 * sizeof(float));
+  f.close();
 }
 
 }  // namespace radiomap::io

@@ -1,0 +1,5 @@
+# Issue 15 (hardening): PCD files against PCL (writer byte-identical, lying headers refused), and through the real
+# command: a full disk, concurrent writers, the simulator's numeric guards, exit codes, strict Wi-Fi logs.
+radiomap_add_test(test_pcd_file SOURCES test_pcd_file.cpp
+  LIBS radiomap::cloud_io ${PCL_IO_LIBRARIES} ${PCL_COMMON_LIBRARIES} LABELS hardening)
+target_include_directories(test_pcd_file SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
