@@ -11,6 +11,8 @@ add_library(radiomap_maps
   src/octomap_insert.cpp
   src/store_writer.cpp
   src/build.cpp
+  src/store_lock.cpp
+  src/octomap_file.cpp
   src/verify.cpp
   src/export.cpp
 )

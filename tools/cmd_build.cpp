@@ -21,7 +21,8 @@ void register_build(CLI::App& app, Registry& reg) {
   struct Opts {
     maps::SurveyInput in;
     std::string run, out, config, lidar_model, append;
-    bool force = false, skip_non_monotonic = false;
+    bool force = false, skip_non_monotonic = false, no_wait = false;
+    double lock_timeout_s = -1.0;
   };
   auto o = std::make_shared<Opts>();
   auto* run_opt = sub->add_option(
@@ -50,6 +51,11 @@ void register_build(CLI::App& app, Registry& reg) {
                 "Drop (and count) poses / scans whose stamp is not after the previous one in KITTI or scan times "
                 "files, instead of failing (config: skip_non_monotonic_stamps)");
   sub->add_option("--append", o->append, "Add this survey as a new session of STORE (a new published version)");
+  sub->add_flag("--no-wait", o->no_wait,
+                "When another radiomap is writing the store, fail at once (exit 3) instead of waiting for it");
+  sub->add_option("--lock-timeout", o->lock_timeout_s,
+                  "Wait at most this many seconds for another radiomap writing the store, then fail (exit 3)")
+      ->check(CLI::NonNegativeNumber);
   reg.add(sub, [o, &reg]() {
     maps::BuildRequest req;
     req.input = o->in;
@@ -85,6 +91,8 @@ void register_build(CLI::App& app, Registry& reg) {
     }
     if (!o->lidar_model.empty()) req.input.lidar_model = LidarModel::by_name(o->lidar_model);
     req.progress = stderr_progress(reg);
+    req.lock.timeout_s = o->no_wait ? 0.0 : o->lock_timeout_s;
+    req.lock.on_wait = [](const std::string& m) { say(m); };
     const maps::BuildResult r = maps::build_store(req);
     std::printf(
         "store %s version %d (session %u): %zu keyframes (+%zu), %zu map points, %zu fingerprints, %zu APs "

@@ -10,8 +10,10 @@
 #include "manifest.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/cloud.hpp"
+#include "radiomap/io/text.hpp"
 #include "radiomap/io/tum.hpp"
 #include "radiomap/maps/store.hpp"
+#include "radiomap/maps/store_lock.hpp"
 #include "radiomap/version.hpp"
 #include "stages.hpp"
 #include "store_writer.hpp"
@@ -40,11 +42,25 @@ struct BuildPlan {
   int store_version = 1;
 };
 
+fs::path output_of(const BuildRequest& req) {
+  const fs::path out = fs::path(req.out_dir.empty() ? req.append_to : req.out_dir).lexically_normal();
+  if (out.empty() || out.filename().empty()) throw UsageError("build: no output store directory (--out)");
+  return out;
+}
+
+/// What a publish would replace: "" when nothing is there, else the manifest's bytes (or a marker without one).
+std::string store_state(const fs::path& out) {
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return "";
+  const fs::path m = out / "manifest.json";
+  if (!fs::is_regular_file(m, ec)) return "<no manifest>";
+  return "manifest:" + io::read_file(m.string());
+}
+
 BuildPlan plan_build(const BuildRequest& req) {
   BuildPlan p;
   const bool append = !req.append_to.empty();
-  p.out = fs::path(req.out_dir.empty() ? req.append_to : req.out_dir).lexically_normal();
-  if (p.out.empty() || p.out.filename().empty()) throw UsageError("build: no output store directory (--out)");
+  p.out = output_of(req);
   p.config = req.config;
   if (append) {
     p.previous = Store::open(req.append_to);
@@ -119,7 +135,13 @@ void run_lidar_frames(const Run& run, const BuildConfig& cfg, std::uint32_t sess
     const Eigen::Isometry3f T = f.T_map_robot.cast<float>();
     std::vector<Eigen::Vector3f> points_map(scan.points.size());
     for (std::size_t i = 0; i < scan.points.size(); ++i) points_map[i] = T * scan.points[i];
-    map.add_frame(points_map);
+    try {
+      map.add_frame(points_map);
+    } catch (const UsageError& e) {  // the grid's range refused a point: this scan's (or the voxel size's) fault
+      throw InputError(f.file->path, std::string(e.what()) + " (a map-frame point of this scan; map.voxel_m = " +
+                                         std::to_string(cfg.map.voxel_m) + " m keys reach +-" +
+                                         std::to_string(cfg.map.voxel_m * (1 << 20)) + " m)");
+    }
     if (!keyframe) continue;
     selector.accept(f.T_map_robot);
     Keyframe kf;
@@ -196,6 +218,12 @@ void add_notes(BuildResult& r) {
 BuildResult build_store(const BuildRequest& req) {
   BuildResult result;
   StageClock clock(result.stage_seconds);
+  // One writer at a time (store_lock.hpp), from before the previous version is read until it is replaced.
+  const fs::path out = output_of(req);
+  std::error_code ec;
+  if (!out.parent_path().empty()) fs::create_directories(out.parent_path(), ec);
+  const StoreLock lock = StoreLock::acquire(out.string(), req.lock);
+  const std::string state_at_start = store_state(out);
   const BuildPlan plan = plan_build(req);
   const Store* previous = plan.previous ? &*plan.previous : nullptr;
   const BuildConfig& cfg = plan.config;
@@ -314,6 +342,7 @@ BuildResult build_store(const BuildRequest& req) {
   result.fingerprints_total = fingerprints.size();
   result.aps_total = radio.aps.size();
   result.aps_with_position = radio.aps_with_position;
+  result.notes.insert(result.notes.end(), inputs.notes.begin(), inputs.notes.end());
   add_notes(result);
 
   // The manifest: everything but "timing" is a function of the inputs.
@@ -342,6 +371,11 @@ BuildResult build_store(const BuildRequest& req) {
   m.timing_json.emplace_back("session_" + std::to_string(plan.session), st.dump());
   writer.write_manifest(std::move(m));
 
+  // The version this build replaces must be the one it started from (a writer that ignored the lock).
+  if (store_state(plan.out) != state_at_start)
+    throw IoError(plan.out.string() +
+                  ": the store changed while this build ran (another writer that does not take its "
+                  "lock?); nothing was published: run the build again");
   writer.publish();
   result.store_dir = plan.out.string();
   return result;

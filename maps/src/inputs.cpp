@@ -100,7 +100,11 @@ SessionInputs read_inputs(const SurveyInput& in, const BuildConfig& cfg, const P
     if (f == WifiFormat::kEsp32) {
       wi.scans = io::read_esp32_log(path);
     } else if (f == WifiFormat::kWigle) {
-      wi.scans = io::read_wigle_csv(path);
+      io::WigleStats ws;
+      wi.scans = io::read_wigle_csv(path, &ws);
+      if (ws.skipped_rows)
+        s.notes.push_back(path + ": " + std::to_string(ws.skipped_rows) + " of " + std::to_string(ws.rows) +
+                          " rows skipped (another radio type than WIFI, or no MAC)");
     } else {
       io::IlcPath p = io::read_ilc_path(path, cfg.radio.ilc_max_age_s);
       s.stale_dropped += p.stale_dropped;
@@ -110,6 +114,9 @@ SessionInputs read_inputs(const SurveyInput& in, const BuildConfig& cfg, const P
     return wi;
   };
   if (in.trajectory.empty()) {
+    // A --wifi input that is no Wi-Fi file at all (empty, garbage) is bad input naming it (exit 3), not a usage error.
+    for (std::size_t i = 0; i < in.wifi.size() && !all_ilc; ++i)
+      if (formats[i] != WifiFormat::kIlc) read_wifi(in.wifi[i], formats[i]);
     if (!all_ilc)
       throw UsageError(
           "--trajectory is required unless every --wifi input is an ILC path file (whose waypoints "

@@ -41,6 +41,7 @@ struct SessionInputs {
   std::size_t stale_dropped = 0;
   std::size_t non_monotonic_skipped = 0;
   bool has_lidar = false;
+  std::vector<std::string> notes;  ///< remarks on the inputs (rows skipped)
 };
 
 /// Reads and checks every input of a session: the trajectory (TUM, KITTI or ILC, detected by content unless

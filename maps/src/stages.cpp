@@ -6,10 +6,13 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <sstream>
 
 #include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/interpolate.hpp"
+#include "radiomap/io/file_writer.hpp"
+#include "radiomap/maps/octomap_file.hpp"
 
 namespace radiomap::maps::detail {
 namespace {
@@ -60,6 +63,7 @@ MapBuilder::MapBuilder(const Config& cfg, const Store* previous, StageClock& clo
   if (previous && !previous->map_cloud_path().empty()) {
     ScopedTimer t{clock_, "carry_previous"};
     for (const auto& p : previous->load_map_cloud()) grid_->add(p);
+    check_octomap_file(previous->octomap_path());  // OcTree::readBinary trusts the file
     if (!tree_->readBinary(previous->octomap_path()))
       throw InputError(previous->octomap_path(), "OctoMap could not read the previous version's .bt");
   }
@@ -87,7 +91,10 @@ std::vector<Eigen::Vector3f> MapBuilder::map_cloud() const { return grid_->centr
 std::size_t MapBuilder::write_octomap(const std::string& octomap_path) {
   ScanInserter::finish(*tree_);  // inner nodes refreshed, pruned: the tree insertPointCloud + prune() gives
   const std::size_t leaves = tree_->getNumLeafNodes();
-  if (!tree_->writeBinary(octomap_path)) throw IoError(octomap_path + ": OctoMap could not write it");
+  // Serialised in memory, written by io::write_file (every write checked: a full disk is named as such).
+  std::ostringstream bt(std::ios::binary);
+  if (!tree_->writeBinary(bt)) throw IoError(octomap_path + ": OctoMap could not write it");
+  io::write_file(octomap_path, bt.str());
   return leaves;
 }
 

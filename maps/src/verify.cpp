@@ -13,6 +13,7 @@
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/text.hpp"
 #include "radiomap/io/tum.hpp"
+#include "radiomap/maps/octomap_file.hpp"
 #include "sha256.hpp"
 
 namespace fs = std::filesystem;
@@ -32,6 +33,7 @@ std::size_t load_layer(const LayerInfo& l, const std::string& path) {
   if (l.name == "fingerprints") return detail::read_fingerprints_csv(path).size();
   if (l.name == "aps") return detail::read_aps_csv(path).size();
   if (l.name == "octomap") {
+    check_octomap_file(path);  // before OctoMap's reader, which trusts the file
     octomap::OcTree tree(0.1);
     if (!tree.readBinary(path)) throw InputError(path, "OctoMap cannot read it as a binary tree (.bt)");
     return tree.getNumLeafNodes();

@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -55,7 +56,16 @@ long long parse_int(const std::string& text, const std::string& file, std::size_
   return v;
 }
 
+namespace {
+/// A directory opens as a stream on Linux and reads as nothing: say what it is instead of "not valid ...".
+void check_not_directory(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not a file");
+}
+}  // namespace
+
 std::string read_file(const std::string& path) {
+  check_not_directory(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot open for reading");
   std::ostringstream ss;
@@ -64,6 +74,7 @@ std::string read_file(const std::string& path) {
 }
 
 std::vector<std::string> read_lines(const std::string& path) {
+  check_not_directory(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot open for reading");
   std::vector<std::string> lines;

@@ -19,7 +19,9 @@
 ///      one reader and writer of manifest.json), publish.
 /// The store is written to a temporary sibling directory and published by an atomic rename (an existing store
 /// is swapped atomically with renameat2(RENAME_EXCHANGE)); on any error the temporary directory is removed and
-/// the previous store, if any, is untouched. A killed build leaves only a `.NAME.tmp-PID` sibling, which the next
+/// the previous store, if any, is untouched. The store's lock (store_lock.hpp) is held from before the previous
+/// version is read until it is published, and publishing is refused (IoError) when the store it would replace is
+/// not the one the build started from. A killed build leaves only a `.NAME.tmp-PID` sibling, which the next
 /// build of the same store removes.
 ///
 /// Thread safety: build_store() may run concurrently for different output directories.
@@ -29,6 +31,7 @@
 #include <vector>
 
 #include "radiomap/lidar_model.hpp"
+#include "radiomap/maps/store_lock.hpp"
 #include "radiomap/progress.hpp"
 
 namespace radiomap::maps {
@@ -92,6 +95,7 @@ struct BuildRequest {
   ProgressFn progress;    ///< progress of the long stages (may be empty)
   int threads = 0;        ///< worker threads of the OctoMap ray casting (0 = the machine's); the store's bytes do
                           ///< not depend on it (not a parameter, not in the manifest)
+  LockOptions lock;       ///< waiting for another writer of out_dir (store_lock.hpp): by default as long as it takes
 };
 
 struct BuildResult {
