@@ -2,6 +2,7 @@
 # DLO-like trajectories). No PCL: scans are written by core's PCD writer (radiomap/io/cloud_write.hpp).
 add_library(radiomap_sim
   site.cpp
+  site_limits.cpp
   geometry.cpp
   wifi.cpp
   trajectory.cpp

@@ -13,6 +13,7 @@
 #include "radiomap/error.hpp"
 #include "radiomap/io/json_reader.hpp"
 #include "radiomap/io/text.hpp"
+#include "site_limits.hpp"
 
 namespace radiomap::sim {
 
@@ -517,6 +518,7 @@ Site parse_site(const std::string& json_text, const std::string& source_name) {
         r.fail(
             Reader::index("geometry.obstacles", static_cast<std::size_t>(o.group)) + ".runs[" + std::to_string(k) + "]",
             "no run named '" + o.runs[k] + "'");
+  detail::check_site_limits(site, source_name);
   // Waypoint paths must stay in the free space (sampled every 0.25 m along the straight segments) and keep
   // kObstacleClearance from the obstacles that are there during the run.
   constexpr double kObstacleClearance = 0.2;  // [m]
@@ -564,6 +566,7 @@ Site parse_site(const std::string& json_text, const std::string& source_name) {
       for (std::size_t k = 0; k < ap.runs.size(); ++k)
         if (site.run_index(ap.runs[k]) < 0)
           r.fail(Reader::join(p, "runs") + "[" + std::to_string(k) + "]", "no run named '" + ap.runs[k] + "'");
+      detail::check_access_point_limits(ap, p, source_name);
       site.access_points.push_back(std::move(ap));
     }
   }
