@@ -13,6 +13,7 @@ add_library(radiomap_maps
   src/build.cpp
   src/store_lock.cpp
   src/octomap_file.cpp
+  src/manifest_schema.cpp
   src/verify.cpp
   src/export.cpp
 )

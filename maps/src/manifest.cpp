@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "manifest_schema.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/json_reader.hpp"
 
@@ -53,6 +54,8 @@ std::string write_manifest(const Manifest& m) {
 
 Manifest read_manifest(const std::string& text, const std::string& path) {
   const json j = io::parse_json_object(text, path);
+  // Every key, type, range and internal sum first (manifest_schema.hpp): nothing below meets a negative count.
+  check_manifest_schema(j, path);
   const io::JsonReader r(path);
   Manifest m;
   if (r.string(r.required(j, "format", ""), "format") != "radiomap-store") r.fail("format", "not 'radiomap-store'");

@@ -38,7 +38,7 @@ struct Manifest {
 /// manifest.json's text (two-space indent, fixed key order).
 std::string write_manifest(const Manifest& m);
 /// Reads and checks manifest.json's text (`path` names it in errors): the format, the schema version, every
-/// field's type. Throws InputError naming the field.
+/// field's type, and the whole schema (manifest_schema.hpp). Throws InputError naming the field.
 Manifest read_manifest(const std::string& text, const std::string& path);
 
 }  // namespace radiomap::maps::detail

@@ -9,6 +9,7 @@
 
 #include "layers.hpp"
 #include "manifest.hpp"
+#include "manifest_schema.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/text.hpp"
@@ -22,23 +23,43 @@ using nlohmann::json;
 namespace radiomap::maps {
 namespace {
 
-/// Loads one layer with its own reader; returns the number of records (points, poses, rows...).
-std::size_t load_layer(const LayerInfo& l, const std::string& path) {
+/// Loads one layer with its own reader and adds what it holds to `c`.
+void load_layer(const LayerInfo& l, const std::string& path, detail::LayerContents& c) {
   io::CloudReadOptions opt;
   opt.allow_empty = true;
-  if (l.name.rfind("trajectory/", 0) == 0) return io::read_tum(path).size();
-  if (l.name.rfind("keyframe_cloud/", 0) == 0 || l.name == "map_cloud") return io::read_pcd(path, opt).points.size();
-  if (l.name == "keyframes") return detail::read_keyframes_csv(path).size();
-  if (l.name == "descriptors") return detail::read_descriptors_npy(path).size();
-  if (l.name == "fingerprints") return detail::read_fingerprints_csv(path).size();
-  if (l.name == "aps") return detail::read_aps_csv(path).size();
-  if (l.name == "octomap") {
+  if (l.name.rfind("trajectory/", 0) == 0) {
+    c.trajectory_poses[l.file] = io::read_tum(path).size();
+  } else if (l.name.rfind("keyframe_cloud/", 0) == 0) {
+    io::read_pcd(path, opt);
+  } else if (l.name == "map_cloud") {
+    c.map_points = io::read_pcd(path, opt).points.size();
+    c.has_map_cloud = true;
+  } else if (l.name == "keyframes") {
+    for (const auto& k : detail::read_keyframes_csv(path)) {
+      ++c.keyframes;
+      ++c.keyframes_by_session[k.session];
+    }
+  } else if (l.name == "descriptors") {
+    detail::read_descriptors_npy(path);
+  } else if (l.name == "fingerprints") {
+    for (const auto& f : detail::read_fingerprints_csv(path)) {
+      ++c.fingerprints;
+      ++c.fingerprints_by_session[f.session];
+    }
+  } else if (l.name == "aps") {
+    for (const auto& a : detail::read_aps_csv(path)) {
+      ++c.aps;
+      c.aps_with_position += a.position_valid ? 1 : 0;
+    }
+  } else if (l.name == "octomap") {
     check_octomap_file(path);  // before OctoMap's reader, which trusts the file
     octomap::OcTree tree(0.1);
     if (!tree.readBinary(path)) throw InputError(path, "OctoMap cannot read it as a binary tree (.bt)");
-    return tree.getNumLeafNodes();
+    c.octomap_leaves = tree.getNumLeafNodes();
+    c.has_octomap = true;
+  } else {
+    throw InputError(path, "unknown layer name '" + l.name + "'");
   }
-  throw InputError(path, "unknown layer name '" + l.name + "'");
 }
 
 }  // namespace
@@ -52,6 +73,7 @@ VerifyResult verify_store(const std::string& dir, const ProgressFn& progress) {
   std::vector<LayerInfo> layers;
   try {
     j = json::parse(io::read_file(manifest));
+    detail::check_manifest_schema(j, manifest);  // every key, type, range and sum (manifest_schema.hpp)
     for (const auto& l : j.at("layers"))
       layers.push_back({l.at("name").get<std::string>(), l.at("file").get<std::string>(),
                         l.at("sha256").get<std::string>(), l.at("bytes").get<std::uint64_t>()});
@@ -80,12 +102,13 @@ VerifyResult verify_store(const std::string& dir, const ProgressFn& progress) {
     }
   }
   report_progress(progress, "checksums", layers.size(), layers.size());
-  // 2. Every layer loads with its reader.
+  // 2. Every layer loads with its reader, and holds what the manifest's counts say.
+  detail::LayerContents contents;
   for (std::size_t i = 0; i < layers.size(); ++i) {
     const auto& l = layers[i];
     report_progress(progress, "load layers", i, layers.size());
     try {
-      load_layer(l, (fs::path(dir) / l.file).string());
+      load_layer(l, (fs::path(dir) / l.file).string(), contents);
     } catch (const Error& e) {
       r.broken_layer = l.name;
       r.broken_file = l.file;
@@ -95,6 +118,14 @@ VerifyResult verify_store(const std::string& dir, const ProgressFn& progress) {
     ++r.layers_checked;
   }
   report_progress(progress, "load layers", layers.size(), layers.size());
+  try {
+    detail::check_manifest_counts(j, contents, manifest);
+  } catch (const Error& e) {
+    r.broken_layer = "manifest";
+    r.broken_file = "manifest.json";
+    r.problem = e.what();
+    return r;
+  }
   // 3. The store as a whole: cross-layer consistency (counts, descriptor alignment).
   try {
     Store::open(dir);
