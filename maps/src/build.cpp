@@ -371,12 +371,13 @@ BuildResult build_store(const BuildRequest& req) {
   m.timing_json.emplace_back("session_" + std::to_string(plan.session), st.dump());
   writer.write_manifest(std::move(m));
 
+  writer.sync();  // on the device before it is published (and any late write error seen)
   // The version this build replaces must be the one it started from (a writer that ignored the lock).
   if (store_state(plan.out) != state_at_start)
     throw IoError(plan.out.string() +
                   ": the store changed while this build ran (another writer that does not take its "
                   "lock?); nothing was published: run the build again");
-  writer.publish();
+  if (const std::string note = writer.publish(); !note.empty()) result.notes.push_back(note);
   result.store_dir = plan.out.string();
   return result;
 }

@@ -12,6 +12,7 @@
 
 #include "layers.hpp"
 #include "radiomap/error.hpp"
+#include "radiomap/io/file_writer.hpp"
 #include "sha256.hpp"
 
 namespace fs = std::filesystem;
@@ -122,9 +123,17 @@ void StoreWriter::write_manifest(Manifest manifest) {
   write_text_file(path("manifest.json"), detail::write_manifest(manifest));
 }
 
-void StoreWriter::publish() {
+void StoreWriter::sync() { io::sync_tree(tmp_.string()); }
+
+std::string StoreWriter::publish() {
   publish_atomically(tmp_, out_);
   published_ = true;
+  try {
+    io::sync_directory(out_.parent_path().empty() ? std::string(".") : out_.parent_path().string());
+  } catch (const IoError& e) {
+    return std::string("published, but the rename may not be on the device yet: ") + e.what();
+  }
+  return "";
 }
 
 }  // namespace radiomap::maps::detail

@@ -34,8 +34,11 @@ class StoreWriter {
   const std::vector<LayerInfo>& layers() const { return layers_; }
   /// manifest.json with `manifest.layers` = layers().
   void write_manifest(Manifest manifest);
-  /// Publishes the store at `out` (atomic); the writer is done.
-  void publish();
+  /// fsync of every file and directory of the temporary store (a full disk reported only at write-back shows here).
+  void sync();
+  /// Publishes the store at `out` (atomic), then fsyncs the parent directory (the rename itself); the writer is
+  /// done. Returns a note when that last fsync failed (the store is published, the rename maybe not yet durable).
+  std::string publish();
 
  private:
   std::filesystem::path out_, tmp_;

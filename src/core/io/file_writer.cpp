@@ -8,6 +8,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 
 #include "radiomap/error.hpp"
 
@@ -132,6 +133,25 @@ void sync_directory(const std::string& dir) {
   const int err = errno;
   ::close(fd);
   if (rc != 0 && err != EINVAL) throw IoError(dir + ": cannot sync the directory: " + errno_text(err));
+}
+
+void sync_tree(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (!it->is_regular_file(ec)) continue;
+    const std::string p = it->path().string();
+    const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw IoError(p + ": cannot open to sync it: " + errno_text(errno));
+    const int rc = ::fsync(fd);
+    const int err = errno;
+    ::close(fd);
+    if (rc != 0) throw IoError(p + ": cannot write (fsync): " + errno_text(err));
+  }
+  if (ec) throw IoError(dir + ": cannot list to sync it: " + ec.message());
+  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    if (it->is_directory(ec)) sync_directory(it->path().string());
+  sync_directory(dir);
 }
 
 }  // namespace radiomap::io

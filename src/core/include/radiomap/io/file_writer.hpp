@@ -47,5 +47,9 @@ void write_file(const std::string& path, std::string_view bytes, bool durable = 
 
 /// fsync()s the directory itself (its entries: files created or renamed in it). Throws IoError.
 void sync_directory(const std::string& dir);
+/// fsync()s every regular file and directory under `dir` (and `dir`): what a publish by rename needs first so that the
+/// published tree is on the device, and where a file system that reports a full disk only at write-back says so.
+/// Throws IoError naming the file.
+void sync_tree(const std::string& dir);
 
 }  // namespace radiomap::io
