@@ -19,7 +19,11 @@ namespace {
 
 constexpr double kTile = 8.0;  // [m] side of the horizontal tiles the map is bucketed in
 
-std::int64_t tile_key(std::int64_t tx, std::int64_t ty) { return (tx << 32) ^ (ty & 0xffffffffLL); }
+// (shifts on the unsigned bits: a negative signed value shifted left is undefined behaviour in C++17)
+std::int64_t tile_key(std::int64_t tx, std::int64_t ty) {
+  return static_cast<std::int64_t>((static_cast<std::uint64_t>(tx) << 32) ^
+                                   (static_cast<std::uint64_t>(ty) & 0xffffffffULL));
+}
 
 /// A point of the query slice in the plane.
 struct Point2 {
