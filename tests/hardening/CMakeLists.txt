@@ -3,3 +3,7 @@
 radiomap_add_test(test_pcd_file SOURCES test_pcd_file.cpp
   LIBS radiomap::cloud_io ${PCL_IO_LIBRARIES} ${PCL_COMMON_LIBRARIES} LABELS hardening)
 target_include_directories(test_pcd_file SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+radiomap_add_test(test_hardening_cli SOURCES test_hardening_cli.cpp
+  LIBS radiomap::maps nlohmann_json::nlohmann_json CLI LABELS hardening)
+radiomap_add_test(test_manifest_schema SOURCES test_manifest_schema.cpp
+  LIBS radiomap::maps nlohmann_json::nlohmann_json LABELS hardening)
