@@ -45,10 +45,12 @@ add_subdirectory(report)
 add_subdirectory(architecture)
 # The sweep over the example sites (scripts/sweep.py): its table reader and one tiny site through the real command.
 add_subdirectory(sweep)
+add_subdirectory(hardening)  # issue 15: full disks, the store lock, lying headers, the manifest schema
+add_subdirectory(fuzz)       # issue 15: the fuzz targets' smoke runs
 
 # Formatting (.clang-format) is part of the suite: the same check as `make format-check`; `make format` mends it.
 find_program(RADIOMAP_CLANG_FORMAT clang-format REQUIRED)
 add_test(NAME format_check
-  COMMAND sh -c "find src maps render tools tests examples benchmarks \\( -name '*.cpp' -o -name '*.hpp' \\) | sort | xargs '${RADIOMAP_CLANG_FORMAT}' --dry-run --Werror"
+  COMMAND sh -c "find src maps render tools tests examples benchmarks fuzz \\( -name '*.cpp' -o -name '*.hpp' \\) | sort | xargs '${RADIOMAP_CLANG_FORMAT}' --dry-run --Werror"
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(format_check PROPERTIES LABELS core)
