@@ -12,7 +12,7 @@ namespace {
 constexpr double kMaxExtentM = 1e5;       // [m] every coordinate of the site: 100 km around the origin
 constexpr double kMaxRunSeconds = 86400;  // [s] one run lasts at most a day (864 000 LiDAR frames)
 constexpr double kMaxStartS = 1e10;       // [s] survey clock: unix times fit, and 1e-5 s steps still add up
-constexpr double kMaxPieces = 2e6;        // wall pieces a site may generate (roughness steps, features)
+constexpr double kMaxPieces = 2e5;        // wall pieces a site may generate (roughness steps, features)
 
 struct Checker {
   const std::string& source;
