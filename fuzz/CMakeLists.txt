@@ -11,7 +11,7 @@ add_custom_target(fuzz_targets)
 
 set(_seeds ${CMAKE_CURRENT_BINARY_DIR}/seeds)
 add_executable(make_seeds make_seeds.cpp)
-target_link_libraries(make_seeds PRIVATE radiomap::maps radiomap::reloc radiomap::cloud_io ${PCL_IO_LIBRARIES}
+target_link_libraries(make_seeds PRIVATE radiomap::maps radiomap::eval radiomap::cloud_io ${PCL_IO_LIBRARIES}
                                          ${PCL_COMMON_LIBRARIES})
 target_include_directories(make_seeds SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(make_seeds PRIVATE ${PCL_DEFINITIONS})
@@ -29,7 +29,7 @@ foreach(t IN LISTS RADIOMAP_FUZZ_TARGETS)
   target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/maps/src)
   target_link_libraries(${exe} PRIVATE radiomap::core radiomap::cloud_io radiomap::maps radiomap::sim
-                                       radiomap::check nlohmann_json::nlohmann_json ${OCTOMAP_LIBRARIES})
+                                       radiomap::check radiomap::eval nlohmann_json::nlohmann_json ${OCTOMAP_LIBRARIES})
   target_include_directories(${exe} SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
   target_compile_definitions(${exe} PRIVATE RADIOMAP_FUZZ_SEED_STORE="${_seeds}/store")
   add_dependencies(fuzz_targets ${exe})

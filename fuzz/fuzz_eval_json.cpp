@@ -1,8 +1,10 @@
-// eval.json (written by `radiomap eval`, read by check, render and report): check::run_check_text with every
-// threshold set, so that every field the check reads is read.
+// eval.json (written by `radiomap eval`, read by check, render and report): its one reader eval::read_eval_json,
+// the query reader, and check::run_check_text with every threshold set, so that every field the check asks for is
+// asked for.
 #include "fuzz_common.hpp"
 #include "radiomap/check/check.hpp"
 #include "radiomap/check/thresholds.hpp"
+#include "radiomap/eval/eval_json.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace radiomap;
@@ -14,9 +16,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       "fuzz thresholds");
   check::CheckConfig cfg;
   cfg.worst_passing_artifacts = 3;
+  const std::string text(fuzz::as_text(data, size));
+  RADIOMAP_FUZZ_EXPECT_ONLY_RADIOMAP_ERRORS(eval::read_eval_json(text, "fuzz-eval.json"));
+  RADIOMAP_FUZZ_EXPECT_ONLY_RADIOMAP_ERRORS(eval::read_query_json(text, "fuzz-query.json"));
   RADIOMAP_FUZZ_EXPECT_ONLY_RADIOMAP_ERRORS({
-    const check::CheckResult r =
-        check::run_check_text(std::string(fuzz::as_text(data, size)), thr, cfg, "fuzz-eval.json");
+    const check::CheckResult r = check::run_check_text(text, thr, cfg, "fuzz-eval.json");
     (void)check::to_junit_xml(r);
     (void)check::to_summary_json(r);
   });

@@ -17,6 +17,8 @@
 #include <sstream>
 
 #include "../tests/maps/fixture.hpp"
+#include "radiomap/eval/eval.hpp"
+#include "radiomap/eval/eval_json.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/kitti_bin.hpp"
 #include "radiomap/io/kitti_poses.hpp"
@@ -26,7 +28,6 @@
 #include "radiomap/maps/build.hpp"
 #include "radiomap/maps/export.hpp"
 #include "radiomap/maps/store.hpp"
-#include "radiomap/reloc/eval.hpp"
 
 namespace fs = std::filesystem;
 using namespace radiomap;
@@ -122,10 +123,10 @@ int main(int argc, char** argv) {
   req.out_dir = (g_out / "store").string();
   maps::build_store(req);
   const maps::Store store = maps::Store::open(req.out_dir);
-  reloc::EvalConfig ecfg;
+  eval::EvalConfig ecfg;
   ecfg.query_stride = 1;
-  const reloc::EvalResult ev = reloc::evaluate(store, (work / "survey").string(), ecfg);
-  seed("eval_json", "eval.json", reloc::eval_to_json(ev));
+  const eval::EvalResult ev = eval::evaluate(store, (work / "survey").string(), ecfg);
+  seed("eval_json", "eval.json", eval::eval_to_json(ev));
 
   // Trajectories: TUM, KITTI poses + times (NUL-separated), ILC.
   const Trajectory traj = io::read_tum(s.trajectory);
