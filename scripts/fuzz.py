@@ -4,7 +4,7 @@
   fuzz.py build DIR [--jobs N] [--launcher CCACHE]   configure DIR with Clang (Sanitize + RADIOMAP_FUZZ) and build
                                                      every fuzz target and its seed corpus
   fuzz.py smoke DIR TARGET [--runs N]               a short fixed-seed run of one target over its seeds (make test)
-  fuzz.py campaign DIR [--cpu-seconds S] [TARGET...] run each target (one at a time, nice 19) until it has used S
+  fuzz.py campaign DIR [TARGET...] [--cpu-seconds S] run each target (one at a time, nice 19) until it has used S
                                                      seconds of CPU; corpus kept in DIR/corpus/<target>; writes
                                                      DIR/campaign.md and exits 1 on any crash, hang (> 5 s), memory
                                                      blow-up or sanitizer report
