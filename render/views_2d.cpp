@@ -293,7 +293,11 @@ std::vector<Eigen::Vector3f> load_query_scan(const QueryDoc& q, const std::strin
     const fs::path beside = fs::path(source).parent_path() / p;
     if (fs::exists(beside)) p = beside;
   }
-  if (!fs::exists(p)) throw InputError(source, 0, "scan_file", "'" + q.scan_file + "' not found");
+  if (!fs::exists(p))
+    throw InputError(source, 0, "scan_file",
+                     "'" + q.scan_file + "' not found (looked in the working directory" +
+                         (source != "(inline JSON)" && p.is_relative() ? " and beside " + source : std::string()) +
+                         ")");
   return io::read_scan(p.string()).points;
 }
 

@@ -78,7 +78,9 @@ void register_check(CLI::App& app, Registry& reg) {
     std::size_t n_art = 0;
     if (!o->no_artifacts) {
       std::filesystem::create_directories(dir / "artifacts");
-      n_art = report::render_check_artifacts(store, eval_text, res, (dir / "artifacts").string(), progress).size();
+      n_art = report::render_check_artifacts(store, eval_text, res, (dir / "artifacts").string(), progress,
+                                             ran ? std::string() : o->eval)
+                  .size();
     }
     staged.commit();
 

@@ -181,8 +181,9 @@ namespace radiomap::report {
 
 std::vector<std::string> render_check_artifacts(const maps::Store& store, const std::string& eval_json_text,
                                                 const check::CheckResult& result, const std::string& dir,
-                                                const ProgressFn& progress) {
-  const std::string source = "(inline JSON)";  // how the overlays name the document
+                                                const ProgressFn& progress, const std::string& eval_source) {
+  // How the overlays name the document, and where they look for its relative scan files besides the working folder.
+  const std::string source = eval_source.empty() ? std::string("(inline JSON)") : eval_source;
   const eval::EvalDocument eval = eval::read_eval_json(eval_json_text, source);
   const auto& queries = eval::require(eval.queries, source, "queries");
   const render::SiteData site = render::site_from_store(store, /*free_space=*/true, /*cloud=*/true);

@@ -451,3 +451,63 @@ TEST(WifiLogs, BackwardsTimesAndJunkRowsAreNotAcceptedSilently) {
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("1 of " + std::to_string(wrows.size() + 1) + " rows skipped"), std::string::npos) << r.out;
 }
+
+TEST(ExitCodes, CheckEvalFindsScanFilesBesideTheEvalFileAndNamesIt) {
+  // eval.json keeps scan_file as given to `radiomap eval` (relative here); `check --eval` run from elsewhere looks
+  // in the working directory, then beside eval.json, and names eval.json (not "(inline JSON)") when it finds none.
+  const fs::path d = fresh("evalpaths");
+  const auto s = fixture::write_survey((d / "survey").string(), 40, 100.0, 0.0);
+  fs::copy_file(s.trajectory, d / "survey" / "trajectory_gt.tum");
+  const std::string store = (d / "store").string();
+  ASSERT_EQ(run("build --quiet " + build_args(s, store)).code, 0);
+  const CmdResult e = run("--quiet eval " + store + " --queries survey --out ev", "cd " + d.string() + " && ");
+  ASSERT_EQ(e.code, 0) << e.out;
+  ASSERT_NE(io::read_file((d / "ev/eval.json").string()).find("\"survey/lidar/"), std::string::npos);
+  fs::copy_file(d / "ev/eval.json", d / "eval.json");
+  const std::string thr = std::string(RADIOMAP_SOURCE_DIR) + "/examples/ci/thresholds.json";
+  CmdResult r = run("--quiet check " + store + " --eval " + (d / "eval.json").string() + " --thresholds " + thr +
+                        " --out " + (d / "ci").string(),
+                    "cd / && ");
+  EXPECT_TRUE(r.code == 0 || r.code == 1) << r.out;  // the check ran (its verdict is not the point here)
+  EXPECT_TRUE(fs::exists(d / "ci/artifacts/trajectory.png")) << r.out;
+  r = run("--quiet check " + store + " --eval " + (d / "ev/eval.json").string() + " --thresholds " + thr + " --out " +
+              (d / "ci2").string(),
+          "cd / && ");
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find((d / "ev/eval.json").string()), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("(inline JSON)"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d / "ci2"));
+}
+
+// ------------------------------------------------------------------------------------------------------------------
+// Defect 5: a JSON number beyond double (1e400) is bad input in every JSON reader, not an internal error.
+
+TEST(Json, ANumberBeyondDoubleIsBadInputEverywhere) {
+  const fs::path d = fresh("json1e400");
+  const auto& s = survey();
+  const std::string store = (d / "store").string();
+  ASSERT_EQ(run("build --quiet " + build_args(s, store)).code, 0);
+  std::string site = io::read_file(std::string(RADIOMAP_SOURCE_DIR) + "/tests/report/small_site.json");
+  site.replace(site.find("\"speed_mps\": 2.0"), 16, "\"speed_mps\": 1e400");
+  std::ofstream(d / "site.json") << site;
+  std::ofstream(d / "thr.json") << "{\"min_converged_fraction\": 1e400}";
+  std::ofstream(d / "eval.json") << "{\"queries\": [], \"num_queries\": 1e400}";
+  std::ofstream(d / "ok_thr.json") << "{\"min_converged_fraction\": 0.5}";
+  const std::string thr = (d / "thr.json").string(), eval = (d / "eval.json").string();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"simulate " + (d / "site.json").string() + " --out " + (d / "sim").string(), "site.json"},
+      {"check " + store + " --eval " + eval + " --thresholds " + thr + " --out " + (d / "c1").string(), "thr.json"},
+      {"check " + store + " --eval " + eval + " --thresholds " + (d / "ok_thr.json").string() + " --out " +
+           (d / "c2").string(),
+       "eval.json"},
+      {"render recall --eval-json " + eval + " --out " + (d / "r.png").string(), "eval.json"},
+      {"report " + store + " --eval " + eval + " --out " + (d / "rep").string(), "eval.json"},
+  };
+  for (const auto& [args, file] : cases) {
+    const CmdResult r = run("--quiet " + args);
+    EXPECT_EQ(r.code, 3) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find(file), std::string::npos) << args << "\n" << r.out;
+    EXPECT_EQ(r.out.find("internal error"), std::string::npos) << args << "\n" << r.out;
+  }
+  EXPECT_TRUE(temporaries(d).empty());
+}

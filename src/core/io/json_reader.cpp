@@ -19,7 +19,7 @@ std::string num_text(double v) {
 nlohmann::json parse_json(const std::string& text, const std::string& source) {
   try {
     return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // a syntax error, or a number beyond double (1e400)
     throw InputError(source, std::string("not valid JSON: ") + e.what());
   }
 }

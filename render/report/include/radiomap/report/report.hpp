@@ -119,8 +119,10 @@ namespace radiomap::report {
 /// The image artifacts of `radiomap check`: one overlay per query in `result.artifact_queries`
 /// (`query_NNNN_fail.png` / `query_NNNN_worst.png`, with the renderer's sidecar) and the trajectory correctness
 /// figure (`trajectory.png`), written into `dir` (an existing folder). Returns the PNG paths in order.
+/// `eval_source` names the document in errors and, when it is a file, relative scan_file paths are also looked for
+/// beside it (after the working directory); "" = an in-memory document ("(inline JSON)").
 std::vector<std::string> render_check_artifacts(const maps::Store& store, const std::string& eval_json_text,
                                                 const check::CheckResult& result, const std::string& dir,
-                                                const ProgressFn& progress = {});
+                                                const ProgressFn& progress = {}, const std::string& eval_source = "");
 
 }  // namespace radiomap::report
