@@ -6,6 +6,7 @@
 
 #include "radiomap/error.hpp"
 #include "radiomap/maps/build.hpp"
+#include "radiomap/maps/store.hpp"
 
 using nlohmann::json;
 
