@@ -9,7 +9,8 @@
                                                      DIR/campaign.md and exits 1 on any crash, hang (> 5 s), memory
                                                      blow-up or sanitizer report
 
-Every run uses -timeout=5 (an input taking more than 5 s is a hang), -rss_limit_mb=2560 and -malloc_limit_mb=2048
+Every run uses -timeout=5 (wall-clock: an input that times out is run again alone, and is a hang when it takes more
+than 5 s of CPU; on a loaded machine at nice 19 wall-clock time says little), -rss_limit_mb=2560 and -malloc_limit_mb=2048
 (one allocation over 2 GiB is a finding: a header believed before it was checked), and leaves crashing inputs in
 DIR/artifacts/.
 """
@@ -81,9 +82,34 @@ def run_fuzzer(d, target, corpus, extra, log):
     return rc, cpu, execs, text
 
 
-def finding(rc, text):
-    """What a libFuzzer run reports, or None when it ended cleanly."""
+def rerun_cpu(d, target, unit):
+    """CPU seconds one input takes when run again alone (libFuzzer's -timeout is wall-clock time)."""
+    exe = os.path.join(d, "fuzz", "fuzz_" + target)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run([exe, "-timeout=60", unit], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env())
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def timeout_unit(text):
+    m = re.search(r"Test unit written to (\S+)", text)
+    return m.group(1) if m else None
+
+
+def finding(rc, text, d=None, target=None, notes=None):
+    """What a libFuzzer run reports, or None when it ended cleanly. A wall-clock timeout (a loaded machine, nice 19)
+    is a hang only when the input, run again alone, takes more than 5 s of CPU; otherwise it goes into `notes`."""
     if "ERROR: libFuzzer: timeout" in text:
+        unit = timeout_unit(text)
+        if d and unit and os.path.exists(unit):
+            cpu = rerun_cpu(d, target, unit)
+            if cpu <= 5.0:
+                if notes is not None:
+                    notes.append("%s: wall-clock timeout, %.2f s CPU when run again (not a hang)"
+                                 % (os.path.basename(unit), cpu))
+                os.rename(unit, unit + ".not-a-hang")
+                return None
+            return "hang (%s: %.1f s CPU)" % (os.path.basename(unit), cpu)
         return "hang (> 5 s)"
     if "out-of-memory" in text:
         return "memory blow-up"
@@ -100,7 +126,7 @@ def cmd_smoke(a):
         rc, cpu, execs, text = run_fuzzer(a.dir, a.target, tmp, ["-seed=1", "-runs=%d" % a.runs,
                                                                   "-max_total_time=60"],
                                           os.path.join(tmp, "log"))
-    what = finding(rc, text)
+    what = finding(rc, text, a.dir, a.target, [])
     print("fuzz_%s: %d runs in %.1f s CPU%s" % (a.target, execs, cpu, "" if not what else ": " + what))
     if what:
         print(text[-6000:])
@@ -114,7 +140,7 @@ def cmd_campaign(a):
     rows, failed = [], False
     for t in names:
         corpus = os.path.join(a.dir, "corpus", t)
-        total_cpu, total_execs, chunk, what = 0.0, 0, 0, None
+        total_cpu, total_execs, chunk, what, notes = 0.0, 0, 0, None, []
         t0 = time.time()
         while total_cpu < a.cpu_seconds and not what:
             left = a.cpu_seconds - total_cpu
@@ -124,12 +150,14 @@ def cmd_campaign(a):
             rc, cpu, execs, text = run_fuzzer(a.dir, t, corpus, extra, log)
             total_cpu += cpu
             total_execs += execs
-            what = finding(rc, text)
+            what = finding(rc, text, a.dir, t, notes)
             chunk += 1
             print("fuzz_%s: %.0f/%.0f s CPU, %d execs%s" % (t, total_cpu, a.cpu_seconds, total_execs,
                                                             ": " + what if what else ""), flush=True)
         corpus_n = len(os.listdir(corpus))
-        rows.append((t, total_cpu, total_execs, corpus_n, time.time() - t0, what or "none"))
+        extra_note = "; ".join(notes)
+        rows.append((t, total_cpu, total_execs, corpus_n, time.time() - t0,
+                     (what or "none") + (" (" + extra_note + ")" if extra_note else "")))
         failed = failed or bool(what)
     out = os.path.join(a.dir, "campaign.md")
     mode = "a" if os.path.exists(out) and a.append else "w"

@@ -41,6 +41,8 @@ OctomapFileInfo check_octomap_file(const std::string& path) {
       if (t[1].empty() || t[1].size() > 18 || t[1].find_first_not_of("0123456789") != std::string::npos)
         throw InputError(path, line_no, "size", "not a node count ('" + t[1].substr(0, 30) + "')");
       size = std::strtoull(t[1].c_str(), nullptr, 10);
+      if (size > 0xffffffffull)  // OctoMap reads it as an unsigned int
+        throw InputError(path, line_no, "size", "more than 2^32 - 1 nodes");
       have_size = true;
     } else if (t[0] == "res" && t.size() == 2) {
       info.resolution_m = io::parse_double(t[1], path, line_no, "res");
@@ -66,6 +68,14 @@ OctomapFileInfo check_octomap_file(const std::string& path) {
         throw InputError(path, "the node data ends after " + std::to_string(info.nodes) + " nodes: truncated file");
       const unsigned codes = static_cast<unsigned char>(bytes[pos]) | (static_cast<unsigned char>(bytes[pos + 1]) << 8);
       pos += 2;
+      if (codes == 0) {
+        // OcTree::writeBinary marks a child "inner" only when it has children; only the root (a tree pruned to
+        // one node) is written without any, and OctoMap then counts it as a leaf.
+        if (depth > 0)
+          throw InputError(path, "node " + std::to_string(info.nodes) + " is marked as having children but has none");
+        ++info.leaves;
+        continue;
+      }
       std::vector<int> inner;
       for (int i = 0; i < 8; ++i) {
         const unsigned c = (codes >> (2 * i)) & 3u;

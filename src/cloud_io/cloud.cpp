@@ -4,8 +4,8 @@
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -14,6 +14,8 @@
 #include "radiomap/io/file_writer.hpp"
 #include "radiomap/io/kitti_bin.hpp"
 #include "radiomap/io/pcd_file.hpp"
+#include "radiomap/io/ply_file.hpp"
+#include "radiomap/io/text.hpp"
 
 namespace radiomap::io {
 namespace {
@@ -175,16 +177,35 @@ LidarScan read_pcd(const std::string& path, const CloudReadOptions& options, Clo
 }
 
 LidarScan read_ply(const std::string& path, const CloudReadOptions& options, CloudReadStats* stats) {
-  quiet_pcl();
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "cannot open for reading");
-  pcl::PLYReader reader;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(
+        path, std::filesystem::is_directory(path, ec) ? "is a directory, not a PLY file" : "cannot open for reading");
+  // Our own strict reader (ply_file.hpp): PCL's PLYReader trusts the header and aborts the process on some lies.
+  PlyVertices v = parse_ply(read_file(path), path);
   pcl::PCLPointCloud2 cloud;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  int version = 0;
-  if (reader.read(path, cloud, origin, orientation, version) < 0)
-    throw InputError(path, "malformed or truncated PLY (PCL could not read it)");
+  cloud.width = static_cast<std::uint32_t>(v.count);
+  cloud.height = 1;
+  cloud.point_step = v.point_step;
+  cloud.row_step = static_cast<std::uint32_t>(std::min<std::uint64_t>(v.count * v.point_step, 0xffffffffu));
+  cloud.is_dense = false;
+  for (const auto& p : v.properties) {
+    pcl::PCLPointField f;
+    f.name = p.name;
+    f.offset = p.offset;
+    f.count = 1;
+    if (p.type == 'F') f.datatype = p.size == 4 ? pcl::PCLPointField::FLOAT32 : pcl::PCLPointField::FLOAT64;
+    if (p.type == 'I')
+      f.datatype = p.size == 1   ? pcl::PCLPointField::INT8
+                   : p.size == 2 ? pcl::PCLPointField::INT16
+                                 : pcl::PCLPointField::INT32;
+    if (p.type == 'U')
+      f.datatype = p.size == 1   ? pcl::PCLPointField::UINT8
+                   : p.size == 2 ? pcl::PCLPointField::UINT16
+                                 : pcl::PCLPointField::UINT32;
+    cloud.fields.push_back(f);
+  }
+  cloud.data = std::move(v.data);
   return from_cloud2(cloud, path, options, stats);
 }
 

@@ -23,6 +23,7 @@ add_library(radiomap_core
   io/ilc_import.cpp
   io/file_writer.cpp
   io/pcd_file.cpp
+  io/ply_file.cpp
 )
 add_library(radiomap::core ALIAS radiomap_core)
 target_include_directories(radiomap_core PUBLIC

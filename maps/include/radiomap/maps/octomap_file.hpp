@@ -6,8 +6,9 @@
 /// - the first line is "# Octomap OcTree binary file"; then '#' comments and the keys `id` (OcTree), `size`
 ///   (integer), `res` (a resolution in [1e-4, 1e4] m), then the line `data`;
 /// - the data: per inner node two bytes of 2-bit child codes (00 none, 01 occupied leaf, 10 free leaf, 11 inner
-///   node, depth first in child order), no inner node at the tree's depth 16, the stream consumed exactly, and the
-///   number of nodes equal to `size`.
+///   node, depth first in child order), no inner node at the tree's depth 16, no inner node without children (only
+///   the root may have none: a tree pruned to one leaf), the stream consumed exactly, and the number of nodes equal
+///   to `size` (< 2^32).
 #include <cstdint>
 #include <string>
 

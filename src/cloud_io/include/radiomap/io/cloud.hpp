@@ -29,7 +29,8 @@ struct CloudReadStats {
 /// Reads a PCD. Throws InputError naming the file on an unreadable header, a body shorter than the header
 /// announces (truncated file), missing x/y/z fields, or (unless allowed) no finite point.
 LidarScan read_pcd(const std::string& path, const CloudReadOptions& options = {}, CloudReadStats* stats = nullptr);
-/// Reads a PLY (vertex element). Same errors as read_pcd.
+/// Reads a PLY's vertex element (ascii, binary little / big endian) with radiomap's own strict reader
+/// (io/ply_file.hpp), not PCL's PLYReader, which aborts the process on some malformed headers. Same errors as read_pcd.
 LidarScan read_ply(const std::string& path, const CloudReadOptions& options = {}, CloudReadStats* stats = nullptr);
 /// By extension: .pcd, .ply, .bin (KITTI). Throws InputError for another extension. stamp is left at 0.
 LidarScan read_scan(const std::string& path, const CloudReadOptions& options = {}, CloudReadStats* stats = nullptr);
