@@ -8,7 +8,8 @@
 #   - `radiomap verify STORE` must pass: the store is the previous version or the complete new one, never a mixture;
 #   - its store_version must be the previous one or (append) the previous one + 1;
 # and every 10 trials, and at the end, a build run to completion must leave no temporary (.STORE.tmp-*, .old-*).
-# Prints one line per trial and a summary; exit status 1 when any check failed.
+# Prints one line per trial and a summary; exit status 1 when any check failed. KILL_TRIALS_LIDAR_STRIDE (default 2)
+# thins the survey's LiDAR frames (a shorter build, more trials per hour on a loaded machine).
 set -euo pipefail
 N=${1:?usage: kill-trials.sh N [BUILD_DIR] [WORK_DIR]}
 BUILD=${2:-build}
@@ -20,7 +21,8 @@ cd "$WORK"
 [ -x "$EXE" ] || { echo "kill-trials: no $EXE (build first)"; exit 2; }
 
 if [ ! -d survey/run1 ]; then
-  "$EXE" -q simulate "$SRC/tests/report/small_site.json" --out survey --lidar-stride 2 --seed 7 > /dev/null
+  "$EXE" -q simulate "$SRC/tests/report/small_site.json" --out survey --lidar-stride "${KILL_TRIALS_LIDAR_STRIDE:-2}" \
+    --seed 7 > /dev/null
 fi
 args() {  # the survey of a run, as build arguments
   echo "--trajectory survey/$1/trajectory_estimate.tum --scans survey/$1/lidar --wifi survey/$1/wifi.log"

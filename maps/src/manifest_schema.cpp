@@ -163,7 +163,8 @@ void check_manifest_schema(const json& m, const std::string& source) {
     s.fail("store_version", m["store_version"].dump() + ", but the store has " + std::to_string(sessions.size()) +
                                 " sessions (each build or --append adds one)");
   std::uint64_t poses = 0, keyframes = 0, fingerprints = 0;
-  static const std::set<std::string> roles = {"trajectory", "trajectory_times", "scans", "scans_times", "wifi"};
+  static const std::set<std::string> roles = {"trajectory", "trajectory_times", "scans", "scans_times",
+                                              "wifi",       "wifi+trajectory"};
   static const std::set<std::string> session_counts = {
       "frames",    "frames_in_span", "frames_outside_span", "frames_empty_skipped",    "non_monotonic_skipped",
       "keyframes", "wifi_scans",     "wifi_scans_in_span",  "wifi_scans_outside_span", "wifi_stale_readings_dropped"};
