@@ -11,6 +11,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::string back = c.to_json();
     if (maps::BuildConfig::from_json(back, "round trip").to_json() != back) std::abort();  // to_json is a fixed point
   });
-  RADIOMAP_FUZZ_EXPECT_ONLY_RADIOMAP_ERRORS(maps::lidar_model_from_json(text, "fuzz-model.json"));
+  RADIOMAP_FUZZ_EXPECT_ONLY_RADIOMAP_ERRORS(lidar_model_from_json(text, "fuzz-model.json"));
   return 0;
 }

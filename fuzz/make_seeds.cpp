@@ -110,8 +110,8 @@ int main(int argc, char** argv) {
  "descriptors": {"extractor": "fourier", "params": {}}, "skip_empty_scans": true, "skip_non_monotonic_stamps": false}
 )");
   seed("build_config", "partial.json", "{\"map\": {\"voxel_m\": 0.2}, \"skip_empty_scans\": false}\n");
-  seed("build_config", "model.json", maps::lidar_model_to_json(fixture::model()));
-  seed("build_config", "vlp16.json", maps::lidar_model_to_json(LidarModel::by_name("vlp16-hires")));
+  seed("build_config", "model.json", lidar_model_to_json(fixture::model()));
+  seed("build_config", "vlp16.json", lidar_model_to_json(LidarModel::by_name("vlp16-hires")));
 
   // A small survey, its store, its evaluation.
   const fixture::Survey s = fixture::write_survey((work / "survey").string(), 14, 100.0, 0.0);
