@@ -357,18 +357,24 @@ TEST(Store, ForceReplacesAndKillMidBuildKeepsThePreviousStore) {
             big.scans.c_str(), "--wifi", big.wifi.c_str(), "--out", out.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  // Wait until the build writes into its temporary directory, then kill it.
+  // Wait for the event itself (the build has written keyframe 2 into its temporary directory) or for the build to
+  // end, however long a loaded machine takes to get there (no time budget: the 600 s cap only keeps a broken
+  // build from hanging the suite), then kill it.
   const fs::path tmp = d / (".store.tmp-" + std::to_string(pid));
-  bool seen = false;
-  for (int i = 0; i < 400 && !seen; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  bool seen = false, ended = false;
+  int st = 0;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(600);
+  while (!seen && !ended && std::chrono::steady_clock::now() < give_up) {
     std::error_code ec;
     seen = fs::exists(tmp / "keyframes" / "000002.pcd", ec);
+    if (!seen) ended = ::waitpid(pid, &st, WNOHANG) == pid;
+    if (!seen && !ended) std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  ::kill(pid, SIGKILL);
-  int st = 0;
-  ::waitpid(pid, &st, 0);
-  ASSERT_TRUE(seen) << "the build finished before it could be killed";
+  if (!ended) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &st, 0);
+  }
+  ASSERT_TRUE(seen) << (ended ? "the build ended before it wrote keyframe 2" : "no keyframe 2 within 600 s");
   ASSERT_TRUE(WIFSIGNALED(st));
   EXPECT_EQ(io::read_file(out + "/manifest.json"), manifest_v1);
   EXPECT_TRUE(maps::verify_store(out).ok);
