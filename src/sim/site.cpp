@@ -285,6 +285,10 @@ void parse_obstacle(const Reader& r, Site& site, const json& j, const std::strin
     if ((nx > 1 && !(every.x() > 0)) || (ny > 1 && !(every.y() > 0)))
       r.fail(Reader::join(p, "every_m"), "the spacing must be > 0 along an axis with more than one copy");
   }
+  if (site.obstacles.size() + static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) > detail::kMaxObstacles)
+    r.fail(j.contains("grid") ? Reader::join(path, "grid") : path, "the site would hold more than " +
+                                                                       std::to_string(detail::kMaxObstacles) +
+                                                                       " obstacles (every copy of every grid counted)");
   for (int iy = 0; iy < ny; ++iy)
     for (int ix = 0; ix < nx; ++ix) {
       Obstacle copy = o;

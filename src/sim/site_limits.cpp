@@ -1,6 +1,7 @@
 // check_site_limits(): physical bounds of every number of a parsed site (site_limits.hpp, docs/simulator.md).
 #include "site_limits.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -81,6 +82,40 @@ void check_site_limits(const Site& site, const std::string& source) {
   for (std::size_t i = 0; i < site.walls.size(); ++i) {
     c.point(site.walls[i].from, at("geometry.walls", i) + ".from");
     c.point(site.walls[i].to, at("geometry.walls", i) + ".to");
+  }
+  // Obstacles: only their footprints (every copy of a grid) remain after parsing, so the limits are on those:
+  // every corner within the site's extent (center, size_m / radius_m, grid.every_m), no side shorter than 1 mm, a
+  // top at least 1 cm above the floor, and their sides count as wall pieces.
+  for (std::size_t i = 0; i < site.obstacles.size(); ++i) {
+    const Obstacle& o = site.obstacles[i];
+    const std::string p = at("geometry.obstacles", static_cast<std::size_t>(std::max(o.group, 0)));
+    for (std::size_t k = 0; k < o.footprint.size(); ++k) {
+      const Eigen::Vector2d& v = o.footprint[k];
+      const Eigen::Vector2d& w = o.footprint[(k + 1) % o.footprint.size()];
+      if (!(std::abs(v.x()) <= kMaxExtentM && std::abs(v.y()) <= kMaxExtentM)) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf,
+                      "a corner of its footprint lies at (%g, %g), outside [%g, %g] m (center, size_m / radius_m or "
+                      "grid.every_m)",
+                      v.x(), v.y(), -kMaxExtentM, kMaxExtentM);
+        c.fail(p, buf);
+      }
+      if (!((w - v).norm() >= 1e-3)) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "a side of its footprint is %g m long, below 0.001 m (size_m / radius_m)",
+                      (w - v).norm());
+        c.fail(p, buf);
+      }
+    }
+    if (!o.full_height) c.range(o.top_z_m - site.floor_z_m, 0.01, 1000.0, p + ".height_m", "m");
+    pieces += static_cast<double>(o.footprint.size());
+  }
+  if (pieces > kMaxPieces) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "the site's walls and obstacle sides would be more than %g pieces: fewer or simpler obstacles",
+                  kMaxPieces);
+    c.fail("geometry.obstacles", buf);
   }
   const RadioConfig& r = site.radio;
   c.range(r.d0_m, 0.01, 1000.0, "radio.d0_m", "m");

@@ -299,6 +299,18 @@ TEST(StoreLockCli, PublishRefusesWhenTheStoreChangedBehindTheLock) {
 // ------------------------------------------------------------------------------------------------------------------
 // Defect 3: the simulator's numbers.
 
+namespace {
+
+// The first obstacle of a site, added (a 0.2 m box 0.9 m beside small_site.json's first run) when it has none.
+json& obstacle(json& site) {
+  json& list = site["geometry"]["obstacles"];
+  if (list.is_null() || list.empty())
+    list = json::array({{{"shape", "box"}, {"center", {14, 1.0}}, {"size_m", {0.2, 0.2}}}});
+  return list[0];
+}
+
+}  // namespace
+
 TEST(SimulateGuards, AbsurdNumbersAreRefusedByFieldQuickly) {
   const fs::path d = fresh("simguards");
   const json base = json::parse(io::read_file(std::string(RADIOMAP_SOURCE_DIR) + "/tests/report/small_site.json"));
@@ -323,6 +335,37 @@ TEST(SimulateGuards, AbsurdNumbersAreRefusedByFieldQuickly) {
          j["geometry"]["spaces"][0]["features"][0]["width_m"] = 1e-10;
        }},
       {"waypoint 1e308", "runs[0].waypoints", [](json& j) { j["runs"][0]["waypoints"][1][0] = 1e308; }},
+      // Obstacles (a box 0.9 m beside the path unless edited): was exit 4 (vector larger than max_size) for a far
+      // corner; a 1e-9 m box and a 1e-300 m top were accepted; a 10^6-copy grid took 30 s and 0.9 GB per entry.
+      {"obstacle center 1e308", "geometry.obstacles[0]",
+       [](json& j) {
+         obstacle(j)["center"] = {1e308, 0};
+       }},
+      {"obstacle size 1e308", "geometry.obstacles[0]",
+       [](json& j) {
+         obstacle(j)["size_m"] = {1e308, 1e308};
+       }},
+      {"obstacle radius 1e300", "geometry.obstacles[0]",
+       [](json& j) {
+         json& o = obstacle(j);
+         o.erase("size_m");
+         o["shape"] = "cylinder";
+         o["radius_m"] = 1e300;
+       }},
+      {"obstacle grid every 1e308", "geometry.obstacles[0]",
+       [](json& j) {
+         obstacle(j)["grid"] = {{"count", {2, 1}}, {"every_m", {1e308, 0}}};
+       }},
+      {"obstacle size 1e-9", "geometry.obstacles[0]",
+       [](json& j) {
+         obstacle(j)["size_m"] = {1e-9, 1e-9};
+       }},
+      {"obstacle height 1e-300", "geometry.obstacles[0].height_m", [](json& j) { obstacle(j)["height_m"] = 1e-300; }},
+      {"obstacle grid 1000 x 1000", "geometry.obstacles[0].grid",
+       [](json& j) {
+         obstacle(j)["center"] = {100, 100};
+         obstacle(j)["grid"] = {{"count", {1000, 1000}}, {"every_m", {0.5, 0.5}}};
+       }},
   };
   for (const auto& c : cases) {
     json j = base;
