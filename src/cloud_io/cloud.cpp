@@ -11,7 +11,6 @@
 #include <filesystem>
 
 #include "radiomap/error.hpp"
-#include "radiomap/io/file_writer.hpp"
 #include "radiomap/io/kitti_bin.hpp"
 #include "radiomap/io/pcd_file.hpp"
 #include "radiomap/io/ply_file.hpp"
