@@ -5,6 +5,7 @@
 #include <set>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/json_reader.hpp"
 #include "radiomap/maps/build.hpp"
 #include "radiomap/maps/store.hpp"
 
@@ -13,23 +14,10 @@ using nlohmann::json;
 namespace radiomap::maps::detail {
 namespace {
 
-std::string type_name(const json& j) {
-  switch (j.type()) {
-    case json::value_t::null:
-      return "null";
-    case json::value_t::boolean:
-      return "a boolean";
-    case json::value_t::string:
-      return "a string";
-    case json::value_t::array:
-      return "an array";
-    case json::value_t::object:
-      return "an object";
-    case json::value_t::number_float:
-      return "a number (" + j.dump() + ")";
-    default:
-      return "an integer (" + j.dump() + ")";
-  }
+std::string type_name(const json& j) {  // the reader's words, with the number itself
+  if (j.is_number_float()) return "a number (" + j.dump() + ")";
+  if (j.is_number()) return "an integer (" + j.dump() + ")";
+  return io::JsonReader::type_name(j);
 }
 
 struct Schema {

@@ -13,6 +13,7 @@
 
 #include "radiomap/error.hpp"
 #include "radiomap/io/file_writer.hpp"
+#include "radiomap/io/text.hpp"
 
 namespace radiomap::io {
 namespace {
@@ -28,19 +29,6 @@ struct Source {
 };
 
 std::uint64_t round_up(std::uint64_t v, std::uint64_t page) { return (v + page - 1) / page * page; }
-
-std::vector<std::string> tokens(std::string_view line) {
-  std::vector<std::string> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    std::size_t j = i;
-    while (j < line.size() && line[j] != ' ' && line[j] != '\t') ++j;
-    if (j > i) out.emplace_back(line.substr(i, j - i));
-    i = j;
-  }
-  return out;
-}
 
 bool parse_u64(const std::string& s, std::uint64_t max, std::uint64_t& out) {
   if (s.empty() || s.size() > 20 || s.find_first_not_of("0123456789") != std::string::npos) return false;
@@ -150,7 +138,7 @@ PcdLayout check(const Source& src, const std::string& name) {
     ++line_no;
     while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.remove_suffix(1);
     if (line.empty() || line[0] == '#') continue;
-    const std::vector<std::string> t = tokens(line);
+    const std::vector<std::string> t = split_ws(line);
     const std::string& key = t[0];
     const std::vector<std::string> v(t.begin() + 1, t.end());
     if (key == "VERSION") {
@@ -293,7 +281,7 @@ PcdLayout check(const Source& src, const std::string& name) {
       std::size_t first = 0;
       while (first < text.size() && (text[first] == ' ' || text[first] == '\t')) ++first;
       if (first == text.size() || text[first] == '#') return;
-      const std::vector<std::string> t = tokens(text);
+      const std::vector<std::string> t = split_ws(text);
       if (t.size() != type_of.size())
         throw InputError(name, line, "",
                          std::to_string(t.size()) + " values, the header announces " + std::to_string(type_of.size()) +

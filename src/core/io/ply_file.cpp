@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/text.hpp"
 
 namespace radiomap::io {
 namespace {
@@ -44,19 +45,6 @@ struct Element {
   std::uint64_t count = 0;
   std::vector<Prop> props;
 };
-
-std::vector<std::string> split(std::string_view line) {
-  std::vector<std::string> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    std::size_t j = i;
-    while (j < line.size() && line[j] != ' ' && line[j] != '\t') ++j;
-    if (j > i) out.emplace_back(line.substr(i, j - i));
-    i = j;
-  }
-  return out;
-}
 
 bool parse_count(const std::string& s, std::uint64_t& out) {
   if (s.empty() || s.size() > 10 || s.find_first_not_of("0123456789") != std::string::npos) return false;
@@ -176,7 +164,7 @@ PlyVertices parse_ply(std::string_view bytes, const std::string& source) {
     for (char c : line)
       if (static_cast<unsigned char>(c) < 0x20 && c != '\t')
         throw InputError(source, line_no, "", "a control character in the header");
-    const std::vector<std::string> t = split(line);
+    const std::vector<std::string> t = split_ws(line);
     if (t.empty()) throw InputError(source, line_no, "", "an empty header line");
     const std::string& key = t[0];
     if (key == "comment" || key == "obj_info") continue;
@@ -335,7 +323,7 @@ PlyVertices parse_ply(std::string_view bytes, const std::string& source) {
     const bool is_vertex = &e == vertex;
     for (std::uint64_t r = 0; r < e.count; ++r) {
       if (!body_line(line)) throw InputError(source, where(e, r) + ": missing (truncated file)");
-      const std::vector<std::string> t = split(line);
+      const std::vector<std::string> t = split_ws(line);
       std::size_t k = 0;
       std::uint8_t* dst = is_vertex ? out.data.data() + r * out.point_step : nullptr;
       for (const auto& p : e.props) {
