@@ -9,7 +9,8 @@
 #   - its store_version must be the previous one or (append) the previous one + 1;
 # and every 10 trials, and at the end, a build run to completion must leave no temporary (.STORE.tmp-*, .old-*).
 # Prints one line per trial and a summary; exit status 1 when any check failed. KILL_TRIALS_LIDAR_STRIDE (default 2)
-# thins the survey's LiDAR frames (a shorter build, more trials per hour on a loaded machine).
+# thins the survey's LiDAR frames (a shorter build, more trials per hour on a loaded machine); KILL_TRIALS_MODES
+# (default "replace append") picks which trials run (two instances in two WORK_DIRs can run them side by side).
 set -euo pipefail
 N=${1:?usage: kill-trials.sh N [BUILD_DIR] [WORK_DIR]}
 BUILD=${2:-build}
@@ -77,12 +78,14 @@ complete_build() {
     echo "FAIL: $left temporaries left after a complete build:"; ls -a; fail=1
   fi
 }
-for i in $(seq 1 "$N"); do trial replace "$i"; done
-complete_build replace
-for i in $(seq 1 "$N"); do trial append "$i"; done
-complete_build append
+MODES=${KILL_TRIALS_MODES:-replace append}
+for mode in $MODES; do
+  for i in $(seq 1 "$N"); do trial "$mode" "$i"; done
+  complete_build "$mode"
+done
 
-echo "kill-trials: $((2 * N)) trials ($N replace, $N append): $killed killed, $finished finished before the kill;" \
-     "store verified after $verified of $((2 * N)); previous version kept $old, new version complete $new;" \
+total=$((N * $(echo $MODES | wc -w)))
+echo "kill-trials: $total trials ($N each of: $MODES): $killed killed, $finished finished before the kill;" \
+     "store verified after $verified of $total; previous version kept $old, new version complete $new;" \
      "no temporary left after $cleaned of $checks complete builds"
-[ "$fail" = 0 ] && [ "$verified" = $((2 * N)) ] && [ "$cleaned" = "$checks" ]
+[ "$fail" = 0 ] && [ "$verified" = "$total" ] && [ "$cleaned" = "$checks" ]
