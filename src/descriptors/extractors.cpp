@@ -194,17 +194,19 @@ class ScanContextExtractor final : public DescriptorExtractor {
  public:
   ScanContextExtractor(const LidarModel& model, const ScanContextConfig& cfg) : model_(model), cfg_(cfg) {
     if (cfg.rings < 2 || cfg.rings > kDim) throw UsageError("scancontext extractor: rings must be in [2, 64]");
+    if (cfg.sectors < 8 || cfg.sectors > 720) throw UsageError("scancontext extractor: sectors must be in [8, 720]");
     if (!(cfg.max_radius_m > 0.0)) throw UsageError("scancontext extractor: max_radius_m must be > 0");
+    if (cfg.candidates < 1 || cfg.candidates > 1000)
+      throw UsageError("scancontext extractor: candidates must be in [1, 1000]");
     if (model.rings < 1 || model.azimuth_bins < 8)
       throw UsageError("scancontext extractor: model '" + model.name + "' needs rings >= 1, azimuth_bins >= 8");
     const int cols = model.azimuth_bins;
     col_wbin_ = column_to_profile_bin(cols);
-    col_cos_.resize(static_cast<std::size_t>(cols));
-    col_sin_.resize(col_cos_.size());
-    for (int c = 0; c < cols; ++c) {
-      const double az = (180.0 - 360.0 * (c + 0.5) / cols) * kPi / 180.0;
-      col_cos_[static_cast<std::size_t>(c)] = static_cast<float>(std::cos(az));
-      col_sin_[static_cast<std::size_t>(c)] = static_cast<float>(std::sin(az));
+    col_sector_.resize(static_cast<std::size_t>(cols));
+    for (int c = 0; c < cols; ++c) {  // sector of increasing azimuth over [-180, 180), as the 64-bin profile
+      const double az = 180.0 - 360.0 * (c + 0.5) / cols;
+      const int j = static_cast<int>(std::floor((az + 180.0) / 360.0 * cfg.sectors));
+      col_sector_[static_cast<std::size_t>(c)] = ((j % cfg.sectors) + cfg.sectors) % cfg.sectors;
     }
     row_sin_el_.resize(static_cast<std::size_t>(model.rings));
     row_cos_el_.resize(row_sin_el_.size());
@@ -218,17 +220,21 @@ class ScanContextExtractor final : public DescriptorExtractor {
   std::string params_json() const override {
     nlohmann::json j;
     j["rings"] = cfg_.rings;
+    j["sectors"] = cfg_.sectors;
     j["max_radius_m"] = cfg_.max_radius_m;
     j["height_offset_m"] = cfg_.height_offset_m;
+    j["candidates"] = cfg_.candidates;
     return j.dump();
   }
   RangeImage project(const LidarScan& scan) const override { return project_to_range_image(scan, model_); }
 
   Descriptor extract(const RangeImage& image) const override {
     check_image(image, model_, "scancontext");
-    const int R = cfg_.rings;
+    const int R = cfg_.rings, S = cfg_.sectors;
     const bool planar = model_.rings == 1;
-    std::vector<float> cell(static_cast<std::size_t>(R) * kDim, 0.0f);  // ring-major, the Scan Context matrix
+    Descriptor d;
+    d.code.assign(static_cast<std::size_t>(R) * S, 0.0f);                // ring-major: the Scan Context matrix
+    std::vector<float> wcell(static_cast<std::size_t>(R) * kDim, 0.0f);  // the same on 64 sectors, for w
     const float inv_dr = static_cast<float>(R / cfg_.max_radius_m);
     for (int r = 0; r < image.rows; ++r) {
       for (int c = 0; c < image.cols; ++c) {
@@ -240,35 +246,92 @@ class ScanContextExtractor final : public DescriptorExtractor {
         const float h = planar ? 1.0f
                                : std::max(0.0f, v * row_sin_el_[static_cast<std::size_t>(r)] +
                                                     static_cast<float>(cfg_.height_offset_m));
-        float& cv = cell[static_cast<std::size_t>(ring) * kDim +
-                         static_cast<std::size_t>(col_wbin_[static_cast<std::size_t>(c)])];
+        float& cv = d.code[static_cast<std::size_t>(ring) * S +
+                           static_cast<std::size_t>(col_sector_[static_cast<std::size_t>(c)])];
         cv = std::max(cv, h);
+        float& wv = wcell[static_cast<std::size_t>(ring) * kDim +
+                          static_cast<std::size_t>(col_wbin_[static_cast<std::size_t>(c)])];
+        wv = std::max(wv, h);
       }
     }
-    Descriptor d;
-    for (int i = 0; i < R; ++i) {  // ring key: yaw-invariant
-      float s = 0.0f;
-      for (int j = 0; j < kDim; ++j) s += cell[static_cast<std::size_t>(i) * kDim + j];
-      d.q[i] = s / kDim;
+    for (int i = 0; i < R; ++i) {  // ring key: the occupied fraction of each ring (yaw-invariant)
+      int occupied = 0;
+      for (int j = 0; j < S; ++j) occupied += d.code[static_cast<std::size_t>(i) * S + j] > 0.0f;
+      d.q[i] = static_cast<float>(occupied) / static_cast<float>(S);
     }
-    normalize(d.q);
     for (int j = 0; j < kDim; ++j) {  // sector key: shifts with yaw
-      float s = 0.0f;
-      for (int i = 0; i < R; ++i) s += cell[static_cast<std::size_t>(i) * kDim + j];
-      d.w[j] = s / static_cast<float>(R);
+      float sum = 0.0f;
+      for (int i = 0; i < R; ++i) sum += wcell[static_cast<std::size_t>(i) * kDim + j];
+      d.w[j] = sum / static_cast<float>(R);
     }
     normalize(d.w);
     return d;
   }
+
+  std::size_t rerank_candidates() const override { return static_cast<std::size_t>(cfg_.candidates); }
+
+  DescriptorComparison compare(const Descriptor& reference, const Descriptor& query) const override {
+    const int R = cfg_.rings, S = cfg_.sectors;
+    const std::size_t n = static_cast<std::size_t>(R) * S;
+    if (reference.code.size() != n || query.code.size() != n)
+      throw UsageError("scancontext: a descriptor without its " + std::to_string(R) + " x " + std::to_string(S) +
+                       " matrix (code of " + std::to_string(std::min(reference.code.size(), query.code.size())) +
+                       " values)");
+    // Column norms once; d(shift) for every shift (the paper's exhaustive column-shift search).
+    std::vector<double> nr(static_cast<std::size_t>(S), 0.0), nq(static_cast<std::size_t>(S), 0.0);
+    for (int j = 0; j < S; ++j)
+      for (int i = 0; i < R; ++i) {
+        const double a = reference.code[static_cast<std::size_t>(i) * S + j];
+        const double b = query.code[static_cast<std::size_t>(i) * S + j];
+        nr[static_cast<std::size_t>(j)] += a * a;
+        nq[static_cast<std::size_t>(j)] += b * b;
+      }
+    for (int j = 0; j < S; ++j) {
+      nr[static_cast<std::size_t>(j)] = std::sqrt(nr[static_cast<std::size_t>(j)]);
+      nq[static_cast<std::size_t>(j)] = std::sqrt(nq[static_cast<std::size_t>(j)]);
+    }
+    std::vector<double> dist(static_cast<std::size_t>(S), 1.0);
+    for (int shift = 0; shift < S; ++shift) {
+      double sim = 0.0;
+      int valid = 0;
+      for (int j = 0; j < S; ++j) {
+        const int jr = (j + shift) % S;  // the reference's column that the query's column j is compared with
+        const double a = nr[static_cast<std::size_t>(jr)], b = nq[static_cast<std::size_t>(j)];
+        if (a <= 0.0 || b <= 0.0) continue;
+        double dot = 0.0;
+        for (int i = 0; i < R; ++i)
+          dot += static_cast<double>(reference.code[static_cast<std::size_t>(i) * S + jr]) *
+                 query.code[static_cast<std::size_t>(i) * S + j];
+        sim += dot / (a * b);
+        ++valid;
+      }
+      if (valid > 0) dist[static_cast<std::size_t>(shift)] = 1.0 - sim / valid;
+    }
+    int best = 0;
+    for (int shift = 1; shift < S; ++shift)
+      if (dist[static_cast<std::size_t>(shift)] < dist[static_cast<std::size_t>(best)]) best = shift;
+    // A query column j matches the reference's column j + shift: the query sensor is turned by shift sectors.
+    const double dm = dist[static_cast<std::size_t>((best + S - 1) % S)], d0 = dist[static_cast<std::size_t>(best)],
+                 dp = dist[static_cast<std::size_t>((best + 1) % S)];
+    const double curv = dm - 2.0 * d0 + dp;
+    const double offset = curv > 0.0 ? std::clamp(0.5 * (dm - dp) / curv, -0.5, 0.5) : 0.0;
+    double yaw = (best + offset) * 2.0 * kPi / S;
+    while (yaw > kPi) yaw -= 2.0 * kPi;
+    while (yaw <= -kPi) yaw += 2.0 * kPi;
+    return {d0, yaw};
+  }
+
   double yaw_between(const Descriptor& reference, const Descriptor& query) const override {
+    const std::size_t n = static_cast<std::size_t>(cfg_.rings) * cfg_.sectors;
+    if (reference.code.size() == n && query.code.size() == n) return compare(reference, query).yaw_rad;
     return yaw_from_masked_profiles(reference.w, query.w);
   }
 
  private:
   LidarModel model_;
   ScanContextConfig cfg_;
-  std::vector<int> col_wbin_;
-  std::vector<float> col_cos_, col_sin_, row_sin_el_, row_cos_el_;
+  std::vector<int> col_wbin_, col_sector_;
+  std::vector<float> row_sin_el_, row_cos_el_;
 };
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -454,9 +517,11 @@ std::unique_ptr<DescriptorExtractor> make_extractor(const std::string& name, con
     return make_fourier_extractor(model, cfg);
   }
   if (name == "scancontext") {
-    const Params j(name, params_json, {"rings", "max_radius_m", "height_offset_m"});
+    const Params j(name, params_json, {"rings", "sectors", "max_radius_m", "height_offset_m", "candidates"});
     ScanContextConfig cfg;
     cfg.rings = j.get("rings", cfg.rings);
+    cfg.sectors = j.get("sectors", cfg.sectors);
+    cfg.candidates = j.get("candidates", cfg.candidates);
     cfg.max_radius_m = j.get("max_radius_m", cfg.max_radius_m);
     cfg.height_offset_m = j.get("height_offset_m", cfg.height_offset_m);
     return make_scancontext_extractor(model, cfg);

@@ -32,10 +32,18 @@ reloc::MapData map_data_from_store(const maps::Store& store, const std::string& 
     m.map_cloud = store.load_map_cloud();
   }
   if (m.extractor_name.empty()) m.extractor_name = "fourier";
+  bool recompute = false;
   if (!extractor_name.empty()) {
     m.extractor_name = extractor_name;
     m.extractor_params_json = extractor_params_json;
-    const auto ex = make_extractor(extractor_name, m.lidar_model, extractor_params_json);
+    recompute = true;
+  }
+  if (!recompute && m.descriptors.empty()) return m;
+  const auto ex = make_extractor(m.extractor_name, m.lidar_model, m.extractor_params_json);
+  // A two-stage extractor's full codes (Scan Context's matrices) are not in the descriptors layer: the keyframe
+  // clouds are the scans the build extracted from, so extracting again gives the build's descriptors with them.
+  if (ex->rerank_candidates() > 0) recompute = true;
+  if (recompute) {
     m.extractor_params_json = ex->params_json();
     for (std::size_t i = 0; i < m.descriptors.size(); ++i) m.descriptors[i] = ex->extract(store.load_keyframe_cloud(i));
   }

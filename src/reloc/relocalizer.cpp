@@ -277,8 +277,24 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
   r.descriptor = m.extractor->extract(image);
   r.time_ms.descriptor = ms_since(t0);
   t0 = Clock::now();
-  for (const PlaceMatch& pm : m.lidar_knn(r.descriptor.q, cfg.report_k, before))
-    r.lidar.push_back({pm.index, m.map.keyframe_poses[pm.index].translation(), pm.distance});
+  {
+    // A two-stage extractor (Scan Context): the tree's first rerank_candidates() re-ranked by compare().
+    const std::size_t rk = m.extractor->rerank_candidates();
+    std::vector<PlaceMatch> pms = m.lidar_knn(r.descriptor.q, std::max(cfg.report_k, rk), before);
+    std::vector<double> dist(pms.size());
+    for (std::size_t i = 0; i < pms.size(); ++i)
+      dist[i] = i < rk ? m.extractor->compare(m.map.descriptors[pms[i].index], r.descriptor).distance
+                       : static_cast<double>(pms[i].distance);
+    std::vector<std::size_t> order(pms.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    const std::size_t head = std::min(rk, order.size());
+    std::stable_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(head),
+                     [&](std::size_t a, std::size_t b) { return dist[a] < dist[b]; });
+    for (std::size_t i = 0; i < order.size() && i < cfg.report_k; ++i) {
+      const PlaceMatch& pm = pms[order[i]];
+      r.lidar.push_back({pm.index, m.map.keyframe_poses[pm.index].translation(), dist[order[i]]});
+    }
+  }
   r.time_ms.lidar_search = ms_since(t0);
 
   // (B) Wi-Fi top-k through the inverted index.

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "radiomap/angles.hpp"
 #include "radiomap/descriptor.hpp"
@@ -69,7 +70,7 @@ TEST_P(YawFromW, RecoversKnownRotations) {
       const LidarScan q_scan = test::cast_scan(scene, model, 1.0, 0.5, yaw, 0.37 * kPi / 180.0);
       const Descriptor q = ex->extract(q_scan);
       const double est = ex->yaw_between(ref, q);
-      // Scan Context pools by max into 5.6-deg sectors: a coarser w, so it gets 4 deg.
+      // Scan Context: the best column shift of 6-deg sectors, refined by a parabola, so it gets 4 deg.
       EXPECT_LT(angle_diff_deg(est, yaw), GetParam() == "scancontext" ? 4.0 : 2.0)
           << GetParam() << " " << model.name << " yaw " << yaw_deg << " estimated " << est * 180 / kPi;
       // q is orientation-invariant: the rotated scan's q is much closer to its own place than to another place.
@@ -93,6 +94,91 @@ TEST(Fourier, WorksForTheIntelPlanarScanner) {
   // a small rotation keeps most of the half-plane in view: yaw still recovered
   const Descriptor b = ex->extract(test::cast_scan(scene, model, 0.0, 0.0, 0.2 + 15 * kPi / 180));
   EXPECT_LT(angle_diff_deg(ex->yaw_between(a, b), 15 * kPi / 180), 2.0);
+}
+
+// The paper's distance written out independently: for every shift n, 1 - the mean cosine similarity of the
+// columns occupied in both (query column j against reference column j + n); D = the minimum over n.
+double paper_distance(const std::vector<float>& ref, const std::vector<float>& qry, int R, int S, int* best_shift) {
+  double best = 2.0;
+  for (int n = 0; n < S; ++n) {
+    double sum = 0.0;
+    int valid = 0;
+    for (int j = 0; j < S; ++j) {
+      double dot = 0.0, a2 = 0.0, b2 = 0.0;
+      for (int i = 0; i < R; ++i) {
+        const double a = ref[static_cast<std::size_t>(i * S + (j + n) % S)],
+                     b = qry[static_cast<std::size_t>(i * S + j)];
+        dot += a * b;
+        a2 += a * a;
+        b2 += b * b;
+      }
+      if (a2 == 0.0 || b2 == 0.0) continue;
+      sum += dot / std::sqrt(a2 * b2);
+      ++valid;
+    }
+    const double d = valid ? 1.0 - sum / valid : 1.0;
+    if (d < best) {
+      best = d;
+      *best_shift = n;
+    }
+  }
+  return best;
+}
+
+TEST(ScanContext, ColumnShiftDistanceMatchesThePapersFormula) {
+  const LidarModel model = LidarModel::vlp16_hires();
+  const auto ex = make_extractor("scancontext", model);
+  ASSERT_EQ(ex->rerank_candidates(), 10u);
+  const int R = 20, S = 60;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.0f, 3.0f);
+  for (int trial = 0; trial < 20; ++trial) {
+    Descriptor a, b;
+    a.code.resize(R * S);
+    b.code.resize(R * S);
+    for (auto& v : a.code) v = u(rng) < 1.0f ? 0.0f : u(rng);
+    for (auto& v : b.code) v = u(rng) < 1.0f ? 0.0f : u(rng);
+    for (int i = 0; i < R; ++i) a.code[static_cast<std::size_t>(i * S + trial % S)] = 0.0f;  // an empty column
+    int shift = -1;
+    const double want = paper_distance(a.code, b.code, R, S, &shift);
+    const DescriptorComparison got = ex->compare(a, b);
+    EXPECT_NEAR(got.distance, want, 1e-9) << trial;
+    // The reference turned by k sectors (query column j = reference column j + k): distance 0, yaw k sectors.
+    const int k = (7 * trial + 3) % S;
+    Descriptor turned;
+    turned.code.resize(R * S);
+    for (int i = 0; i < R; ++i)
+      for (int j = 0; j < S; ++j)
+        turned.code[static_cast<std::size_t>(i * S + j)] = a.code[static_cast<std::size_t>(i * S + (j + k) % S)];
+    const DescriptorComparison same = ex->compare(a, turned);
+    EXPECT_NEAR(same.distance, 0.0, 1e-9);
+    EXPECT_LT(angle_diff_deg(same.yaw_rad, k * 2 * kPi / S), 3.0) << "k " << k;
+  }
+  Descriptor no_code;
+  EXPECT_THROW(ex->compare(no_code, no_code), UsageError);
+}
+
+TEST(ScanContext, RingKeyIsTheOccupiedFractionOfEachRing) {
+  const LidarModel model = LidarModel::planar(360, 360, 80);
+  const auto ex = make_extractor("scancontext", model, R"({"rings": 20, "max_radius_m": 40})");  // 2 m rings
+  LidarScan scan;
+  for (int a = 0; a < 360; ++a) {  // ring 0 (1 m) all round; ring 5 (11 m) over azimuths [0, 90): 15 of 60 sectors
+    const double az = (a + 0.5) * kPi / 180.0;
+    scan.points.emplace_back(static_cast<float>(1.0 * std::cos(az)), static_cast<float>(1.0 * std::sin(az)), 0.0f);
+  }
+  const Descriptor d0 = ex->extract(scan);
+  EXPECT_FLOAT_EQ(d0.q[0], 1.0f);
+  LidarScan quarter;
+  for (int a = 0; a < 90; ++a) {
+    const double az = (a + 0.5) * kPi / 180.0;
+    quarter.points.emplace_back(static_cast<float>(11.0 * std::cos(az)), static_cast<float>(11.0 * std::sin(az)), 0.0f);
+  }
+  const Descriptor d = ex->extract(quarter);
+  for (int i = 0; i < 64; ++i) EXPECT_FLOAT_EQ(d.q[i], i == 5 ? 0.25f : 0.0f) << "ring " << i;
+  ASSERT_EQ(d.code.size(), 20u * 60u);
+  int occupied = 0;
+  for (int j = 0; j < 60; ++j) occupied += d.code[static_cast<std::size_t>(5 * 60 + j)] == 1.0f;  // 2-D: occupancy
+  EXPECT_EQ(occupied, 15);
 }
 
 TEST(Extractor, ParamsRoundTripAndErrors) {

@@ -338,6 +338,48 @@ TEST(Relocalizer, AnswersLidarOnlyAndWifiOnlyQueries) {
     EXPECT_EQ(f.selection.candidates[k].wifi_id, f.wifi[k].fingerprint) << k;
 }
 
+// Scan Context's two stages: K_l's head is the ring-key tree's 10 nearest (brute force over every keyframe's q)
+// ordered by the column-shift distance (compare(), tested against the paper's formula in test_descriptors).
+TEST(Relocalizer, ReRanksTheRingKeyCandidatesByTheColumnShiftDistance) {
+  World w;
+  const auto ex = make_extractor("scancontext", w.model);
+  w.map.extractor_name = "scancontext";
+  w.map.extractor_params_json = ex->params_json();
+  for (std::size_t i = 0; i < w.map.keyframe_poses.size(); ++i) {
+    const Eigen::Isometry3d& T = w.map.keyframe_poses[i];
+    const double yaw = std::atan2(T.linear()(1, 0), T.linear()(0, 0));
+    w.map.descriptors[i] =
+        ex->extract(test::cast_scan(w.scene, w.model, T.translation().x(), T.translation().y(), yaw));
+  }
+  RelocConfig cfg;
+  cfg.run_registration = false;
+  cfg.run_verification = false;
+  const Relocalizer engine(w.map, cfg);
+  int reordered = 0;
+  for (const auto& [x, y, yaw] : std::vector<std::tuple<double, double, double>>{
+           {-7.2, -1.7, 2.0}, {0.7, 2.3, -1.0}, {5.1, 5.8, 0.3}, {11.2, -1.8, -2.8}}) {
+    const LidarScan s = test::cast_scan(w.scene, w.model, x, y, yaw, 0.2 * kPi / 180);
+    const Descriptor dq = ex->extract(s);
+    std::vector<std::pair<float, std::size_t>> tree;
+    for (std::size_t i = 0; i < w.map.descriptors.size(); ++i)
+      tree.push_back({(w.map.descriptors[i].q - dq.q).norm(), i});
+    std::sort(tree.begin(), tree.end());
+    std::vector<std::pair<double, std::size_t>> want;
+    for (std::size_t i = 0; i < 10; ++i)
+      want.push_back({ex->compare(w.map.descriptors[tree[i].second], dq).distance, tree[i].second});
+    std::stable_sort(want.begin(), want.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    const QueryResult r = engine.query(s, radio(x, y));
+    ASSERT_GE(r.lidar.size(), 10u);
+    for (std::size_t i = 0; i < 10; ++i) {
+      EXPECT_EQ(r.lidar[i].keyframe, want[i].second) << "rank " << i;
+      EXPECT_NEAR(r.lidar[i].distance, want[i].first, 1e-9) << "rank " << i;
+      reordered += want[i].second != tree[i].second;
+    }
+    EXPECT_EQ(r.lidar[10].keyframe, tree[10].second);  // beyond the re-ranked head: the tree's order
+  }
+  EXPECT_GT(reordered, 0);  // the second stage changed something (else this test could not tell)
+}
+
 // --horizontal: a candidate 1 m off horizontally and 5 m off vertically is correct only on the horizontal distance.
 TEST(Eval, HorizontalErrorsIgnoreTheAltitude) {
   for (const bool horizontal : {false, true}) {

@@ -21,6 +21,16 @@ using DescriptorVector = Eigen::Matrix<float, kDescriptorDim, 1>;
 struct Descriptor {
   DescriptorVector q = DescriptorVector::Zero();  ///< orientation-invariant place code
   DescriptorVector w = DescriptorVector::Zero();  ///< orientation-specific code (yaw regression)
+  /// A two-stage extractor's full code, compared by DescriptorExtractor::compare() (Scan Context: its rings x
+  /// sectors matrix, ring-major). Empty for the one-stage extractors. Not stored in the map store's descriptors
+  /// layer: a store binding recomputes it from the keyframe clouds (eval/store_binding.hpp).
+  std::vector<float> code;
+};
+
+/// The second stage's verdict on one pair of descriptors (DescriptorExtractor::compare()).
+struct DescriptorComparison {
+  double distance = 0.0;  ///< smaller = more alike (the extractor's own scale)
+  double yaw_rad = 0.0;   ///< T_ref_query's yaw, as yaw_between()
 };
 
 /// Spherical projection of a scan: rows = the sensor's rings (row 0 = highest elevation), columns = azimuth bins
@@ -51,6 +61,14 @@ class DescriptorExtractor {
   Descriptor extract(const LidarScan& scan) const { return extract(project(scan)); }
   /// Yaw [rad] that rotates the scan of `reference` onto the scan of `query` (T_ref_query's yaw), from w.
   virtual double yaw_between(const Descriptor& reference, const Descriptor& query) const = 0;
+  /// Two-stage retrieval (Scan Context): how many of the k-d tree's nearest keyframes by q are re-ranked by
+  /// compare() (0, the default: the tree's order is final).
+  virtual std::size_t rerank_candidates() const { return 0; }
+  /// The second stage's distance and yaw between two descriptors of this extractor (default: ||q_ref - q_query||
+  /// and yaw_between()). Throws UsageError when a two-stage extractor's descriptor lacks its code.
+  virtual DescriptorComparison compare(const Descriptor& reference, const Descriptor& query) const {
+    return {static_cast<double>((reference.q - query.q).norm()), yaw_between(reference, query)};
+  }
 };
 
 /// Creates an extractor by name for a sensor model; `params_json` may be "" (defaults) or the object returned by

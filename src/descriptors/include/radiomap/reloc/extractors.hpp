@@ -38,15 +38,25 @@ struct FourierConfig {
 };
 std::unique_ptr<DescriptorExtractor> make_fourier_extractor(const LidarModel& model, const FourierConfig& cfg = {});
 
-/// "scancontext": Scan Context (Kim & Kim 2018) in the same (q, w) shape, the classic baseline.
-/// Polar grid of `rings` radial rings (up to `max_radius_m`) x 64 sectors in the x-y plane, cell = max height
-/// above the lowest point (+ `height_offset_m`; 2-D scanners: the cell's occupancy, 1 or 0).
-/// q = the ring key (per ring, the mean over sectors: yaw-invariant), resampled to 64 and unit-normalised; w = the
-/// sector key (per sector, mean over rings; 0 = empty), unit-normalised; yaw_from_masked_profiles() on it.
+/// "scancontext": Scan Context (Kim & Kim, IROS 2018) with its two-stage search.
+/// The scan's points (back-projected pixels of the range image, sensor frame) in a polar grid of `rings` radial
+/// rings (up to `max_radius_m`) x `sectors` azimuth sectors in the x-y plane; a cell holds the max height of its
+/// points (z + `height_offset_m`, clamped at 0; a 2-D scanner: 1 where the cell has a point), 0 = empty.
+/// - Descriptor::code = that matrix (ring-major).
+/// - q = the ring key of the paper: per ring, the fraction of its sectors that are occupied (||r_i||_0 / N_s;
+///   yaw-invariant), in q[0 .. rings-1], the rest 0. The map's k-d tree retrieves the nearest `candidates` by it.
+/// - compare() = the paper's distance D = min over the column shifts n of d(I_q, I_ref shifted by n), where
+///   d = 1 - the mean over the sectors occupied in both of the cosine similarity of the two columns (1 when no
+///   sector is); its yaw = the best shift (T_ref_query's yaw), refined between shifts by a parabola through the
+///   distances at n - 1, n, n + 1. The relocalizer re-ranks the tree's first `candidates` by D.
+/// - w = the sector key (per 64-bin azimuth sector, the mean cell over the rings), unit-normalised, for
+///   yaw_between() when a descriptor has no code; with codes yaw_between() = compare()'s yaw.
 struct ScanContextConfig {
-  int rings = 20;                ///< radial rings [-]
-  double max_radius_m = 40.0;    ///< [m] outer radius of the polar grid
+  int rings = 20;                ///< radial rings [-] (the paper's 20)
+  int sectors = 60;              ///< azimuth sectors [-] (the paper's 60: 6 deg)
+  double max_radius_m = 40.0;    ///< [m] outer radius of the polar grid (the paper's 80 m for an HDL-64E outdoors)
   double height_offset_m = 2.0;  ///< [m] added to z so that ground returns are > 0
+  int candidates = 10;           ///< [-] the ring-key tree's nearest re-ranked by the column-shift distance (paper: 10)
 };
 std::unique_ptr<DescriptorExtractor> make_scancontext_extractor(const LidarModel& model,
                                                                 const ScanContextConfig& cfg = {});

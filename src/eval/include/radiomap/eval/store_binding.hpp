@@ -21,7 +21,8 @@ struct BindOptions {
 
 /// The engine's plain map data from a store (keyframe poses and stamps, descriptors, extractor, fingerprints, map
 /// cloud). With a non-empty `extractor_name`, the keyframe descriptors are recomputed from the store's keyframe
-/// clouds with that extractor (to compare extractors on one store); otherwise the store's descriptors are used.
+/// clouds with that extractor (to compare extractors on one store); otherwise the store's descriptors are used,
+/// except for a two-stage extractor (Scan Context), whose full codes the store does not hold: recomputed as well.
 reloc::MapData map_data_from_store(const maps::Store& store, const std::string& extractor_name = "",
                                    const std::string& extractor_params_json = "", const BindOptions& options = {});
 

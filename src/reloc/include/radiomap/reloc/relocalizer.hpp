@@ -5,6 +5,7 @@
 ///
 ///     descriptor   = extractor.extract(range image)                      (A 1-2)
 ///     K_l          = k-d tree top-k over the map's q                      (A 3)
+///                    (two-stage extractors: the first ones re-ranked by DescriptorExtractor::compare())
 ///     K_w          = Wi-Fi index top-k                                    (B)
 ///     noisy, weak  = Immerkaer test on the image, weak-signal test        (C)
 ///     K_f          = switching rule / intersection by place              (C)
@@ -85,7 +86,9 @@ struct RelocConfig {
 struct LidarCandidate {
   std::size_t keyframe = 0;
   Eigen::Vector3d position_map = Eigen::Vector3d::Zero();
-  double distance = 0.0;  ///< descriptor distance ||q_map - q_query||; the reported score is -distance
+  /// descriptor distance ||q_map - q_query||; the reported score is -distance. A two-stage extractor's first
+  /// rerank_candidates() (descriptor.hpp) carry compare()'s distance instead, and are ordered by it.
+  double distance = 0.0;
 };
 
 struct WifiCandidate {
