@@ -7,6 +7,7 @@ add_library(radiomap_reloc
   wifi_groups.cpp
   wifi_position.cpp
   selection.cpp
+  selection_scale.cpp
   scan_match.cpp
   gicp.cpp
   relocalizer.cpp

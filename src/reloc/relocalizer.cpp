@@ -75,6 +75,7 @@ struct Relocalizer::Impl {
   RegistrationTarget target;             ///< the GICP target, built once (empty when the map has no cloud or is
                                          ///< stamped: then built per query from the map before its stamp)
   std::vector<double> reg_stamps;        ///< stamped maps: the registration target's stamps (increasing)
+  WifiWeakConfig weak_for_map;           ///< cfg.weak as this map's fingerprints allow (weak_test_for_map)
 
   bool keyframe_allowed(std::size_t i, double before) const {
     return !(before < kInf) || map.keyframe_stamps[i] < before;
@@ -222,6 +223,7 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   impl_->places = std::make_unique<PlaceIndex>(q_vectors(map.descriptors));
   impl_->wifi = std::make_unique<WifiIndex>(map.fingerprints, cfg.wifi);
   estimate_wifi_position({}, {}, cfg.wifi.scorer, cfg.wifi_position);  // refuses an invalid configuration now
+  impl_->weak_for_map = weak_test_for_map(impl_->cfg.weak, map.fingerprints);
   impl_->map = std::move(map);
   if (impl_->cfg.run_verification && !impl_->map.map_cloud.empty())
     impl_->matcher =
@@ -311,7 +313,8 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
   // (C) evaluation and selection.
   t0 = Clock::now();
   r.noise = lidar_noise_test(image, cfg.noise);
-  r.weak = wifi_weak_test(wifi, r.wifi.empty() ? nullptr : &m.map.fingerprints[r.wifi.front().fingerprint], cfg.weak);
+  r.weak =
+      wifi_weak_test(wifi, r.wifi.empty() ? nullptr : &m.map.fingerprints[r.wifi.front().fingerprint], m.weak_for_map);
   const bool noisy = cfg.use_noise_test && r.noise.noisy;
   const bool weak = cfg.use_weak_test && r.weak.weak;
   r.selection = m.select(r, noisy, weak);
@@ -398,7 +401,8 @@ QueryResult Relocalizer::query_wifi(const WifiScan& wifi, const QueryOptions& op
   r.wifi_position = estimate_wifi_position(wm_all, m.map.fingerprints, cfg.wifi.scorer, cfg.wifi_position);
   r.time_ms.wifi_search = ms_since(t0);
   t0 = Clock::now();
-  r.weak = wifi_weak_test(wifi, r.wifi.empty() ? nullptr : &m.map.fingerprints[r.wifi.front().fingerprint], cfg.weak);
+  r.weak =
+      wifi_weak_test(wifi, r.wifi.empty() ? nullptr : &m.map.fingerprints[r.wifi.front().fingerprint], m.weak_for_map);
   r.selection = m.select(r, false, cfg.use_weak_test && r.weak.weak);
   if (!r.selection.candidates.empty()) r.selection.reason = "no LiDAR scan: Wi-Fi candidates only";
   r.time_ms.selection = ms_since(t0);

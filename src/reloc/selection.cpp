@@ -204,7 +204,7 @@ SelectionResult select_candidates(const std::vector<PlaceCandidate>& lidar, cons
   if (lidar_noisy && wifi_weak) {
     r.branch = Branch::kUnionFallback;
     r.reason = "LiDAR noisy and Wi-Fi weak: ranked union of both";
-    r.candidates = ranked_union(lidar, wifi, cfg.agree_radius_m, cfg.wifi_first);
+    r.candidates = ranked_union(lidar, wifi, agree_radius_for(wifi, cfg), cfg.wifi_first);
     return r;
   }
   if (lidar_noisy) {
@@ -213,10 +213,29 @@ SelectionResult select_candidates(const std::vector<PlaceCandidate>& lidar, cons
     r.candidates = all_of(wifi, false);
     return r;
   }
+  const double radius = agree_radius_for(wifi, cfg);
+  const std::size_t nl = std::min(cfg.lidar_k, lidar.size()), nw = std::min(cfg.wifi_k, wifi.size());
+  auto near_wifi = [&](const PlaceCandidate& l) {
+    for (std::size_t j = 0; j < nw; ++j)
+      if ((l.position_map - wifi[j].position_map).norm() <= radius) return true;
+    return false;
+  };
   if (wifi_weak) {
     r.branch = Branch::kLidarOnly;
     r.reason = "Wi-Fi signal weak: LiDAR candidates only";
-    r.candidates = all_of(lidar, true);
+    if (!cfg.weak_wifi_reranks) {
+      r.candidates = all_of(lidar, true);
+      return r;
+    }
+    std::vector<std::size_t> order;
+    for (std::size_t i = 0; i < nl; ++i)
+      if (near_wifi(lidar[i])) order.push_back(i);
+    const std::size_t agreeing = order.size();
+    for (std::size_t i = 0; i < lidar.size(); ++i)
+      if (i >= nl || !near_wifi(lidar[i])) order.push_back(i);
+    for (std::size_t i : order) r.candidates.push_back(from_lidar(lidar, i));
+    r.reason += ", the " + std::to_string(agreeing) + " of the top-" + std::to_string(nl) + " within " + fmt_m(radius) +
+                " of a top-" + std::to_string(nw) + " Wi-Fi candidate first";
     return r;
   }
   // K_l intersect K_w by place.
@@ -225,18 +244,17 @@ SelectionResult select_candidates(const std::vector<PlaceCandidate>& lidar, cons
     std::size_t w;
   };
   std::vector<Hit> hits;
-  const std::size_t nl = std::min(cfg.lidar_k, lidar.size()), nw = std::min(cfg.wifi_k, wifi.size());
   for (std::size_t i = 0; i < nl; ++i)
     for (std::size_t j = 0; j < nw; ++j)
-      if ((lidar[i].position_map - wifi[j].position_map).norm() <= cfg.agree_radius_m) {
+      if ((lidar[i].position_map - wifi[j].position_map).norm() <= radius) {
         hits.push_back({i, j});  // j is the best (lowest) Wi-Fi rank for this LiDAR candidate
         break;
       }
   if (hits.empty()) {
     r.branch = Branch::kUnionFallback;
     r.reason = "the top-" + std::to_string(nl) + " LiDAR and top-" + std::to_string(nw) +
-               " Wi-Fi candidates share no place within " + fmt_m(cfg.agree_radius_m) + ": ranked union";
-    r.candidates = ranked_union(lidar, wifi, cfg.agree_radius_m, cfg.wifi_first);
+               " Wi-Fi candidates share no place within " + fmt_m(radius) + ": ranked union";
+    r.candidates = ranked_union(lidar, wifi, radius, cfg.wifi_first);
     return r;
   }
   if (cfg.wifi_first)
@@ -251,7 +269,7 @@ SelectionResult select_candidates(const std::vector<PlaceCandidate>& lidar, cons
   }
   r.branch = Branch::kFused;
   r.reason = std::to_string(hits.size()) + " of the top-" + std::to_string(nl) + " LiDAR candidates agree with a top-" +
-             std::to_string(nw) + " Wi-Fi candidate within " + fmt_m(cfg.agree_radius_m);
+             std::to_string(nw) + " Wi-Fi candidate within " + fmt_m(radius);
   return r;
 }
 

@@ -85,13 +85,36 @@ struct FusedCandidate {
   double verify_score = -1.0;  ///< [0, 1] scan-match score of the verification step; -1 when not verified
 };
 
+/// The agreement radius scales with the site: a LiDAR and a Wi-Fi candidate agree when their positions are within
+/// r of each other, r = clamp(agree_spread_factor * spread, agree_radius_min_m, agree_radius_max_m) per query, where
+/// the spread is the median distance of Wi-Fi candidates 2..agree_spread_k from the first (how far apart the places
+/// are that the Wi-Fi cannot tell apart: about a metre in a flat full of anchors, tens of metres between sparse
+/// mesh nodes in a mine). agree_radius_m > 0 fixes r instead. Chosen on every example site x 3 seeds
+/// (docs/evaluation.md, "Scale-aware selection").
 struct SelectionConfig {
-  double agree_radius_m = 3.0;  ///< [m] a LiDAR and a Wi-Fi candidate agree when their positions are this close
-  std::size_t lidar_k = 10;     ///< [-] |K_l| taken into the intersection (the paper's k)
-  std::size_t wifi_k = 10;      ///< [-] |K_w| taken into the intersection
-  bool wifi_first = true;       ///< intersection ranked by (wifi_rank, lidar_rank) and union interleaved w0, l0, ...
-                                ///< (default, measured: docs/evaluation.md); false: by rank sum, union l0, w0, ...
+  double agree_radius_m = 0.0;       ///< [m] > 0: this fixed radius; 0: per query from the Wi-Fi spread (default)
+  double agree_radius_min_m = 1.5;   ///< [m] the per-query radius's floor
+  double agree_radius_max_m = 10.0;  ///< [m] its ceiling
+  double agree_spread_factor = 1.0;  ///< [-] radius = factor * spread before the clamp
+  std::size_t agree_spread_k = 5;    ///< [-] Wi-Fi candidates 1..k whose distances from the first make the spread
+  std::size_t lidar_k = 10;          ///< [-] |K_l| taken into the intersection (the paper's k)
+  std::size_t wifi_k = 10;           ///< [-] |K_w| taken into the intersection
+  bool wifi_first = true;         ///< intersection ranked by (wifi_rank, lidar_rank) and union interleaved w0, l0, ...
+                                  ///< (default, measured: docs/evaluation.md); false: by rank sum, union l0, w0, ...
+  bool weak_wifi_reranks = true;  ///< Wi-Fi weak (LiDAR not noisy): K_f = K_l with the LiDAR candidates that agree
+                                  ///< with one of the first wifi_k Wi-Fi candidates first (default; measured), so a
+                                  ///< weak signal still orders what the verification sees; false: K_l as ranked
 };
+
+/// The spread of a Wi-Fi candidate list: the median distance of candidates 2..k (1-based) from the first [m]; 0 with
+/// fewer than two.
+double wifi_spread_m(const std::vector<PlaceCandidate>& wifi, std::size_t k);
+/// The agreement radius for one query's Wi-Fi candidates (SelectionConfig above) [m].
+double agree_radius_for(const std::vector<PlaceCandidate>& wifi, const SelectionConfig& cfg);
+/// The weak-signal test as this map allows: min_aps lowered to the median number of readings at or above
+/// min_rssi_dbm per map fingerprint (at least 1) where the survey itself heard fewer (a tunnel with one mesh node in
+/// range everywhere: a query that hears one AP is as good as the map's own fingerprints). The other clauses unchanged.
+WifiWeakConfig weak_test_for_map(const WifiWeakConfig& cfg, const std::vector<Fingerprint>& fingerprints);
 
 struct SelectionResult {
   Branch branch = Branch::kFused;
@@ -101,15 +124,16 @@ struct SelectionResult {
 
 /// The switching rule of method.md (C):
 /// - LiDAR noisy and Wi-Fi not weak -> K_f = K_w ("wifi_only");
-/// - Wi-Fi weak and LiDAR not noisy -> K_f = K_l ("lidar_only");
+/// - Wi-Fi weak and LiDAR not noisy -> K_f = K_l ("lidar_only"; with weak_wifi_reranks those of the first lidar_k
+///   that agree with one of the first wifi_k Wi-Fi candidates come first, each group in LiDAR order);
 /// - both flagged -> the ranked union ("union_fallback", reason says both were flagged);
 /// - otherwise K_f = K_l intersect K_w by place: each LiDAR candidate of the first lidar_k that has a Wi-Fi
-///   candidate of the first wifi_k within agree_radius_m (its best = lowest Wi-Fi rank), ranked by
+///   candidate of the first wifi_k within the agreement radius (its best = lowest Wi-Fi rank), ranked by
 ///   (wifi_rank, lidar_rank) when wifi_first, else by (lidar_rank + wifi_rank, lidar_rank) ("fused").
 ///   When that intersection is empty: the ranked union ("union_fallback").
 /// The ranked union interleaves w0, l0, w1, l1, ... (l0, w0, ... when !wifi_first), dropping a candidate that
-/// agrees (within agree_radius_m) with one already listed of the other modality. An empty modality list makes the rule
-/// use the other one ("lidar_only" / "wifi_only" with the reason "no <modality> candidate").
+/// agrees (within the agreement radius) with one already listed of the other modality. An empty modality list makes the
+/// rule use the other one ("lidar_only" / "wifi_only" with the reason "no <modality> candidate").
 SelectionResult select_candidates(const std::vector<PlaceCandidate>& lidar, const std::vector<PlaceCandidate>& wifi,
                                   bool lidar_noisy, bool wifi_weak, const SelectionConfig& cfg);
 
