@@ -16,7 +16,7 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
   sub->add_option("--scorer", sw.scorer, "Wi-Fi scorer: paper, wknn, sorensen, gaussian")->capture_default_str();
   sub->add_option("--agree-radius", cfg.selection.agree_radius_m,
                   "Intersection by place: LiDAR and Wi-Fi candidates agree within this distance [m]; 0 = per query, "
-                  "the Wi-Fi candidates' spread clamped to 1.5-10 m")
+                  "the Wi-Fi candidates' spread clamped to 1.5-5 m")
       ->capture_default_str();
   sub->add_option("--noise-threshold", cfg.noise.variance_threshold,
                   "Immerkaer variance (normalised image) at or above which LiDAR is noisy")

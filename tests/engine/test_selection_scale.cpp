@@ -27,7 +27,9 @@ TEST(SelectionScale, SpreadIsTheMedianDistanceFromTheFirstWifiCandidate) {
   EXPECT_DOUBLE_EQ(wifi_spread_m(w, 4), 5.0);  // median of {2, 5, 8}
   EXPECT_DOUBLE_EQ(wifi_spread_m(w, 1), 0.0);
   EXPECT_DOUBLE_EQ(wifi_spread_m({at(0, 1)}, 5), 0.0);
-  SelectionConfig cfg;  // defaults: clamp(1.0 * spread, 1.5, 10)
+  SelectionConfig cfg;                              // defaults: clamp(1.0 * spread, 1.5, 5)
+  EXPECT_DOUBLE_EQ(agree_radius_for(w, cfg), 5.0);  // 6.5 -> ceiling
+  cfg.agree_radius_max_m = 10.0;
   EXPECT_DOUBLE_EQ(agree_radius_for(w, cfg), 6.5);
   cfg.agree_spread_factor = 2.0;
   EXPECT_DOUBLE_EQ(agree_radius_for(w, cfg), 10.0);  // 13 -> ceiling

@@ -94,7 +94,7 @@ struct FusedCandidate {
 struct SelectionConfig {
   double agree_radius_m = 0.0;       ///< [m] > 0: this fixed radius; 0: per query from the Wi-Fi spread (default)
   double agree_radius_min_m = 1.5;   ///< [m] the per-query radius's floor
-  double agree_radius_max_m = 10.0;  ///< [m] its ceiling
+  double agree_radius_max_m = 5.0;   ///< [m] its ceiling
   double agree_spread_factor = 1.0;  ///< [-] radius = factor * spread before the clamp
   std::size_t agree_spread_k = 5;    ///< [-] Wi-Fi candidates 1..k whose distances from the first make the spread
   std::size_t lidar_k = 10;          ///< [-] |K_l| taken into the intersection (the paper's k)
