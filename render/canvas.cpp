@@ -96,8 +96,9 @@ cv::Size text_size(const std::string& s, double scale, int thickness) {
   return cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, scale, thickness, &base);
 }
 
-MapCanvas::MapCanvas(const Eigen::Vector2d& min, const Eigen::Vector2d& max, double resolution_m, const MapStyle& style)
-    : min_(min), max_(max) {
+MapCanvas::MapCanvas(const Eigen::Vector2d& min, const Eigen::Vector2d& max, double resolution_m, const MapStyle& style,
+                     int header_lines)
+    : min_(min), max_(max), header_lines_(std::max(1, header_lines)) {
   if (!(resolution_m > 0)) throw UsageError("map view: resolution must be > 0");
   const double w_m = std::max(max.x() - min.x(), resolution_m), h_m = std::max(max.y() - min.y(), resolution_m);
   const double cells = std::max(w_m, h_m) / resolution_m;
@@ -107,8 +108,9 @@ MapCanvas::MapCanvas(const Eigen::Vector2d& min, const Eigen::Vector2d& max, dou
   ppm_ = px_per_cell / resolution_m;
   const int pw = std::max(1, static_cast<int>(std::lround(w_m * ppm_)));
   const int ph = std::max(1, static_cast<int>(std::lround(h_m * ppm_)));
-  panel_ = cv::Rect(kLeft, kTop, pw, ph);
-  const int height = std::max(kTop + ph + kBottom, 480);
+  const int top = kTop + 18 * (header_lines_ - 1);
+  panel_ = cv::Rect(kLeft, top, pw, ph);
+  const int height = std::max(top + ph + kBottom, 480);
   img_ = cv::Mat(height, kLeft + pw + kRight, CV_8UC3, cv::Scalar(255, 255, 255));
 }
 
@@ -204,7 +206,7 @@ void marker(cv::Mat& img, cv::Point p, char shape, int size, cv::Scalar colour) 
   }
 }
 
-void MapCanvas::draw_frame(const std::string& title, const std::string& subtitle) {
+void MapCanvas::draw_frame(const std::string& title, const std::string& subtitle, cv::Scalar title_colour) {
   const cv::Scalar black(0, 0, 0), grey(90, 90, 90);
   // Clear the margins (data may have been drawn beyond the panel).
   const cv::Scalar white(255, 255, 255);
@@ -212,8 +214,15 @@ void MapCanvas::draw_frame(const std::string& title, const std::string& subtitle
   cv::rectangle(img_, {0, 0}, {panel_.x - 1, img_.rows - 1}, white, cv::FILLED);
   cv::rectangle(img_, {0, panel_.y + panel_.height}, {img_.cols - 1, img_.rows - 1}, white, cv::FILLED);
   cv::rectangle(img_, {panel_.x + panel_.width, 0}, {img_.cols - 1, img_.rows - 1}, white, cv::FILLED);
-  text(img_, title, {10, 24}, 0.65, black, 2);
-  if (!subtitle.empty()) text(img_, subtitle, {10, 46}, 0.42, grey, 1);
+  text(img_, title, {10, 24}, 0.65, title_colour, 2);
+  std::vector<std::string> lines;
+  for (std::size_t a = 0; a <= subtitle.size();) {
+    const std::size_t b = std::min(subtitle.find('\n', a), subtitle.size());
+    for (auto& l : wrap_text(subtitle.substr(a, b - a), img_.cols - 20)) lines.push_back(l);
+    a = b + 1;
+  }
+  for (int k = 0; k < std::min<int>(header_lines_, lines.size()); ++k)
+    text(img_, lines[k], {10, 46 + 18 * k}, 0.42, k == 0 ? grey : title_colour, 1);
   cv::rectangle(img_, panel_, black, 1);
   // Axes in metres.
   const double w_m = max_.x() - min_.x(), h_m = max_.y() - min_.y();
@@ -278,11 +287,89 @@ int MapCanvas::draw_legend(const std::vector<LegendItem>& items, int y_top) {
   const int x0 = panel_.x + panel_.width + 20;
   int y = y_top;
   for (const auto& it : items) {
-    marker(img_, {x0 + 8, y}, it.shape, 6, it.colour);
-    text(img_, it.label, {x0 + 22, y + 5}, 0.42, {0, 0, 0});
-    y += 22;
+    if (it.shape != ' ') marker(img_, {x0 + 8, y}, it.shape, 6, it.colour);
+    const auto lines = wrap_text(it.label, kLegendTextPx);
+    for (std::size_t k = 0; k < lines.size(); ++k) {
+      text(img_, lines[k], {x0 + 22, y + 5}, 0.42, it.shape == ' ' ? it.colour : cv::Scalar(0, 0, 0));
+      y += k + 1 < lines.size() ? 17 : 22;
+    }
+    if (lines.empty()) y += 22;
   }
   return y;
+}
+
+std::vector<std::string> wrap_text(const std::string& s, int max_px, double scale) {
+  std::vector<std::string> out;
+  std::string line;
+  std::size_t a = 0;
+  while (a < s.size()) {
+    std::size_t b = s.find(' ', a);
+    if (b == std::string::npos) b = s.size();
+    const std::string word = s.substr(a, b - a);
+    const std::string cand = line.empty() ? word : line + " " + word;
+    if (!line.empty() && text_size(cand, scale).width > max_px) {
+      out.push_back(line);
+      line = word;
+    } else {
+      line = cand;
+    }
+    a = b + 1;
+  }
+  if (!line.empty()) out.push_back(line);
+  return out;
+}
+
+bool LabelPlacer::place(cv::Mat& img, cv::Point anchor, const std::string& s, cv::Scalar colour, double scale,
+                        int max_radius_px, bool leader) {
+  int base = 0;
+  const cv::Size ts = cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &base);
+  const int w = ts.width + 4, h = ts.height + base + 4;  // box with a 2 px halo
+  // Directions in a fixed order: E, W, N, S, NE, NW, SE, SW.
+  static const int dirs[8][2] = {{1, 0}, {-1, 0}, {0, -1}, {0, 1}, {1, -1}, {-1, -1}, {1, 1}, {-1, 1}};
+  auto free = [&](const cv::Rect& r) {
+    if ((r & bounds_) != r) return false;
+    for (const auto& b : blocked_)
+      if ((r & b).area() > 0) return false;
+    for (const auto& p : placed_)
+      if ((r & p.box).area() > 0) return false;
+    return true;
+  };
+  bool first_ring = true;
+  for (int rad = 7; rad <= max_radius_px; rad = rad < 20 ? rad + 7 : rad + 12) {
+    for (const auto& d : dirs) {
+      // The box's side nearest to the anchor sits `rad` px away in direction d.
+      const int cx = anchor.x + d[0] * (rad + w / 2), cy = anchor.y + d[1] * (rad + h / 2);
+      const cv::Rect r(cx - w / 2, cy - h / 2, w, h);
+      if (!free(r)) continue;
+      if (!first_ring && leader) {
+        const cv::Point end(std::clamp(anchor.x, r.x, r.x + r.width - 1),
+                            std::clamp(anchor.y, r.y, r.y + r.height - 1));
+        // From just outside the anchor's marker (12 px, the largest marker's radius) to the box.
+        const double n = std::hypot(d[0], d[1]);
+        const cv::Point start(anchor.x + static_cast<int>(std::lround(12 * d[0] / n)),
+                              anchor.y + static_cast<int>(std::lround(12 * d[1] / n)));
+        if (std::abs(end.x - anchor.x) + std::abs(end.y - anchor.y) > 14)
+          cv::line(img, start, end, cv::Scalar(90, 90, 90), 1, cv::LINE_AA);
+      }
+      const cv::Point org(r.x + 2, r.y + 2 + ts.height);
+      text(img, s, org, scale, cv::Scalar(255, 255, 255), 3);
+      text(img, s, org, scale, colour, 1);
+      placed_.push_back({s, r, anchor});
+      return true;
+    }
+    first_ring = false;
+  }
+  ++hidden_;
+  return false;
+}
+
+nlohmann::json LabelPlacer::to_json() const {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& p : placed_)
+    list.push_back({{"text", p.text},
+                    {"box_px", {p.box.x, p.box.y, p.box.width, p.box.height}},
+                    {"anchor_px", {p.anchor.x, p.anchor.y}}});
+  return {{"placed", list}, {"hidden", hidden_}};
 }
 
 ViewResult publish(const cv::Mat& bgr_image, nlohmann::json sidecar, const std::string& png_path,

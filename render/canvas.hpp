@@ -32,13 +32,48 @@ void text(cv::Mat& img, const std::string& s, cv::Point org, double scale = 0.5,
           int thickness = 1);
 cv::Size text_size(const std::string& s, double scale = 0.5, int thickness = 1);
 
+/// Splits `s` at spaces into lines no wider than max_px at `scale` (a single word wider than that stays whole).
+std::vector<std::string> wrap_text(const std::string& s, int max_px, double scale = 0.42);
+
+/// Places text labels so that their boxes never overlap each other, the blocked areas (markers, legends) or leave
+/// the bounds: for each label, candidate boxes around its anchor (8 directions on rings of growing radius) are
+/// tried in a fixed order and the first free one is taken; a label moved off its first ring gets a thin leader
+/// line to its anchor. A label with no free candidate is not drawn (counted in hidden()). Deterministic.
+class LabelPlacer {
+ public:
+  struct Placed {
+    std::string text;
+    cv::Rect box;  ///< [px] the text's box (image coordinates), halo included
+    cv::Point anchor;
+  };
+  explicit LabelPlacer(cv::Rect bounds) : bounds_(bounds) {}
+  /// An area labels must keep clear of (a marker, a legend).
+  void block(const cv::Rect& r) { blocked_.push_back(r); }
+  /// Draws `s` near `anchor` (white halo, then `colour`); false when there was no room.
+  /// `leader`: draw the leader line of a displaced label (off for a label that names a line, not a point).
+  bool place(cv::Mat& img, cv::Point anchor, const std::string& s, cv::Scalar colour, double scale = 0.42,
+             int max_radius_px = 90, bool leader = true);
+  const std::vector<Placed>& placed() const { return placed_; }
+  std::size_t hidden() const { return hidden_; }
+  /// {"placed": [{"text", "box_px": [x, y, w, h], "anchor_px": [u, v]}], "hidden": n}
+  nlohmann::json to_json() const;
+
+ private:
+  cv::Rect bounds_;
+  std::vector<cv::Rect> blocked_;
+  std::vector<Placed> placed_;
+  std::size_t hidden_ = 0;
+};
+
 /// A top-down map panel with margins for title, axes and legends.
 class MapCanvas {
  public:
   static constexpr int kLeft = 80, kRight = 270, kTop = 56, kBottom = 64;
   /// The panel shows [min, max] (map metres). The scale is an integer multiple (or fraction) of the grid's
   /// pixels so that the panel's longer side is within [min_px, max_px].
-  MapCanvas(const Eigen::Vector2d& min, const Eigen::Vector2d& max, double resolution_m, const MapStyle& style);
+  /// `header_lines`: text lines under the title (the subtitle and, e.g., an overlay's verdict), each 18 px.
+  MapCanvas(const Eigen::Vector2d& min, const Eigen::Vector2d& max, double resolution_m, const MapStyle& style,
+            int header_lines = 1);
 
   cv::Mat& image() { return img_; }
   double px_per_m() const { return ppm_; }
@@ -71,15 +106,19 @@ class MapCanvas {
   void draw_trajectory(const Trajectory& t, cv::Scalar colour, int thickness);
   void draw_points(const std::vector<Eigen::Vector2d>& pts, cv::Scalar colour, int radius);
   /// Title, axes with ticks in metres, frame, scale bar, north arrow. Call last (on top of the data).
-  void draw_frame(const std::string& title, const std::string& subtitle);
+  /// The subtitle may hold several lines separated by '\n' (at most the header_lines given to the constructor;
+  /// each line is wrapped to the image width).
+  void draw_frame(const std::string& title, const std::string& subtitle, cv::Scalar title_colour = {0, 0, 0});
   /// Vertical colour bar in the right margin: label (with unit), range, viridis.
   void draw_colorbar(const std::string& label, double lo, double hi, int y_top);
   /// Categorical legend entries in the right margin starting at y_top; returns the y below it.
   struct LegendItem {
     cv::Scalar colour;
     std::string label;
-    char shape = 's';  ///< 's' filled square, 'o' circle, 'l' line, '^' triangle, '*' star, '.' dot
+    char shape = 's';  ///< 's' filled square, 'o' circle, 'l' line, '^' triangle, '*' star, '.' dot, ' ' text only
   };
+  /// Width [px] a legend label may take before it is wrapped.
+  static constexpr int kLegendTextPx = kRight - 44;
   int draw_legend(const std::vector<LegendItem>& items, int y_top);
 
  private:
@@ -87,6 +126,7 @@ class MapCanvas {
   cv::Rect panel_;
   Eigen::Vector2d min_, max_;
   double ppm_ = 1.0;
+  int header_lines_ = 1;
 };
 
 /// Draws a marker of `shape` (as LegendItem::shape) centred at p.

@@ -51,7 +51,15 @@ QueryDoc query_doc(const eval::QueryRecord& q, const std::string& source, const 
     d.T_map_robot = q.registration->T_map_robot;
     d.registration_converged = q.registration->converged.value_or(false);
     d.registration_fitness = std::isfinite(q.registration->fitness) ? q.registration->fitness : 0.0;
+    d.registration_reason = q.registration->reason;
+    if (q.registration->T_map_robot && q.registration->translation_error_m &&
+        std::isfinite(*q.registration->translation_error_m))
+      d.registration_error_m = q.registration->translation_error_m;
+    if (q.registration->yaw_error_deg && std::isfinite(*q.registration->yaw_error_deg))
+      d.registration_yaw_deg = q.registration->yaw_error_deg;
   }
+  if (f.error_m && std::isfinite(*f.error_m)) d.fused_error_m = f.error_m;
+  d.index = q.index;
   d.scan_file = q.scan_file.value_or("");
   return d;
 }
@@ -84,6 +92,8 @@ EvalDoc eval_doc(const eval::EvalDocument& e, const std::string& source) {
       }
     d.modes.emplace_back(name, md);
   }
+  if (e.config && e.config->correct_radius_m && *e.config->correct_radius_m > 0)
+    d.correct_radius_m = *e.config->correct_radius_m;
   if (e.queries)
     for (std::size_t k = 0; k < e.queries->size(); ++k)
       d.queries.push_back(query_doc((*e.queries)[k], source, "queries[" + std::to_string(k) + "]."));

@@ -24,7 +24,14 @@ struct QueryDoc {
   std::optional<Eigen::Matrix4d> T_map_robot;
   bool registration_converged = false;
   double registration_fitness = 0.0;
+  std::string registration_reason;
   std::string scan_file;
+  std::optional<std::size_t> index;            ///< the query's index in eval.json
+  std::optional<double> fused_error_m;         ///< [m] finite values only
+  std::optional<double> registration_error_m;  ///< [m] of T_map_robot against the ground truth
+  std::optional<double> registration_yaw_deg;  ///< [deg]
+  /// The error of the estimate a robot would use: the registered pose's when there is one, else the fused top-1's.
+  std::optional<double> estimate_error_m() const { return registration_error_m ? registration_error_m : fused_error_m; }
 };
 struct ModeDoc {
   std::vector<double> recall_at;  ///< recall@N, N = 1.. (fractions 0..1 or percent, as written)
@@ -37,6 +44,7 @@ struct ModeDoc {
 struct EvalDoc {
   std::vector<std::pair<std::string, ModeDoc>> modes;  ///< in the order lidar, wifi, fused (those present)
   std::vector<QueryDoc> queries;
+  double correct_radius_m = 3.0;  ///< [m] config.correct_radius_m when the document has it
 };
 
 /// What the views draw of a query / an evaluation. Throw InputError naming the field (`prefix` + name) that is

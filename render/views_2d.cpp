@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <opencv2/imgproc.hpp>
 
 #include "canvas.hpp"
@@ -163,7 +164,7 @@ ViewResult render_heatmap(const SiteData& site, const HeatmapOptions& o, const s
   const std::string sub = interp_label(o.layer.interpolation) + "; " + detail::fmt(g.resolution, 2) +
                           " m cells; interpolated only inside free space";
   c.draw_frame(title, sub);
-  int y = MapCanvas::kTop + 14;
+  int y = c.panel().y + 14;
   if (mode == HeatmapMode::Coverage) {
     y = c.draw_legend({{detail::bgr(MapColours::kCovered), ">= " + thr + " dBm", 's'},
                        {detail::bgr(MapColours::kNotCovered), "< " + thr + " dBm", 's'}},
@@ -262,7 +263,7 @@ ViewResult render_coverage_gaps(const SiteData& site, const GapOptions& o, const
   legend.insert(legend.begin(), {detail::bgr(MapColours::kGap), "coverage gap (#id)", 's'});
   legend.insert(legend.begin() + 1, {detail::bgr(covered), "covered free space", 's'});
   background_legend(legend, false);
-  c.draw_legend(legend, MapCanvas::kTop + 14);
+  c.draw_legend(legend, c.panel().y + 14);
 
   side["criteria"] = {{"max_fingerprint_distance_m", o.gaps.max_fingerprint_distance_m},
                       {"min_rssi_dbm", std::isnan(o.gaps.min_rssi_dbm) ? json(nullptr) : json(o.gaps.min_rssi_dbm)},
@@ -301,6 +302,53 @@ std::vector<Eigen::Vector3f> load_query_scan(const QueryDoc& q, const std::strin
   return io::read_scan(p.string()).points;
 }
 
+// Okabe-Ito colours (colour-blind safe), with distinct shapes so that nothing is told apart by colour alone.
+const cv::Scalar kPassColour = detail::bgr(0, 158, 115), kFailColour = detail::bgr(213, 94, 0);
+
+/// Candidates of one branch whose markers fall within `px` of each other share one label ("W2,3,5").
+struct LabelGroup {
+  cv::Point anchor;
+  std::string text;
+};
+std::vector<LabelGroup> group_labels(const std::vector<cv::Point>& pts, const std::string& prefix, int px) {
+  std::vector<LabelGroup> out;
+  std::vector<bool> used(pts.size(), false);
+  for (std::size_t a = 0; a < pts.size(); ++a) {
+    if (used[a]) continue;
+    std::string t = prefix + std::to_string(a + 1);
+    for (std::size_t b = a + 1; b < pts.size(); ++b)
+      if (!used[b] && std::abs(pts[b].x - pts[a].x) <= px && std::abs(pts[b].y - pts[a].y) <= px) {
+        used[b] = true;
+        t += "," + std::to_string(b + 1);
+      }
+    out.push_back({pts[a], t});
+  }
+  return out;
+}
+
+cv::Rect around(cv::Point p, int r) { return {p.x - r, p.y - r, 2 * r + 1, 2 * r + 1}; }
+
+/// The line of text that states a query's verdict, and the verdict word.
+std::string verdict_line(const QueryDoc& q, const std::optional<QueryVerdict>& v, bool* failed) {
+  const std::string err = q.fused_error_m ? detail::fmt(*q.fused_error_m, 2) + " m" : std::string("n/a");
+  if (v) {
+    *failed = !v->passed;
+    if (v->passed) {
+      std::string s = "PASS: place correct, fused top-1 " + err + " from the truth";
+      if (q.registration_error_m) s += ", registration error " + detail::fmt(*q.registration_error_m, 2) + " m";
+      return s;
+    }
+    std::string s = "FAIL: ";
+    for (std::size_t i = 0; i < v->reasons.size(); ++i) s += (i ? "; " : "") + v->reasons[i];
+    if (v->reasons.empty()) s += "(no reason given)";
+    return s;
+  }
+  *failed = q.correct && !*q.correct;
+  if (!q.correct) return "no verdict (the document has no ground truth)";
+  return *q.correct ? "place correct: fused top-1 " + err + " from the truth (<= 3 m)"
+                    : "place WRONG: fused top-1 " + err + " from the truth (> 3 m)";
+}
+
 }  // namespace
 
 ViewResult render_query_overlay(const SiteData& site, const std::string& query_json, const std::string& png_path,
@@ -310,9 +358,18 @@ ViewResult render_query_overlay(const SiteData& site, const std::string& query_j
   return render_query_overlay(site, eval::read_query_json(text, source), source, png_path, o);
 }
 
+TrajectoryColour trajectory_colour_from_string(const std::string& s) {
+  if (s == "correct") return TrajectoryColour::Correctness;
+  if (s == "verdict") return TrajectoryColour::Verdict;
+  if (s == "error") return TrajectoryColour::Error;
+  throw UsageError("unknown trajectory colouring '" + s + "' (valid: correct, verdict, error)");
+}
+
 ViewResult render_query_overlay(const SiteData& site, const eval::QueryRecord& query, const std::string& source,
                                 const std::string& png_path, const OverlayOptions& o) {
-  const QueryDoc q = query_doc(query, source, "");
+  QueryDoc q = query_doc(query, source, "");
+  if (!q.fused_error_m && q.gt_position && q.fused_position)  // a document without the error: measure it here
+    q.fused_error_m = (*q.fused_position - *q.gt_position).norm();
   const FreeSpaceGrid grid = site_free_space(site, FreeSpaceConfig{});
   const std::vector<Eigen::Vector3f> scan = load_query_scan(q, source);
   std::vector<Eigen::Vector3f> scan_map;
@@ -326,89 +383,137 @@ ViewResult render_query_overlay(const SiteData& site, const eval::QueryRecord& q
   if (q.gt_position) items.push_back(q.gt_position->head<2>());
   if (q.fused_position) items.push_back(q.fused_position->head<2>());
   const int k_max = std::max(0, o.top_k);
-  for (int k = 0; k < std::min<int>(k_max, q.lidar.size()); ++k) items.push_back(q.lidar[k].position.head<2>());
-  for (int k = 0; k < std::min<int>(k_max, q.wifi.size()); ++k) items.push_back(q.wifi[k].position.head<2>());
+  const int n_lidar = std::min<int>(k_max, q.lidar.size()), n_wifi = std::min<int>(k_max, q.wifi.size());
+  for (int k = 0; k < n_lidar; ++k) items.push_back(q.lidar[k].position.head<2>());
+  for (int k = 0; k < n_wifi; ++k) items.push_back(q.wifi[k].position.head<2>());
   if (q.T_map_robot) items.push_back(q.T_map_robot->block<2, 1>(0, 3));
   Eigen::Vector2d mn, mx;
   items_extent(items, o.margin_m, grid.geometry, mn, mx);
-  MapCanvas c(mn, mx, grid.geometry.resolution, o.style);
-  c.draw_free_space(grid);
-  json side = common_sidecar(site, grid, c);
-  std::vector<MapCanvas::LegendItem> legend;
-  if (o.style.draw_trajectory && site.trajectory.size() > 1) {
-    c.draw_trajectory(site.trajectory, cv::Scalar(150, 150, 150), 2);
-    legend.push_back({cv::Scalar(150, 150, 150), "survey trajectory", 'l'});
-    side["drawn"].push_back("survey trajectory");
-  }
-  const cv::Scalar red = detail::bgr(214, 39, 40), blue = detail::bgr(31, 119, 180), orange = detail::bgr(255, 127, 14),
-                   green = detail::bgr(44, 160, 44);
-  if (!scan_map.empty()) {
-    for (const auto& p : scan_map) {
-      const cv::Point px = c.to_pxi(p.x(), p.y());
-      if (c.panel().contains(px)) cv::circle(c.image(), px, 1, red, cv::FILLED);
-    }
-    legend.push_back({red, "query scan, registered", '.'});
-    side["drawn"].push_back("query scan registered by T_map_robot (" + std::to_string(scan_map.size()) + " points)");
-  }
-  auto label = [&](const Eigen::Vector3d& p, const std::string& s, cv::Scalar col, int dx) {
-    const cv::Point px = c.to_pxi(p.x(), p.y());
-    detail::text(c.image(), s, {px.x + dx, px.y - 6}, 0.4, kWhite, 3);
-    detail::text(c.image(), s, {px.x + dx, px.y - 6}, 0.4, col, 1);
-  };
-  for (int k = std::min<int>(k_max, q.lidar.size()) - 1; k >= 0; --k) {
-    detail::marker(c.image(), c.to_pxi(q.lidar[k].position.x(), q.lidar[k].position.y()), 'o', 8, blue);
-    label(q.lidar[k].position, "L" + std::to_string(k + 1), blue, 8);
-  }
-  for (int k = std::min<int>(k_max, q.wifi.size()) - 1; k >= 0; --k) {
-    detail::marker(c.image(), c.to_pxi(q.wifi[k].position.x(), q.wifi[k].position.y()), '^', 6, orange);
-    label(q.wifi[k].position, "W" + std::to_string(k + 1), orange, -24);
-  }
-  if (!q.lidar.empty())
-    legend.push_back({blue, "LiDAR top-" + std::to_string(std::min<int>(k_max, q.lidar.size())), 'o'});
-  if (!q.wifi.empty())
-    legend.push_back({orange, "Wi-Fi top-" + std::to_string(std::min<int>(k_max, q.wifi.size())), '^'});
-  if (q.gt_position) {
-    const cv::Point px = c.to_pxi(q.gt_position->x(), q.gt_position->y());
-    cv::circle(c.image(), px, std::max(3, static_cast<int>(std::lround(3.0 * c.px_per_m()))), kBlack, 1, cv::LINE_AA);
-    detail::marker(c.image(), px, 'x', 7, kBlack);
-    legend.push_back({kBlack, "ground truth, 3 m circle", 'x'});
-    side["drawn"].push_back("ground truth with the 3 m correctness circle");
-  }
-  if (q.fused_position) {
-    detail::marker(c.image(), c.to_pxi(q.fused_position->x(), q.fused_position->y()), '*', 12, green);
-    legend.push_back({green, "fused choice", '*'});
-  }
-  if (q.T_map_robot) {
-    const Eigen::Vector3d t = q.T_map_robot->block<3, 1>(0, 3);
-    const Eigen::Vector3d fwd = q.T_map_robot->block<3, 1>(0, 0);
-    const cv::Point a = c.to_pxi(t.x(), t.y());
-    const cv::Point b = c.to_pxi(t.x() + 2.0 * fwd.x(), t.y() + 2.0 * fwd.y());
-    cv::arrowedLine(c.image(), a, b, red, 2, cv::LINE_AA, 0, 0.3);
-    legend.push_back({red, "registered pose + heading", 'l'});
-  }
-  std::string verdict = q.correct ? (*q.correct ? "correct" : "WRONG") : "unknown";
-  const std::string title =
-      o.style.title.empty() ? site_title(site) + ": relocalization of one query (" + verdict + ")" : o.style.title;
+
+  bool failed = false;
+  const std::string verdict = verdict_line(q, o.verdict, &failed);
   std::string sub = "branch: " + (q.fused_branch.empty() ? std::string("?") : q.fused_branch);
   if (!q.fused_reason.empty()) sub += " (" + q.fused_reason + ")";
   if (q.T_map_robot)
     sub += "; registration " + std::string(q.registration_converged ? "converged" : "NOT converged") + ", fitness " +
            detail::fmt(q.registration_fitness, 3);
-  c.draw_frame(title, sub);
+  if (!q.registration_converged && !q.registration_reason.empty()) sub += " (" + q.registration_reason + ")";
+  // Header: the subtitle, then the verdict (wrapped; up to 3 lines).
+  MapCanvas probe(mn, mx, grid.geometry.resolution, o.style);
+  const int verdict_lines =
+      std::min<int>(3, std::max<std::size_t>(1, detail::wrap_text(verdict, probe.image().cols - 20).size()));
+  const int sub_lines =
+      std::min<int>(2, std::max<std::size_t>(1, detail::wrap_text(sub, probe.image().cols - 20).size()));
+  MapCanvas c(mn, mx, grid.geometry.resolution, o.style, sub_lines + verdict_lines);
+  c.draw_free_space(grid);
+  json side = common_sidecar(site, grid, c);
+  std::vector<MapCanvas::LegendItem> legend;
+  const cv::Scalar verdict_colour = failed ? kFailColour : kPassColour;
+  legend.push_back(
+      {verdict_colour, std::string("verdict: ") + (failed ? "FAIL" : (q.correct || o.verdict ? "PASS" : "?")), 's'});
+  if (failed) legend.push_back({cv::Scalar(0, 0, 0), verdict.substr(verdict.find(':') + 2), ' '});
+  if (o.style.draw_trajectory && site.trajectory.size() > 1) {
+    c.draw_trajectory(site.trajectory, cv::Scalar(150, 150, 150), 2);
+    legend.push_back({cv::Scalar(150, 150, 150), "survey trajectory", 'l'});
+    side["drawn"].push_back("survey trajectory");
+  }
+  const cv::Scalar scan_col = detail::bgr(204, 121, 167), blue = detail::bgr(0, 114, 178),
+                   orange = detail::bgr(230, 159, 0), fused_col = detail::bgr(0, 158, 115);
+  if (!scan_map.empty()) {
+    for (const auto& p : scan_map) {
+      const cv::Point px = c.to_pxi(p.x(), p.y());
+      if (c.panel().contains(px)) cv::circle(c.image(), px, 1, scan_col, cv::FILLED);
+    }
+    legend.push_back({scan_col, "query scan, registered", '.'});
+    side["drawn"].push_back("query scan registered by T_map_robot (" + std::to_string(scan_map.size()) + " points)");
+  }
+  detail::LabelPlacer labels(c.panel());
+  std::vector<cv::Point> lidar_px, wifi_px;
+  for (int k = 0; k < n_lidar; ++k) lidar_px.push_back(c.to_pxi(q.lidar[k].position.x(), q.lidar[k].position.y()));
+  for (int k = 0; k < n_wifi; ++k) wifi_px.push_back(c.to_pxi(q.wifi[k].position.x(), q.wifi[k].position.y()));
+  for (int k = n_lidar - 1; k >= 0; --k) detail::marker(c.image(), lidar_px[k], 'o', 8, blue);
+  for (int k = n_wifi - 1; k >= 0; --k) detail::marker(c.image(), wifi_px[k], '^', 6, orange);
+  for (const auto& p : lidar_px) labels.block(around(p, 9));
+  for (const auto& p : wifi_px) labels.block(around(p, 7));
+  if (n_lidar) legend.push_back({blue, "LiDAR top-" + std::to_string(n_lidar) + " (L1 = best)", 'o'});
+  if (n_wifi) legend.push_back({orange, "Wi-Fi top-" + std::to_string(n_wifi) + " (W1 = best)", '^'});
+  cv::Point gt_px, fused_px;
+  if (q.gt_position) {
+    gt_px = c.to_pxi(q.gt_position->x(), q.gt_position->y());
+    cv::circle(c.image(), gt_px, std::max(3, static_cast<int>(std::lround(3.0 * c.px_per_m()))), kBlack, 1,
+               cv::LINE_AA);
+    detail::marker(c.image(), gt_px, 'x', 7, kBlack);
+    labels.block(around(gt_px, 8));
+    legend.push_back({kBlack, "ground truth, 3 m circle", 'x'});
+    side["drawn"].push_back("ground truth with the 3 m correctness circle");
+  }
+  cv::Point reg_px;
+  if (q.T_map_robot) {
+    const Eigen::Vector3d t = q.T_map_robot->block<3, 1>(0, 3);
+    const Eigen::Vector3d fwd = q.T_map_robot->block<3, 1>(0, 0);
+    reg_px = c.to_pxi(t.x(), t.y());
+    const cv::Point b = c.to_pxi(t.x() + 2.0 * fwd.x(), t.y() + 2.0 * fwd.y());
+    cv::arrowedLine(c.image(), reg_px, b, scan_col, 2, cv::LINE_AA, 0, 0.3);
+    labels.block(cv::boundingRect(std::vector<cv::Point>{reg_px, b}));
+    legend.push_back({scan_col, "registered pose + heading", 'l'});
+  }
+  if (q.fused_position) fused_px = c.to_pxi(q.fused_position->x(), q.fused_position->y());
+  // Truth -> estimate: a line with the measured error (the fused top-1's, and the registered pose's).
+  json error_lines = json::array();
+  if (q.gt_position && q.fused_position && q.fused_error_m) {
+    cv::line(c.image(), gt_px, fused_px, kBlack, 1, cv::LINE_AA);
+    error_lines.push_back({{"to", "fused"}, {"error_m", *q.fused_error_m}});
+  }
+  if (q.gt_position && q.T_map_robot && q.registration_error_m) {
+    cv::line(c.image(), gt_px, reg_px, scan_col, 1, cv::LINE_AA);
+    error_lines.push_back({{"to", "registered pose"}, {"error_m", *q.registration_error_m}});
+  }
+  if (q.fused_position) {
+    detail::marker(c.image(), fused_px, '*', 12, fused_col);
+    labels.block(around(fused_px, 12));
+    legend.push_back({fused_col, "fused choice", '*'});
+  }
+  if (!error_lines.empty()) legend.push_back({kBlack, "truth -> estimate, error [m]", 'l'});
+  // Labels last (they avoid every marker and each other): errors first, then the candidates' ranks.
+  if (q.gt_position && q.fused_position && q.fused_error_m)
+    labels.place(c.image(), (gt_px + fused_px) / 2, detail::fmt(*q.fused_error_m, 2) + " m", kBlack, 0.45, 90, false);
+  if (q.gt_position && q.T_map_robot && q.registration_error_m)
+    labels.place(c.image(), (gt_px + reg_px) / 2, "reg " + detail::fmt(*q.registration_error_m, 2) + " m", scan_col,
+                 0.42, 90, false);
+  for (const auto& g : group_labels(lidar_px, "L", 10)) labels.place(c.image(), g.anchor, g.text, blue);
+  for (const auto& g : group_labels(wifi_px, "W", 10)) labels.place(c.image(), g.anchor, g.text, orange);
+
+  const std::string who =
+      o.query_label.empty() ? (q.index ? "query " + std::to_string(*q.index) : std::string("query")) : o.query_label;
+  const std::string word = o.verdict ? (failed ? "FAIL" : "PASS")
+                                     : (!q.correct ? "no verdict"
+                                        : failed   ? "WRONG"
+                                                   : "correct");
+  const std::string title =
+      o.style.title.empty() ? site_title(site) + ": relocalization of " + who + " (" + word + ")" : o.style.title;
+  c.draw_frame(title, sub + "\n" + verdict, failed ? detail::bgr(170, 60, 0) : kBlack);
   background_legend(legend, false);
-  c.draw_legend(legend, MapCanvas::kTop + 14);
+  const int legend_end = c.draw_legend(legend, c.panel().y + 14);
+  (void)legend_end;
   auto pos = [](const Eigen::Vector3d& p) { return json{p.x(), p.y(), p.z()}; };
+  auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
   side["query"] = {{"source", source},
                    {"gt_position", q.gt_position ? pos(*q.gt_position) : json(nullptr)},
                    {"fused_position", q.fused_position ? pos(*q.fused_position) : json(nullptr)},
                    {"branch", q.fused_branch},
                    {"reason", q.fused_reason},
                    {"correct", q.correct ? json(*q.correct) : json(nullptr)},
-                   {"lidar_drawn", std::min<int>(k_max, q.lidar.size())},
-                   {"wifi_drawn", std::min<int>(k_max, q.wifi.size())},
+                   {"fused_error_m", opt(q.fused_error_m)},
+                   {"registration_error_m", opt(q.registration_error_m)},
+                   {"lidar_drawn", n_lidar},
+                   {"wifi_drawn", n_wifi},
                    {"scan_file", q.scan_file},
                    {"scan_points", scan_map.size()}};
-  side["colour_scale"] = {{"type", "categorical"}};
+  side["verdict"] = {
+      {"failed", failed}, {"from", o.verdict ? "check" : "place correctness"}, {"line", verdict}, {"title", title}};
+  side["error_lines"] = error_lines;
+  side["labels"] = labels.to_json();
+  side["colour_scale"] = {{"type", "categorical"}, {"palette", "Okabe-Ito"}};
   ViewResult r = detail::publish(c.image(), side, png_path, "overlay");
   r.extent_min = c.min();
   r.extent_max = c.max();
@@ -425,51 +530,147 @@ ViewResult render_eval_trajectory(const SiteData& site, const std::string& eval_
 ViewResult render_eval_trajectory(const SiteData& site, const eval::EvalDocument& eval, const std::string& source,
                                   const std::string& png_path, const OverlayOptions& o) {
   const EvalDoc e = eval_doc(eval, source);
+  if (o.colour_by == TrajectoryColour::Verdict && o.query_verdicts.size() != e.queries.size())
+    throw UsageError("trajectory: coloured by verdict needs one verdict per query (" +
+                     std::to_string(o.query_verdicts.size()) + " for " + std::to_string(e.queries.size()) + ")");
   const FreeSpaceGrid grid = site_free_space(site, FreeSpaceConfig{});
   const auto& g = grid.geometry;
   MapCanvas c({g.origin_x, g.origin_y}, {g.max_x(), g.max_y()}, g.resolution, o.style);
   c.draw_free_space(grid);
   json side = common_sidecar(site, grid, c);
   std::vector<MapCanvas::LegendItem> legend;
-  if (site.trajectory.size() > 1) {
+  if (o.style.draw_trajectory && site.trajectory.size() > 1) {
     c.draw_trajectory(site.trajectory, cv::Scalar(150, 150, 150), 2);
     legend.push_back({cv::Scalar(150, 150, 150), "survey trajectory", 'l'});
+    side["drawn"].push_back("survey trajectory");
   }
-  const cv::Scalar red = detail::bgr(214, 39, 40), green = detail::bgr(44, 160, 44), grey(120, 120, 120);
+  const cv::Scalar grey(120, 120, 120);
+  const double radius = e.correct_radius_m;
+  const double scale_max = o.error_scale_max_m > 0 ? o.error_scale_max_m : radius;
   std::size_t n_ok = 0, n_bad = 0, n_unknown = 0, n_nopos = 0;
-  for (int pass = 0; pass < 2; ++pass)  // wrong on top of correct
+  auto where = [](const QueryDoc& q) -> const Eigen::Vector3d* {
+    return q.gt_position ? &*q.gt_position : (q.fused_position ? &*q.fused_position : nullptr);
+  };
+  // Error view: the query trajectory as segments coloured by the error of the estimate (as evo_ape).
+  if (o.colour_by == TrajectoryColour::Error) {
+    const Eigen::Vector3d* prev = nullptr;
     for (const auto& q : e.queries) {
-      const Eigen::Vector3d* p = q.gt_position ? &*q.gt_position : (q.fused_position ? &*q.fused_position : nullptr);
-      const bool wrong = q.correct && !*q.correct;
-      if (wrong != (pass == 1)) continue;
+      const Eigen::Vector3d* p = where(q);
+      if (!p) continue;
+      const auto err = q.estimate_error_m();
+      if (prev && err) {
+        const Rgb col = viridis(std::min(1.0, *err / scale_max));
+        cv::line(c.image(), c.to_pxi(prev->x(), prev->y()), c.to_pxi(p->x(), p->y()), detail::bgr(col), 3, cv::LINE_AA);
+      }
+      prev = p;
+    }
+  }
+  std::string title_what;
+  for (int pass = 0; pass < 2; ++pass)  // failures on top
+    for (std::size_t k = 0; k < e.queries.size(); ++k) {
+      const QueryDoc& q = e.queries[k];
+      const Eigen::Vector3d* p = where(q);
+      bool bad = false, known = true;
+      if (o.colour_by == TrajectoryColour::Verdict) {
+        bad = !o.query_verdicts[k].passed;
+      } else if (o.colour_by == TrajectoryColour::Error) {
+        const auto err = q.estimate_error_m();
+        known = err.has_value();
+        bad = err && *err > scale_max;
+      } else {
+        known = q.correct.has_value();
+        bad = q.correct && !*q.correct;
+      }
+      if (bad != (pass == 1)) continue;
       if (!p) {
         ++n_nopos;
         continue;
       }
-      const cv::Scalar col = !q.correct ? grey : (*q.correct ? green : red);
-      cv::circle(c.image(), c.to_pxi(p->x(), p->y()), 4, col, cv::FILLED, cv::LINE_AA);
-      cv::circle(c.image(), c.to_pxi(p->x(), p->y()), 4, kBlack, 1, cv::LINE_AA);
-      if (!q.correct)
+      const cv::Point px = c.to_pxi(p->x(), p->y());
+      if (!known) {
         ++n_unknown;
-      else
-        (*q.correct ? n_ok : n_bad)++;
+        cv::circle(c.image(), px, 4, grey, cv::FILLED, cv::LINE_AA);
+        continue;
+      }
+      (bad ? n_bad : n_ok)++;
+      if (o.colour_by == TrajectoryColour::Error) {
+        const double err = *q.estimate_error_m();
+        const cv::Scalar col = detail::bgr(viridis(std::min(1.0, err / scale_max)));
+        if (bad) {
+          detail::marker(c.image(), px, 'x', 5, kBlack);
+          detail::marker(c.image(), px, 'x', 4, col);
+        } else {
+          cv::circle(c.image(), px, 4, col, cv::FILLED, cv::LINE_AA);
+          cv::circle(c.image(), px, 4, kBlack, 1, cv::LINE_AA);
+        }
+      } else if (bad) {  // fail: a vermillion X (shape and colour)
+        detail::marker(c.image(), px, 'x', 5, kBlack);
+        detail::marker(c.image(), px, 'x', 4, kFailColour);
+      } else {
+        cv::circle(c.image(), px, 4, kPassColour, cv::FILLED, cv::LINE_AA);
+        cv::circle(c.image(), px, 4, kBlack, 1, cv::LINE_AA);
+      }
     }
-  legend.push_back({green, "top-1 correct (" + std::to_string(n_ok) + ")", 'o'});
-  legend.push_back({red, "top-1 wrong (" + std::to_string(n_bad) + ")", 'o'});
-  if (n_unknown) legend.push_back({grey, "no verdict (" + std::to_string(n_unknown) + ")", 'o'});
   const std::size_t n = n_ok + n_bad;
-  const std::string title = o.style.title.empty()
-                                ? site_title(site) + ": fused top-1 along the query trajectory (" +
-                                      (n ? detail::fmt(100.0 * n_ok / n, 1) : std::string("-")) + " % correct)"
-                                : o.style.title;
-  c.draw_frame(title, "queries drawn at their ground-truth position; correct = within 3 m; " + source);
+  const std::string pct = n ? detail::fmt(100.0 * n_ok / n, 1) : std::string("-");
+  std::string sub;
+  int legend_y = c.panel().y + 14, colorbar_y = -1;
+  if (o.colour_by == TrajectoryColour::Verdict) {
+    title_what = "the check's verdict per query (" + std::to_string(n_bad) + " of " + std::to_string(n) + " fail)";
+    legend.push_back({kPassColour, "query passes (" + std::to_string(n_ok) + ")", 'o'});
+    legend.push_back({kFailColour, "query fails (" + std::to_string(n_bad) + ")", 'x'});
+    // The failing reasons, by kind (the first words of each reason), most frequent first.
+    std::map<std::string, std::size_t> kinds;
+    for (const auto& v : o.query_verdicts)
+      for (const auto& r : v.reasons) {
+        std::string k = r.substr(0, r.find_first_of("0123456789"));
+        while (!k.empty() && (k.back() == ' ' || k.back() == '(')) k.pop_back();
+        ++kinds[k];
+      }
+    std::vector<std::pair<std::string, std::size_t>> sorted(kinds.begin(), kinds.end());
+    std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+    for (const auto& [k, cnt] : sorted) legend.push_back({kBlack, std::to_string(cnt) + " x " + k, ' '});
+    sub =
+        "queries at their ground-truth position; the verdicts of radiomap check (failing queries are informational); " +
+        source;
+    side["drawn"].push_back("queries at ground truth: pass = green circle, fail = vermillion X");
+    json reasons = json::object();
+    for (const auto& [k, cnt] : sorted) reasons[k] = cnt;
+    side["fail_reasons"] = reasons;
+  } else if (o.colour_by == TrajectoryColour::Error) {
+    title_what = "error of the estimate along the query trajectory";
+    sub = "error of the registered pose (else the fused top-1) to the ground truth; X = beyond " +
+          detail::fmt(scale_max, 1) + " m; " + source;
+    colorbar_y = legend_y;
+    legend_y += std::min(260, std::max(120, c.image().rows - legend_y - 160)) + 40;
+    legend.push_back({kBlack, "beyond " + detail::fmt(scale_max, 1) + " m (" + std::to_string(n_bad) + ")", 'x'});
+    side["drawn"].push_back("query trajectory coloured by the estimate's error (viridis)");
+  } else {
+    title_what = "fused top-1 along the query trajectory (" + pct + " % correct)";
+    legend.push_back({kPassColour, "top-1 correct (" + std::to_string(n_ok) + ")", 'o'});
+    legend.push_back({kFailColour, "top-1 wrong (" + std::to_string(n_bad) + ")", 'x'});
+    sub = "queries drawn at their ground-truth position; correct = within " + detail::fmt(radius, 1) + " m; " + source;
+    side["drawn"].push_back("queries at ground truth: green circle = fused top-1 correct, vermillion X = wrong");
+  }
+  if (n_unknown) legend.push_back({grey, "no verdict (" + std::to_string(n_unknown) + ")", 'o'});
+  const std::string title = o.style.title.empty() ? site_title(site) + ": " + title_what : o.style.title;
+  c.draw_frame(title, sub);
+  if (colorbar_y >= 0) c.draw_colorbar("error [m]", 0.0, scale_max, colorbar_y);
   background_legend(legend, false);
-  c.draw_legend(legend, MapCanvas::kTop + 14);
-  side["drawn"].push_back("survey trajectory");
-  side["drawn"].push_back("queries at ground truth: green = fused top-1 correct, red = wrong");
-  side["queries"] = {
-      {"source", source}, {"correct", n_ok}, {"wrong", n_bad}, {"no_verdict", n_unknown}, {"no_position", n_nopos}};
-  side["colour_scale"] = {{"type", "categorical"}, {"correct_rgb", {44, 160, 44}}, {"wrong_rgb", {214, 39, 40}}};
+  c.draw_legend(legend, legend_y);
+  side["queries"] = {{"source", source},
+                     {"coloured_by", o.colour_by == TrajectoryColour::Verdict ? "verdict"
+                                     : o.colour_by == TrajectoryColour::Error ? "error"
+                                                                              : "correct"},
+                     {"good", n_ok},
+                     {"bad", n_bad},
+                     {"no_verdict", n_unknown},
+                     {"no_position", n_nopos}};
+  if (o.colour_by == TrajectoryColour::Error)
+    side["colour_scale"] = {{"type", "viridis"}, {"min", 0.0}, {"max", scale_max}, {"unit", "m"}, {"clamped", true}};
+  else
+    side["colour_scale"] = {
+        {"type", "categorical"}, {"palette", "Okabe-Ito"}, {"good_rgb", {0, 158, 115}}, {"bad_rgb", {213, 94, 0}}};
   ViewResult r = detail::publish(c.image(), side, png_path, "trajectory");
   r.extent_min = c.min();
   r.extent_max = c.max();

@@ -26,6 +26,10 @@ struct Registry {
 ProgressFn stderr_progress(const Registry& reg);
 /// Prints a one-line message on stderr prefixed with "radiomap: ".
 void say(const std::string& message);
+/// "unknown <what> '<given>'; did you mean '<nearest>'?\nvalid: a, b, c" (the nearest by prefix, else by edit
+/// distance, offered only when it is close).
+std::string unknown_name_message(const std::string& what, const std::string& given,
+                                 const std::vector<std::string>& valid);
 
 void register_doctor(CLI::App& app, Registry& reg);
 void register_simulate(CLI::App& app, Registry& reg);

@@ -102,7 +102,8 @@ void register_build(CLI::App& app, Registry& reg) {
     std::printf("frames: %zu, %zu in the trajectory's span, %zu outside, %zu empty; Wi-Fi scans: %zu, %zu outside\n",
                 r.frames_total, r.frames_in_span, r.frames_outside_span, r.frames_empty_skipped, r.wifi_scans_total,
                 r.wifi_scans_outside_span);
-    for (const auto& n : r.notes) say("note: " + n);
+    if (!reg.quiet)
+      for (const auto& n : r.notes) say("note: " + n);
     if (!reg.quiet) {
       std::string t = "stage times:";
       for (const auto& [name, s] : r.stage_seconds) {

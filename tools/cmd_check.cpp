@@ -24,12 +24,14 @@ void register_check(CLI::App& app, Registry& reg) {
       "check",
       "CI gate: evaluate relocalization on a query traversal and compare with thresholds (docs/check.md).\n"
       "Writes OUT/junit.xml (one test case per threshold and per query), OUT/check.json, OUT/eval/ (eval.json,\n"
-      "eval.csv, table.md) and OUT/artifacts/ (an overlay for every failing query and the worst passing ones).\n"
+      "eval.csv, table.md), OUT/artifacts/ (an overlay for every failing query and the worst passing ones, the\n"
+      "trajectory by verdict and by error) and OUT/index.html (all of it on one page).\n"
+      "Only thresholds gate: junit.xml failures = failed thresholds; a failing query is informational (<skipped>).\n"
       "Exit 0: every threshold holds; 1: one failed (one line per failure on stderr); 3: bad input.");
   struct Opts {
     std::string store, queries, thresholds, out, eval;
     int worst = 3;
-    bool no_artifacts = false;
+    bool no_artifacts = false, json = false;
     eval::EvalConfig cfg;
     EngineSwitches engine;
   };
@@ -41,6 +43,7 @@ void register_check(CLI::App& app, Registry& reg) {
   sub->add_option("--eval", o->eval, "Check this eval.json instead of running the evaluation");
   sub->add_option("--worst", o->worst, "Overlays for this many of the worst passing queries")->capture_default_str();
   sub->add_flag("--no-artifacts", o->no_artifacts, "Do not render overlay images");
+  sub->add_flag("--json", o->json, "Print check.json on stdout instead of the PASS/FAIL lines");
   add_protocol_options(sub, o->cfg);
   add_engine_options(sub, o->engine, o->cfg.reloc);
   reg.add(sub, [o, &reg]() -> int {
@@ -75,21 +78,26 @@ void register_check(CLI::App& app, Registry& reg) {
       check::write_file_atomic((dir / "eval" / "eval.json").string(), eval_text);
     check::write_file_atomic((dir / "junit.xml").string(), check::to_junit_xml(res));
     check::write_file_atomic((dir / "check.json").string(), check::to_summary_json(res));
-    std::size_t n_art = 0;
+    std::vector<std::string> artifacts;
     if (!o->no_artifacts) {
       std::filesystem::create_directories(dir / "artifacts");
-      n_art = report::render_check_artifacts(store, eval_text, res, (dir / "artifacts").string(), progress,
-                                             ran ? std::string() : o->eval)
-                  .size();
+      artifacts = report::render_check_artifacts(store, eval_text, res, (dir / "artifacts").string(), progress,
+                                                 ran ? std::string() : o->eval);
     }
+    report::write_check_index(res, dir.string(), artifacts);
     staged.commit();
 
-    for (const auto& t : res.thresholds) std::printf("%s %s\n", t.passed ? "PASS" : "FAIL", t.message.c_str());
-    std::printf("queries: %zu of %zu pass; %zu artifacts; outputs in %s\n", res.queries.size() - res.queries_failed,
-                res.queries.size(), n_art, staged.final_path().c_str());
+    if (o->json) {
+      std::fputs(check::to_summary_json(res).c_str(), stdout);
+    } else {
+      for (const auto& t : res.thresholds) std::printf("%s %s\n", t.passed ? "PASS" : "FAIL", t.message.c_str());
+      std::printf("queries: %zu of %zu pass (informational); %zu artifacts; outputs in %s (index.html)\n",
+                  res.queries.size() - res.queries_failed, res.queries.size(), artifacts.size(),
+                  staged.final_path().c_str());
+    }
     std::fflush(stdout);
     for (const auto& line : check::failure_lines(res)) say("check failed: " + line);
-    return res.passed ? kOk : kCheckFailed;
+    return check::exit_status(res) == 0 ? kOk : kCheckFailed;
   });
 }
 

@@ -70,7 +70,8 @@ void register_import_bag(CLI::App& import, Registry& reg) {
       std::printf("  Wi-Fi      %-28s %6zu scans, %zu records\n", r.wifi.topic.c_str(), r.wifi_scans, r.wifi_records);
     if (!r.ground_truth.topic.empty())
       std::printf("  truth      %-28s %6zu poses\n", r.ground_truth.topic.c_str(), r.gt_poses);
-    for (const auto& n : r.notes) say("note: " + n);
+    if (!reg.quiet)
+      for (const auto& n : r.notes) say("note: " + n);
     return kOk;
   });
 }

@@ -44,7 +44,8 @@ void register_import_ilc(CLI::App& import, Registry& reg) {
         "  dropped: %zu stale records (last_seen > %.3g s before the scan), %zu records on another band, "
         "%zu scans outside their walk's waypoints\n",
         r.records_stale_dropped, o.max_age_s, r.records_other_band_dropped, r.scans_outside_waypoints);
-    if (r.walks_without_wifi > 0) say("note: " + std::to_string(r.walks_without_wifi) + " walks have no usable scan");
+    if (r.walks_without_wifi > 0 && !reg.quiet)
+      say("note: " + std::to_string(r.walks_without_wifi) + " walks have no usable scan");
     return kOk;
   });
 }

@@ -241,14 +241,22 @@ void register_overlay(CLI::App* render, Registry& reg) {
 void register_trajectory(CLI::App* render, Registry& reg) {
   auto* s = render->add_subcommand(
       "trajectory",
-      "A whole evaluation over the map: each query at its ground truth, green when the fused top-1 is correct "
-      "(within 3 m), red when wrong (the paper's trajectory figure).");
+      "A whole evaluation over the map: each query at its ground truth, a green circle when the fused top-1 is "
+      "correct (within the radius), a vermillion X when wrong (the paper's trajectory figure); or, with --color-by "
+      "error, the query trajectory coloured by the error of the estimate.");
   auto c = std::make_shared<Common>();
   auto e = std::make_shared<std::string>();
   add_store_out(s, *c);
   s->add_option("--eval-json", *e, "eval.json written by `radiomap eval`")->required();
-  reg.add(s, [c, e]() {
+  auto colour = std::make_shared<std::string>("correct");
+  s->add_option("--color-by", *colour,
+                "correct (green circle / vermillion X: fused top-1 within the radius) or error (the estimate's "
+                "error on a 0..radius colour scale, as evo_ape)")
+      ->check(CLI::IsMember({"correct", "error"}))
+      ->capture_default_str();
+  reg.add(s, [c, e, colour]() {
     OverlayOptions v;
+    v.colour_by = trajectory_colour_from_string(*colour);
     v.style.title = c->title;
     report(render_eval_trajectory(maps::Store::open(c->store), *e, c->out, v));
     return kOk;

@@ -1,9 +1,13 @@
 // radiomap: one command with git-style subcommands. This file only wires them and maps errors to exit codes.
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <new>
+#include <optional>
 
 #include "cli.hpp"
 #include "radiomap/error.hpp"
@@ -15,25 +19,110 @@ void say(const std::string& message) { std::fprintf(stderr, "radiomap: %s\n", me
 
 ProgressFn stderr_progress(const Registry& reg) {
   if (reg.quiet) return {};
-  auto last = std::make_shared<std::chrono::steady_clock::time_point>();
-  auto last_stage = std::make_shared<std::string>();
-  return [last, last_stage](const std::string& stage, std::size_t done, std::size_t total) {
+  struct State {
+    std::chrono::steady_clock::time_point last;
+    std::string stage;
+    bool open_line = false;  // a TTY line that the next update rewrites
+  };
+  auto st = std::make_shared<State>();
+  const bool tty = ::isatty(STDERR_FILENO) == 1;
+  return [st, tty](const std::string& stage, std::size_t done, std::size_t total) {
     const auto now = std::chrono::steady_clock::now();
     const bool finished = total > 0 && done >= total;
-    if (stage == *last_stage && !finished && now - *last < std::chrono::milliseconds(500)) return;
-    *last = now;
-    *last_stage = stage;
+    if (stage == st->stage && !finished && now - st->last < std::chrono::milliseconds(tty ? 100 : 500)) return;
+    char line[512];
     if (total > 0)
-      std::fprintf(stderr, "[%s] %zu/%zu (%.0f%%)\n", stage.c_str(), done, total, 100.0 * done / total);
+      std::snprintf(line, sizeof line, "[%s] %zu/%zu (%.0f%%)", stage.c_str(), done, total, 100.0 * done / total);
     else
-      std::fprintf(stderr, "[%s] %zu\n", stage.c_str(), done);
+      std::snprintf(line, sizeof line, "[%s] %zu", stage.c_str(), done);
+    if (tty) {
+      // One line per stage, rewritten in place ("\r" + clear to the end of the line); a new stage or the end of
+      // one moves on to a fresh line.
+      if (st->open_line && stage != st->stage) std::fputc('\n', stderr);
+      std::fprintf(stderr, "\r%s\033[K", line);
+      st->open_line = !finished;
+      if (finished) std::fputc('\n', stderr);
+    } else {
+      std::fprintf(stderr, "%s\n", line);
+    }
+    std::fflush(stderr);
+    st->last = now;
+    st->stage = stage;
   };
+}
+
+namespace {
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+}  // namespace
+
+std::string unknown_name_message(const std::string& what, const std::string& given,
+                                 const std::vector<std::string>& valid) {
+  std::string best;
+  std::size_t best_d = std::string::npos;
+  for (const auto& v : valid) {
+    // A prefix ("rend") is the nearest of all; else the fewest edits.
+    const std::size_t d = v.rfind(given, 0) == 0 ? 0 : edit_distance(given, v);
+    if (d < best_d) {
+      best_d = d;
+      best = v;
+    }
+  }
+  std::string msg = "unknown " + what + " '" + given + "'";
+  if (!best.empty() && best_d <= std::max<std::size_t>(2, given.size() / 2)) msg += "; did you mean '" + best + "'?";
+  msg += "\nvalid: ";
+  for (std::size_t i = 0; i < valid.size(); ++i) msg += (i ? ", " : "") + valid[i];
+  return msg;
 }
 
 }  // namespace radiomap::cli
 
+namespace {
+
+using namespace radiomap::cli;
+
+/// Walks argv through the command tree before CLI11 parses it: at a level that has subcommands, the first word
+/// that is not an option must name one of them. Returns the error message for the first word that does not (the
+/// valid names and the nearest one), or nothing.
+std::optional<std::string> check_subcommand_words(CLI::App& app, int argc, char** argv) {
+  CLI::App* level = &app;
+  std::string path = "radiomap";
+  for (int i = 1; i < argc; ++i) {
+    const std::string w = argv[i];
+    const auto subs = level->get_subcommands([](const CLI::App*) { return true; });
+    if (subs.empty()) return std::nullopt;  // a leaf command: CLI11 checks its arguments
+    if (w == "--") return std::nullopt;
+    if (!w.empty() && w[0] == '-') continue;  // an option of this level (the top level's are flags)
+    std::vector<std::string> names;
+    CLI::App* next = nullptr;
+    for (CLI::App* s : subs) {
+      names.push_back(s->get_name());
+      if (s->check_name(w)) next = s;
+    }
+    if (!next) {
+      const std::string what = level == &app ? "command" : path.substr(path.find(' ') + 1) + " kind";
+      return unknown_name_message(what, w, names) + "\nrun '" + path + " --help' for what each does";
+    }
+    level = next;
+    path += " " + w;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  using namespace radiomap::cli;
   CLI::App app{
       "radiomap: author LiDAR + Wi-Fi maps of GNSS-denied sites, render them off-screen, and check that a robot\n"
       "relocalizes in them (LiDAR place recognition loosely coupled with Wi-Fi fingerprinting).\n\n"
@@ -50,7 +139,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough();
   Registry reg;
-  app.add_flag("-q,--quiet", reg.quiet, "No progress messages on stderr");
+  app.add_flag("-q,--quiet", reg.quiet, "Nothing on stderr but errors (no progress, notes or library chatter)");
 
   register_doctor(app, reg);
   register_simulate(app, reg);
@@ -65,11 +154,36 @@ int main(int argc, char** argv) {
   register_report(app, reg);
   register_check(app, reg);
 
+  bool wants_help = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string w = argv[i];
+    wants_help |= w == "-h" || w == "--help" || w == "--help-all" || w == "--version";
+  }
+  if (!wants_help)
+    if (const auto err = check_subcommand_words(app, argc, argv)) {
+      say("error: " + *err);
+      return kUsage;
+    }
   try {
     app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e) == 0 ? kOk : kUsage;
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e) == 0 ? kOk : kUsage;
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e) == 0 ? kOk : kUsage;
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? kOk : kUsage;
+    if (e.get_exit_code() == 0) return app.exit(e);
+    // The one error format: "radiomap: error: <what>", then where to read more.
+    std::string where = "radiomap";
+    for (CLI::App* a = &app;;) {
+      const auto parsed = a->get_subcommands();
+      if (parsed.empty()) break;
+      a = parsed.front();
+      where += " " + a->get_name();
+    }
+    say("error: " + std::string(e.what()) + "\nrun '" + where + " --help' for the options");
+    return kUsage;
   }
   try {
     for (auto& c : reg.commands)

@@ -12,6 +12,7 @@
 #include "radiomap/error.hpp"
 #include "radiomap/interpolate.hpp"
 #include "radiomap/io/file_writer.hpp"
+#include "radiomap/io/silence.hpp"
 #include "radiomap/maps/octomap_file.hpp"
 
 namespace radiomap::maps::detail {
@@ -64,8 +65,12 @@ MapBuilder::MapBuilder(const Config& cfg, const Store* previous, StageClock& clo
     ScopedTimer t{clock_, "carry_previous"};
     for (const auto& p : previous->load_map_cloud()) grid_->add(p);
     check_octomap_file(previous->octomap_path());  // OcTree::readBinary trusts the file
-    if (!tree_->readBinary(previous->octomap_path()))
-      throw InputError(previous->octomap_path(), "OctoMap could not read the previous version's .bt");
+    bool read_ok;
+    {
+      const io::SilenceStdStreams quiet;  // OctoMap's "Reading binary octree type" line
+      read_ok = tree_->readBinary(previous->octomap_path());
+    }
+    if (!read_ok) throw InputError(previous->octomap_path(), "OctoMap could not read the previous version's .bt");
   }
 }
 

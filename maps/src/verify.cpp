@@ -12,6 +12,7 @@
 #include "manifest_schema.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/cloud.hpp"
+#include "radiomap/io/silence.hpp"
 #include "radiomap/io/text.hpp"
 #include "radiomap/io/tum.hpp"
 #include "radiomap/maps/octomap_file.hpp"
@@ -54,7 +55,12 @@ void load_layer(const LayerInfo& l, const std::string& path, detail::LayerConten
   } else if (l.name == "octomap") {
     check_octomap_file(path);  // before OctoMap's reader, which trusts the file
     octomap::OcTree tree(0.1);
-    if (!tree.readBinary(path)) throw InputError(path, "OctoMap cannot read it as a binary tree (.bt)");
+    bool read_ok;
+    {
+      const io::SilenceStdStreams quiet;  // OctoMap's "Reading binary octree type" line
+      read_ok = tree.readBinary(path);
+    }
+    if (!read_ok) throw InputError(path, "OctoMap cannot read it as a binary tree (.bt)");
     c.octomap_leaves = tree.getNumLeafNodes();
     c.has_octomap = true;
   } else {

@@ -8,6 +8,7 @@ add_library(radiomap_report
   pdf.cpp
   report.cpp
   make_report.cpp
+  check_index.cpp
 )
 add_library(radiomap::report ALIAS radiomap_report)
 target_include_directories(radiomap_report PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -188,7 +188,13 @@ std::vector<std::string> render_check_artifacts(const maps::Store& store, const 
   const auto& queries = eval::require(eval.queries, source, "queries");
   const render::SiteData site = render::site_from_store(store, /*free_space=*/true, /*cloud=*/true);
   std::vector<std::string> out;
-  const std::size_t total = result.artifact_queries.size() + 1;
+  const std::size_t total = result.artifact_queries.size() + 2;
+  auto verdict_of = [](const check::QueryOutcome& q) {
+    render::QueryVerdict v;
+    v.passed = q.passed;
+    v.reasons = q.reasons;
+    return v;
+  };
   for (std::size_t k = 0; k < result.artifact_queries.size(); ++k) {
     report_progress(progress, "check: artifacts", k, total);
     const std::size_t i = result.artifact_queries[k];
@@ -196,15 +202,28 @@ std::vector<std::string> render_check_artifacts(const maps::Store& store, const 
     char name[64];
     std::snprintf(name, sizeof name, "query_%04zu_%s.png", q.index, q.passed ? "worst" : "fail");
     const std::string png = (fs::path(dir) / name).string();
-    render::render_query_overlay(site, queries.at(i), source, png);
+    render::OverlayOptions oo;
+    oo.verdict = verdict_of(q);
+    char label[64];
+    std::snprintf(label, sizeof label, "query %04zu", q.index);
+    oo.query_label = label;
+    render::render_query_overlay(site, queries.at(i), source, png, oo);
     out.push_back(png);
   }
-  report_progress(progress, "check: artifacts", total - 1, total);
+  report_progress(progress, "check: artifacts", total - 2, total);
+  // The query trajectory twice: by the check's verdict, and by the error of the estimate (as evo_ape).
   render::OverlayOptions whole;
   whole.margin_m = 0.0;
+  whole.colour_by = render::TrajectoryColour::Verdict;
+  for (const auto& q : result.queries) whole.query_verdicts.push_back(verdict_of(q));
   const std::string traj = (fs::path(dir) / "trajectory.png").string();
   render::render_eval_trajectory(site, eval, source, traj, whole);
   out.push_back(traj);
+  report_progress(progress, "check: artifacts", total - 1, total);
+  whole.colour_by = render::TrajectoryColour::Error;
+  const std::string traj_err = (fs::path(dir) / "trajectory_error.png").string();
+  render::render_eval_trajectory(site, eval, source, traj_err, whole);
+  out.push_back(traj_err);
   report_progress(progress, "check: artifacts", total, total);
   return out;
 }

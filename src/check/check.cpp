@@ -215,30 +215,40 @@ std::string to_junit_xml(const CheckResult& r) {
   double total_ms = 0.0;
   for (const auto& q : r.queries) total_ms += q.time_ms;
   const std::size_t tests = r.thresholds.size() + r.queries.size();
-  const std::size_t failures = r.thresholds_failed + r.queries_failed;
+  // The rule (docs/check.md "JUnit, check.json and the exit code agree"): only the thresholds gate. A failed
+  // threshold is a <failure>; a query that fails its own informational test is <skipped> with the reason, so that
+  // failures="N" in the XML is exactly the number of failed thresholds, check.json's "passed" is failures == 0 and
+  // the exit status is 1 exactly when failures > 0.
+  const std::size_t failures = r.thresholds_failed;
   std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   x += "<testsuites name=\"radiomap check\" tests=\"" + std::to_string(tests) + "\" failures=\"" +
        std::to_string(failures) + "\" errors=\"0\" time=\"" + seconds(total_ms) + "\">\n";
-  // Suite 1: thresholds.
+  // Suite 1: thresholds (gating).
   x += "  <testsuite name=\"radiomap.thresholds\" tests=\"" + std::to_string(r.thresholds.size()) + "\" failures=\"" +
        std::to_string(r.thresholds_failed) + "\" errors=\"0\" skipped=\"0\" time=\"0.000000\">\n";
   x += "    <properties>\n";
   x += "      <property name=\"store\" value=\"" + io::escape_markup(r.store) + "\"/>\n";
   x += "      <property name=\"queries_dir\" value=\"" + io::escape_markup(r.queries_dir) + "\"/>\n";
+  x += "      <property name=\"gating\" value=\"yes: a failed threshold fails the check (exit 1)\"/>\n";
   x += "    </properties>\n";
   for (const auto& t : r.thresholds) {
     x += "    <testcase classname=\"radiomap.thresholds\" name=\"" + io::escape_markup(t.name) + "\" time=\"0.000000\"";
     if (t.passed) {
-      x += "/>\n";
+      x += ">\n      <system-out>" + io::escape_markup(t.message) + "</system-out>\n    </testcase>\n";
     } else {
       x += ">\n      <failure type=\"threshold\" message=\"" + io::escape_markup(t.message) + "\">" +
            io::escape_markup(t.message) + "</failure>\n    </testcase>\n";
     }
   }
   x += "  </testsuite>\n";
-  // Suite 2: queries.
-  x += "  <testsuite name=\"radiomap.queries\" tests=\"" + std::to_string(r.queries.size()) + "\" failures=\"" +
-       std::to_string(r.queries_failed) + "\" errors=\"0\" skipped=\"0\" time=\"" + seconds(total_ms) + "\">\n";
+  // Suite 2: queries (informational: never a <failure>).
+  x += "  <testsuite name=\"radiomap.queries\" tests=\"" + std::to_string(r.queries.size()) +
+       "\" failures=\"0\" errors=\"0\" skipped=\"" + std::to_string(r.queries_failed) + "\" time=\"" +
+       seconds(total_ms) + "\">\n";
+  x += "    <properties>\n";
+  x += "      <property name=\"gating\" value=\"no: informational; a failing query is reported as skipped with its "
+       "reason and does not fail the check\"/>\n";
+  x += "    </properties>\n";
   for (const auto& q : r.queries) {
     char name[64];
     std::snprintf(name, sizeof name, "query_%04zu", q.index);
@@ -246,13 +256,12 @@ std::string to_junit_xml(const CheckResult& r) {
          (q.scan_file.empty() ? std::string() : " " + io::escape_markup(q.scan_file)) + "\" time=\"" +
          seconds(q.time_ms) + "\">\n";
     if (!q.passed) {
-      std::string msg;
-      for (std::size_t i = 0; i < q.reasons.size(); ++i) msg += (i ? "; " : "") + q.reasons[i];
-      x += "      <failure type=\"query\" message=\"" + io::escape_markup(msg) + "\">" + io::escape_markup(msg) +
-           "</failure>\n";
+      const std::string msg = "informational, does not gate: " + query_reason_line(q);
+      x += "      <skipped type=\"informational\" message=\"" + io::escape_markup(msg) + "\">" +
+           io::escape_markup(msg) + "</skipped>\n";
     }
-    x += "      <system-out>stamp " + fmt(q.stamp) + " s, fused error " + fmt(q.error_m) + " m, " +
-         (q.correct ? "correct" : "wrong place") +
+    x += "      <system-out>" + std::string(q.passed ? "PASS" : "FAIL (informational)") + ": stamp " + fmt(q.stamp) +
+         " s, fused error " + fmt(q.error_m) + " m, " + (q.correct ? "correct" : "wrong place") +
          (q.has_registration
               ? ", registration error " + fmt(q.registration_error_m) + " m / " + fmt(q.registration_yaw_deg) + " deg"
               : std::string(", not registered")) +
@@ -262,6 +271,14 @@ std::string to_junit_xml(const CheckResult& r) {
   x += "  </testsuite>\n</testsuites>\n";
   return x;
 }
+
+std::string query_reason_line(const QueryOutcome& q) {
+  std::string msg;
+  for (std::size_t i = 0; i < q.reasons.size(); ++i) msg += (i ? "; " : "") + q.reasons[i];
+  return msg;
+}
+
+int exit_status(const CheckResult& r) { return r.thresholds_failed == 0 ? 0 : 1; }
 
 std::vector<std::string> failure_lines(const CheckResult& r) {
   std::vector<std::string> out;
@@ -275,12 +292,19 @@ std::string to_summary_json(const CheckResult& r) {
   auto num = [](double v) { return std::isfinite(v) ? oj(v) : oj(nullptr); };
   nlohmann::ordered_json j;
   j["passed"] = r.passed;
+  j["exit_status"] = exit_status(r);
+  j["rule"] =
+      "only thresholds gate: passed == (thresholds_failed == 0) == (junit.xml failures == 0) == (exit status 0); "
+      "failing queries are informational (junit <skipped>)";
   j["store"] = r.store;
   j["queries_dir"] = r.queries_dir;
   j["thresholds_total"] = r.thresholds.size();
   j["thresholds_failed"] = r.thresholds_failed;
   j["queries_total"] = r.queries.size();
   j["queries_failed"] = r.queries_failed;
+  j["junit"] = {{"tests", r.thresholds.size() + r.queries.size()},
+                {"failures", r.thresholds_failed},
+                {"skipped", r.queries_failed}};
   j["failures"] = failure_lines(r);
   auto& th = j["thresholds"] = nlohmann::ordered_json::array();
   for (const auto& t : r.thresholds) {

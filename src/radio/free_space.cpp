@@ -9,6 +9,7 @@
 
 #include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
+#include "radiomap/io/silence.hpp"
 #include "radiomap/radio/radio_map.hpp"
 
 namespace radiomap::radio {
@@ -169,7 +170,12 @@ FreeSpaceGrid free_space_from_octomap(const std::string& bt_path, const Trajecto
                                       const FreeSpaceConfig& config) {
   if (!std::filesystem::is_regular_file(bt_path)) throw InputError(bt_path, "OctoMap file not found");
   octomap::OcTree tree(0.1);
-  if (!tree.readBinary(bt_path)) throw InputError(bt_path, "not a readable binary OctoMap (.bt)");
+  bool read_ok;
+  {
+    const io::SilenceStdStreams quiet;  // OctoMap's "Reading binary octree type" line
+    read_ok = tree.readBinary(bt_path);
+  }
+  if (!read_ok) throw InputError(bt_path, "not a readable binary OctoMap (.bt)");
   const SensorHeight height(trajectory);
   struct Leaf {
     double x, y, half;

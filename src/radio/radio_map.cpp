@@ -380,11 +380,24 @@ HeatmapMode heatmap_mode_from_string(const std::string& s) {
 
 namespace {
 
+/// "; the APs heard: ssid mac, ..." (at most 20, by SSID then MAC), for an --ap that names none of them.
+std::string heard_aps(const RadioSamples& samples) {
+  std::vector<std::string> names;
+  for (std::size_t a = 0; a < samples.macs.size(); ++a)
+    names.push_back((samples.ssids[a].empty() ? std::string("(hidden)") : samples.ssids[a]) + " " +
+                    format_mac(samples.macs[a]));
+  std::sort(names.begin(), names.end());
+  std::string s = "; the fingerprints hear " + std::to_string(names.size()) + " APs (SSID MAC): ";
+  for (std::size_t i = 0; i < names.size() && i < 20; ++i) s += (i ? ", " : "") + names[i];
+  if (names.size() > 20) s += ", ... (" + std::to_string(names.size() - 20) + " more; `radiomap info` lists all)";
+  return s;
+}
+
 int resolve_ap(const RadioSamples& samples, const std::string& ap) {
   Mac mac = 0;
   if (parse_mac(ap, mac)) {
     const int a = samples.find(mac);
-    if (a < 0) throw UsageError("AP " + ap + " is not heard in any fingerprint");
+    if (a < 0) throw UsageError("AP " + ap + " is not heard in any fingerprint" + heard_aps(samples));
     return a;
   }
   int best = -1;
@@ -399,7 +412,8 @@ int resolve_ap(const RadioSamples& samples, const std::string& ap) {
       best_rssi = m;
     }
   }
-  if (best < 0) throw UsageError("AP '" + ap + "': no MAC or SSID of that name in the fingerprints");
+  if (best < 0)
+    throw UsageError("AP '" + ap + "': no MAC or SSID of that name in the fingerprints" + heard_aps(samples));
   return best;
 }
 
@@ -514,6 +528,12 @@ RadioLayerResult compute_radio_layer(const FreeSpaceGrid& grid, const RadioSampl
   return res;
 }
 
+std::string Gap::main_reason() const {
+  if (cells_not_measured >= cells_measured_weak && cells_not_measured >= cells_measured_few_aps) return "not measured";
+  if (cells_measured_weak >= cells_measured_few_aps) return "measured weak";
+  return "too few APs";
+}
+
 GapResult find_coverage_gaps(const FreeSpaceGrid& grid, const RadioSamples& samples, const GapConfig& config) {
   const auto& g = grid.geometry;
   g.validate("find_coverage_gaps");
@@ -523,7 +543,7 @@ GapResult find_coverage_gaps(const FreeSpaceGrid& grid, const RadioSamples& samp
   const double cell_area = g.resolution * g.resolution;
   out.free_area_m2 = static_cast<double>(grid.free_count()) * cell_area;
 
-  std::vector<std::uint8_t> far(g.size(), 0), weak(g.size(), 0), few(g.size(), 0);
+  std::vector<std::uint8_t> far(g.size(), 0), weak(g.size(), 0), few(g.size(), 0), unmeasured(g.size(), 0);
   if (config.max_fingerprint_distance_m > 0) {
     const auto d = geodesic_distance(grid, samples.positions, config.max_fingerprint_distance_m * 1.5,
                                      config.radio.interpolation.snap_m);
@@ -538,6 +558,7 @@ GapResult find_coverage_gaps(const FreeSpaceGrid& grid, const RadioSamples& samp
       if (grid.cells[c] != CellState::Free) continue;
       weak[c] = use_rssi && !(acc.max1[c] >= config.min_rssi_dbm);
       few[c] = config.min_aps > 0 && !(acc.count[c] >= config.min_aps);
+      unmeasured[c] = std::isnan(acc.max1[c]);  // no fingerprint reaches it: nothing was measured there
     }
     out.strongest.raster.geometry = g;
     out.strongest.raster.values = std::move(acc.max1);
@@ -547,7 +568,7 @@ GapResult find_coverage_gaps(const FreeSpaceGrid& grid, const RadioSamples& samp
     out.strongest.unit = "dBm";
     finish(out.strongest, grid);
   } else if (use_rssi || config.min_aps > 0) {
-    for (std::size_t c = 0; c < g.size(); ++c) weak[c] = few[c] = grid.cells[c] == CellState::Free;
+    for (std::size_t c = 0; c < g.size(); ++c) weak[c] = few[c] = unmeasured[c] = grid.cells[c] == CellState::Free;
   }
   for (std::size_t c = 0; c < g.size(); ++c) out.mask[c] = far[c] || weak[c] || few[c];
 
@@ -569,6 +590,12 @@ GapResult find_coverage_gaps(const FreeSpaceGrid& grid, const RadioSamples& samp
       gap.cells_far += far[c];
       gap.cells_weak += weak[c];
       gap.cells_few_aps += few[c];
+      if (far[c] || unmeasured[c])
+        ++gap.cells_not_measured;
+      else if (weak[c])
+        ++gap.cells_measured_weak;
+      else
+        ++gap.cells_measured_few_aps;
       sx += g.cell_x(i);
       sy += g.cell_y(j);
       imin = std::min(imin, i);
@@ -587,6 +614,9 @@ GapResult find_coverage_gaps(const FreeSpaceGrid& grid, const RadioSamples& samp
         }
     }
     gap.area_m2 = static_cast<double>(gap.cells) * cell_area;
+    gap.area_not_measured_m2 = static_cast<double>(gap.cells_not_measured) * cell_area;
+    gap.area_measured_weak_m2 = static_cast<double>(gap.cells_measured_weak) * cell_area;
+    gap.area_measured_few_aps_m2 = static_cast<double>(gap.cells_measured_few_aps) * cell_area;
     if (gap.area_m2 < config.min_area_m2) {
       ++out.unlisted_small;
       continue;
@@ -595,6 +625,9 @@ GapResult find_coverage_gaps(const FreeSpaceGrid& grid, const RadioSamples& samp
     gap.min = {g.origin_x + imin * g.resolution, g.origin_y + jmin * g.resolution};
     gap.max = {g.origin_x + (imax + 1) * g.resolution, g.origin_y + (jmax + 1) * g.resolution};
     out.gap_area_m2 += gap.area_m2;
+    out.not_measured_area_m2 += gap.area_not_measured_m2;
+    out.measured_weak_area_m2 += gap.area_measured_weak_m2;
+    out.measured_few_aps_area_m2 += gap.area_measured_few_aps_m2;
     out.gaps.push_back(gap);
   }
   std::stable_sort(out.gaps.begin(), out.gaps.end(), [](const Gap& a, const Gap& b) {

@@ -253,15 +253,57 @@ TEST(CheckThresholds, ReadsTheWritersDocumentOfAQueryWithoutAPose) {
 TEST(CheckJUnit, ValidatesAndCountsAsAConsumerReadsThem) {
   const auto r = run(make_eval(), R"({"min_recall_at_1": {"fused": 0.8, "lidar": 0.4}, "max_query_time_ms": 100})");
   ASSERT_EQ(r.thresholds.size(), 3u);
-  // 3 thresholds + 4 queries; failures: min_recall_at_1.fused and query 2.
+  // 3 thresholds + 4 queries; the one failure is min_recall_at_1.fused (gating); query 2 (wrong place) is
+  // informational: skipped with its reason, not a failure.
   const fs::path d = test_util::fresh_dir("check", "junit");
   test_util::write_text(d / "junit.xml", check::to_junit_xml(r));
-  EXPECT_EQ(validate_junit(d / "junit.xml", 7, 2, "min_recall_at_1.fused 'query_0002 lidar/2.pcd'"), 0);
+  EXPECT_EQ(validate_junit(d / "junit.xml", 7, 1, "--skipped=1 min_recall_at_1.fused 'skip:query_0002 lidar/2.pcd'"),
+            0);
+  EXPECT_EQ(check::exit_status(r), 1);
   // The validator can fail: wrong expected counts, and a document the schema rejects.
-  EXPECT_NE(validate_junit(d / "junit.xml", 7, 3), 0);
+  EXPECT_NE(validate_junit(d / "junit.xml", 7, 2), 0);
+  EXPECT_NE(validate_junit(d / "junit.xml", 7, 1, "--skipped=0"), 0);
   test_util::write_text(d / "broken.xml",
                         "<testsuites><testsuite name=\"x\" tests=\"-1\" failures=\"0\" errors=\"0\"/></testsuites>");
   EXPECT_NE(validate_junit(d / "broken.xml", 0, 0), 0);
+  fs::remove_all(d);
+}
+
+// The rule of docs/check.md: junit.xml, check.json and the exit status always agree; only thresholds gate.
+TEST(CheckAgreement, AFailedRegistrationThresholdFailsAllThree) {
+  // Mean registration error over the 3 correct queries: (0.1 + 0.2 + 0.3) / 3 = 0.2 m > 0.15 m allowed.
+  const auto r = run(make_eval(), R"({"max_registration_error_m": 0.15})");
+  EXPECT_EQ(check::exit_status(r), 1);
+  const json s = json::parse(check::to_summary_json(r));
+  EXPECT_FALSE(s["passed"].get<bool>());
+  EXPECT_EQ(s["exit_status"].get<int>(), 1);
+  EXPECT_EQ(s["junit"]["failures"].get<int>(), 1);
+  EXPECT_NE(s["failures"][0].get<std::string>().find("measured 0.2 m > allowed 0.15 m"), std::string::npos)
+      << s["failures"];
+  const fs::path d = test_util::fresh_dir("check", "agree_fail");
+  test_util::write_text(d / "junit.xml", check::to_junit_xml(r));
+  // Gating: the threshold's case is the one failure; queries 1 (0.2 m), 2 (wrong, 4 m) and 3 (0.3 m) exceed
+  // 0.15 m on their own and are skipped (informational).
+  EXPECT_EQ(validate_junit(d / "junit.xml", 5, 1, "--skipped=3 max_registration_error_m 'skip:query_0002 lidar/2.pcd'"),
+            0);
+  fs::remove_all(d);
+}
+
+TEST(CheckAgreement, OnlyInformationalFailuresExitZeroWithNoJUnitFailure) {
+  // 0.25 m holds for the mean (0.2 m) while query 3 (0.3 m) and query 2 (wrong place, 4 m) fail their own case.
+  const auto r = run(make_eval(), R"({"max_registration_error_m": 0.25, "min_recall_at_1": {"fused": 0.5}})");
+  EXPECT_EQ(r.queries_failed, 2u);
+  EXPECT_EQ(check::exit_status(r), 0);
+  const json s = json::parse(check::to_summary_json(r));
+  EXPECT_TRUE(s["passed"].get<bool>());
+  EXPECT_EQ(s["exit_status"].get<int>(), 0);
+  EXPECT_EQ(s["junit"]["failures"].get<int>(), 0);
+  const fs::path d = test_util::fresh_dir("check", "agree_info");
+  const std::string xml = check::to_junit_xml(r);
+  test_util::write_text(d / "junit.xml", xml);
+  EXPECT_EQ(validate_junit(d / "junit.xml", 6, 0, "--skipped=2 'skip:query_0003 lidar/3.pcd'"), 0);
+  EXPECT_EQ(xml.find("<failure"), std::string::npos);
+  EXPECT_NE(xml.find("registration error 0.3 m &gt; allowed 0.25 m"), std::string::npos) << xml;
   fs::remove_all(d);
 }
 
@@ -271,7 +313,7 @@ TEST(CheckJUnit, EscapesMarkupInNames) {
   e["store"] = "a&b";
   const fs::path d = test_util::fresh_dir("check", "escape");
   test_util::write_text(d / "junit.xml", check::to_junit_xml(run(e, "{}")));
-  EXPECT_EQ(validate_junit(d / "junit.xml", 4, 1), 0);
+  EXPECT_EQ(validate_junit(d / "junit.xml", 4, 0, "--skipped=1"), 0);
   fs::remove_all(d);
 }
 

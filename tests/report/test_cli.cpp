@@ -217,8 +217,9 @@ TEST(CheckCli, JUnitOfTheRealEvaluationValidatesWithTheRightCounts) {
   for (const auto& q : eval["queries"])
     if (!(q["fused"].is_object() && q["fused"]["correct"].get<bool>())) ++wrong;
   // loose.json: 2 thresholds that hold; a query fails exactly when its fused top-1 is wrong.
+  // Only thresholds gate: no <failure>, the wrong queries are <skipped> (informational).
   EXPECT_EQ(sh(kPy + " " + kSrc + "validate_junit.py " + kSrc + "junit.xsd " + (f / "check/junit.xml").string() + " " +
-               std::to_string(2 + n) + " " + std::to_string(wrong)),
+               std::to_string(2 + n) + " 0 --skipped=" + std::to_string(wrong)),
             0);
   // Artifacts: one overlay per failing query plus the 3 worst passing ones, and the trajectory figure.
   std::size_t fail_png = 0, worst_png = 0;
@@ -230,9 +231,83 @@ TEST(CheckCli, JUnitOfTheRealEvaluationValidatesWithTheRightCounts) {
   EXPECT_EQ(fail_png, wrong);
   EXPECT_EQ(worst_png, std::min<std::size_t>(3, n - wrong));
   EXPECT_TRUE(fs::is_regular_file(f / "check/artifacts/trajectory.png"));
+  EXPECT_TRUE(fs::is_regular_file(f / "check/artifacts/trajectory_error.png"));
   const json summary = json::parse(read_bytes(f / "check/check.json"));
   EXPECT_TRUE(summary["passed"].get<bool>());
+  EXPECT_EQ(summary["exit_status"].get<int>(), 0);
   EXPECT_EQ(summary["queries_failed"].get<std::size_t>(), wrong);
+  // index.html links every artifact and resolves offline (check_html.py), and names each overlay.
+  const std::string index = read_bytes(f / "check/index.html");
+  std::string names;
+  for (const auto& e : fs::directory_iterator(f / "check/artifacts"))
+    if (e.path().extension() == ".png") names += " " + e.path().filename().string();
+  EXPECT_EQ(sh(kPy + " " + kSrc + "check_html.py " + (f / "check/index.html").string() + names), 0);
+  EXPECT_NE(index.find("PASSED"), std::string::npos);
+}
+
+/// The real command's three verdicts on one result: exit status, check.json and junit.xml.
+struct Verdicts {
+  int rc = -1;
+  json summary;
+  std::string junit;
+};
+Verdicts run_check_all(const fs::path& f, const std::string& thresholds_json, const std::string& out) {
+  Verdicts v;
+  run_check(f, thresholds_json, out, &v.rc);
+  v.summary = json::parse(read_bytes(f / out / "check.json"));
+  v.junit = (f / out / "junit.xml").string();
+  return v;
+}
+
+TEST(CheckCli, AFailedRegistrationThresholdGivesExitOneFailedJsonAndJUnitFailures) {
+  const fs::path& f = fixture();
+  const json eval = json::parse(read_bytes(f / "check/eval/eval.json"));
+  // The smallest registration error of a correctly placed query: a limit below it fails the mean for sure.
+  double smallest = 1e9;
+  for (const auto& q : eval["queries"])
+    if (q["fused"].is_object() && q["fused"]["correct"].get<bool>() && q["registration"].is_object() &&
+        q["registration"].contains("translation_error_m") && q["registration"]["translation_error_m"].is_number())
+      smallest = std::min(smallest, q["registration"]["translation_error_m"].get<double>());
+  ASSERT_LT(smallest, 1e9) << "no registered, correctly placed query in the fixture";
+  char thr[120];
+  std::snprintf(thr, sizeof thr, R"({"max_registration_error_m": %.9g})", smallest * 0.5);
+  const Verdicts v = run_check_all(f, thr, "reg_fail");
+  EXPECT_EQ(v.rc, 1);
+  EXPECT_FALSE(v.summary["passed"].get<bool>());
+  EXPECT_EQ(v.summary["exit_status"].get<int>(), 1);
+  EXPECT_EQ(sh(kPy + " " + kSrc + "validate_junit.py " + kSrc + "junit.xsd " + v.junit + " " +
+               std::to_string(1 + eval["queries"].size()) + " 1 max_registration_error_m"),
+            0);
+}
+
+TEST(CheckCli, OnlyInformationalFailuresGiveExitZeroAndNoJUnitFailure) {
+  const fs::path& f = fixture();
+  const json eval = json::parse(read_bytes(f / "check/eval/eval.json"));
+  // A limit just above the mean registration error of the correct queries holds, while the queries above the
+  // mean (there is one unless all are equal) fail their own, informational case.
+  double sum = 0, largest = 0;
+  std::size_t n = 0;
+  for (const auto& q : eval["queries"])
+    if (q["fused"].is_object() && q["fused"]["correct"].get<bool>() && q["registration"].is_object() &&
+        q["registration"].contains("translation_error_m") && q["registration"]["translation_error_m"].is_number()) {
+      const double e = q["registration"]["translation_error_m"].get<double>();
+      sum += e;
+      largest = std::max(largest, e);
+      ++n;
+    }
+  ASSERT_GT(n, 1u);
+  const double limit = sum / double(n) * 1.0001;
+  ASSERT_GT(largest, limit) << "every registration error equals the mean";
+  char thr[120];
+  std::snprintf(thr, sizeof thr, R"({"max_registration_error_m": %.9g})", limit);
+  const Verdicts v = run_check_all(f, thr, "info_only");
+  EXPECT_EQ(v.rc, 0);
+  EXPECT_TRUE(v.summary["passed"].get<bool>());
+  const std::size_t failing = v.summary["queries_failed"].get<std::size_t>();
+  EXPECT_GE(failing, 1u);
+  EXPECT_EQ(sh(kPy + " " + kSrc + "validate_junit.py " + kSrc + "junit.xsd " + v.junit + " " +
+               std::to_string(1 + eval["queries"].size()) + " 0 --skipped=" + std::to_string(failing)),
+            0);
 }
 
 TEST(CheckCli, BadThresholdsExitThreeNamingTheKeyAndWriteNothing) {

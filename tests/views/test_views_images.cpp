@@ -2,6 +2,9 @@
 // byte-identical outputs, the engine's JSON documents and their errors.
 #include <gtest/gtest.h>
 
+#include <set>
+#include <sstream>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -187,9 +190,12 @@ TEST(OverlayImage, DrawsTheQueryAndRecordsIt) {
   EXPECT_EQ(side["query"]["lidar_drawn"], 2);
   EXPECT_EQ(side["query"]["correct"], true);
   const Image img = read_png(r.png_path);
-  // The fused star (green) covers the pixel of its position.
+  // The fused star (Okabe-Ito bluish green) covers the pixel of its position.
   const auto [u, v] = pixel_of(side, 5.5, 3.0);
-  EXPECT_EQ(rgb_at(img, u, v), (Rgb{44, 160, 44}));
+  EXPECT_EQ(rgb_at(img, u, v), (Rgb{0, 158, 115}));
+  // Without a check verdict, the title states the place verdict.
+  EXPECT_NE(side["verdict"]["title"].get<std::string>().find("(correct)"), std::string::npos) << side["verdict"];
+  EXPECT_FALSE(side["verdict"]["failed"].get<bool>());
   // A malformed document names the field.
   try {
     render_query_overlay(site, R"({"fused": {"position": [1, "a", 0]}})", dir + "/bad.png", o);
@@ -226,13 +232,13 @@ TEST(EvalImages, TrajectoryRecallAndErrorCharts) {
   SiteData site = empty_room_site();
   const auto t = render_eval_trajectory(site, dir + "/eval.json", dir + "/traj.png");
   const json ts = read_json(t.sidecar_path);
-  EXPECT_EQ(ts["queries"]["correct"], 6);
-  EXPECT_EQ(ts["queries"]["wrong"], 4);
+  EXPECT_EQ(ts["queries"]["good"], 6);
+  EXPECT_EQ(ts["queries"]["bad"], 4);
   const Image ti = read_png(t.png_path);
-  auto [u, v] = pixel_of(ts, 3.0, 6.0);  // query 1: correct
-  EXPECT_EQ(rgb_at(ti, u, v), (Rgb{44, 160, 44}));
-  std::tie(u, v) = pixel_of(ts, 7.0, 6.0);  // query 3: wrong
-  EXPECT_EQ(rgb_at(ti, u, v), (Rgb{214, 39, 40}));
+  auto [u, v] = pixel_of(ts, 3.0, 6.0);  // query 1: correct (bluish-green circle)
+  EXPECT_EQ(rgb_at(ti, u, v), (Rgb{0, 158, 115}));
+  std::tie(u, v) = pixel_of(ts, 7.0, 6.0);  // query 3: wrong (vermillion X)
+  EXPECT_EQ(rgb_at(ti, u, v), (Rgb{213, 94, 0}));
 
   const auto rc = render_recall_chart(dir + "/eval.json", dir + "/recall.png");
   const json rs = read_json(rc.sidecar_path);
@@ -259,4 +265,112 @@ TEST(CorrelationImage, MatrixFollowsThePaperFormula) {
   EXPECT_EQ(s["shared_macs"], 2);
   Fingerprint other = fingerprint(0, 0, {reading(3, -70)});
   EXPECT_EQ(best_correlated_fingerprint(q, {other, f}), 1u);
+}
+
+// The check's artifacts: the overlay's title and legend carry the check's verdict and reason; the trajectory by
+// verdict colours the queries the check failed, not the ones whose place is wrong; the error view puts each
+// query's error on the viridis scale (decoded back through the inverse colour map).
+TEST(CheckImages, OverlayStatesTheVerdictAndTrajectoryColoursByVerdictAndError) {
+  const auto dir = temp_dir("check_images");
+  SiteData site = empty_room_site();
+  OverlayOptions o;
+  o.margin_m = 0;
+  o.verdict = QueryVerdict{false, {"registration error 1.66 m > allowed 0.75 m"}};
+  o.query_label = "query 0120";
+  const auto r = render_query_overlay(site, kQuery, dir + "/q.png", o);
+  const json side = read_json(r.sidecar_path);
+  const std::string title = side["verdict"]["title"];
+  EXPECT_NE(title.find("query 0120 (FAIL)"), std::string::npos) << title;
+  EXPECT_NE(side["verdict"]["line"].get<std::string>().find("1.66 m > allowed 0.75 m"), std::string::npos);
+  EXPECT_TRUE(side["verdict"]["failed"].get<bool>());
+
+  json e = json::parse(eval_doc());
+  for (int k = 0; k < 10; ++k) {
+    // Every place is correct here except 0, 3, 6, 9; errors 0.3 k m on the estimate (k = 0..9).
+    e["queries"][k]["fused"]["error_m"] = 0.3 * k;
+  }
+  e["config"] = {{"correct_radius_m", 3.0}};
+  std::ofstream(dir + "/eval.json") << e.dump();
+  OverlayOptions t;
+  t.colour_by = TrajectoryColour::Verdict;
+  for (int k = 0; k < 10; ++k) t.query_verdicts.push_back({k != 4, {}});  // the check failed query 4 only
+  const auto tv = render_eval_trajectory(site, dir + "/eval.json", dir + "/verdict.png", t);
+  const json vs = read_json(tv.sidecar_path);
+  EXPECT_EQ(vs["queries"]["bad"], 1);
+  const Image vi = read_png(tv.png_path);
+  auto [u, v] = pixel_of(vs, 9.0, 6.0);  // query 4: failed by the check
+  EXPECT_EQ(rgb_at(vi, u, v), (Rgb{213, 94, 0}));
+  std::tie(u, v) = pixel_of(vs, 7.0, 6.0);  // query 3: wrong place but passed by this check
+  EXPECT_EQ(rgb_at(vi, u, v), (Rgb{0, 158, 115}));
+  OverlayOptions none;
+  none.colour_by = TrajectoryColour::Verdict;  // ... and no verdicts
+  EXPECT_THROW(render_eval_trajectory(site, dir + "/eval.json", dir + "/x.png", none), radiomap::UsageError);
+
+  OverlayOptions te;
+  te.colour_by = TrajectoryColour::Error;
+  const auto tr = render_eval_trajectory(site, dir + "/eval.json", dir + "/error.png", te);
+  const json es = read_json(tr.sidecar_path);
+  EXPECT_EQ(es["colour_scale"]["max"], 3.0);
+  const Image ei = read_png(tr.png_path);
+  for (int k : {1, 3, 5, 8}) {
+    std::tie(u, v) = pixel_of(es, 1.0 + 2 * k, 6.0);
+    const double err = 0.3 * k;
+    EXPECT_NEAR(viridis_inverse(rgb_at(ei, u, v), 0.0, 3.0), err, 0.03) << "query " << k;
+  }
+  EXPECT_EQ(es["queries"]["bad"], 0);  // 2.7 m is the largest error: none beyond the 3 m scale
+}
+
+// Labels of crowded candidates: no two label boxes overlap, none leaves the map panel, and every rank is shown.
+TEST(OverlayImage, CrowdedCandidateLabelsDoNotOverlap) {
+  const auto dir = temp_dir("overlay_labels");
+  SiteData site = empty_room_site();
+  json q = json::parse(kQuery);
+  q["lidar_candidates"] = json::array();
+  q["wifi_candidates"] = json::array();
+  q["fused"]["error_m"] = 0.5;
+  for (int k = 0; k < 10; ++k) {
+    // Ten of each within 1.2 m of each other (a few pixels apart at the default scale), around the truth.
+    q["lidar_candidates"].push_back(
+        {{"keyframe", k}, {"position", {5.0 + 0.13 * k, 3.4 + 0.05 * (k % 3), 0.0}}, {"score", 1.0 - 0.05 * k}});
+    q["wifi_candidates"].push_back(
+        {{"fingerprint", k}, {"position", {5.1 + 0.12 * k, 2.6 - 0.06 * (k % 4), 0.0}}, {"score", 20.0 - k}});
+  }
+  OverlayOptions o;
+  o.margin_m = 4.0;
+  const auto r = render_query_overlay(site, q.dump(), dir + "/q.png", o);
+  const json side = read_json(r.sidecar_path);
+  const json& placed = side["labels"]["placed"];
+  ASSERT_GE(placed.size(), 3u);
+  EXPECT_EQ(side["labels"]["hidden"], 0);
+  const json& panel = side["pixel_transform"];
+  const int px = panel["panel_px"][0], py = panel["panel_px"][1];
+  const int pw = panel["panel_size_px"][0], ph = panel["panel_size_px"][1];
+  std::set<int> ranks_l, ranks_w;
+  for (std::size_t a = 0; a < placed.size(); ++a) {
+    const auto& A = placed[a]["box_px"];
+    EXPECT_GE(A[0].get<int>(), px);
+    EXPECT_GE(A[1].get<int>(), py);
+    EXPECT_LE(A[0].get<int>() + A[2].get<int>(), px + pw);
+    EXPECT_LE(A[1].get<int>() + A[3].get<int>(), py + ph);
+    for (std::size_t b = a + 1; b < placed.size(); ++b) {
+      const auto& B = placed[b]["box_px"];
+      const bool apart = A[0].get<int>() + A[2].get<int>() <= B[0].get<int>() ||
+                         B[0].get<int>() + B[2].get<int>() <= A[0].get<int>() ||
+                         A[1].get<int>() + A[3].get<int>() <= B[1].get<int>() ||
+                         B[1].get<int>() + B[3].get<int>() <= A[1].get<int>();
+      EXPECT_TRUE(apart) << placed[a] << " overlaps " << placed[b];
+    }
+    const std::string t = placed[a]["text"];
+    if (t[0] == 'L' || t[0] == 'W') {
+      std::stringstream ss(t.substr(1));
+      std::string n;
+      while (std::getline(ss, n, ',')) (t[0] == 'L' ? ranks_l : ranks_w).insert(std::stoi(n));
+    }
+  }
+  EXPECT_EQ(ranks_l.size(), 10u);
+  EXPECT_EQ(ranks_w.size(), 10u);
+  // The error line's label: the fused top-1 is 0.5 m from the truth.
+  bool error_label = false;
+  for (const auto& p : placed) error_label |= p["text"] == "0.50 m";
+  EXPECT_TRUE(error_label) << placed;
 }

@@ -171,10 +171,33 @@ struct View3DOptions {
   double color_min_dbm = -95.0, color_max_dbm = -35.0;
 };
 
+/// How the evaluation trajectory colours its queries.
+enum class TrajectoryColour {
+  Correctness,  ///< fused top-1 within the correct radius (green) or not (red)
+  Verdict,      ///< the check's verdict per query (OverlayOptions::query_verdicts): pass / fail, with reasons
+  Error,        ///< the error of the estimate (registered pose, else the fused top-1) on a colour scale, as
+                ///< evo_ape colours a trajectory; segments between consecutive queries take the later's colour
+};
+TrajectoryColour trajectory_colour_from_string(const std::string& s);  ///< "correct", "verdict", "error"
+
+/// A check's verdict on one query (from radiomap check; the renderer does not judge).
+struct QueryVerdict {
+  bool passed = true;
+  std::vector<std::string> reasons;  ///< why it failed, one line each, with the measured value and the limit
+};
+
 struct OverlayOptions {
   int top_k = 10;          ///< candidates drawn per branch
   double margin_m = 15.0;  ///< [m] around the drawn items (0 = the whole site)
   MapStyle style;
+  /// Overlay: the check's verdict on this query; without it the title states the place verdict (correct / wrong
+  /// with the measured error and the radius).
+  std::optional<QueryVerdict> verdict;
+  std::string query_label;  ///< overlay: e.g. "query 0120" (shown in the title)
+  /// Trajectory: how queries are coloured; Verdict needs query_verdicts (one per eval.json query, in order).
+  TrajectoryColour colour_by = TrajectoryColour::Correctness;
+  std::vector<QueryVerdict> query_verdicts;
+  double error_scale_max_m = 0.0;  ///< Error: top of the colour scale [m]; <= 0: the correct radius (3 m)
 };
 
 struct CorrelationOptions {

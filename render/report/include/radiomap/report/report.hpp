@@ -117,12 +117,22 @@ struct CheckResult;
 namespace radiomap::report {
 
 /// The image artifacts of `radiomap check`: one overlay per query in `result.artifact_queries`
-/// (`query_NNNN_fail.png` / `query_NNNN_worst.png`, with the renderer's sidecar) and the trajectory correctness
-/// figure (`trajectory.png`), written into `dir` (an existing folder). Returns the PNG paths in order.
+/// (`query_NNNN_fail.png` / `query_NNNN_worst.png`, with the renderer's sidecar; title and legend state the
+/// check's verdict and reasons), the query trajectory coloured by the check's verdict (`trajectory.png`) and by the
+/// error of the estimate (`trajectory_error.png`), written into `dir` (an existing folder). Returns the PNG paths
+/// in order.
 /// `eval_source` names the document in errors and, when it is a file, relative scan_file paths are also looked for
 /// beside it (after the working directory); "" = an in-memory document ("(inline JSON)").
 std::vector<std::string> render_check_artifacts(const maps::Store& store, const std::string& eval_json_text,
                                                 const check::CheckResult& result, const std::string& dir,
                                                 const ProgressFn& progress = {}, const std::string& eval_source = "");
+
+/// `index.html` of a check's output folder `out_dir` (junit.xml, check.json, eval/, artifacts/ beside it): the
+/// verdict and the rule that gates it, every threshold with measured value and limit, the trajectory figures and
+/// every overlay with its query's verdict and reasons, links to the files that exist. Self-contained (inline
+/// CSS, relative links only). `artifacts`: the PNG paths render_check_artifacts returned (may be empty).
+/// Returns the page's path.
+std::string write_check_index(const check::CheckResult& result, const std::string& out_dir,
+                              const std::vector<std::string>& artifacts);
 
 }  // namespace radiomap::report

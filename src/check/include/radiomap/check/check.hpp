@@ -72,9 +72,19 @@ CheckResult run_check_text(const std::string& eval_json_text, const Thresholds& 
                            const std::string& source);
 
 /// JUnit XML (the Ant/Jenkins layout, validated by tests/report/junit.xsd): <testsuites> with two <testsuite>s,
-/// "radiomap.thresholds" (one <testcase> per threshold) and "radiomap.queries" (one per query); failures carry the
-/// one-line reason in message=. Query times are the only non-deterministic values (the time= attributes).
+/// "radiomap.thresholds" (one <testcase> per threshold; gating) and "radiomap.queries" (one per query;
+/// informational). The rule that keeps junit.xml, check.json and the exit status in agreement:
+/// - a failed threshold is a <failure> (message = the one-line reason); nothing else is ever a <failure>, so
+///   failures="N" == thresholds_failed, check.json "passed" == (N == 0) and exit_status() == (N ? 1 : 0);
+/// - a query that fails its own test (wrong place, registration beyond the registration limits, not converged,
+///   slower than max_query_time_ms) is <skipped type="informational"> with its reasons; every query case has a
+///   <system-out> line with its measured values (a passing threshold's case has its message there too).
+/// Query times are the only non-deterministic values (the time= attributes).
 std::string to_junit_xml(const CheckResult& r);
+/// The exit status `radiomap check` returns for a result: 0 when every threshold holds, 1 otherwise.
+int exit_status(const CheckResult& r);
+/// The reasons of a failing query joined by "; " (empty when it passed).
+std::string query_reason_line(const QueryOutcome& q);
 /// The check summary (check.json): {"passed", "thresholds":[...], "queries_failed", "failures":[lines], ...}.
 std::string to_summary_json(const CheckResult& r);
 /// The one-line reasons of every failed threshold, in order.

@@ -210,6 +210,15 @@ struct Gap {
   Eigen::Vector2d max = Eigen::Vector2d::Zero();
   std::size_t cells = 0;
   std::size_t cells_far = 0, cells_weak = 0, cells_few_aps = 0;  ///< cells meeting each criterion
+  /// Why, told apart (each gap cell is exactly one of these, so the areas add up to area_m2):
+  /// - not measured: no fingerprint within reach (farther than max_fingerprint_distance_m, or no interpolated
+  ///   value): survey it again before touching an AP;
+  /// - measured weak: interpolated, strongest RSSI below min_rssi_dbm;
+  /// - measured, too few APs: interpolated, at or above min_rssi_dbm but fewer than min_aps APs at count_rssi_dbm.
+  std::size_t cells_not_measured = 0, cells_measured_weak = 0, cells_measured_few_aps = 0;
+  double area_not_measured_m2 = 0.0, area_measured_weak_m2 = 0.0, area_measured_few_aps_m2 = 0.0;
+  /// "not measured", "measured weak", "too few APs": the reason with the largest area (ties in that order).
+  std::string main_reason() const;
 };
 
 struct GapResult {
@@ -217,7 +226,8 @@ struct GapResult {
   GridGeometry geometry;
   std::vector<Gap> gaps;  ///< 8-connected regions >= min_area_m2, largest first (ties: by centroid)
   double free_area_m2 = 0.0;
-  double gap_area_m2 = 0.0;        ///< of the listed gaps
+  double gap_area_m2 = 0.0;  ///< of the listed gaps
+  double not_measured_area_m2 = 0.0, measured_weak_area_m2 = 0.0, measured_few_aps_area_m2 = 0.0;  ///< of them
   std::size_t unlisted_small = 0;  ///< regions below min_area_m2
   RadioLayerResult strongest;      ///< the strongest-RSSI layer used (empty raster when no RSSI criterion)
 };
