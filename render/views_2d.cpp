@@ -222,10 +222,26 @@ ViewResult render_coverage_gaps(const SiteData& site, const GapOptions& o, const
   Raster mask;
   mask.geometry = g;
   mask.values.resize(g.size());
-  for (std::size_t k = 0; k < g.size(); ++k) mask.values[k] = gaps.mask[k] ? 1.0f : 0.0f;
-  const Rgb covered = {190, 225, 190};
-  c.draw_raster(mask, grid, [&](float v) { return v > 0.5f ? MapColours::kGap : covered; });
-  side["drawn"].push_back("free space: covered (pale green) and gaps (red)");
+  for (std::size_t k = 0; k < g.size(); ++k) mask.values[k] = gaps.reason[k];
+  // Colour-blind safe: covered pale blue-green; not measured light grey-violet with a hatch; measured weak
+  // vermillion; too few APs orange (Okabe-Ito hues).
+  const Rgb covered = {190, 225, 210}, not_measured = {200, 185, 215}, weak = {213, 94, 0}, few = {230, 159, 0};
+  c.draw_raster(mask, grid, [&](float v) {
+    const int k = static_cast<int>(v);
+    return k == 1 ? not_measured : (k == 2 ? weak : (k == 3 ? few : covered));
+  });
+  // Hatch the not-measured cells (every 6th diagonal pixel) so that they read apart from a weak gap in grey print.
+  for (int v = c.panel().y; v < c.panel().y + c.panel().height; ++v)
+    for (int u = c.panel().x; u < c.panel().x + c.panel().width; ++u) {
+      if ((u + v) % 6) continue;
+      const Eigen::Vector2d p = c.to_map(u, v);
+      const int i = g.col_of(p.x()), j = g.row_of(p.y());
+      if (g.contains(i, j) && grid.is_free(i, j) && gaps.reason[g.index(i, j)] == 1)
+        c.image().at<cv::Vec3b>(v, u) = cv::Vec3b(120, 90, 110);
+    }
+  side["drawn"].push_back(
+      "free space: covered (pale green), gaps not measured (hatched violet), measured weak (vermillion), too few APs "
+      "(orange)");
   std::vector<MapCanvas::LegendItem> legend;
   draw_survey(c, site, o.style, side, legend);
   // Label the listed gaps.
@@ -245,7 +261,12 @@ ViewResult render_coverage_gaps(const SiteData& site, const GapOptions& o, const
                     {"cells", gp.cells},
                     {"cells_far_from_fingerprints", gp.cells_far},
                     {"cells_below_rssi", gp.cells_weak},
-                    {"cells_few_aps", gp.cells_few_aps}});
+                    {"cells_few_aps", gp.cells_few_aps},
+                    {"reason", gp.main_reason()},
+                    {"area_by_reason_m2",
+                     {{"not_measured", gp.area_not_measured_m2},
+                      {"measured_weak", gp.area_measured_weak_m2},
+                      {"measured_few_aps", gp.area_measured_few_aps_m2}}}});
   }
   std::string crit;
   if (o.gaps.max_fingerprint_distance_m > 0)
@@ -260,8 +281,17 @@ ViewResult render_coverage_gaps(const SiteData& site, const GapOptions& o, const
                                       detail::fmt(gaps.gap_area_m2, 1) + " m2)"
                                 : o.style.title;
   c.draw_frame(title, "gap = free space " + crit + "; " + interp_label(o.gaps.radio.interpolation));
-  legend.insert(legend.begin(), {detail::bgr(MapColours::kGap), "coverage gap (#id)", 's'});
-  legend.insert(legend.begin() + 1, {detail::bgr(covered), "covered free space", 's'});
+  legend.insert(legend.begin(),
+                {detail::bgr(not_measured),
+                 "gap, not measured: " + detail::fmt(gaps.not_measured_area_m2, 1) + " m2 (survey)", 's'});
+  legend.insert(legend.begin() + 1,
+                {detail::bgr(weak), "gap, measured weak: " + detail::fmt(gaps.measured_weak_area_m2, 1) + " m2", 's'});
+  std::size_t at = 2;
+  if (o.gaps.min_aps > 0)
+    legend.insert(
+        legend.begin() + at++,
+        {detail::bgr(few), "gap, too few APs: " + detail::fmt(gaps.measured_few_aps_area_m2, 1) + " m2", 's'});
+  legend.insert(legend.begin() + at, {detail::bgr(covered), "covered free space (#id = gap)", 's'});
   background_legend(legend, false);
   c.draw_legend(legend, c.panel().y + 14);
 
@@ -275,8 +305,16 @@ ViewResult render_coverage_gaps(const SiteData& site, const GapOptions& o, const
   side["gaps"] = list;
   side["free_area_m2"] = gaps.free_area_m2;
   side["gap_area_m2"] = gaps.gap_area_m2;
+  side["gap_area_by_reason_m2"] = {{"not_measured", gaps.not_measured_area_m2},
+                                   {"measured_weak", gaps.measured_weak_area_m2},
+                                   {"measured_few_aps", gaps.measured_few_aps_area_m2}};
   side["unlisted_small_gaps"] = gaps.unlisted_small;
-  side["colour_scale"] = {{"type", "categorical"}, {"gap_rgb", MapColours::kGap}, {"covered_rgb", covered}};
+  side["colour_scale"] = {{"type", "categorical"},
+                          {"not_measured_rgb", not_measured},
+                          {"not_measured_hatch_rgb", {110, 90, 120}},
+                          {"measured_weak_rgb", weak},
+                          {"few_aps_rgb", few},
+                          {"covered_rgb", covered}};
   ViewResult r = detail::publish(c.image(), side, png_path, "gaps");
   r.gaps = gaps.gaps;
   r.extent_min = c.min();

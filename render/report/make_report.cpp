@@ -38,11 +38,10 @@ std::vector<CoverageGap> coverage_gaps(const std::vector<radio::Gap>& gaps) {
     c.centroid = g.centroid;
     c.bbox_min = g.min;
     c.bbox_max = g.max;
-    std::vector<std::string> why;
-    if (g.cells_far > 0) why.push_back("far from fingerprints");
-    if (g.cells_weak > 0) why.push_back("weak signal");
-    if (g.cells_few_aps > 0) why.push_back("too few APs");
-    for (std::size_t i = 0; i < why.size(); ++i) c.reason += (i ? ", " : "") + why[i];
+    c.reason = g.main_reason();
+    c.not_measured_m2 = g.area_not_measured_m2;
+    c.measured_weak_m2 = g.area_measured_weak_m2;
+    c.few_aps_m2 = g.area_measured_few_aps_m2;
     out.push_back(c);
   }
   return out;
@@ -89,8 +88,8 @@ ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDo
                     heatmap(render::HeatmapMode::Ap, -67.0, format_mac(most_heard->mac))});
   }
   jobs.push_back({&figs.coverage, "coverage_gaps.png",
-                  "Coverage gaps: mapped free space far from every fingerprint or below -75 dBm (numbered as in the "
-                  "table).",
+                  "Coverage gaps: mapped free space not measured (no fingerprint within reach: survey it) or measured "
+                  "below -75 dBm (numbered as in the table).",
                   [&](const std::string& png) {
                     const auto r = render::render_coverage_gaps(site, render::GapOptions{}, png);
                     figs.gaps = coverage_gaps(r.gaps);

@@ -254,18 +254,33 @@ Document build_report_document(const SurveySummary& survey, const std::vector<ma
   if (figures.gaps_listed) {
     double total = 0.0;
     Table g;
-    g.header = {"Gap", "Area [m2]", "Centroid x, y [m]", "Bounding box [m]", "Why"};
-    g.numeric = {true, true, false, false, false};
+    double not_measured = 0.0, weak = 0.0, few = 0.0;
+    g.header = {"Gap",
+                "Area [m2]",
+                "Not measured [m2]",
+                "Measured weak [m2]",
+                "Too few APs [m2]",
+                "Centroid x, y [m]",
+                "Bounding box [m]",
+                "Main reason"};
+    g.numeric = {true, true, true, true, true, false, false, false};
     for (std::size_t i = 0; i < figures.gaps.size(); ++i) {
       const auto& gp = figures.gaps[i];
       total += gp.area_m2;
-      g.rows.push_back({std::to_string(i + 1), fixed(gp.area_m2, 1),
+      not_measured += gp.not_measured_m2;
+      weak += gp.measured_weak_m2;
+      few += gp.few_aps_m2;
+      g.rows.push_back({std::to_string(i + 1), fixed(gp.area_m2, 1), fixed(gp.not_measured_m2, 1),
+                        fixed(gp.measured_weak_m2, 1), fixed(gp.few_aps_m2, 1),
                         fixed(gp.centroid.x(), 1) + ", " + fixed(gp.centroid.y(), 1),
                         "x " + fixed(gp.bbox_min.x(), 1) + " .. " + fixed(gp.bbox_max.x(), 1) + ", y " +
                             fixed(gp.bbox_min.y(), 1) + " .. " + fixed(gp.bbox_max.y(), 1),
                         gp.reason});
     }
-    g.caption = std::to_string(figures.gaps.size()) + " coverage gaps, " + fixed(total, 1) + " m2 in total";
+    g.caption = std::to_string(figures.gaps.size()) + " coverage gaps, " + fixed(total, 1) +
+                " m2 in total: " + fixed(not_measured, 1) +
+                " m2 not measured (no fingerprint within reach: survey there again), " + fixed(weak, 1) +
+                " m2 measured weak (below the level: move or add an AP), " + fixed(few, 1) + " m2 with too few APs";
     if (figures.gaps.empty())
       gaps.blocks.push_back(Block::paragraph("No coverage gap: every part of the mapped free space is covered."));
     else

@@ -570,7 +570,11 @@ GapResult find_coverage_gaps(const FreeSpaceGrid& grid, const RadioSamples& samp
   } else if (use_rssi || config.min_aps > 0) {
     for (std::size_t c = 0; c < g.size(); ++c) weak[c] = few[c] = unmeasured[c] = grid.cells[c] == CellState::Free;
   }
-  for (std::size_t c = 0; c < g.size(); ++c) out.mask[c] = far[c] || weak[c] || few[c];
+  out.reason.assign(g.size(), 0);
+  for (std::size_t c = 0; c < g.size(); ++c) {
+    out.mask[c] = far[c] || weak[c] || few[c];
+    if (out.mask[c]) out.reason[c] = far[c] || unmeasured[c] ? 1 : (weak[c] ? 2 : 3);
+  }
 
   // 8-connected components, scanned in row-major order.
   std::vector<std::uint8_t> seen(g.size(), 0);
@@ -590,12 +594,9 @@ GapResult find_coverage_gaps(const FreeSpaceGrid& grid, const RadioSamples& samp
       gap.cells_far += far[c];
       gap.cells_weak += weak[c];
       gap.cells_few_aps += few[c];
-      if (far[c] || unmeasured[c])
-        ++gap.cells_not_measured;
-      else if (weak[c])
-        ++gap.cells_measured_weak;
-      else
-        ++gap.cells_measured_few_aps;
+      gap.cells_not_measured += out.reason[c] == 1;
+      gap.cells_measured_weak += out.reason[c] == 2;
+      gap.cells_measured_few_aps += out.reason[c] == 3;
       sx += g.cell_x(i);
       sy += g.cell_y(j);
       imin = std::min(imin, i);

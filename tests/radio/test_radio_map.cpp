@@ -336,3 +336,44 @@ TEST(FreeSpace, ReachabilityIsFourConnected) {
   EXPECT_TRUE(g.is_free(10, 8));
   EXPECT_THROW(keep_reachable_free_space(g, Trajectory{}), radiomap::UsageError);
 }
+
+// The lobby: a place nobody surveyed is "not measured", not "weak". Fingerprints (at cell centres, every
+// 0.5 m) at -45 dBm for x < 7 m, none for 7 < x < 13 m, at -90 dBm for x > 13 m; reach 2 m. Analytic: covered up
+// to 6.625 + 2 = 8.625 m; not measured from there to 13.125 - 2 = 11.125 m (25 m^2); measured weak from 11.125 to
+// 20 m (88.75 m^2); one gap. Tolerance: one column of 0.25 m cells (2.5 m^2) at each reach limit.
+TEST(Gaps, NotMeasuredIsToldApartFromMeasuredWeak) {
+  const FreeSpaceGrid g = room(20, 10, 0.25);
+  std::vector<Fingerprint> fps;
+  for (double y = 0.125; y < 10; y += 0.5)
+    for (double x = 0.125; x < 20; x += 0.5) {
+      if (x > 7 && x < 13) continue;
+      fps.push_back(fingerprint(x, y, {reading(1, x < 7 ? -45 : -90)}));
+    }
+  GapConfig cfg;
+  cfg.max_fingerprint_distance_m = 0;
+  cfg.min_rssi_dbm = -75;
+  cfg.radio.interpolation.max_distance_m = 2.0;
+  const auto r = find_coverage_gaps(g, RadioSamples::from_fingerprints(fps), cfg);
+  ASSERT_EQ(r.gaps.size(), 1u);
+  const Gap& gap = r.gaps[0];
+  EXPECT_NEAR(gap.area_not_measured_m2, 25.0, 2.6);
+  EXPECT_NEAR(gap.area_measured_weak_m2, 88.75, 2.6);
+  EXPECT_EQ(gap.area_measured_few_aps_m2, 0.0);
+  EXPECT_NEAR(gap.area_not_measured_m2 + gap.area_measured_weak_m2, gap.area_m2, 1e-9);
+  EXPECT_EQ(gap.main_reason(), "measured weak");
+  EXPECT_NEAR(r.not_measured_area_m2, gap.area_not_measured_m2, 1e-9);
+  // Per cell: the middle of the unsurveyed band is "not measured" (1), the far right "measured weak" (2), the left
+  // covered (0).
+  EXPECT_EQ(r.reason[g.geometry.index(g.geometry.col_of(10.0), g.geometry.row_of(5.0))], 1);
+  EXPECT_EQ(r.reason[g.geometry.index(g.geometry.col_of(17.0), g.geometry.row_of(5.0))], 2);
+  EXPECT_EQ(r.reason[g.geometry.index(g.geometry.col_of(3.0), g.geometry.row_of(5.0))], 0);
+  // With no fingerprint at all on the right, the whole right part is not measured: nothing there is "weak".
+  std::vector<Fingerprint> left;
+  for (const auto& f : fps)
+    if (f.position_map.x() < 7) left.push_back(f);
+  const auto lobby = find_coverage_gaps(g, RadioSamples::from_fingerprints(left), cfg);
+  ASSERT_EQ(lobby.gaps.size(), 1u);
+  EXPECT_EQ(lobby.gaps[0].main_reason(), "not measured");
+  EXPECT_EQ(lobby.gaps[0].cells_measured_weak, 0u);
+  EXPECT_NEAR(lobby.gaps[0].area_m2, (20.0 - 8.625) * 10.0, 2.6);
+}

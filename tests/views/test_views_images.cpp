@@ -164,8 +164,17 @@ TEST(GapsImage, SidecarListsTheGapWithItsArea) {
   EXPECT_NEAR(side["gaps"][0]["bbox_m"]["min"][0].get<double>(), 21.9, 0.11);
   EXPECT_NEAR(side["gaps"][0]["bbox_m"]["max"][0].get<double>(), 30.0, 0.2);
   const Image img = read_png(r.png_path);
+  // Fingerprint-free: the gap is "not measured" (its colour, or its hatch), not "weak".
+  EXPECT_EQ(side["gaps"][0]["reason"], "not measured");
+  EXPECT_NEAR(side["gaps"][0]["area_by_reason_m2"]["not_measured"].get<double>(), expected, 0.05 * expected);
   const auto [u, v] = pixel_of(side, 27.0, 2.0);
-  EXPECT_EQ(rgb_at(img, u, v), MapColours::kGap);
+  const Rgb px = rgb_at(img, u, v);
+  const Rgb fill = {side["colour_scale"]["not_measured_rgb"][0], side["colour_scale"]["not_measured_rgb"][1],
+                    side["colour_scale"]["not_measured_rgb"][2]};
+  const Rgb hatch = {side["colour_scale"]["not_measured_hatch_rgb"][0],
+                     side["colour_scale"]["not_measured_hatch_rgb"][1],
+                     side["colour_scale"]["not_measured_hatch_rgb"][2]};
+  EXPECT_TRUE(px == fill || px == hatch) << int(px[0]) << "," << int(px[1]) << "," << int(px[2]);
 }
 
 namespace {

@@ -56,7 +56,10 @@ struct CoverageGap {
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  ///< [m] map frame
   Eigen::Vector2d bbox_min = Eigen::Vector2d::Zero();  ///< [m]
   Eigen::Vector2d bbox_max = Eigen::Vector2d::Zero();  ///< [m]
-  std::string reason;                                  ///< "far from fingerprints", "weak signal", ...
+  std::string reason;                                  ///< the main reason: "not measured", "measured weak", ...
+  /// [m^2] of the gap by reason: no fingerprint within reach (survey again), measured but weak (fix the APs),
+  /// measured, strong enough, but too few APs.
+  double not_measured_m2 = 0.0, measured_weak_m2 = 0.0, few_aps_m2 = 0.0;
 };
 
 /// The figures of the report (PNG paths) and the gap list, as produced by render_report_figures() or by a caller.

@@ -223,6 +223,8 @@ struct Gap {
 
 struct GapResult {
   std::vector<std::uint8_t> mask;  ///< per cell: 1 = gap (listed or not)
+  /// per cell: why it is a gap: 0 = not a gap, 1 = not measured, 2 = measured weak, 3 = measured, too few APs
+  std::vector<std::uint8_t> reason;
   GridGeometry geometry;
   std::vector<Gap> gaps;  ///< 8-connected regions >= min_area_m2, largest first (ties: by centroid)
   double free_area_m2 = 0.0;
