@@ -101,11 +101,25 @@ MapCanvas::MapCanvas(const Eigen::Vector2d& min, const Eigen::Vector2d& max, dou
     : min_(min), max_(max), header_lines_(std::max(1, header_lines)) {
   if (!(resolution_m > 0)) throw UsageError("map view: resolution must be > 0");
   const double w_m = std::max(max.x() - min.x(), resolution_m), h_m = std::max(max.y() - min.y(), resolution_m);
-  const double cells = std::max(w_m, h_m) / resolution_m;
-  double px_per_cell = 1.0;
-  if (cells < style.min_map_px) px_per_cell = std::ceil(style.min_map_px / cells);
-  if (cells * px_per_cell > style.max_map_px) px_per_cell = style.max_map_px / cells;
-  ppm_ = px_per_cell / resolution_m;
+  // The output scale is chosen apart from the computing cell (the raster is sampled at each pixel's centre).
+  const double longest = std::max(w_m, h_m);
+  constexpr double kMaxExplicitPx = 16384;
+  if (style.width_px > 0) {
+    const int panel_w = style.width_px - kLeft - kRight;
+    if (panel_w < 50)
+      throw UsageError("map view: --width " + std::to_string(style.width_px) +
+                       " px leaves no room for the map (at least " + std::to_string(kLeft + kRight + 50) + " px)");
+    ppm_ = panel_w / w_m;
+  } else if (style.px_per_m > 0) {
+    ppm_ = style.px_per_m;
+  } else {
+    ppm_ = MapStyle::kAutoPxPerM;
+    if (longest * ppm_ < style.min_map_px) ppm_ = style.min_map_px / longest;
+    if (longest * ppm_ > style.max_map_px) ppm_ = style.max_map_px / longest;
+  }
+  if (longest * ppm_ > kMaxExplicitPx)
+    throw UsageError("map view: " + fmt(ppm_, 2) + " px/m makes the map " + fmt(longest * ppm_, 0) +
+                     " px long (at most 16384): choose a smaller --px-per-m or --width");
   const int pw = std::max(1, static_cast<int>(std::lround(w_m * ppm_)));
   const int ph = std::max(1, static_cast<int>(std::lround(h_m * ppm_)));
   const int top = kTop + 18 * (header_lines_ - 1);
@@ -200,6 +214,28 @@ void marker(cv::Mat& img, cv::Point p, char shape, int size, cv::Scalar colour) 
     case '.':
       cv::circle(img, p, std::max(2, size / 3), colour, cv::FILLED, cv::LINE_AA);
       break;
+    case 'r':  // a small ring (a fingerprint): leaves the heatmap visible inside
+      cv::circle(img, p, std::max(2, size / 3), colour, 1, cv::LINE_AA);
+      break;
+    case 'd':    // a fixed AP: a filled diamond, black outline, dark centre
+    case 'D': {  // a temporary AP: a hollow diamond, dashed outline (black/white)
+      const std::vector<cv::Point> dia = {{p.x, p.y - size}, {p.x + size, p.y}, {p.x, p.y + size}, {p.x - size, p.y}};
+      if (shape == 'd') {
+        cv::fillConvexPoly(img, dia, colour, cv::LINE_AA);
+        cv::polylines(img, std::vector<std::vector<cv::Point>>{dia}, true, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+        cv::circle(img, p, std::max(1, size / 4), cv::Scalar(0, 0, 0), cv::FILLED, cv::LINE_AA);
+      } else {
+        for (int k = 0; k < 4; ++k) {
+          const cv::Point a = dia[k], b = dia[(k + 1) % 4];
+          for (int t = 0; t < 4; ++t) {  // 4 dashes per side, alternately black and white
+            const cv::Point q0 = a + (b - a) * t / 4, q1 = a + (b - a) * (t + 1) / 4;
+            cv::line(img, q0, q1, t % 2 ? cv::Scalar(255, 255, 255) : cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
+          }
+        }
+        cv::circle(img, p, std::max(1, size / 4), colour, cv::FILLED, cv::LINE_AA);
+      }
+      break;
+    }
     default:
       cv::rectangle(img, {p.x - size, p.y - size}, {p.x + size, p.y + size}, colour, cv::FILLED);
       cv::rectangle(img, {p.x - size, p.y - size}, {p.x + size, p.y + size}, cv::Scalar(0, 0, 0), 1);
@@ -244,27 +280,32 @@ void MapCanvas::draw_frame(const std::string& title, const std::string& subtitle
   }
   text(img_, "x [m]", {panel_.x + panel_.width / 2 - 20, panel_.y + panel_.height + 48}, 0.5, black);
   text(img_, "y [m]", {8, panel_.y + panel_.height / 2}, 0.5, black);
-  // Scale bar (bottom-left inside the panel).
-  const double bar_m = nice_step(w_m / 5.0, 1);
-  const int bar_px = static_cast<int>(std::lround(bar_m * ppm_));
+  // Scale bar in the bottom margin, left, under the tick labels (never over the map).
+  double bar_m = nice_step(w_m / 8.0, 1);
+  int bar_px = static_cast<int>(std::lround(bar_m * ppm_));
+  if (bar_px > panel_.width / 3) {
+    bar_m = nice_step(w_m / 16.0, 1);
+    bar_px = static_cast<int>(std::lround(bar_m * ppm_));
+  }
   if (bar_px > 4 && bar_px < panel_.width - 20) {
-    const cv::Point o(panel_.x + 12, panel_.y + panel_.height - 14);
-    cv::rectangle(img_, {o.x - 6, o.y - 24}, {o.x + bar_px + 6, o.y + 6}, white, cv::FILLED);
+    const std::string label = fmt(bar_m, bar_m < 1 ? 1 : 0) + " m";
+    const int lw = text_size(label, 0.42).width;
+    const cv::Point o(panel_.x + lw + 8, panel_.y + panel_.height + 50);
+    text(img_, label, {panel_.x, o.y + 1}, 0.42, black);
     cv::rectangle(img_, {o.x, o.y - 4}, {o.x + bar_px, o.y}, black, cv::FILLED);
     cv::line(img_, {o.x, o.y - 8}, {o.x, o.y}, black, 1);
     cv::line(img_, {o.x + bar_px, o.y - 8}, {o.x + bar_px, o.y}, black, 1);
-    text(img_, fmt(bar_m, bar_m < 1 ? 1 : 0) + " m", {o.x, o.y - 10}, 0.42, black);
   }
-  // North arrow (top-right inside the panel): +y of the map frame.
-  const cv::Point n(panel_.x + panel_.width - 26, panel_.y + 16);
-  cv::rectangle(img_, {n.x - 18, n.y - 6}, {n.x + 18, n.y + 44}, white, cv::FILLED);
-  std::vector<cv::Point> arrow = {{n.x, n.y}, {n.x - 8, n.y + 20}, {n.x, n.y + 15}, {n.x + 8, n.y + 20}};
+  // North arrow (+y of the map frame) in the top-right corner of the header, outside the map.
+  const cv::Point n(img_.cols - 22, 6);
+  std::vector<cv::Point> arrow = {{n.x, n.y}, {n.x - 7, n.y + 18}, {n.x, n.y + 13}, {n.x + 7, n.y + 18}};
   cv::fillConvexPoly(img_, arrow, black, cv::LINE_AA);
-  cv::line(img_, {n.x, n.y + 15}, {n.x, n.y + 26}, black, 2);
-  text(img_, "N", {n.x - 6, n.y + 41}, 0.45, black, 1);
+  cv::line(img_, {n.x, n.y + 13}, {n.x, n.y + 24}, black, 2);
+  text(img_, "N", {n.x - 24, n.y + 18}, 0.45, black, 1);
 }
 
-void MapCanvas::draw_colorbar(const std::string& label, double lo, double hi, int y_top) {
+void MapCanvas::draw_colorbar(const std::string& label, double lo, double hi, int y_top,
+                              const std::vector<std::pair<double, std::string>>& marks) {
   const int x0 = panel_.x + panel_.width + 20, w = 22;
   const int h = std::min(260, std::max(120, img_.rows - y_top - 160));
   text(img_, label, {x0, y_top}, 0.45, {0, 0, 0});
@@ -280,6 +321,14 @@ void MapCanvas::draw_colorbar(const std::string& label, double lo, double hi, in
     const int y = top + static_cast<int>(std::lround((hi - v) / (hi - lo) * (h - 1)));
     cv::line(img_, {x0 + w, y}, {x0 + w + 5, y}, {0, 0, 0}, 1);
     text(img_, fmt(v, dec), {x0 + w + 8, y + 5}, 0.42, {0, 0, 0});
+  }
+  // Marked levels (e.g. the -67 / -75 dBm requirements): a line across the bar, the label left of it.
+  for (const auto& [v, name] : marks) {
+    if (!(v >= lo && v <= hi)) continue;
+    const int y = top + static_cast<int>(std::lround((hi - v) / (hi - lo) * (h - 1)));
+    cv::line(img_, {x0 - 4, y}, {x0 + w + 4, y}, {255, 255, 255}, 3);
+    cv::line(img_, {x0 - 4, y}, {x0 + w + 4, y}, {0, 0, 0}, 1);
+    text(img_, name, {x0 + w + 44, y + 5}, 0.4, {0, 0, 0});
   }
 }
 

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -110,12 +111,16 @@ class MapCanvas {
   /// each line is wrapped to the image width).
   void draw_frame(const std::string& title, const std::string& subtitle, cv::Scalar title_colour = {0, 0, 0});
   /// Vertical colour bar in the right margin: label (with unit), range, viridis.
-  void draw_colorbar(const std::string& label, double lo, double hi, int y_top);
+  /// `marks`: levels drawn as lines across the bar with a label (e.g. {-67, "-67 voice"}).
+  void draw_colorbar(const std::string& label, double lo, double hi, int y_top,
+                     const std::vector<std::pair<double, std::string>>& marks = {});
   /// Categorical legend entries in the right margin starting at y_top; returns the y below it.
   struct LegendItem {
     cv::Scalar colour;
     std::string label;
-    char shape = 's';  ///< 's' filled square, 'o' circle, 'l' line, '^' triangle, '*' star, '.' dot, ' ' text only
+    /// 's' filled square, 'o' circle, 'l' line, '^' triangle, '*' star, '.' dot, 'r' ring, 'd' fixed AP (filled
+    /// diamond), 'D' temporary AP (hollow dashed diamond), 'x' cross, ' ' text only
+    char shape = 's';
   };
   /// Width [px] a legend label may take before it is wrapped.
   static constexpr int kLegendTextPx = kRight - 44;

@@ -51,7 +51,8 @@ std::vector<Eigen::Vector2d> fingerprint_xy(const SiteData& site) {
   return out;
 }
 
-// Trajectory as a white-cased black line, fingerprints as small black dots.
+// Trajectory as a thin white-cased black line, fingerprints as small hollow rings (so that the heatmap stays
+// visible under them).
 void draw_survey(MapCanvas& c, const SiteData& site, const MapStyle& style, json& sidecar,
                  std::vector<MapCanvas::LegendItem>& legend) {
   if (style.draw_cloud && !site.map_cloud.empty()) {
@@ -59,23 +60,73 @@ void draw_survey(MapCanvas& c, const SiteData& site, const MapStyle& style, json
     sidecar["drawn"].push_back("map cloud points (" + std::to_string(site.map_cloud.size()) + ")");
   }
   if (style.draw_trajectory && site.trajectory.size() > 1) {
-    c.draw_trajectory(site.trajectory, kWhite, 4);
-    c.draw_trajectory(site.trajectory, kBlack, 1);
+    c.draw_trajectory(site.trajectory, kBlack, 1);  // one thin line: the map stays readable under it
     sidecar["drawn"].push_back("survey trajectory (" + std::to_string(site.trajectory.size()) + " poses)");
     legend.push_back({kBlack, "survey trajectory", 'l'});
   }
   if (style.draw_fingerprints && !site.fingerprints.empty()) {
-    const auto xy = fingerprint_xy(site);
-    c.draw_points(xy, kWhite, 3);
-    c.draw_points(xy, kBlack, 2);
-    sidecar["drawn"].push_back("fingerprints (" + std::to_string(xy.size()) + ")");
-    legend.push_back({kBlack, "fingerprint", '.'});
+    for (const auto& p : fingerprint_xy(site)) {
+      const cv::Point q = c.to_pxi(p.x(), p.y());
+      if (c.panel().contains(q)) cv::circle(c.image(), q, 2, kBlack, 1, cv::LINE_AA);
+    }
+    sidecar["drawn"].push_back("fingerprints (" + std::to_string(site.fingerprints.size()) + ")");
+    legend.push_back({kBlack, "fingerprint (Wi-Fi scan)", 'r'});
   }
+}
+
+/// A short AP label: the SSID and the last two bytes of the MAC ("mine-net 00:07"), or "(hidden) 00:07".
+std::string short_ap_label(const ApMarker& a) {
+  const std::string mac = format_mac(a.mac);
+  std::string ssid = a.label.substr(0, a.label.rfind(' '));
+  if (ssid.empty() || ssid == a.label) ssid = "(hidden)";
+  if (ssid == "<hidden>") ssid = "(hidden)";
+  return ssid + " " + mac.substr(mac.size() - 5) + (a.temporary ? " (temp.)" : "");
+}
+
+/// AP icons at their estimated positions (fixed: filled diamond; temporary: hollow dashed diamond), labels placed
+/// without overlap (after `labels`' earlier ones). Records them in the sidecar under "aps".
+void draw_aps(MapCanvas& c, const SiteData& site, const MapStyle& style, json& sidecar,
+              std::vector<MapCanvas::LegendItem>& legend, detail::LabelPlacer& labels) {
+  sidecar["aps"] = json::array();
+  if (!style.draw_aps || site.aps.empty()) return;
+  const cv::Scalar fill(255, 255, 255);
+  std::size_t fixed = 0, temporary = 0, outside = 0;
+  std::vector<std::pair<cv::Point, const ApMarker*>> shown;
+  for (const auto& a : site.aps) {
+    const cv::Point p = c.to_pxi(a.position_map.x(), a.position_map.y());
+    if (!c.panel().contains(p)) {
+      ++outside;
+      continue;
+    }
+    detail::marker(c.image(), p, a.temporary ? 'D' : 'd', 7, fill);
+    labels.block({p.x - 8, p.y - 8, 17, 17});
+    shown.emplace_back(p, &a);
+    (a.temporary ? temporary : fixed)++;
+  }
+  json list = json::array();
+  for (const auto& [p, a] : shown) {
+    const std::string text = short_ap_label(*a);
+    const bool placed = labels.place(c.image(), p, text, kBlack, 0.4);
+    list.push_back({{"mac", format_mac(a->mac)},
+                    {"label", text},
+                    {"position_m", {a->position_map.x(), a->position_map.y()}},
+                    {"sigma_m", a->sigma_m},
+                    {"temporary", a->temporary},
+                    {"sessions_heard", a->sessions_heard},
+                    {"label_drawn", placed}});
+  }
+  sidecar["aps"] = list;
+  sidecar["drawn"].push_back("APs at their estimated positions (" + std::to_string(shown.size()) + ")");
+  if (fixed) legend.push_back({fill, "AP, fixed (" + std::to_string(fixed) + ")", 'd'});
+  if (temporary)
+    legend.push_back({fill, "AP, temporary: not heard in every session (" + std::to_string(temporary) + ")", 'D'});
+  if (outside) legend.push_back({kBlack, std::to_string(outside) + " APs outside the view", ' '});
 }
 
 void background_legend(std::vector<MapCanvas::LegendItem>& legend, bool interpolated_note) {
   legend.push_back({detail::bgr(MapColours::kOccupied), "occupied (wall)", 's'});
-  legend.push_back({detail::bgr(MapColours::kFree), interpolated_note ? "free, not interpolated" : "free", 's'});
+  legend.push_back({detail::bgr(MapColours::kFree),
+                    interpolated_note ? "free, not measured (no fingerprint in reach)" : "free", 's'});
   legend.push_back({detail::bgr(MapColours::kUnknown), "unmapped", 's'});
 }
 
@@ -123,12 +174,22 @@ ViewResult render_heatmap(const SiteData& site, const HeatmapOptions& o, const s
   const double lo = o.color_min_dbm, hi = o.color_max_dbm;
   if (!(hi > lo)) throw UsageError("heatmap: colour scale max must be above min");
   const HeatmapMode mode = o.layer.mode;
+  const bool rssi_layer = mode == HeatmapMode::Ap || mode == HeatmapMode::Strongest || mode == HeatmapMode::Second;
+  const bool requirement = rssi_layer && o.scale == RssiScale::Requirement;
+  if (requirement && !(o.good_dbm > o.fair_dbm))
+    throw UsageError("heatmap: the requirement scale needs good > fair (got " + detail::fmt(o.good_dbm, 1) + " and " +
+                     detail::fmt(o.fair_dbm, 1) + " dBm)");
+  // Okabe-Ito: bluish green / orange / vermillion, also apart in lightness.
+  const Rgb kGood = {0, 158, 115}, kFair = {230, 159, 0}, kPoor = {213, 94, 0};
   const double max_count = std::max(1.0, std::isnan(layer.value_max) ? 1.0 : double(layer.value_max));
   if (mode == HeatmapMode::Count)
     c.draw_raster(layer.raster, grid, [&](float v) { return viridis(v / max_count); });
   else if (mode == HeatmapMode::Coverage)
     c.draw_raster(layer.raster, grid,
                   [&](float v) { return v > 0.5f ? MapColours::kCovered : MapColours::kNotCovered; });
+  else if (requirement)
+    c.draw_raster(layer.raster, grid,
+                  [&](float v) { return v >= o.good_dbm ? kGood : (v >= o.fair_dbm ? kFair : kPoor); });
   else
     c.draw_raster(layer.raster, grid, [&](float v) { return viridis((v - lo) / (hi - lo)); });
   side["drawn"].push_back("free-space background (" + grid.source + ")");
@@ -136,6 +197,8 @@ ViewResult render_heatmap(const SiteData& site, const HeatmapOptions& o, const s
 
   std::vector<MapCanvas::LegendItem> legend;
   draw_survey(c, site, o.style, side, legend);
+  detail::LabelPlacer labels(c.panel());
+  draw_aps(c, site, o.style, side, legend, labels);
 
   std::string what, bar_label;
   const std::string thr = detail::fmt(o.layer.threshold_dbm, 0);
@@ -169,13 +232,37 @@ ViewResult render_heatmap(const SiteData& site, const HeatmapOptions& o, const s
     y = c.draw_legend({{detail::bgr(MapColours::kCovered), ">= " + thr + " dBm", 's'},
                        {detail::bgr(MapColours::kNotCovered), "< " + thr + " dBm", 's'}},
                       y);
+  } else if (requirement) {
+    // The share of the interpolated free space in each class (what a survey engineer signs off on).
+    std::size_t n_good = 0, n_fair = 0, n_poor = 0;
+    for (std::size_t k = 0; k < layer.raster.values.size(); ++k) {
+      const float v = layer.raster.values[k];
+      if (v != v || grid.cells[k] != CellState::Free) continue;
+      (v >= o.good_dbm ? n_good : (v >= o.fair_dbm ? n_fair : n_poor))++;
+    }
+    const double n = std::max<std::size_t>(1, n_good + n_fair + n_poor);
+    const std::string good = detail::fmt(o.good_dbm, 0), fair = detail::fmt(o.fair_dbm, 0);
+    y = c.draw_legend(
+        {{kBlack, bar_label, ' '},
+         {detail::bgr(kGood), ">= " + good + " dBm: good (" + detail::fmt(100.0 * n_good / n, 1) + " %)", 's'},
+         {detail::bgr(kFair), fair + " .. " + good + " dBm: fair (" + detail::fmt(100.0 * n_fair / n, 1) + " %)", 's'},
+         {detail::bgr(kPoor), "< " + fair + " dBm: poor (" + detail::fmt(100.0 * n_poor / n, 1) + " %)", 's'}},
+        y);
+    side["requirement"] = {{"good_dbm", o.good_dbm},
+                           {"fair_dbm", o.fair_dbm},
+                           {"cells_good", n_good},
+                           {"cells_fair", n_fair},
+                           {"cells_poor", n_poor}};
   } else {
     const double blo = mode == HeatmapMode::Count ? 0 : lo, bhi = mode == HeatmapMode::Count ? max_count : hi;
-    c.draw_colorbar(bar_label, blo, bhi, y);
+    std::vector<std::pair<double, std::string>> marks;
+    if (rssi_layer) marks = {{o.good_dbm, detail::fmt(o.good_dbm, 0)}, {o.fair_dbm, detail::fmt(o.fair_dbm, 0)}};
+    c.draw_colorbar(bar_label, blo, bhi, y, marks);
     y += std::min(260, std::max(120, c.image().rows - y - 160)) + 40;
   }
   background_legend(legend, true);
   c.draw_legend(legend, y);
+  side["labels"] = labels.to_json();
 
   side["layer"] = {{"mode", to_string(mode)},
                    {"quantity", layer.quantity},
@@ -199,8 +286,18 @@ ViewResult render_heatmap(const SiteData& site, const HeatmapOptions& o, const s
         {"type", "binary"}, {"covered_rgb", MapColours::kCovered}, {"not_covered_rgb", MapColours::kNotCovered}};
   else if (mode == HeatmapMode::Count)
     side["colour_scale"] = {{"type", "viridis"}, {"min", 0}, {"max", max_count}, {"unit", "APs"}};
+  else if (requirement)
+    side["colour_scale"] = {{"type", "requirement"},
+                            {"good_dbm", o.good_dbm},
+                            {"fair_dbm", o.fair_dbm},
+                            {"good_rgb", kGood},
+                            {"fair_rgb", kFair},
+                            {"poor_rgb", kPoor},
+                            {"not_measured_rgb", MapColours::kFree},
+                            {"unit", "dBm"}};
   else
-    side["colour_scale"] = {{"type", "viridis"}, {"min", lo}, {"max", hi}, {"unit", "dBm"}, {"clamped", true}};
+    side["colour_scale"] = {{"type", "viridis"}, {"min", lo},       {"max", hi},
+                            {"unit", "dBm"},     {"clamped", true}, {"marked_dbm", {o.good_dbm, o.fair_dbm}}};
   side["background_rgb"] = {{"unknown", MapColours::kUnknown},
                             {"free_not_interpolated", MapColours::kFree},
                             {"occupied", MapColours::kOccupied}};
@@ -244,6 +341,7 @@ ViewResult render_coverage_gaps(const SiteData& site, const GapOptions& o, const
       "(orange)");
   std::vector<MapCanvas::LegendItem> legend;
   draw_survey(c, site, o.style, side, legend);
+  detail::LabelPlacer labels(c.panel());
   // Label the listed gaps.
   json list = json::array();
   for (std::size_t k = 0; k < gaps.gaps.size(); ++k) {
@@ -252,8 +350,7 @@ ViewResult render_coverage_gaps(const SiteData& site, const GapOptions& o, const
     cv::rectangle(c.image(), a, b, cv::Scalar(0, 0, 150), 1);
     const cv::Point ctr = c.to_pxi(gp.centroid.x(), gp.centroid.y());
     const std::string s = "#" + std::to_string(k + 1);
-    detail::text(c.image(), s, {ctr.x - 8, ctr.y + 5}, 0.45, kWhite, 3);
-    detail::text(c.image(), s, {ctr.x - 8, ctr.y + 5}, 0.45, kBlack, 1);
+    labels.place(c.image(), ctr, s, kBlack, 0.45);
     list.push_back({{"id", k + 1},
                     {"area_m2", gp.area_m2},
                     {"centroid_m", {gp.centroid.x(), gp.centroid.y()}},
@@ -268,6 +365,8 @@ ViewResult render_coverage_gaps(const SiteData& site, const GapOptions& o, const
                       {"measured_weak", gp.area_measured_weak_m2},
                       {"measured_few_aps", gp.area_measured_few_aps_m2}}}});
   }
+  draw_aps(c, site, o.style, side, legend, labels);
+  side["labels"] = labels.to_json();
   std::string crit;
   if (o.gaps.max_fingerprint_distance_m > 0)
     crit += "> " + detail::fmt(o.gaps.max_fingerprint_distance_m, 1) + " m from a fingerprint";
@@ -396,6 +495,12 @@ ViewResult render_query_overlay(const SiteData& site, const std::string& query_j
   return render_query_overlay(site, eval::read_query_json(text, source), source, png_path, o);
 }
 
+RssiScale rssi_scale_from_string(const std::string& s) {
+  if (s == "continuous") return RssiScale::Continuous;
+  if (s == "requirement") return RssiScale::Requirement;
+  throw UsageError("unknown colour scale '" + s + "' (valid: continuous, requirement)");
+}
+
 TrajectoryColour trajectory_colour_from_string(const std::string& s) {
   if (s == "correct") return TrajectoryColour::Correctness;
   if (s == "verdict") return TrajectoryColour::Verdict;
@@ -520,6 +625,7 @@ ViewResult render_query_overlay(const SiteData& site, const eval::QueryRecord& q
                  0.42, 90, false);
   for (const auto& g : group_labels(lidar_px, "L", 10)) labels.place(c.image(), g.anchor, g.text, blue);
   for (const auto& g : group_labels(wifi_px, "W", 10)) labels.place(c.image(), g.anchor, g.text, orange);
+  draw_aps(c, site, o.style, side, legend, labels);
 
   const std::string who =
       o.query_label.empty() ? (q.index ? "query " + std::to_string(*q.index) : std::string("query")) : o.query_label;
@@ -649,6 +755,9 @@ ViewResult render_eval_trajectory(const SiteData& site, const eval::EvalDocument
         cv::circle(c.image(), px, 4, kBlack, 1, cv::LINE_AA);
       }
     }
+  detail::LabelPlacer labels(c.panel());
+  draw_aps(c, site, o.style, side, legend, labels);
+  side["labels"] = labels.to_json();
   const std::size_t n = n_ok + n_bad;
   const std::string pct = n ? detail::fmt(100.0 * n_ok / n, 1) : std::string("-");
   std::string sub;

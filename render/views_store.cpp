@@ -1,5 +1,7 @@
 // The Store overloads of the views: read what a view needs from a map store, then draw from plain data.
 #include <filesystem>
+#include <map>
+#include <set>
 
 #include "radiomap/error.hpp"
 #include "radiomap/maps/store.hpp"
@@ -15,12 +17,25 @@ SiteData site_from_store(const maps::Store& store, bool free_space, bool cloud, 
   site.name = dir.filename().string();
   site.trajectory = store.trajectory();
   site.fingerprints = store.fingerprints();
+  // Sessions of the survey, and the sessions each AP was heard in (an AP heard in fewer was not always on).
+  std::set<std::uint32_t> sessions;
+  std::map<Mac, std::set<std::uint32_t>> heard_in;
+  for (const auto& f : site.fingerprints) {
+    sessions.insert(f.session);
+    for (const auto& r : f.readings) heard_in[r.mac].insert(f.session);
+  }
   for (const auto& ap : store.aps()) {
     if (!ap.position_valid) continue;
     ApMarker m;
     m.mac = ap.mac;
     m.label = (ap.ssid.empty() ? std::string("<hidden>") : ap.ssid) + " " + format_mac(ap.mac);
     m.position_map = ap.position_map;
+    m.sigma_m = ap.position_sigma_m;
+    if (sessions.size() > 1) {
+      const std::size_t k = heard_in[ap.mac].size();
+      m.temporary = k < sessions.size();
+      m.sessions_heard = std::to_string(k) + " of " + std::to_string(sessions.size()) + " sessions";
+    }
     site.aps.push_back(m);
   }
   bool has_octomap = false, has_cloud = false;

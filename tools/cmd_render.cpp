@@ -90,6 +90,33 @@ double parse_threshold(const std::string& s, const std::string& option) {
   throw UsageError(option + " '" + s + "': expected a number of dBm, voice (-67) or data (-75)");
 }
 
+/// The look of a top-down map, apart from its computing cell.
+struct StyleArgs {
+  double px_per_m = 0.0;
+  int width = 0;
+  bool no_trajectory = false, no_fingerprints = false, no_aps = false;
+  void add(CLI::App* s, bool survey = true) {
+    s->add_option("--px-per-m", px_per_m,
+                  "Output scale [px per metre] (default: 16 px/m, the map's longer side within 720..4096 px); "
+                  "independent of --resolution, the computing cell");
+    s->add_option("--width", width, "Output image width [px] (overrides --px-per-m)");
+    if (survey) {
+      s->add_flag("--no-trajectory", no_trajectory, "Do not draw the survey trajectory");
+      s->add_flag("--no-fingerprints", no_fingerprints, "Do not draw the fingerprints (Wi-Fi scan positions)");
+    }
+    s->add_flag("--no-aps", no_aps, "Do not draw the AP icons and labels");
+  }
+  void apply(MapStyle& st) const {
+    if (px_per_m < 0) throw UsageError("--px-per-m must be > 0");
+    if (width < 0) throw UsageError("--width must be > 0");
+    st.px_per_m = px_per_m;
+    st.width_px = width;
+    st.draw_trajectory = !no_trajectory;
+    st.draw_fingerprints = !no_fingerprints;
+    st.draw_aps = !no_aps;
+  }
+};
+
 void add_store_out(CLI::App* s, Common& c) {
   s->add_option("store", c.store, "The map store directory")->required();
   s->add_option("--out", c.out, "Output image (.png); the sidecar JSON is written beside it")->required();
@@ -123,8 +150,18 @@ void register_heatmap(CLI::App* render, Registry& reg) {
   s->add_option("--threshold", *thr, "count/coverage level [dBm]: a number, voice (-67) or data (-75)")
       ->capture_default_str();
   s->add_option("--color-range", *range, "Colour scale of RSSI layers: MIN MAX [dBm]")->expected(2);
+  auto scale = std::make_shared<std::string>("continuous");
+  auto levels = std::make_shared<std::vector<double>>(std::vector<double>{-67, -75});
+  s->add_option("--scale", *scale,
+                "RSSI colours: continuous (viridis, -67/-75 marked on the bar) or requirement (good >= -67 dBm "
+                "bluish green, fair to -75 orange, poor below vermillion, grey = not measured)")
+      ->check(CLI::IsMember({"continuous", "requirement"}))
+      ->capture_default_str();
+  s->add_option("--levels", *levels, "--scale requirement: GOOD FAIR thresholds [dBm]")->expected(2);
+  auto st = std::make_shared<StyleArgs>();
+  st->add(s);
   r->add(s);
-  reg.add(s, [c, r, mode, ap, thr, range]() {
+  reg.add(s, [c, r, mode, ap, thr, range, scale, levels, st]() {
     HeatmapOptions o;
     o.layer.mode = ap->empty() ? heatmap_mode_from_string(*mode) : HeatmapMode::Ap;
     o.layer.ap = *ap;
@@ -136,6 +173,10 @@ void register_heatmap(CLI::App* render, Registry& reg) {
     o.free_space_config = r->free_space_config();
     o.color_min_dbm = (*range)[0];
     o.color_max_dbm = (*range)[1];
+    o.scale = rssi_scale_from_string(*scale);
+    o.good_dbm = (*levels)[0];
+    o.fair_dbm = (*levels)[1];
+    st->apply(o.style);
     o.style.title = c->title;
     report(render_heatmap(maps::Store::open(c->store), o, c->out));
     return kOk;
@@ -163,8 +204,10 @@ void register_gaps(CLI::App* render, Registry& reg) {
   s->add_option("--count-rssi", g->count_rssi_dbm, "[dBm] level an AP must reach to count for --min-aps")
       ->capture_default_str();
   s->add_option("--min-area", g->min_area_m2, "[m^2] smaller gaps are not listed")->capture_default_str();
+  auto st = std::make_shared<StyleArgs>();
+  st->add(s);
   r->add(s);
-  reg.add(s, [c, r, g, min_rssi]() {
+  reg.add(s, [c, r, g, min_rssi, st]() {
     GapOptions o;
     o.gaps = *g;
     o.gaps.min_rssi_dbm = *min_rssi == "off" ? NAN : parse_threshold(*min_rssi, "--min-rssi");
@@ -172,6 +215,7 @@ void register_gaps(CLI::App* render, Registry& reg) {
     o.gaps.radio.min_times_heard = r->min_heard;
     o.free_space = r->source();
     o.free_space_config = r->free_space_config();
+    st->apply(o.style);
     o.style.title = c->title;
     report(render_coverage_gaps(maps::Store::open(c->store), o, c->out));
     return kOk;
@@ -230,8 +274,11 @@ void register_overlay(CLI::App* render, Registry& reg) {
   s->add_option("--query-json", *q, "The query document (file)")->required();
   s->add_option("--top-k", o->top_k, "Candidates drawn per branch")->capture_default_str();
   s->add_option("--margin", o->margin_m, "[m] view around the drawn items (0 = the whole site)")->capture_default_str();
-  reg.add(s, [c, q, o]() {
+  auto st = std::make_shared<StyleArgs>();
+  st->add(s, false);
+  reg.add(s, [c, q, o, st]() {
     OverlayOptions v = *o;
+    st->apply(v.style);
     v.style.title = c->title;
     report(render_query_overlay(maps::Store::open(c->store), *q, c->out, v));
     return kOk;
@@ -254,8 +301,11 @@ void register_trajectory(CLI::App* render, Registry& reg) {
                 "error on a 0..radius colour scale, as evo_ape)")
       ->check(CLI::IsMember({"correct", "error"}))
       ->capture_default_str();
-  reg.add(s, [c, e, colour]() {
+  auto st = std::make_shared<StyleArgs>();
+  st->add(s, false);
+  reg.add(s, [c, e, colour, st]() {
     OverlayOptions v;
+    st->apply(v.style);
     v.colour_by = trajectory_colour_from_string(*colour);
     v.style.title = c->title;
     report(render_eval_trajectory(maps::Store::open(c->store), *e, c->out, v));

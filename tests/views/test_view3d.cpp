@@ -116,7 +116,11 @@ TEST(View3D, AnnotatedViewsAreByteIdenticalAndPresetsRender) {
     site.fingerprints.push_back(fingerprint(k, 3, {reading(1, -40 - 2 * k)}));
     site.fingerprints.back().stamp = k;
   }
-  site.aps.push_back({1, "net 00:00:00:00:00:01", Eigen::Vector3d(0, 3, 2.5)});
+  ApMarker ap;
+  ap.mac = 1;
+  ap.label = "net 00:00:00:00:00:01";
+  ap.position_map = Eigen::Vector3d(0, 3, 2.5);
+  site.aps.push_back(ap);
   View3DOptions o;
   o.width = 480;
   o.height = 320;

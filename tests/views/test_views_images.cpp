@@ -2,12 +2,13 @@
 // byte-identical outputs, the engine's JSON documents and their errors.
 #include <gtest/gtest.h>
 
-#include <set>
-#include <sstream>
-
+#include <array>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
 
 #include "fixtures.hpp"
 #include "radiomap/error.hpp"
@@ -382,4 +383,164 @@ TEST(OverlayImage, CrowdedCandidateLabelsDoNotOverlap) {
   bool error_label = false;
   for (const auto& p : placed) error_label |= p["text"] == "0.50 m";
   EXPECT_TRUE(error_label) << placed;
+}
+
+namespace {
+
+/// The corridor: 200 m x 2.4 m, the survey down its middle, a fingerprint every 0.64 m (313), one AP in
+/// the middle; the computing cell is 0.25 m as in the demo.
+SiteData long_corridor() {
+  SiteData s;
+  s.name = "corridor";
+  s.free_space = room(200, 2.4, 0.25);
+  for (int k = 0; k <= 200; ++k) {
+    StampedPose p;
+    p.stamp = k;
+    p.T_map_robot.translation() = Eigen::Vector3d(k, 1.2, 0);
+    s.trajectory.push_back(p);
+  }
+  for (int k = 0; k < 313; ++k) {
+    const double x = 0.32 + 0.64 * k;
+    s.fingerprints.push_back(
+        fingerprint(x, 1.2, {reading(kAp, static_cast<int>(std::lround(log_distance(std::abs(x - 100.0)))))}));
+  }
+  return s;
+}
+
+/// Of the panel pixels that show a free cell with an interpolated value, the fraction whose colour is the
+/// heatmap's (an entry of the viridis table), not a marker's, a line's or a label's.
+double heatmap_fraction(const SiteData& site, const json& side, const Image& img) {
+  std::set<std::array<std::uint8_t, 3>> lut;
+  for (int k = 0; k < 256; ++k) lut.insert(viridis(k / 255.0));
+  const auto& t = side["pixel_transform"];
+  const int px = t["panel_px"][0], py = t["panel_px"][1], pw = t["panel_size_px"][0], ph = t["panel_size_px"][1];
+  const double ppm = t["px_per_m"], x0 = side["extent_m"]["min"][0], y1 = side["extent_m"]["max"][1];
+  const auto& g = site.free_space.geometry;
+  std::size_t free_px = 0, heat_px = 0;
+  for (int v = py; v < py + ph; ++v)
+    for (int u = px; u < px + pw; ++u) {
+      const double x = x0 + (u - px + 0.5) / ppm, y = y1 - (v - py + 0.5) / ppm;
+      const int i = g.col_of(x), j = g.row_of(y);
+      // Cells inside the corridor, one cell away from the walls (the wall's anti-aliased edge is not a marker).
+      if (!g.contains(i, j) || !site.free_space.is_free(i, j) || !site.free_space.is_free(i, j - 1) ||
+          !site.free_space.is_free(i, j + 1))
+        continue;
+      ++free_px;
+      heat_px += lut.count(rgb_at(img, u, v));
+    }
+  return free_px ? double(heat_px) / double(free_px) : 0.0;
+}
+
+}  // namespace
+
+// What a reader sees: at the default settings the heatmap, not the survey's markers, fills the corridor.
+TEST(HeatmapImage, CorridorShowsTheHeatmapNotTheMarkersAtTheDefaults) {
+  const auto dir = temp_dir("heatmap_corridor");
+  const SiteData site = long_corridor();
+  const auto r = render_heatmap(site, HeatmapOptions{}, dir + "/default.png");
+  const json side = read_json(r.sidecar_path);
+  const double f_default = heatmap_fraction(site, side, read_png(r.png_path));
+  std::printf("heatmap fraction of the corridor's free-cell pixels at the defaults (%.1f px/m): %.3f\n",
+              side["pixel_transform"]["px_per_m"].get<double>(), f_default);
+  EXPECT_GE(f_default, 0.8);
+  EXPECT_NEAR(side["pixel_transform"]["px_per_m"].get<double>(), MapStyle::kAutoPxPerM, 1e-9);
+  // The measure can fail: at the cell's own scale (4 px/m, the old default) the markers cover most of it.
+  HeatmapOptions small;
+  small.style.px_per_m = 4.0;
+  const auto r4 = render_heatmap(site, small, dir + "/small.png");
+  const double f_small = heatmap_fraction(site, read_json(r4.sidecar_path), read_png(r4.png_path));
+  std::printf("... at 4 px/m: %.3f\n", f_small);
+  EXPECT_LT(f_small, f_default - 0.2);
+  // Without the trajectory and the fingerprints the corridor is all heatmap.
+  HeatmapOptions bare;
+  bare.style.draw_trajectory = bare.style.draw_fingerprints = false;
+  const auto rb = render_heatmap(site, bare, dir + "/bare.png");
+  EXPECT_GE(heatmap_fraction(site, read_json(rb.sidecar_path), read_png(rb.png_path)), 0.999);
+  // Output size apart from the computing cell: --width sets the image width.
+  HeatmapOptions wide;
+  wide.style.width_px = 2000;
+  const auto rw = render_heatmap(site, wide, dir + "/wide.png");
+  EXPECT_EQ(rw.width, 2000);
+  EXPECT_EQ(read_json(rw.sidecar_path)["free_space"]["grid"]["resolution_m"], 0.25);
+}
+
+// --scale requirement: each place takes its class's colour (the model's RSSI, away from the class edges).
+TEST(HeatmapImage, RequirementScaleClassesFollowTheModel) {
+  const auto dir = temp_dir("heatmap_req");
+  SiteData site = empty_room_site();
+  HeatmapOptions o;
+  o.scale = RssiScale::Requirement;
+  o.style.draw_trajectory = o.style.draw_fingerprints = false;
+  // At the defaults (-67 / -75 dBm: 12 m / 25 m from the AP) nothing in the 20 m x 12 m room is poor.
+  const auto r0 = render_heatmap(site, o, dir + "/req0.png");
+  EXPECT_EQ(read_json(r0.sidecar_path)["requirement"]["cells_poor"], 0);
+  // Configurable thresholds: -55 dBm is 4.0 m, -62 dBm 7.6 m from the AP.
+  o.good_dbm = -55;
+  o.fair_dbm = -62;
+  const auto r = render_heatmap(site, o, dir + "/req.png");
+  const json side = read_json(r.sidecar_path);
+  EXPECT_EQ(side["colour_scale"]["type"], "requirement");
+  const Image img = read_png(r.png_path);
+  const Rgb good = {0, 158, 115}, fair = {230, 159, 0}, poor = {213, 94, 0};
+  int checked[3] = {0, 0, 0};
+  for (double y = 1.0; y < 11.5; y += 0.5)
+    for (double x = 1.0; x < 19.5; x += 0.5) {
+      const double m = log_distance((Eigen::Vector2d(x, y) - kApPos).norm());
+      const auto [u, v] = pixel_of(side, x, y);
+      if (m > -55 + 2) {
+        EXPECT_EQ(rgb_at(img, u, v), good) << x << "," << y;
+        ++checked[0];
+      } else if (m < -55 - 2 && m > -62 + 2) {
+        EXPECT_EQ(rgb_at(img, u, v), fair) << x << "," << y;
+        ++checked[1];
+      } else if (m < -62 - 2) {
+        EXPECT_EQ(rgb_at(img, u, v), poor) << x << "," << y;
+        ++checked[2];
+      }
+    }
+  EXPECT_GT(checked[0], 10);
+  EXPECT_GT(checked[1], 10);
+  EXPECT_GT(checked[2], 10);
+  o.fair_dbm = -40;  // fair above good
+  EXPECT_THROW(render_heatmap(site, o, dir + "/bad.png"), radiomap::UsageError);
+}
+
+// AP icons on the 2-D maps: every AP drawn, fixed and temporary told apart, labels that do not overlap.
+TEST(HeatmapImage, ApIconsWithLabelsThatDoNotOverlap) {
+  const auto dir = temp_dir("heatmap_aps");
+  SiteData site = empty_room_site();
+  for (int k = 0; k < 8; ++k) {
+    ApMarker a;
+    a.mac = 0x024f1a000010ULL + k;
+    a.label = "lab-net " + format_mac(a.mac);
+    a.position_map = {8.0 + 0.4 * k, 6.0 + 0.3 * (k % 2), 2.5};  // eight APs within 3 m
+    a.temporary = k == 3;
+    site.aps.push_back(a);
+  }
+  const auto r = render_heatmap(site, HeatmapOptions{}, dir + "/aps.png");
+  const json side = read_json(r.sidecar_path);
+  ASSERT_EQ(side["aps"].size(), 8u);
+  std::size_t temporary = 0;
+  for (const auto& a : side["aps"]) {
+    EXPECT_TRUE(a["label_drawn"].get<bool>()) << a;
+    temporary += a["temporary"].get<bool>();
+  }
+  EXPECT_EQ(temporary, 1u);
+  EXPECT_NE(side["aps"][3]["label"].get<std::string>().find("(temp.)"), std::string::npos);
+  const json& placed = side["labels"]["placed"];
+  ASSERT_EQ(placed.size(), 8u);
+  for (std::size_t a = 0; a < placed.size(); ++a)
+    for (std::size_t b = a + 1; b < placed.size(); ++b) {
+      const auto &A = placed[a]["box_px"], &B = placed[b]["box_px"];
+      const bool apart = A[0].get<int>() + A[2].get<int>() <= B[0].get<int>() ||
+                         B[0].get<int>() + B[2].get<int>() <= A[0].get<int>() ||
+                         A[1].get<int>() + A[3].get<int>() <= B[1].get<int>() ||
+                         B[1].get<int>() + B[3].get<int>() <= A[1].get<int>();
+      EXPECT_TRUE(apart) << placed[a] << " overlaps " << placed[b];
+    }
+  // The fixed AP's icon is white at its centre ring, the temporary one's centre is a dot of its fill: both are
+  // drawn where the sidecar says.
+  const Image img = read_png(r.png_path);
+  const auto [u, v] = pixel_of(side, 8.0, 6.0);
+  EXPECT_EQ(rgb_at(img, u + 4, v), (Rgb{255, 255, 255}));  // inside the fixed diamond, beside its dark centre
 }

@@ -18,12 +18,12 @@ Rgb category(int k);
 
 /// Fixed colours of the map views.
 struct MapColours {
-  static constexpr Rgb kUnknown = {250, 250, 250};   ///< outside the mapped space
-  static constexpr Rgb kFree = {214, 214, 214};      ///< free, not interpolated (no fingerprint reaches it)
-  static constexpr Rgb kOccupied = {60, 60, 60};     ///< walls
-  static constexpr Rgb kCovered = {44, 160, 44};     ///< coverage mask: at or above the threshold
-  static constexpr Rgb kNotCovered = {214, 39, 40};  ///< coverage mask: below
-  static constexpr Rgb kGap = {230, 60, 60};         ///< coverage gap
+  static constexpr Rgb kUnknown = {250, 250, 250};  ///< outside the mapped space
+  static constexpr Rgb kFree = {214, 214, 214};     ///< free, not interpolated (no fingerprint reaches it)
+  static constexpr Rgb kOccupied = {60, 60, 60};    ///< walls
+  static constexpr Rgb kCovered = {0, 158, 115};    ///< coverage mask: at or above the threshold (Okabe-Ito)
+  static constexpr Rgb kNotCovered = {213, 94, 0};  ///< coverage mask: below (Okabe-Ito vermillion)
+  static constexpr Rgb kGap = {230, 60, 60};        ///< coverage gap
 };
 
 }  // namespace radiomap::render

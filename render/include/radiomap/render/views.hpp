@@ -83,6 +83,11 @@ struct ApMarker {
   Mac mac = 0;
   std::string label;                                       ///< e.g. "mine-net 02:4f:1a:00:00:07"
   Eigen::Vector3d position_map = Eigen::Vector3d::Zero();  ///< [m]
+  double sigma_m = 0.0;                                    ///< [m] 1-sigma of the estimated position (0: unknown)
+  /// Heard in fewer of the store's survey sessions than the store has (so it was not on for all of them): drawn
+  /// as a hollow, dashed icon. A store of one session cannot tell, and marks none.
+  bool temporary = false;
+  std::string sessions_heard;  ///< e.g. "1 of 2 sessions" (empty when the store has one session)
 };
 
 /// What the views draw, as plain data (a Store overload fills it from a store).
@@ -108,15 +113,28 @@ struct ViewResult {
 
 enum class FreeSpaceSource { Auto, Octomap, MapCloud };
 
-/// Common look of the top-down map views.
+/// Common look of the top-down map views. The output's size is separate from the computing cell: the map is
+/// sampled at the image's pixels, whatever the grid's resolution.
 struct MapStyle {
-  std::string title;        ///< empty => a title naming the kind and the site
-  int min_map_px = 720;     ///< [px] the map panel's longer side is scaled up (integer factor) to at least this
-  int max_map_px = 4096;    ///< [px] ... and never beyond this (a cell may then be smaller than a pixel)
-  bool draw_cloud = false;  ///< every map-cloud point as a dark pixel (useful for 2-D scans; 3-D clouds cover all)
-  bool draw_trajectory = true;
-  bool draw_fingerprints = true;
+  std::string title;            ///< empty => a title naming the kind and the site
+  double px_per_m = 0.0;        ///< [px/m] map scale; 0 = automatic: kAutoPxPerM within [min_map_px, max_map_px]
+  int width_px = 0;             ///< [px] the whole image's width (overrides px_per_m when > 0)
+  int min_map_px = 720;         ///< [px] automatic scale: the map panel's longer side is at least this ...
+  int max_map_px = 4096;        ///< [px] ... and never beyond this (explicit scales are capped at 16384)
+  bool draw_cloud = false;      ///< every map-cloud point as a dark pixel (useful for 2-D scans; 3-D clouds cover all)
+  bool draw_trajectory = true;  ///< the survey trajectory (a thin line)
+  bool draw_fingerprints = true;               ///< a small hollow ring at each fingerprint
+  bool draw_aps = true;                        ///< AP icons at their estimated positions with de-overlapped labels
+  static constexpr double kAutoPxPerM = 16.0;  ///< a 2.4 m corridor ~ 38 px wide
 };
+
+/// The colour scale of RSSI heatmaps.
+enum class RssiScale {
+  Continuous,   ///< viridis over [color_min_dbm, color_max_dbm], the requirement levels marked on the colour bar
+  Requirement,  ///< three classes: >= good_dbm (bluish green), >= fair_dbm (orange), below (vermillion); grey =
+                ///< not measured (Okabe-Ito hues, ordered in lightness too)
+};
+RssiScale rssi_scale_from_string(const std::string& s);  ///< "continuous", "requirement"
 
 struct HeatmapOptions {
   RadioLayerConfig layer;  ///< mode (default strongest), AP, threshold, interpolation
@@ -124,6 +142,9 @@ struct HeatmapOptions {
   FreeSpaceConfig free_space_config;  ///< resolution_m (default 0.25 m/px) and the height band
   double color_min_dbm = -95.0;       ///< [dBm] colour scale of RSSI layers
   double color_max_dbm = -35.0;       ///< [dBm]
+  RssiScale scale = RssiScale::Continuous;
+  double good_dbm = -67.0;  ///< [dBm] requirement scale: at or above = good (voice / real-time grade)
+  double fair_dbm = -75.0;  ///< [dBm] at or above = fair (data grade); below = poor
   MapStyle style;
 };
 
