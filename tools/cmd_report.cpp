@@ -19,7 +19,7 @@ void register_report(CLI::App& app, Registry& reg) {
       "error charts, trajectory correctness). Writes OUT/index.html (opens offline), OUT/report.pdf (same content),\n"
       "OUT/images/ and OUT/report.json. Progress on stderr.");
   struct Opts {
-    std::string store, out, eval, title;
+    std::string store, out, eval, title, date;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
@@ -27,6 +27,9 @@ void register_report(CLI::App& app, Registry& reg) {
   sub->add_option("--out", o->out, "Output folder (replaced as a whole; nothing partial on failure)")->required();
   sub->add_option("--eval", o->eval, "eval.json of `radiomap eval --out` or `radiomap check` (OUT/eval/eval.json)");
   sub->add_option("--title", o->title, "Report title");
+  sub->add_option("--date", o->date,
+                  "Report date YYYY-MM-DD printed in the report (default: SOURCE_DATE_EPOCH as a UTC date, else "
+                  "'not given'; never the clock, so the same inputs give the same bytes)");
   sub->add_flag("--json", o->json,
                 "Print what was written as JSON on stdout: {\"out_dir\", \"html\", \"pdf\", \"json\", \"pdf_pages\", "
                 "\"figures\", \"notes\"}");
@@ -34,6 +37,7 @@ void register_report(CLI::App& app, Registry& reg) {
     const maps::Store store = maps::Store::open(o->store);
     report::ReportConfig cfg;
     if (!o->title.empty()) cfg.title = o->title;
+    cfg.report_date = report::report_date(o->date);
     const auto r = report::make_report(store, o->eval, o->out, cfg, stderr_progress(reg));
     if (!reg.quiet)
       for (const auto& n : r.notes) say("note: " + n);

@@ -81,6 +81,8 @@ ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDo
                   heatmap(render::HeatmapMode::Count, -75.0, "")});
   jobs.push_back({&figs.heatmaps, "heatmap_coverage67.png", "Coverage at -67 dBm (voice/real-time grade).",
                   heatmap(render::HeatmapMode::Coverage, -67.0, "")});
+  jobs.push_back({&figs.heatmaps, "heatmap_coverage75.png", "Coverage at -75 dBm (data grade).",
+                  heatmap(render::HeatmapMode::Coverage, -75.0, "")});
   if (most_heard) {
     const std::string label =
         (most_heard->ssid.empty() ? std::string("(hidden)") : most_heard->ssid) + " " + format_mac(most_heard->mac);
@@ -160,6 +162,7 @@ ReportResult make_report(const maps::Store& store, const std::string& eval_path,
   survey.store_version = store.store_version();
   survey.schema_version = store.schema_version();
   survey.extractor = store.extractor_name();
+  survey.lidar_model = store.lidar_model().name;
   const Document doc = build_report_document(survey, store.aps(), have_eval ? &eval : nullptr, figs, cfg, eval_path);
   report_progress(progress, "report: html + pdf", 0, 1);
   ReportResult r = write_report_files(doc, staged.path());

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -23,7 +25,16 @@ std::string fixed(double v, int prec) {
   if (!std::isfinite(v)) return "n/a";
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", prec, v);
-  return buf;
+  std::string s = buf;
+  // A value that rounds to zero prints without a sign ("-0.0" -> "0.0").
+  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
+  return s;
+}
+
+/// "lo .. hi m", or "v m" when the two print the same (a flat extent).
+std::string range_text(double lo, double hi, int prec) {
+  const std::string a = fixed(lo, prec), b = fixed(hi, prec);
+  return a == b ? a + " m" : a + " .. " + b + " m";
 }
 std::string percent(double fraction) { return std::isfinite(fraction) ? fixed(100.0 * fraction, 1) + " %" : "n/a"; }
 
@@ -35,6 +46,29 @@ std::string duration_text(double s) {
   if (h || m) out += std::to_string(m) + " min ";
   out += std::to_string(sec) + " s (" + fixed(s, 1) + " s)";
   return out;
+}
+
+/// "2.4 GHz (channels 1, 6, 11; 12 APs), 5 GHz (channels 36, 44; 3 APs)" from the APs' channels.
+std::string wifi_bands(const std::vector<maps::ApInfo>& aps) {
+  std::map<std::string, std::pair<std::set<int>, std::size_t>> bands;
+  std::size_t unknown = 0;
+  for (const auto& a : aps) {
+    if (a.channel <= 0) {
+      ++unknown;
+      continue;
+    }
+    auto& b = bands[a.channel <= 14 ? "2.4 GHz" : "5 GHz"];
+    b.first.insert(a.channel);
+    ++b.second;
+  }
+  std::string out;
+  for (const auto& [name, b] : bands) {
+    std::string ch;
+    for (int c : b.first) ch += (ch.empty() ? "" : ", ") + std::to_string(c);
+    out += (out.empty() ? "" : "; ") + name + " (channels " + ch + "; " + std::to_string(b.second) + " APs)";
+  }
+  if (unknown) out += (out.empty() ? "" : "; ") + std::to_string(unknown) + " APs on an unknown channel";
+  return out.empty() ? "n/a" : out;
 }
 
 const char* const kModeKeys[] = {"lidar", "wifi", "fused"};
@@ -180,7 +214,43 @@ SurveySummary summarize_survey(const Trajectory& trajectory, const std::vector<m
   for (const auto& k : keyframes) sessions.insert(k.session);
   for (const auto& f : fingerprints) sessions.insert(f.session);
   s.runs = sessions.size();
+  if (!trajectory.empty()) s.survey_date = survey_date_text(trajectory.front().stamp, trajectory.back().stamp);
   return s;
+}
+
+namespace {
+std::string utc(std::time_t t, const char* format) {
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, format, &tm);
+  return buf;
+}
+}  // namespace
+
+std::string survey_date_text(double first_s, double last_s) {
+  if (!(first_s >= 946684800.0 && last_s < 32503680000.0))  // 2000-01-01 .. 3000-01-01: Unix times
+    return "relative stamps t = " + fixed(first_s, 1) + " .. " + fixed(last_s, 1) + " s (no calendar date in the data)";
+  const auto a = static_cast<std::time_t>(std::floor(first_s)), b = static_cast<std::time_t>(std::floor(last_s));
+  return utc(a, "%Y-%m-%d %H:%M") + " .. " +
+         (utc(a, "%Y-%m-%d") == utc(b, "%Y-%m-%d") ? utc(b, "%H:%M") : utc(b, "%Y-%m-%d %H:%M")) + " UTC";
+}
+
+std::string report_date(const std::string& option) {
+  if (!option.empty()) {
+    int y = 0, m = 0, d = 0;
+    char tail = 0;
+    if (std::sscanf(option.c_str(), "%4d-%2d-%2d%c", &y, &m, &d, &tail) != 3 || option.size() != 10 || m < 1 ||
+        m > 12 || d < 1 || d > 31)
+      throw UsageError("--date '" + option + "': expected YYYY-MM-DD");
+    return option;
+  }
+  const char* env = std::getenv("SOURCE_DATE_EPOCH");
+  if (!env || !*env) return "";
+  char* end = nullptr;
+  const long long t = std::strtoll(env, &end, 10);
+  if (*end != '\0' || t < 0) throw UsageError(std::string("SOURCE_DATE_EPOCH '") + env + "': expected a Unix time");
+  return utc(static_cast<std::time_t>(t), "%Y-%m-%d") + " (SOURCE_DATE_EPOCH)";
 }
 
 Document build_report_document(const SurveySummary& survey, const std::vector<maps::ApInfo>& aps_in,
@@ -204,12 +274,19 @@ Document build_report_document(const SurveySummary& survey, const std::vector<ma
       {"LiDAR frames (keyframes)", std::to_string(survey.lidar_frames)},
       {"Wi-Fi scans (fingerprints)", std::to_string(survey.wifi_scans)},
       {"Access points", std::to_string(survey.aps)},
-      {"Map extent (map frame)", "x " + fixed(survey.extent_min.x(), 1) + " .. " + fixed(survey.extent_max.x(), 1) +
-                                     " m, y " + fixed(survey.extent_min.y(), 1) + " .. " +
-                                     fixed(survey.extent_max.y(), 1) + " m, z " + fixed(survey.extent_min.z(), 1) +
-                                     " .. " + fixed(survey.extent_max.z(), 1) + " m (" + fixed(size.x(), 1) + " x " +
-                                     fixed(size.y(), 1) + " x " + fixed(size.z(), 1) + " m)"},
+      {"Map extent (map frame)",
+       "x " + range_text(survey.extent_min.x(), survey.extent_max.x(), 1) + ", y " +
+           range_text(survey.extent_min.y(), survey.extent_max.y(), 1) + ", z " +
+           range_text(survey.extent_min.z(), survey.extent_max.z(), 1) +
+           (fixed(size.z(), 1) == "0.0"
+                ? " (" + fixed(size.x(), 1) + " x " + fixed(size.y(), 1) + " m, one level)"
+                : " (" + fixed(size.x(), 1) + " x " + fixed(size.y(), 1) + " x " + fixed(size.z(), 1) + " m)")},
       {"LiDAR descriptor", survey.extractor.empty() ? "n/a" : survey.extractor},
+      {"LiDAR scanner", survey.lidar_model.empty() ? "n/a" : survey.lidar_model},
+      {"Wi-Fi bands", wifi_bands(aps_in)},
+      {"Survey date", survey.survey_date.empty() ? "n/a" : survey.survey_date},
+      {"Report date",
+       cfg.report_date.empty() ? "not given (radiomap report --date, or SOURCE_DATE_EPOCH)" : cfg.report_date},
   }));
   for (const auto& n : figures.notes) sum.blocks.push_back(Block::paragraph("Note: " + n));
   doc.sections.push_back(std::move(sum));

@@ -345,3 +345,31 @@ TEST(ReportCli, RealStoreGivesARealPdfAndASelfContainedHtml) {
   for (const auto& e : fs::directory_iterator(f / "report/images")) images += e.path().extension() == ".png";
   EXPECT_GE(images, 8u);  // heatmaps, gaps, two 3D views, recall, error, trajectory
 }
+
+// PDF text a reader can read: every word pdftotext finds is set at 7 pt or more. pdftotext -bbox gives each word's
+// box; its height is the font's ascent + descent, 1.164 em for DejaVu Sans (0.928 + 0.236), so a word at 7 pt is
+// 8.15 pt tall. pdffonts confirms the one embedded font. (The report of the small simulated site; figures' raster
+// text is not measured here.)
+TEST(ReportCli, EveryPdfWordIsAtLeastSevenPoints) {
+  const fs::path& f = fixture();
+  const fs::path pdf = f / "report/report.pdf";
+  ASSERT_TRUE(fs::is_regular_file(pdf));
+  ASSERT_EQ(sh("pdftotext -bbox " + pdf.string() + " " + (f / "bbox.html").string()), 0);
+  const std::string html = read_bytes(f / "bbox.html");
+  std::size_t words = 0;
+  double smallest_pt = 1e9;
+  for (std::size_t at = html.find("<word "); at != std::string::npos; at = html.find("<word ", at + 1)) {
+    auto attr = [&](const char* name) {
+      const std::size_t k = html.find(std::string(name) + "=\"", at);
+      return std::stod(html.substr(k + std::string(name).size() + 2));
+    };
+    const double h = attr("yMax") - attr("yMin");
+    smallest_pt = std::min(smallest_pt, h / 1.164);
+    ++words;
+  }
+  ASSERT_GT(words, 200u);
+  std::printf("%zu words, smallest %.2f pt\n", words, smallest_pt);
+  EXPECT_GE(smallest_pt, 7.0 - 0.01);
+  ASSERT_EQ(sh("pdffonts " + pdf.string() + " > " + (f / "fonts.txt").string()), 0);
+  EXPECT_NE(read_bytes(f / "fonts.txt").find("DejaVuSans"), std::string::npos);
+}

@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "common/test_util.hpp"
@@ -324,4 +326,51 @@ TEST(ReportDocument, EvalSectionFollowsTableOneAndNamesMissingFields) {
         << e.what();
   }
   if (!::testing::Test::HasFailure()) fs::remove_all(f.dir);  // kept for inspection on failure
+}
+
+namespace {
+/// The summary's key-values of a built report (section "summary").
+std::map<std::string, std::string> summary_values(const report::Document& doc) {
+  std::map<std::string, std::string> out;
+  for (const auto& sec : doc.sections)
+    if (sec.id == "summary")
+      for (const auto& b : sec.blocks)
+        for (const auto& kv : b.items) out[kv.first] = kv.second;
+  return out;
+}
+}  // namespace
+
+// The summary prints what a survey engineer reads: no "-0.0", a flat extent as one level, the scanner and the
+// bands, the survey date from the data and the report date from an option or SOURCE_DATE_EPOCH (never the clock).
+TEST(ReportSummary, DatesScannerBandsAndNoNegativeZero) {
+  Fixture f = make_fixture("summary_text", 3);
+  f.survey.extent_min = {-0.04, 0.0, 0.6};
+  f.survey.extent_max = {10.0, 5.0, 0.6};
+  f.survey.lidar_model = "vlp16-hires";
+  f.aps[0].channel = 1;
+  f.aps[1].channel = 6;
+  f.aps[2].channel = 36;
+  report::ReportConfig cfg;
+  cfg.report_date = report::report_date("2026-12-16");
+  const auto kv = summary_values(report::build_report_document(f.survey, f.aps, nullptr, f.figs, cfg));
+  const std::string extent = kv.at("Map extent (map frame)");
+  EXPECT_EQ(extent.find("-0.0"), std::string::npos) << extent;
+  EXPECT_NE(extent.find("x 0.0 .. 10.0 m"), std::string::npos) << extent;
+  EXPECT_NE(extent.find("z 0.6 m"), std::string::npos) << extent;
+  EXPECT_EQ(extent.find("0.6 .. 0.6"), std::string::npos) << extent;
+  EXPECT_EQ(kv.at("LiDAR scanner"), "vlp16-hires");
+  EXPECT_EQ(kv.at("Wi-Fi bands"), "2.4 GHz (channels 1, 6; 2 APs); 5 GHz (channels 36; 1 APs)");
+  EXPECT_EQ(kv.at("Report date"), "2026-12-16");
+  // Survey date: Unix stamps give the UTC date; the simulator's relative stamps say so.
+  EXPECT_EQ(report::survey_date_text(1781600000.0, 1781603600.0), "2026-06-16 08:53 .. 09:53 UTC");
+  EXPECT_NE(report::survey_date_text(100.0, 120.7).find("relative stamps t = 100.0 .. 120.7 s"), std::string::npos);
+  // The report date: the option wins, else SOURCE_DATE_EPOCH; malformed input is a usage error.
+  ::setenv("SOURCE_DATE_EPOCH", "1781600000", 1);
+  EXPECT_EQ(report::report_date(""), "2026-06-16 (SOURCE_DATE_EPOCH)");
+  EXPECT_EQ(report::report_date("2025-01-31"), "2025-01-31");
+  ::setenv("SOURCE_DATE_EPOCH", "soon", 1);
+  EXPECT_THROW(report::report_date(""), radiomap::UsageError);
+  ::unsetenv("SOURCE_DATE_EPOCH");
+  EXPECT_EQ(report::report_date(""), "");
+  EXPECT_THROW(report::report_date("16.12.2026"), radiomap::UsageError);
 }

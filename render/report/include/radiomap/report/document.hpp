@@ -66,7 +66,7 @@ struct PdfConfig {
   double margin_pt = 48.0;         ///< [pt]
   double body_font_pt = 9.5;       ///< [pt]
   double table_font_pt = 7.5;      ///< [pt] tables shrink to no less than table_min_font_pt to fit the width
-  double table_min_font_pt = 5.5;  ///< [pt]
+  double table_min_font_pt = 7.0;  ///< [pt] (text stays >= 7 pt: wide tables wrap their cells instead)
   std::string font = "DejaVu Sans";
 };
 

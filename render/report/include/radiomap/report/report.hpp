@@ -44,7 +44,19 @@ struct SurveySummary {
   Eigen::Vector3d extent_min = Eigen::Vector3d::Zero();  ///< [m] map frame: bounding box of the trajectory and
   Eigen::Vector3d extent_max = Eigen::Vector3d::Zero();  ///< [m] of the fingerprint positions
   std::string extractor;                                 ///< descriptor extractor name
+  std::string lidar_model;                               ///< the survey scanner's model name (store's LiDAR model)
+  /// The survey's calendar date (UTC) from its trajectory stamps when they are Unix times, else a note that the
+  /// stamps are relative (the simulator's). From the data, so the same store gives the same text.
+  std::string survey_date;
 };
+
+/// "YYYY-MM-DD HH:MM UTC .. HH:MM UTC" when `first_s` looks like a Unix time (after 2000-01-01), else
+/// "relative stamps t = a .. b s (no calendar date in the data)".
+std::string survey_date_text(double first_s, double last_s);
+/// The report date: `option` ("YYYY-MM-DD", validated) when given, else SOURCE_DATE_EPOCH (a Unix time, as
+/// reproducible-builds.org defines it) as a UTC date, else "" (the report says it was not given). Never the
+/// clock: the same inputs give the same bytes. UsageError on a malformed date or SOURCE_DATE_EPOCH.
+std::string report_date(const std::string& option);
 
 /// Computes the summary from the store's small layers (no file access).
 SurveySummary summarize_survey(const Trajectory& trajectory, const std::vector<maps::Keyframe>& keyframes,
@@ -78,6 +90,7 @@ struct ReportConfig {
   std::size_t max_ap_rows = 500;  ///< AP inventory rows (strongest first); the report says when it cut
   std::size_t max_failed_query_rows = 40;
   std::vector<int> recall_ranks = {1, 2, 3, 5, 10, 15, 20, 25};  ///< N of the recall@N table
+  std::string report_date;  ///< printed as the report date (report_date()); empty: "not given"
 };
 
 /// Builds the report Document. `eval` is the eval.json document (eval::read_eval_json) or nullptr (no
