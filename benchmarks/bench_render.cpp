@@ -49,7 +49,13 @@ const MineData& mine() {
         for (double z = 0; z <= 5.0; z += 0.1) d.site.map_cloud.emplace_back(p.x(), p.y(), z);
       }
     }
-    for (const auto& ap : site.access_points) d.site.aps.push_back({ap.mac, ap.ssid, ap.position});
+    for (const auto& ap : site.access_points) {
+      ApMarker m;
+      m.mac = ap.mac;
+      m.label = ap.ssid;
+      m.position_map = ap.position;
+      d.site.aps.push_back(m);
+    }
     FreeSpaceConfig fc;
     d.free_space = free_space_from_cloud(d.site.map_cloud, d.site.trajectory, fc);
     d.out_dir = (std::filesystem::temp_directory_path() / "radiomap_bench_render").string();
