@@ -17,13 +17,17 @@ add_library(radiomap_render
   charts.cpp
   view3d.cpp
   views_store.cpp
+  png_codec.cpp
 )
+# PNGs through libpng itself, not OpenCV's imgcodecs (which loads ~100 libraries at every start: png_codec.hpp).
+find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
 add_library(radiomap::render ALIAS radiomap_render)
 target_include_directories(radiomap_render PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 # OSMesa first, so that the GL entry points resolve to OSMesa rather than glvnd's libGL.
 target_link_libraries(radiomap_render
   PUBLIC PkgConfig::OSMESA radiomap::core radiomap::maps radiomap::eval radiomap::radio
-  PRIVATE radiomap::cloud_io ${VTK_LIBRARIES} opencv_core opencv_imgproc opencv_imgcodecs
+  PRIVATE radiomap::cloud_io ${VTK_LIBRARIES} opencv_core opencv_imgproc PNG::PNG ZLIB::ZLIB
           nlohmann_json::nlohmann_json)
 radiomap_set_warnings(radiomap_render)
 vtk_module_autoinit(TARGETS radiomap_render MODULES ${VTK_LIBRARIES})

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/atomic_file.hpp"
+#include "png_codec.hpp"
 
 namespace radiomap::render::detail {
 namespace {
@@ -439,7 +439,10 @@ ViewResult publish(const cv::Mat& bgr_image, nlohmann::json sidecar, const std::
   res.sidecar_json = sidecar.dump(2) + "\n";
   // The sidecar is published first, the PNG last: a PNG on disk always has its sidecar beside it.
   io::publish_file(png_path, [&](const std::string& tmp) {
-    if (!cv::imwrite(tmp, bgr_image, {cv::IMWRITE_PNG_COMPRESSION, 6})) throw IoError(png_path + ": cannot write PNG");
+    if (bgr_image.type() != CV_8UC3 && bgr_image.type() != CV_8UC4)
+      throw UsageError(png_path + ": the view's image is not 8-bit BGR(A)");
+    detail::write_bytes(tmp, detail::encode_png(bgr_image.data, bgr_image.cols, bgr_image.rows, bgr_image.channels(),
+                                                bgr_image.step, /*bgr=*/true, 6));
     io::write_file_atomic(res.sidecar_path, res.sidecar_json);
   });
   return res;

@@ -12,11 +12,9 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "radiomap/error.hpp"
+#include "png_codec.hpp"
 
 // ---- GLEW shim (shared/notes/offscreen-rendering.md) -----------------------------------------------------------
 // Debian's GLEW ends glewInit() with glxewInit(), which fails without an X display, and it fetches entry points
@@ -173,23 +171,18 @@ void write_png(const std::string& path, const Image& image) {
   if (image.width <= 0 || image.height <= 0 || (image.channels != 3 && image.channels != 4) ||
       image.pixels.size() != static_cast<std::size_t>(image.width) * image.height * image.channels)
     throw UsageError("write_png: inconsistent image for " + path);
-  cv::Mat rgb(image.height, image.width, image.channels == 3 ? CV_8UC3 : CV_8UC4,
-              const_cast<std::uint8_t*>(image.pixels.data()));
-  cv::Mat bgr;
-  cv::cvtColor(rgb, bgr, image.channels == 3 ? cv::COLOR_RGB2BGR : cv::COLOR_RGBA2BGRA);
-  if (!cv::imwrite(path, bgr, {cv::IMWRITE_PNG_COMPRESSION, 6})) throw IoError(path + ": cannot write PNG");
+  const std::size_t stride = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.channels);
+  detail::write_bytes(path, detail::encode_png(image.pixels.data(), image.width, image.height, image.channels, stride,
+                                               /*bgr=*/false, 6));
 }
 
 Image read_png(const std::string& path) {
-  cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
-  if (bgr.empty()) throw InputError(path, "not a readable PNG");
-  cv::Mat rgb;
-  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  const detail::DecodedPng d = detail::read_png_rgb(path);
   Image out;
-  out.width = rgb.cols;
-  out.height = rgb.rows;
+  out.width = d.width;
+  out.height = d.height;
   out.channels = 3;
-  out.pixels.assign(rgb.data, rgb.data + rgb.total() * 3);
+  out.pixels.assign(d.rgb.begin(), d.rgb.end());
   return out;
 }
 
