@@ -7,10 +7,11 @@
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
+#include "png_codec.hpp"
 #include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/atomic_file.hpp"
-#include "png_codec.hpp"
+#include "radiomap/io/file_writer.hpp"
 
 namespace radiomap::render::detail {
 namespace {
@@ -441,8 +442,8 @@ ViewResult publish(const cv::Mat& bgr_image, nlohmann::json sidecar, const std::
   io::publish_file(png_path, [&](const std::string& tmp) {
     if (bgr_image.type() != CV_8UC3 && bgr_image.type() != CV_8UC4)
       throw UsageError(png_path + ": the view's image is not 8-bit BGR(A)");
-    detail::write_bytes(tmp, detail::encode_png(bgr_image.data, bgr_image.cols, bgr_image.rows, bgr_image.channels(),
-                                                bgr_image.step, /*bgr=*/true, 6));
+    io::write_file(tmp, detail::encode_png(bgr_image.data, bgr_image.cols, bgr_image.rows, bgr_image.channels(),
+                                           bgr_image.step, /*bgr=*/true, 6));
     io::write_file_atomic(res.sidecar_path, res.sidecar_json);
   });
   return res;

@@ -12,9 +12,9 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 
-
-#include "radiomap/error.hpp"
 #include "png_codec.hpp"
+#include "radiomap/error.hpp"
+#include "radiomap/io/file_writer.hpp"
 
 // ---- GLEW shim (shared/notes/offscreen-rendering.md) -----------------------------------------------------------
 // Debian's GLEW ends glewInit() with glxewInit(), which fails without an X display, and it fetches entry points
@@ -172,8 +172,8 @@ void write_png(const std::string& path, const Image& image) {
       image.pixels.size() != static_cast<std::size_t>(image.width) * image.height * image.channels)
     throw UsageError("write_png: inconsistent image for " + path);
   const std::size_t stride = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.channels);
-  detail::write_bytes(path, detail::encode_png(image.pixels.data(), image.width, image.height, image.channels, stride,
-                                               /*bgr=*/false, 6));
+  io::write_file(path, detail::encode_png(image.pixels.data(), image.width, image.height, image.channels, stride,
+                                          /*bgr=*/false, 6));
 }
 
 Image read_png(const std::string& path) {

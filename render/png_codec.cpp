@@ -29,7 +29,6 @@ void on_error(png_structp png, png_const_charp message) {
 
 void on_warning(png_structp, png_const_charp) {}
 
-
 /// The libpng part, kept free of C++ objects with destructors between setjmp and a longjmp out of libpng.
 /// Returns false when libpng reported an error (its message in `error`, at most 199 characters).
 bool encode(const std::uint8_t* pixels, int width, int height, int channels, std::size_t row_stride, bool bgr,
@@ -51,8 +50,7 @@ bool encode(const std::uint8_t* pixels, int width, int height, int channels, std
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   if (bgr) png_set_bgr(png);
-  for (int y = 0; y < height; ++y)
-    rows[y] = const_cast<png_bytep>(pixels + static_cast<std::size_t>(y) * row_stride);
+  for (int y = 0; y < height; ++y) rows[y] = const_cast<png_bytep>(pixels + static_cast<std::size_t>(y) * row_stride);
   png_write_image(png, rows);
   png_write_end(png, info);
   png_destroy_write_struct(&png, &info);
@@ -116,16 +114,6 @@ std::string encode_png(const std::uint8_t* pixels, int width, int height, int ch
   if (!encode(pixels, width, height, channels, row_stride, bgr, level, rows.data(), &out, error))
     throw IoError(std::string("PNG encoder: ") + (error[0] ? error : "out of memory"));
   return out;
-}
-
-void write_bytes(const std::string& path, const std::string& bytes) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw IoError(path + ": cannot open for writing: " + std::strerror(errno));
-  const bool written = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  const int write_errno = errno;
-  const bool closed = std::fclose(f) == 0;
-  if (!written || !closed)
-    throw IoError(path + ": cannot write: " + std::strerror(written ? errno : write_errno));
 }
 
 DecodedPng read_png_rgb(const std::string& path) {

@@ -20,10 +20,6 @@ namespace radiomap::render::detail {
 std::string encode_png(const std::uint8_t* pixels, int width, int height, int channels, std::size_t row_stride,
                        bool bgr, int level);
 
-/// Writes `bytes` to `path` (created or truncated), every write checked. Throws IoError naming the file and the
-/// reason (e.g. no space left on device).
-void write_bytes(const std::string& path, const std::string& bytes);
-
 /// A decoded PNG as 8-bit RGB rows (alpha dropped, grey expanded, 16-bit reduced), tightly packed.
 struct DecodedPng {
   int width = 0;

@@ -13,8 +13,10 @@
 #include <system_error>
 
 #include "radiomap/error.hpp"
+#include "radiomap/io/file_writer.hpp"
 #include "radiomap/io/kitti_bin.hpp"
 #include "radiomap/io/kitti_poses.hpp"
+#include "radiomap/io/staged_dir.hpp"
 #include "radiomap/io/text.hpp"
 #include "radiomap/io/tum.hpp"
 
@@ -84,12 +86,7 @@ LidarModel model_from_beams(const std::vector<LidarScan>& scans, const std::stri
   return m;
 }
 
-void write_text(const fs::path& p, const std::string& text) {
-  std::ofstream o(p, std::ios::binary);
-  o << text;
-  o.close();
-  if (!o) throw IoError(p.string() + ": write failed");
-}
+void write_text(const fs::path& p, const std::string& text) { io::write_file(p.string(), text); }
 
 }  // namespace
 
@@ -184,18 +181,8 @@ Lidar2dImportResult import_lidar2d(const std::string& log_dir, const std::string
   std::error_code ec;
   if (fs::exists(out, ec) && !opt.force)
     throw UsageError("import lidar2d: " + out_dir + " exists (use --force to replace it)");
-  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  fs::create_directories(parent, ec);
-  const fs::path tmp = parent / ("." + out.filename().string() + ".partial-" + std::to_string(::getpid()));
-  fs::remove_all(tmp, ec);
-  struct Cleanup {
-    fs::path p;
-    bool keep = false;
-    ~Cleanup() {
-      std::error_code e;
-      if (!keep) fs::remove_all(p, e);
-    }
-  } cleanup{tmp};
+  io::StagedDirectory stage(out_dir, opt.force);  // removed unless published
+  const fs::path tmp(stage.path());
   fs::create_directories(tmp / "lidar");
   for (std::size_t i = 0; i < n; ++i) {
     char name[32];
@@ -231,22 +218,7 @@ Lidar2dImportResult import_lidar2d(const std::string& log_dir, const std::string
   p["revisit_radius_m"] = opt.revisit_radius_m;
   p["query_frames"] = queries;
   write_text(tmp / "protocol.json", p.dump() + "\n");
-  if (fs::exists(out, ec)) {
-    const fs::path old = parent / ("." + out.filename().string() + ".old-" + std::to_string(::getpid()));
-    fs::rename(out, old, ec);
-    if (ec) throw IoError(out_dir + ": cannot move the old run aside: " + ec.message());
-    fs::rename(tmp, out, ec);
-    if (ec) {
-      std::error_code e2;
-      fs::rename(old, out, e2);
-      throw IoError(out_dir + ": rename failed: " + ec.message());
-    }
-    fs::remove_all(old, ec);
-  } else {
-    fs::rename(tmp, out, ec);
-    if (ec) throw IoError(out_dir + ": rename failed: " + ec.message());
-  }
-  cleanup.keep = true;
+  stage.publish();  // an old run replaced only with --force
   return r;
 }
 

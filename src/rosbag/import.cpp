@@ -32,6 +32,8 @@
 #include "radiomap/interpolate.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/esp32_log.hpp"
+#include "radiomap/io/file_writer.hpp"
+#include "radiomap/io/staged_dir.hpp"
 #include "radiomap/io/tum.hpp"
 #include "radiomap/lidar_model.hpp"
 #include "radiomap/rosbag/pointcloud2.hpp"
@@ -237,56 +239,6 @@ Eigen::Isometry3d pose_of(const geometry_msgs::Pose& p, const std::string& at) {
   return T;
 }
 
-void write_text(const fs::path& p, const std::string& text) {
-  std::FILE* f = std::fopen(p.c_str(), "wb");
-  if (!f) throw IoError(p.string() + ": cannot open for writing");
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) throw IoError(p.string() + ": write failed");
-}
-
-/// The run directory being written: a hidden sibling `.NAME.tmp-PID`, renamed onto NAME by publish() (an existing
-/// NAME, replaced with --force, is moved aside first and removed after); removed if never published.
-class StagingDir {
- public:
-  explicit StagingDir(const fs::path& final_dir) : final_(final_dir) {
-    const fs::path parent = final_.parent_path().empty() ? fs::path(".") : final_.parent_path();
-    tmp_ = parent / ("." + final_.filename().string() + ".tmp-" + std::to_string(::getpid()));
-    std::error_code ec;
-    fs::create_directories(parent, ec);
-    fs::remove_all(tmp_, ec);
-    if (!fs::create_directory(tmp_, ec)) throw IoError(tmp_.string() + ": cannot create (" + ec.message() + ")");
-  }
-  ~StagingDir() {
-    std::error_code ec;
-    if (!published_) fs::remove_all(tmp_, ec);
-  }
-  StagingDir(const StagingDir&) = delete;
-  StagingDir& operator=(const StagingDir&) = delete;
-  const fs::path& path() const { return tmp_; }
-  void publish() {
-    std::error_code ec;
-    const fs::path old = tmp_.parent_path() / ("." + final_.filename().string() + ".old-" + std::to_string(::getpid()));
-    const bool had = fs::exists(final_, ec);
-    if (had) {
-      fs::remove_all(old, ec);
-      fs::rename(final_, old, ec);
-      if (ec) throw IoError(final_.string() + ": cannot move the previous run directory aside: " + ec.message());
-    }
-    fs::rename(tmp_, final_, ec);
-    if (ec) {
-      std::error_code ec2;
-      if (had) fs::rename(old, final_, ec2);
-      throw IoError(final_.string() + ": cannot publish (" + ec.message() + ")");
-    }
-    published_ = true;
-    if (had) fs::remove_all(old, ec);
-  }
-
- private:
-  fs::path final_, tmp_;
-  bool published_ = false;
-};
-
 /// One TUM line's numbers as the message holds them: stamp x y z qx qy qz qw.
 using TumRow = std::array<double, 8>;
 
@@ -302,7 +254,7 @@ void write_tum_rows(const fs::path& path, const std::vector<TumRow>& rows, const
                   r[2], r[3], r[4], r[5], r[6], r[7]);
     text += line;
   }
-  write_text(path, text);
+  io::write_file(path, text);
 }
 
 /// A trajectory topic being read (odometry or ground truth).
@@ -563,7 +515,7 @@ BagImportResult import_bag(const std::string& bag_path, const std::string& out_d
     // 2. Everything, in the bag's time order, into a staging folder beside the output.
     if (fs::exists(final_out, ec) && !fs::is_directory(final_out, ec))
       throw UsageError(final_out.string() + ": exists and is not a directory");
-    StagingDir stage(final_out);
+    io::StagedDirectory stage(final_out.string(), opt.force);
     const fs::path tmp(stage.path());
     if (!res.cloud.topic.empty()) fs::create_directories(tmp / "lidar");
 
@@ -604,8 +556,8 @@ BagImportResult import_bag(const std::string& bag_path, const std::string& out_d
                                                                                     : "";
       char name[32];
       std::snprintf(name, sizeof name, "%06zu.pcd", job.index);
-      pcd_binary_bytes(d.scan, pcd);
-      write_text(tmp / "lidar" / name, pcd);
+      io::pcd_binary_bytes(d.scan, io::pcd_fields_of(d.scan), pcd);
+      io::write_file(tmp / "lidar" / name, pcd);
       times += stamp_text(msg->header.stamp) + "\n";
       ++res.frames;
       res.points += d.scan.points.size();
@@ -700,7 +652,7 @@ BagImportResult import_bag(const std::string& bag_path, const std::string& out_d
     const double t0 = odom.poses.front().stamp, t1 = odom.poses.back().stamp;
     if (!res.cloud.topic.empty()) {
       if (res.frames == 0) throw InputError(where(bag_path, res.cloud.topic, 0), "no message on the topic");
-      write_text(tmp / "lidar" / "times.txt", times);
+      io::write_file(tmp / "lidar" / "times.txt", times);
       std::size_t k = 0;
       for (std::size_t start = 0; start < times.size(); ++k) {
         const std::size_t end = times.find('\n', start);
@@ -711,7 +663,7 @@ BagImportResult import_bag(const std::string& bag_path, const std::string& out_d
     }
     if (!res.wifi.topic.empty()) {
       const fs::path wifi_path = tmp / "wifi.log";
-      write_text(wifi_path, wifi_text);
+      io::write_file(wifi_path, wifi_text);
       std::vector<WifiScan> scans;
       try {
         scans = io::read_esp32_log(wifi_path.string());
@@ -822,7 +774,7 @@ BagImportResult import_bag(const std::string& bag_path, const std::string& out_d
     if (fs::exists(tmp / "wifi_gt.tum")) files["wifi_gt"] = "wifi_gt.tum";
     j["files"] = files;
     j["notes"] = res.notes;
-    write_text(tmp / "run.json", j.dump(2) + "\n");
+    io::write_file(tmp / "run.json", j.dump(2) + "\n");
     stage.publish();
   } catch (const ::rosbag::BagException& e) {
     throw InputError(where(bag_path, reading, reading_index),

@@ -216,40 +216,4 @@ void decode_pointcloud2(const CloudLayout& layout, const std::uint8_t* data, std
   }
 }
 
-void pcd_binary_bytes(const LidarScan& scan, std::string& out) {
-  const std::size_t n = scan.points.size();
-  const bool has_i = scan.intensity.size() == n && n > 0;
-  const bool has_r = scan.ring.size() == n && n > 0;
-  const std::size_t step = 12 + (has_i ? 4 : 0) + (has_r ? 2 : 0);
-  // PCL's generateHeaderBinary for these fields (PCD v0.7, identity viewpoint), then "DATA binary".
-  std::string h = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z";
-  h += has_i ? " intensity" : "";
-  h += has_r ? " ring" : "";
-  h += "\nSIZE 4 4 4";
-  h += has_i ? " 4" : "";
-  h += has_r ? " 2" : "";
-  h += "\nTYPE F F F";
-  h += has_i ? " F" : "";
-  h += has_r ? " U" : "";
-  h += "\nCOUNT 1 1 1";
-  h += has_i ? " 1" : "";
-  h += has_r ? " 1" : "";
-  h += "\nWIDTH " + std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) +
-       "\nDATA binary\n";
-  if (n == 0) {  // PCL refuses to write an empty binary cloud; the simulator writes the header alone, as here
-    out = h;
-    return;
-  }
-  // PCL sizes the file as the header rounded up to a 4 KiB page plus the data; the tail stays zero.
-  const std::size_t body = n * step, padded_header = (h.size() + 4095) / 4096 * 4096;
-  out.assign(padded_header + body, '\0');
-  std::memcpy(&out[0], h.data(), h.size());
-  char* p = &out[h.size()];
-  for (std::size_t i = 0; i < n; ++i, p += step) {
-    std::memcpy(p, scan.points[i].data(), 12);
-    if (has_i) std::memcpy(p + 12, &scan.intensity[i], 4);
-    if (has_r) std::memcpy(p + (has_i ? 16 : 12), &scan.ring[i], 2);
-  }
-}
-
 }  // namespace radiomap::rosbag

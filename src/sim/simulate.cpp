@@ -19,6 +19,7 @@
 #include "radiomap/io/esp32_log.hpp"
 #include "radiomap/io/file_writer.hpp"
 #include "radiomap/io/kitti_bin.hpp"
+#include "radiomap/io/staged_dir.hpp"
 #include "radiomap/io/tum.hpp"
 #include "radiomap/sim/random.hpp"
 
@@ -135,11 +136,8 @@ SimulationResult simulate_site(const Site& site, const std::string& out_dir, con
   std::error_code ec;
   if (fs::exists(final_out, ec) && !options.force)
     throw IoError(final_out.string() + ": already exists (use --force to replace it)");
-  fs::create_directories(final_out.parent_path(), ec);
-  const fs::path tmp =
-      final_out.parent_path() / ("." + final_out.filename().string() + ".tmp-" + std::to_string(::getpid()));
-  fs::remove_all(tmp, ec);
-  if (!fs::create_directory(tmp, ec)) throw IoError(tmp.string() + ": cannot create (" + ec.message() + ")");
+  io::StagedDirectory stage(final_out.string(), options.force);  // removed unless published
+  const fs::path tmp(stage.path());
 
   SimulationResult result;
   result.out_dir = final_out.string();
@@ -284,23 +282,9 @@ SimulationResult simulate_site(const Site& site, const std::string& out_dir, con
       write_text_file(dir / "run.json", j.dump(2) + "\n");
       result.runs.push_back(sum);
     }
-    // Publish: rename the finished folder into place (replacing an old one only with force).
-    if (fs::exists(final_out)) {
-      const fs::path old =
-          final_out.parent_path() / ("." + final_out.filename().string() + ".old-" + std::to_string(::getpid()));
-      fs::remove_all(old);
-      fs::rename(final_out, old);
-      fs::rename(tmp, final_out);
-      fs::remove_all(old);
-    } else {
-      fs::rename(tmp, final_out);
-    }
+    stage.publish();  // rename into place (an old folder replaced only with force)
   } catch (const fs::filesystem_error& e) {
-    fs::remove_all(tmp, ec);
     throw IoError(std::string("simulate: ") + e.what());
-  } catch (...) {
-    fs::remove_all(tmp, ec);
-    throw;
   }
   return result;
 }

@@ -319,7 +319,7 @@ TEST(CheckCli, BadThresholdsExitThreeNamingTheKeyAndWriteNothing) {
   EXPECT_NE(err.find("field 'max_mean_eror_m': unknown key"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(f / "badkey"));
   for (const auto& e : fs::directory_iterator(f))
-    EXPECT_EQ(e.path().filename().string().find(".partial-"), std::string::npos) << e.path();
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();  // a staging folder
 }
 
 TEST(ReportCli, RealStoreGivesARealPdfAndASelfContainedHtml) {

@@ -14,20 +14,9 @@ namespace {
 
 constexpr std::size_t kPage = 4096;  // PCL stretches a binary PCD to page size + data size
 
-void write_all(const std::string& path, const std::string& header, const std::vector<std::uint8_t>& data,
-               std::size_t zero_fill) {
-  // Plain write(2) through FileWriter, never a memory map (PCL's writer fills one, which dies of SIGBUS on a full
-  // disk): a full disk is IoError "PATH: cannot write: no space left on device".
-  FileWriter f(path);
-  f.write(header);
-  if (!data.empty()) f.write(data.data(), data.size());
-  f.zeros(zero_fill);
-  f.close();
-}
-
 }  // namespace
 
-void write_pcd_binary(const std::string& path, const LidarScan& scan, PcdFields fields) {
+void pcd_binary_bytes(const LidarScan& scan, PcdFields fields, std::string& out) {
   const std::size_t n = scan.points.size();
   const std::size_t step = 12 + (fields.intensity ? 4 : 0) + (fields.ring ? 2 : 0);
   std::string names = "x y z", sizes = "4 4 4", types = "F F F", counts = "1 1 1";
@@ -36,10 +25,12 @@ void write_pcd_binary(const std::string& path, const LidarScan& scan, PcdFields 
   const std::string header = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " + names + "\nSIZE " +
                              sizes + "\nTYPE " + types + "\nCOUNT " + counts + "\nWIDTH " + std::to_string(n) +
                              "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) + "\nDATA binary\n";
-  if (header.size() > kPage) throw IoError(path + ": PCD header longer than a page");
-  std::vector<std::uint8_t> data(n * step, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint8_t* p = data.data() + i * step;
+  if (header.size() > kPage) throw UsageError("PCD header longer than a page");
+  // header, the packed points, then zeros: PCL sizes the file as one page plus the data.
+  out.assign(kPage + n * step, '\0');
+  std::memcpy(out.data(), header.data(), header.size());
+  char* p = out.data() + header.size();
+  for (std::size_t i = 0; i < n; ++i, p += step) {
     std::memcpy(p, scan.points[i].data(), 12);
     std::size_t at = 12;
     if (fields.intensity) {
@@ -52,15 +43,26 @@ void write_pcd_binary(const std::string& path, const LidarScan& scan, PcdFields 
       std::memcpy(p + at, &v, 2);
     }
   }
-  write_all(path, header, data, kPage - header.size());
 }
 
-void write_pcd_binary(const std::string& path, const LidarScan& scan) {
+PcdFields pcd_fields_of(const LidarScan& scan) {
   const std::size_t n = scan.points.size();
   PcdFields fields;
   fields.intensity = n > 0 && scan.intensity.size() == n;
   fields.ring = n > 0 && scan.ring.size() == n;
-  write_pcd_binary(path, scan, fields);
+  return fields;
+}
+
+void write_pcd_binary(const std::string& path, const LidarScan& scan, PcdFields fields) {
+  // Plain write(2) through FileWriter, never a memory map (PCL's writer fills one, which dies of SIGBUS on a full
+  // disk): a full disk is IoError "PATH: cannot write: no space left on device".
+  std::string bytes;
+  pcd_binary_bytes(scan, fields, bytes);
+  write_file(path, bytes);
+}
+
+void write_pcd_binary(const std::string& path, const LidarScan& scan) {
+  write_pcd_binary(path, scan, pcd_fields_of(scan));
 }
 
 void write_pcd_binary(const std::string& path, const std::vector<Eigen::Vector3f>& points) {

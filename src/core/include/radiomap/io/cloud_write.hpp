@@ -26,6 +26,13 @@ struct PcdFields {
   bool ring = false;       ///< uint16 "ring" (0 for a point the scan has no ring for)
 };
 
+/// The bytes of that binary PCD in `out` (resized; its memory is reused from call to call). Where many scans are
+/// written (`import bag`), a caller builds them on its own threads and writes them with io::write_file.
+void pcd_binary_bytes(const LidarScan& scan, PcdFields fields, std::string& out);
+
+/// The fields a scan carries: intensity (ring) when it has one per point and at least one point.
+PcdFields pcd_fields_of(const LidarScan& scan);
+
 /// Writes a binary PCD with fields x y z, then intensity and ring when asked. Byte-identical for the same scan
 /// and fields. Throws IoError naming the file.
 void write_pcd_binary(const std::string& path, const LidarScan& scan, PcdFields fields);

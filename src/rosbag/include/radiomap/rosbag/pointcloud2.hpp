@@ -72,11 +72,6 @@ DecodedCloud decode_pointcloud2(const CloudLayout& layout, const std::uint8_t* d
 void decode_pointcloud2(const CloudLayout& layout, const std::uint8_t* data, std::size_t size, double header_stamp_s,
                         const std::string& where, DecodedCloud& out);
 
-/// The bytes of a binary PCD file of `scan` (x y z [intensity] [ring], unorganised), identical to what
-/// io::write_pcd_binary writes through PCL (its header, the packed points, then zeros up to PCL's 4 KiB-aligned
-/// data offset beyond the end: the same file length; an empty scan is the header alone). `out` is reused.
-void pcd_binary_bytes(const LidarScan& scan, std::string& out);
-
 /// Bytes of one element of a PointField datatype (0 for an unknown type).
 std::size_t point_field_size(std::uint8_t datatype);
 
