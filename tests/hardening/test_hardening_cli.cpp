@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "../maps/fixture.hpp"
+#include "common/test_util.hpp"
 #include "radiomap/io/text.hpp"
 #include "radiomap/io/wigle.hpp"
 #include "radiomap/maps/store_lock.hpp"
@@ -37,21 +38,11 @@ std::string exe() {
 }
 
 fs::path root() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("radiomap_test_hardening_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
+  static const fs::path d = test_util::fresh_dir("hardening");
   return d;
 }
 
-fs::path fresh(const std::string& name) {
-  const fs::path d = root() / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh(const std::string& name) { return test_util::fresh_dir("hardening", name); }
 
 struct CmdResult {
   int code;

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/test_util.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/pcd_file.hpp"
@@ -23,12 +24,7 @@ using namespace radiomap;
 namespace {
 
 fs::path dir() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("radiomap_test_pcd_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
+  static const fs::path d = test_util::fresh_dir("pcd");
   return d;
 }
 

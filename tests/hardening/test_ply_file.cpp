@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "common/test_util.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/ply_file.hpp"
@@ -22,12 +23,7 @@ using namespace radiomap;
 namespace {
 
 fs::path dir() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("radiomap_test_ply_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
+  static const fs::path d = test_util::fresh_dir("ply");
   return d;
 }
 

@@ -22,6 +22,7 @@
 #include "radiomap/descriptor.hpp"
 #include "radiomap/error.hpp"
 
+#include "common/test_util.hpp"
 #include "radiomap/interpolate.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/ilc.hpp"
@@ -43,21 +44,11 @@ const std::string kExe = RADIOMAP_EXE;
 const std::string kShared = RADIOMAP_SHARED_DIR;
 
 fs::path root() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("radiomap_test_store_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
+  static const fs::path d = test_util::fresh_dir("store");
   return d;
 }
 
-fs::path fresh(const std::string& name) {
-  const fs::path d = root() / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh(const std::string& name) { return test_util::fresh_dir("store", name); }
 
 struct CmdResult {
   int code;
