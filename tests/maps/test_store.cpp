@@ -48,7 +48,10 @@ fs::path root() {
   return d;
 }
 
-fs::path fresh(const std::string& name) { return test_util::fresh_dir("store", name); }
+fs::path fresh(const std::string& name) {
+  root();  // the shared folder first: its first use empties it
+  return test_util::fresh_dir("store", name);
+}
 
 struct CmdResult {
   int code;
