@@ -106,6 +106,23 @@ struct Relocalizer::Impl {
     }
   }
 
+  /// Stage (B), shared by query() and query_wifi(): the Wi-Fi top-k through the inverted index (r.wifi, the first
+  /// cfg.report_k) and the position estimate from as many matches as cfg.wifi_position needs.
+  void wifi_stage(const WifiScan& scan, double before, QueryResult& r) const {
+    const std::vector<WifiMatch> wm_all =
+        wifi_knn(scan, std::max(cfg.report_k, wifi_position_matches_needed(cfg.wifi_position)), before);
+    for (std::size_t i = 0; i < wm_all.size() && i < cfg.report_k; ++i) {
+      const WifiMatch& wm = wm_all[i];
+      r.wifi.push_back({wm.fingerprint, map.fingerprints[wm.fingerprint].position_map, wm.score, wm.shared_aps});
+    }
+    r.wifi_position = estimate_wifi_position(wm_all, map.fingerprints, cfg.wifi.scorer, cfg.wifi_position);
+  }
+
+  /// The weak-Wi-Fi test of the scan against its best fingerprint (after wifi_stage).
+  WifiWeakResult weak_test(const WifiScan& scan, const QueryResult& r) const {
+    return wifi_weak_test(scan, r.wifi.empty() ? nullptr : &map.fingerprints[r.wifi.front().fingerprint], weak_for_map);
+  }
+
   std::size_t nearest_keyframe(const Eigen::Vector3d& p, double before) const {
     std::size_t best = 0;
     double bd = 1e300;
@@ -301,20 +318,13 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
 
   // (B) Wi-Fi top-k through the inverted index.
   t0 = Clock::now();
-  const std::vector<WifiMatch> wm_all =
-      m.wifi_knn(wifi, std::max(cfg.report_k, wifi_position_matches_needed(cfg.wifi_position)), before);
-  for (std::size_t i = 0; i < wm_all.size() && i < cfg.report_k; ++i) {
-    const WifiMatch& wm = wm_all[i];
-    r.wifi.push_back({wm.fingerprint, m.map.fingerprints[wm.fingerprint].position_map, wm.score, wm.shared_aps});
-  }
-  r.wifi_position = estimate_wifi_position(wm_all, m.map.fingerprints, cfg.wifi.scorer, cfg.wifi_position);
+  m.wifi_stage(wifi, before, r);
   r.time_ms.wifi_search = ms_since(t0);
 
   // (C) evaluation and selection.
   t0 = Clock::now();
   r.noise = lidar_noise_test(image, cfg.noise);
-  r.weak =
-      wifi_weak_test(wifi, r.wifi.empty() ? nullptr : &m.map.fingerprints[r.wifi.front().fingerprint], m.weak_for_map);
+  r.weak = m.weak_test(wifi, r);
   const bool noisy = cfg.use_noise_test && r.noise.noisy;
   const bool weak = cfg.use_weak_test && r.weak.weak;
   r.selection = m.select(r, noisy, weak);
@@ -392,17 +402,10 @@ QueryResult Relocalizer::query_wifi(const WifiScan& wifi, const QueryOptions& op
   r.map_before_stamp = options.map_before_stamp;
   const auto t_all = Clock::now();
   auto t0 = Clock::now();
-  const std::vector<WifiMatch> wm_all = m.wifi_knn(
-      wifi, std::max(cfg.report_k, wifi_position_matches_needed(cfg.wifi_position)), options.map_before_stamp);
-  for (std::size_t i = 0; i < wm_all.size() && i < cfg.report_k; ++i) {
-    const WifiMatch& wm = wm_all[i];
-    r.wifi.push_back({wm.fingerprint, m.map.fingerprints[wm.fingerprint].position_map, wm.score, wm.shared_aps});
-  }
-  r.wifi_position = estimate_wifi_position(wm_all, m.map.fingerprints, cfg.wifi.scorer, cfg.wifi_position);
+  m.wifi_stage(wifi, options.map_before_stamp, r);
   r.time_ms.wifi_search = ms_since(t0);
   t0 = Clock::now();
-  r.weak =
-      wifi_weak_test(wifi, r.wifi.empty() ? nullptr : &m.map.fingerprints[r.wifi.front().fingerprint], m.weak_for_map);
+  r.weak = m.weak_test(wifi, r);
   r.selection = m.select(r, false, cfg.use_weak_test && r.weak.weak);
   if (!r.selection.candidates.empty()) r.selection.reason = "no LiDAR scan: Wi-Fi candidates only";
   r.time_ms.selection = ms_since(t0);
