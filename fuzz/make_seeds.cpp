@@ -16,6 +16,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "../tests/common/pcl_cloud.hpp"
 #include "../tests/maps/fixture.hpp"
 #include "radiomap/eval/eval.hpp"
 #include "radiomap/eval/eval_json.hpp"
@@ -56,34 +57,7 @@ std::string head(const std::string& text, std::size_t n) {
   return pos == std::string::npos ? text : text.substr(0, pos);
 }
 
-pcl::PCLPointCloud2 cloud2(const LidarScan& s) {
-  pcl::PCLPointCloud2 c;
-  auto add = [&](const char* name, std::uint8_t type, std::uint32_t size) {
-    pcl::PCLPointField f;
-    f.name = name;
-    f.offset = c.point_step;
-    f.datatype = type;
-    f.count = 1;
-    c.fields.push_back(f);
-    c.point_step += size;
-  };
-  add("x", pcl::PCLPointField::FLOAT32, 4);
-  add("y", pcl::PCLPointField::FLOAT32, 4);
-  add("z", pcl::PCLPointField::FLOAT32, 4);
-  add("intensity", pcl::PCLPointField::FLOAT32, 4);
-  add("ring", pcl::PCLPointField::UINT16, 2);
-  c.height = 1;
-  c.width = static_cast<std::uint32_t>(s.points.size());
-  c.row_step = c.point_step * c.width;
-  c.data.resize(c.row_step);
-  for (std::size_t i = 0; i < s.points.size(); ++i) {
-    std::uint8_t* p = c.data.data() + i * c.point_step;
-    std::memcpy(p, s.points[i].data(), 12);
-    std::memcpy(p + 12, &s.intensity[i], 4);
-    std::memcpy(p + 16, &s.ring[i], 2);
-  }
-  return c;
-}
+pcl::PCLPointCloud2 cloud2(const LidarScan& s) { return test_util::pcl_cloud_of(s, true, true); }
 
 }  // namespace
 

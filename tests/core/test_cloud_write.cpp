@@ -13,6 +13,7 @@
 #include <random>
 #include <sstream>
 
+#include "common/pcl_cloud.hpp"
 #include "common/test_util.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/cloud_write.hpp"
@@ -24,32 +25,7 @@ namespace {
 
 // The same scan as a PCLPointCloud2, written by PCL's binary writer.
 void write_with_pcl(const fs::path& path, const LidarScan& scan, io::PcdFields fields) {
-  pcl::PCLPointCloud2 c;
-  const auto add = [&](const char* name, std::uint8_t type, std::uint32_t size) {
-    pcl::PCLPointField f;
-    f.name = name;
-    f.offset = c.point_step;
-    f.datatype = type;
-    f.count = 1;
-    c.fields.push_back(f);
-    c.point_step += size;
-  };
-  add("x", pcl::PCLPointField::FLOAT32, 4);
-  add("y", pcl::PCLPointField::FLOAT32, 4);
-  add("z", pcl::PCLPointField::FLOAT32, 4);
-  if (fields.intensity) add("intensity", pcl::PCLPointField::FLOAT32, 4);
-  if (fields.ring) add("ring", pcl::PCLPointField::UINT16, 2);
-  c.height = 1;
-  c.width = static_cast<std::uint32_t>(scan.points.size());
-  c.is_dense = true;
-  c.row_step = c.point_step * c.width;
-  c.data.assign(c.row_step, 0);
-  for (std::size_t i = 0; i < scan.points.size(); ++i) {
-    std::uint8_t* p = c.data.data() + i * c.point_step;
-    std::memcpy(p, scan.points[i].data(), 12);
-    if (fields.intensity) std::memcpy(p + 12, &scan.intensity[i], 4);
-    if (fields.ring) std::memcpy(p + (fields.intensity ? 16 : 12), &scan.ring[i], 2);
-  }
+  const pcl::PCLPointCloud2 c = test_util::pcl_cloud_of(scan, fields.intensity, fields.ring);
   pcl::PCDWriter w;
   ASSERT_EQ(w.writeBinary(path.string(), c, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity()), 0);
 }

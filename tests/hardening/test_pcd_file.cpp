@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/pcl_cloud.hpp"
 #include "common/test_util.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/cloud.hpp"
@@ -45,34 +46,7 @@ LidarScan sample_scan(std::size_t n, bool intensity, bool ring) {
 }
 
 pcl::PCLPointCloud2 to_cloud2(const LidarScan& s) {
-  pcl::PCLPointCloud2 c;
-  const bool has_i = !s.intensity.empty(), has_r = !s.ring.empty();
-  auto add = [&](const char* name, std::uint8_t type, std::uint32_t size) {
-    pcl::PCLPointField f;
-    f.name = name;
-    f.offset = c.point_step;
-    f.datatype = type;
-    f.count = 1;
-    c.fields.push_back(f);
-    c.point_step += size;
-  };
-  add("x", pcl::PCLPointField::FLOAT32, 4);
-  add("y", pcl::PCLPointField::FLOAT32, 4);
-  add("z", pcl::PCLPointField::FLOAT32, 4);
-  if (has_i) add("intensity", pcl::PCLPointField::FLOAT32, 4);
-  if (has_r) add("ring", pcl::PCLPointField::UINT16, 2);
-  c.height = 1;
-  c.width = static_cast<std::uint32_t>(s.points.size());
-  c.row_step = c.point_step * c.width;
-  c.is_dense = true;
-  c.data.resize(c.row_step);
-  for (std::size_t i = 0; i < s.points.size(); ++i) {
-    std::uint8_t* p = c.data.data() + i * c.point_step;
-    std::memcpy(p, s.points[i].data(), 12);
-    if (has_i) std::memcpy(p + 12, &s.intensity[i], 4);
-    if (has_r) std::memcpy(p + (has_i ? 16 : 12), &s.ring[i], 2);
-  }
-  return c;
+  return test_util::pcl_cloud_of(s, !s.intensity.empty(), !s.ring.empty());
 }
 
 /// Expects read_pcd to refuse `path` with InputError naming it and containing `needle`, within a second.
