@@ -9,6 +9,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 
+#include "common/test_util.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/esp32_log.hpp"
 #include "radiomap/io/ilc.hpp"
@@ -20,12 +21,7 @@ namespace fs = std::filesystem;
 using namespace radiomap;
 
 namespace {
-fs::path tmpdir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("radiomap_test_ilc_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path tmpdir(const std::string& name) { return test_util::fresh_dir("ilc", name); }
 void write_text(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
 template <class E>
 std::string error_of(const std::function<void()>& f) {

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 
+#include "common/test_util.hpp"
 #include "radiomap/eval/eval.hpp"
 #include "radiomap/eval/store_binding.hpp"
 #include "radiomap/io/esp32_log.hpp"
@@ -29,8 +30,7 @@ struct Floor {
 };
 
 Floor import_and_build(const std::string& floor) {
-  const fs::path d = fs::temp_directory_path() / ("radiomap_test_wifi_real_" + std::to_string(::getpid()));
-  fs::remove_all(d);
+  const fs::path d = test_util::fresh_dir("wifi_real");
   const auto imported = io::import_ilc_floor(floor, (d / "runs").string());
   maps::BuildRequest req;
   req.input.trajectory = (d / "runs/map/trajectory_gt.tum").string();

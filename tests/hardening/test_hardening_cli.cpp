@@ -37,27 +37,13 @@ std::string exe() {
   return e && *e ? e : RADIOMAP_EXE;
 }
 
-fs::path root() {
-  static const fs::path d = test_util::fresh_dir("hardening");
-  return d;
-}
+const fs::path& root() { return test_util::suite_dir("hardening"); }
+fs::path fresh(const std::string& name) { return test_util::fresh_dir("hardening", name); }
 
-fs::path fresh(const std::string& name) {
-  root();  // the shared folder first: its first use empties it
-  return test_util::fresh_dir("hardening", name);
-}
-
-struct CmdResult {
-  int code;
-  std::string out;
-};
-
+using test_util::CmdResult;
 CmdResult run(const std::string& args, const std::string& prefix = "") {
   static int n = 0;
-  const fs::path log = root() / ("cmd_" + std::to_string(++n) + ".log");
-  const std::string cmd = prefix + exe() + " " + args + " > " + log.string() + " 2>&1";
-  const int st = std::system(cmd.c_str());
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : (WIFSIGNALED(st) ? 128 + WTERMSIG(st) : -1), io::read_file(log.string())};
+  return test_util::run_logged(prefix + exe() + " " + args, root() / ("cmd_" + std::to_string(++n) + ".log"));
 }
 
 /// A child process running the command (stdout + stderr to `log`); returns its pid.

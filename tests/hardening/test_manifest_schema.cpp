@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../maps/fixture.hpp"
+#include "common/test_util.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/text.hpp"
 #include "radiomap/maps/build.hpp"
@@ -22,15 +23,7 @@ using nlohmann::ordered_json;
 
 namespace {
 
-fs::path root() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("radiomap_test_manifest_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
+const fs::path& root() { return test_util::suite_dir("manifest"); }
 
 const std::string& store() {
   static const std::string dir = [] {

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <string>
 
+#include "common/test_util.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/maps/octomap_file.hpp"
 
@@ -17,8 +18,7 @@ using namespace radiomap;
 namespace {
 
 std::string write_bt(const std::string& name, std::size_t size, const std::string& data) {
-  const fs::path d = fs::temp_directory_path() / ("radiomap_test_octomap_" + std::to_string(::getpid()));
-  fs::create_directories(d);
+  const fs::path& d = test_util::suite_dir("octomap");
   const std::string p = (d / name).string();
   std::ofstream(p, std::ios::binary) << "# Octomap OcTree binary file\nid OcTree\nsize " << size << "\nres 0.1\ndata\n"
                                      << data;
@@ -38,7 +38,7 @@ TEST(OctomapFile, CountsNodesAndLeavesAsOctoMapDoes) {
   // with one occupied and one free leaf: the check's counts equal OctoMap's own reading of each file.
   octomap::OcTree real(0.1);
   for (int i = 0; i < 50; ++i) real.updateNode(octomap::point3d(0.05f * i, 0.3f, -0.2f * (i % 7)), i % 3 != 0);
-  const fs::path real_path = fs::temp_directory_path() / ("radiomap_test_octomap_real_" + std::to_string(::getpid()));
+  const fs::path real_path = test_util::suite_dir("octomap") / "real.ot";
   ASSERT_TRUE(real.writeBinary(real_path.string()));
   const std::vector<std::string> files = {real_path.string(), write_bt("root_only.bt", 1, bytes({0, 0})),
                                           write_bt("two_leaves.bt", 3, bytes({0x01 | (0x02 << 2), 0}))};

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <set>
 
+#include "common/test_util.hpp"
 #include "radiomap/io/esp32_log.hpp"
 #include "radiomap/io/text.hpp"
 #include "radiomap/maps/store.hpp"
@@ -21,21 +22,10 @@ namespace {
 const std::string kExe = RADIOMAP_EXE;
 const std::string kShared = RADIOMAP_SHARED_DIR;
 
-fs::path fresh(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("radiomap_test_import_ilc_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh(const std::string& name) { return test_util::fresh_dir("import_ilc", name); }
 void write_text(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
-struct CmdResult {
-  int code;
-  std::string out;
-};
-CmdResult run(const std::string& args, const fs::path& dir) {
-  const fs::path log = dir / "cmd.log";
-  const int st = std::system((kExe + " " + args + " > " + log.string() + " 2>&1").c_str());
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, io::read_file(log.string())};
+test_util::CmdResult run(const std::string& args, const fs::path& dir) {
+  return test_util::run_logged(kExe + " " + args, dir / "cmd.log");
 }
 
 /// Three walks: a (index 0) is the query walk, b and c the map walks; one scan each, inside the waypoints.

@@ -43,27 +43,11 @@ namespace {
 const std::string kExe = RADIOMAP_EXE;
 const std::string kShared = RADIOMAP_SHARED_DIR;
 
-fs::path root() {
-  static const fs::path d = test_util::fresh_dir("store");
-  return d;
-}
+const fs::path& root() { return test_util::suite_dir("store"); }
+fs::path fresh(const std::string& name) { return test_util::fresh_dir("store", name); }
 
-fs::path fresh(const std::string& name) {
-  root();  // the shared folder first: its first use empties it
-  return test_util::fresh_dir("store", name);
-}
-
-struct CmdResult {
-  int code;
-  std::string out;
-};
-
-CmdResult run(const std::string& args) {
-  const fs::path log = root() / ("cmd_" + std::to_string(::getpid()) + ".log");
-  const std::string cmd = kExe + " " + args + " > " + log.string() + " 2>&1";
-  const int st = std::system(cmd.c_str());
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, io::read_file(log.string())};
-}
+using test_util::CmdResult;
+CmdResult run(const std::string& args) { return test_util::run_logged(kExe + " " + args, root() / "cmd.log"); }
 
 /// A shared small survey (60 frames, 6 s) and its store, built once.
 const fixture::Survey& survey() {

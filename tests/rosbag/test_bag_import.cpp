@@ -21,6 +21,7 @@
 #include <regex>
 #include <sstream>
 
+#include "common/test_util.hpp"
 #include "radiomap/angles.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/esp32_log.hpp"
@@ -28,7 +29,6 @@
 #include "radiomap/io/tum.hpp"
 #include "radiomap/lidar_model.hpp"
 #include "radiomap/rosbag/bag_damage.hpp"
-#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace radiomap;
@@ -38,18 +38,10 @@ namespace {
 const std::string kExe = RADIOMAP_EXE;
 constexpr double kDeg = radiomap::kPi / 180.0;
 
-const fs::path& root() { return radiomap::test::scratch_dir("radiomap_test_bag_import_"); }
+const fs::path& root() { return test_util::suite_dir("bag_import"); }
 
-struct CmdResult {
-  int code;
-  std::string out;
-};
-
-CmdResult run(const std::string& args) {
-  const fs::path log = root() / "cmd.log";
-  const std::string cmd = kExe + " " + args + " > " + log.string() + " 2>&1";
-  const int st = std::system(cmd.c_str());
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, io::read_file(log.string())};
+test_util::CmdResult run(const std::string& args) {
+  return test_util::run_logged(kExe + " " + args, root() / "cmd.log");
 }
 
 // ---- What the test puts into its bags -------------------------------------------------------------------------

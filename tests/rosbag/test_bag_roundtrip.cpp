@@ -18,7 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "scratch_dir.hpp"
+#include "common/test_util.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -28,25 +28,11 @@ namespace {
 const std::string kExe = RADIOMAP_EXE;
 const std::string kSrc = RADIOMAP_SOURCE_DIR;
 
-const fs::path& root() { return radiomap::test::scratch_dir("radiomap_test_bag_roundtrip_"); }
+const fs::path& root() { return test_util::suite_dir("bag_roundtrip"); }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-struct CmdResult {
-  int code;
-  std::string out;
-};
-
-CmdResult sh(const std::string& cmd) {
-  const fs::path log = root() / "cmd.log";
-  const int st = std::system((cmd + " > " + log.string() + " 2>&1").c_str());
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, slurp(log)};
-}
+using test_util::CmdResult;
+std::string slurp(const fs::path& p) { return test_util::read_bytes(p); }
+CmdResult sh(const std::string& cmd) { return test_util::run_logged(cmd, root() / "cmd.log"); }
 
 CmdResult run(const std::string& args) { return sh(kExe + " -q " + args); }
 

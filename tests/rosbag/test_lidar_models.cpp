@@ -8,13 +8,13 @@
 #include <fstream>
 #include <random>
 
+#include "common/test_util.hpp"
 #include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/lidar_model.hpp"
 #include "radiomap/reloc/extractors.hpp"
 #include "radiomap/rosbag/import.hpp"
 #include "radiomap/rosbag/pointcloud2.hpp"
-#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace radiomap;
@@ -23,7 +23,7 @@ namespace {
 
 constexpr double kDeg = radiomap::kPi / 180.0;
 
-const fs::path& tmp_dir() { return radiomap::test::scratch_dir("radiomap_test_lidar_models_"); }
+const fs::path& tmp_dir() { return test_util::suite_dir("lidar_models"); }
 
 Eigen::Vector3f polar(double range, double az_deg, double el_deg) {
   return Eigen::Vector3f(static_cast<float>(range * std::cos(el_deg * kDeg) * std::cos(az_deg * kDeg)),
