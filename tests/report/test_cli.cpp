@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -372,4 +373,163 @@ TEST(ReportCli, EveryPdfWordIsAtLeastSevenPoints) {
   EXPECT_GE(smallest_pt, 7.0 - 0.01);
   ASSERT_EQ(sh("pdffonts " + pdf.string() + " > " + (f / "fonts.txt").string()), 0);
   EXPECT_NE(read_bytes(f / "fonts.txt").find("DejaVuSans"), std::string::npos);
+}
+
+// ---- The command line's own messages (issue 14): one error format, the nearest valid name, -q, progress, --json.
+
+namespace {
+
+/// The names of a help text's "Subcommands:" section (CLI11: two spaces, the name, then its description).
+std::vector<std::string> subcommands_in_help(const std::string& help) {
+  std::vector<std::string> names;
+  const std::size_t at = help.find("Subcommands:\n");
+  if (at == std::string::npos) return names;
+  std::istringstream in(help.substr(at + 13));
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("  ", 0) != 0 || line.size() < 3 || line[2] == ' ') continue;  // a wrapped description line
+    names.push_back(line.substr(2, line.find(' ', 2) - 2));
+  }
+  return names;
+}
+
+/// The comma-separated names after "valid: " in an error message.
+std::vector<std::string> valid_list(const std::string& message) {
+  std::vector<std::string> names;
+  const std::size_t at = message.find("valid: ");
+  if (at == std::string::npos) return names;
+  std::istringstream in(message.substr(at + 7, message.find('\n', at) - at - 7));
+  for (std::string n; std::getline(in, n, ',');) names.push_back(n.substr(n.find_first_not_of(' ')));
+  return names;
+}
+
+test_util::CmdResult cli(const std::string& args, const std::string& log_name) {
+  return test_util::run_logged(kExe + " " + args, fixture() / (log_name + ".log"));
+}
+
+}  // namespace
+
+TEST(CliMessages, AMistypedCommandOrKindNamesTheNearestAndEveryValidOneTheHelpLists) {
+  const auto help = cli("--help", "cli_help");
+  ASSERT_EQ(help.code, 0);
+  const std::vector<std::string> commands = subcommands_in_help(help.out);
+  ASSERT_GE(commands.size(), 10u) << help.out;
+  const auto typo = cli("bild", "cli_bild");
+  EXPECT_EQ(typo.code, 2);
+  EXPECT_EQ(typo.out.rfind("radiomap: error: unknown command 'bild'; did you mean 'build'?", 0), 0u) << typo.out;
+  EXPECT_EQ(valid_list(typo.out), commands) << typo.out;
+
+  const auto render_help = cli("render --help", "cli_render_help");
+  ASSERT_EQ(render_help.code, 0);
+  const std::vector<std::string> kinds = subcommands_in_help(render_help.out);
+  ASSERT_GE(kinds.size(), 5u) << render_help.out;
+  const auto kind = cli("render heatmapp " + (fixture() / "map.store").string(), "cli_kind");
+  EXPECT_EQ(kind.code, 2);
+  EXPECT_EQ(kind.out.rfind("radiomap: error: unknown render kind 'heatmapp'; did you mean 'heatmap'?", 0), 0u)
+      << kind.out;
+  EXPECT_EQ(valid_list(kind.out), kinds) << kind.out;
+}
+
+TEST(CliMessages, EveryUsageErrorAndEveryBadInputHasTheOneErrorFormat) {
+  const std::string store = (fixture() / "map.store").string();
+  const std::vector<std::pair<std::string, int>> cases = {
+      {"build --nonsense", 2},
+      {"verify", 2},
+      {"render heatmap " + store + " --px-per-m abc --out " + (fixture() / "cli_x.png").string(), 2},
+      {"verify " + (fixture() / "no_such.store").string(), 3},
+      {"render heatmap " + store + " --ap no-such-ap --out " + (fixture() / "cli_ap.png").string(), 2},
+  };
+  int n = 0;
+  for (const auto& [args, code] : cases) {
+    const auto r = cli(args, "cli_err_" + std::to_string(n++));
+    EXPECT_EQ(r.code, code) << args << "\n" << r.out;
+    EXPECT_EQ(r.out.rfind("radiomap: error: ", 0), 0u) << args << "\n" << r.out;
+  }
+  EXPECT_FALSE(fs::exists(fixture() / "cli_ap.png"));
+  // --ap with a name no fingerprint hears lists those that are heard (every AP of the site file, by MAC).
+  const std::string ap = read_bytes(fixture() / "cli_err_4.log");
+  const json site = json::parse(read_bytes(kSrc + "small_site.json"));
+  for (const auto& a : site.at("access_points"))
+    EXPECT_NE(ap.find(a.at("mac").get<std::string>()), std::string::npos) << ap;
+}
+
+TEST(CliMessages, QuietLeavesNothingOnStderrButErrors) {
+  const std::string store = (fixture() / "map.store").string();
+  const std::vector<std::string> commands = {
+      "-q verify " + store, "-q info " + store,
+      "-q render heatmap " + store + " --out " + (fixture() / "cli_quiet.png").string(),
+      "-q render view3d " + store + " --out " + (fixture() / "cli_quiet3d.png").string()};
+  int n = 0;
+  for (const auto& c : commands) {
+    const fs::path err = fixture() / ("cli_quiet_" + std::to_string(n++) + ".stderr");
+    ASSERT_EQ(sh(kExe + " " + c + " > /dev/null 2> " + err.string()), 0) << c;
+    EXPECT_EQ(read_bytes(err), "") << c;
+  }
+  const fs::path err = fixture() / "cli_quiet_error.stderr";
+  EXPECT_EQ(sh(kExe + " -q verify " + (fixture() / "no_such.store").string() + " 2> " + err.string()), 3);
+  EXPECT_EQ(read_bytes(err).rfind("radiomap: error: ", 0), 0u) << read_bytes(err);
+}
+
+// On a terminal (util-linux `script` gives the command a pseudo-terminal) a stage's progress rewrites one line
+// (carriage return + erase to the end of the line) and ends it once; into a file every update is a plain line.
+TEST(CliMessages, ProgressRewritesOneLineOnATerminalAndPrintsPlainLinesOtherwise) {
+  const std::string store = (fixture() / "map.store").string();
+  const fs::path tty = fixture() / "cli_tty.out", plain = fixture() / "cli_plain.err";
+  ASSERT_EQ(sh("script -qec '" + kExe + " verify " + store + "' /dev/null > " + tty.string()), 0);
+  ASSERT_EQ(sh(kExe + " verify " + store + " > /dev/null 2> " + plain.string()), 0);
+  const auto count = [](const std::string& s, const std::string& what) {
+    std::size_t n = 0;
+    for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+    return n;
+  };
+  const std::string t = read_bytes(tty), p = read_bytes(plain);
+  // Plain: one line per update, no control characters.
+  std::istringstream lines(p);
+  std::size_t plain_updates = 0;
+  for (std::string line; std::getline(lines, line);) plain_updates += line.rfind("[checksums] ", 0) == 0;
+  EXPECT_GE(plain_updates, 2u) << p;
+  EXPECT_EQ(count(p, "\r"), 0u);
+  EXPECT_EQ(count(p, "\033["), 0u);
+  // Terminal: the same stage updated several times on one line, which is ended once.
+  std::size_t tty_lines_with_stage = 0;
+  std::istringstream tl(t);
+  for (std::string line; std::getline(tl, line);)
+    tty_lines_with_stage += line.find("[checksums] ") != std::string::npos;
+  EXPECT_GE(count(t, "\r[checksums] "), 2u) << t;
+  EXPECT_EQ(tty_lines_with_stage, 1u) << t;
+  EXPECT_GE(count(t, "\033[K"), 2u);
+}
+
+TEST(CliMessages, VerifyCheckAndReportPrintJsonThatAgreesWithWhatTheyWrote) {
+  const fs::path& f = fixture();
+  const std::string store = (f / "map.store").string();
+  // verify --json: ok, and as many layers as the manifest has checksums (read here from the file).
+  const auto v = cli("-q verify --json " + store, "cli_verify_json");
+  ASSERT_EQ(v.code, 0) << v.out;
+  const json vj = json::parse(v.out);
+  const json manifest = json::parse(read_bytes(f / "map.store/manifest.json"));
+  EXPECT_TRUE(vj.at("ok").get<bool>());
+  EXPECT_TRUE(vj.at("broken_layer").is_null());
+  // A layer is a file of the store with its SHA-256 in manifest.json's "layers".
+  std::size_t layers = 0;
+  for (const auto& l : manifest.at("layers")) layers += l.contains("sha256");
+  ASSERT_GT(layers, 10u);
+  EXPECT_EQ(vj.at("layers_checked").get<std::size_t>(), layers);
+  // check --json prints check.json.
+  const fs::path thr = f / "cli_loose.json";
+  std::ofstream(thr) << R"({"min_recall_at_1": {"fused": 0.01}})";
+  const auto c = cli("-q check " + store + " --eval " + (f / "check/eval/eval.json").string() + " --thresholds " +
+                         thr.string() + " --out " + (f / "cli_check").string() + " --no-artifacts --json",
+                     "cli_check_json");
+  ASSERT_EQ(c.code, 0) << c.out;
+  EXPECT_EQ(json::parse(c.out), json::parse(read_bytes(f / "cli_check/check.json")));
+  // report --json: the files it names exist, and its page count is poppler's reading of the PDF.
+  const auto r = cli("-q report " + store + " --out " + (f / "cli_report").string() + " --json", "cli_report_json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const json rj = json::parse(r.out);
+  for (const char* k : {"html", "pdf", "json"}) EXPECT_TRUE(fs::is_regular_file(rj.at(k).get<std::string>())) << k;
+  ASSERT_EQ(sh("pdfinfo " + rj.at("pdf").get<std::string>() + " > " + (f / "cli_pdfinfo.txt").string()), 0);
+  const std::string info = read_bytes(f / "cli_pdfinfo.txt");
+  const std::size_t at = info.find("Pages:");
+  ASSERT_NE(at, std::string::npos) << info;
+  EXPECT_EQ(rj.at("pdf_pages").get<int>(), std::stoi(info.substr(at + 6)));
 }
