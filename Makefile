@@ -8,7 +8,7 @@ SANITIZE_DIR ?= build-sanitize
 FUZZ_DIR ?= $(BUILD_DIR)/fuzz
 FUZZ_CPU_SECONDS ?= 60
 
-.PHONY: all deps configure build test test-sanitize fuzz demo bench format format-check clean
+.PHONY: all deps configure build test test-sanitize fuzz demo docs-images bench format format-check clean
 
 all: build
 
@@ -38,6 +38,10 @@ fuzz: deps
 
 demo: build
 	@env -u DISPLAY bash scripts/demo.sh $(BUILD_DIR) $(DEMO_DIR)
+
+# The figures README.md and docs/ show, copied from the demo's output (docs/images/SOURCES.txt).
+docs-images: demo
+	@bash scripts/docs-images.sh $(DEMO_DIR)
 
 bench: build
 	@bash scripts/bench.sh $(BUILD_DIR)

@@ -29,6 +29,7 @@ step "radiomap render: heatmap, coverage, gaps, 3D view"
 mkdir -p "$out/views"
 "$rm_exe" render heatmap "$out/corridors.store" --out "$out/views/heatmap_strongest.png"
 "$rm_exe" render heatmap "$out/corridors.store" --mode coverage --threshold -67 --out "$out/views/coverage_-67.png"
+"$rm_exe" render heatmap "$out/corridors.store" --scale requirement --out "$out/views/heatmap_requirement.png"
 "$rm_exe" render gaps "$out/corridors.store" --out "$out/views/gaps.png"
 "$rm_exe" render view3d "$out/corridors.store" --preset oblique --out "$out/views/view3d_oblique.png"
 
