@@ -88,6 +88,15 @@ std::string fmt(double v, int decimals) {
   return s;
 }
 
+/// A short AP label: the SSID and the last two bytes of the MAC ("mine-net 00:07"), or "(hidden) 00:07".
+std::string short_ap_label(const ApMarker& a) {
+  const std::string mac = format_mac(a.mac);
+  std::string ssid = a.label.substr(0, a.label.rfind(' '));
+  if (ssid.empty() || ssid == a.label) ssid = "(hidden)";
+  if (ssid == "<hidden>") ssid = "(hidden)";
+  return ssid + " " + mac.substr(mac.size() - 5) + (a.temporary ? " (temp.)" : "");
+}
+
 void text(cv::Mat& img, const std::string& s, cv::Point org, double scale, cv::Scalar colour, int thickness) {
   cv::putText(img, s, org, cv::FONT_HERSHEY_SIMPLEX, scale, colour, thickness, cv::LINE_AA);
 }

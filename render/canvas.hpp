@@ -28,6 +28,10 @@ inline cv::Scalar bgr(int r, int g, int b) { return cv::Scalar(b, g, r); }
 double nice_step(double span, int wanted);
 std::string fmt(double v, int decimals);
 
+/// A short AP label: the SSID and the last two bytes of the MAC ("mine-net 00:07"), or "(hidden) 00:07"; a
+/// temporary AP gets " (temp.)". The 2-D maps and the 3-D view label APs with it.
+std::string short_ap_label(const ApMarker& a);
+
 /// Text helpers (Hershey simplex, anti-aliased).
 void text(cv::Mat& img, const std::string& s, cv::Point org, double scale = 0.5, cv::Scalar colour = {0, 0, 0},
           int thickness = 1);

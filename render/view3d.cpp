@@ -2,7 +2,6 @@
 // by the strongest RSSI, AP markers with labels, camera presets, title, colour bar, metric axes, axis marker.
 #include <vtkActor.h>
 #include <vtkAxesActor.h>
-#include <vtkBillboardTextActor3D.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkCubeAxesActor.h>
@@ -62,6 +61,10 @@ struct Bounds {
   bool valid() const { return (max.array() >= min.array()).all(); }
 };
 
+/// The right-hand strip of the image the colour bar and its labels take (annotated views), as a fraction of the
+/// width: the top view keeps the map out of it.
+constexpr double kBarStrip = 0.14;
+
 Camera3D preset_camera(const View3DOptions& o, const Bounds& b, const Trajectory& traj) {
   Camera3D c;
   const Eigen::Vector3d ctr = 0.5 * (b.min + b.max);
@@ -69,13 +72,17 @@ Camera3D preset_camera(const View3DOptions& o, const Bounds& b, const Trajectory
   const double aspect = static_cast<double>(o.width) / o.height;
   const double radius = 0.5 * ext.norm();
   switch (o.preset) {
-    case CameraPreset::Top:
+    case CameraPreset::Top: {
+      // With annotations the map fits the image left of the colour bar's strip and is centred there.
+      const double strip = o.draw_annotations ? kBarStrip : 0.0;
       c.parallel = true;
-      c.focal_point = ctr;
-      c.position = ctr + Eigen::Vector3d(0, 0, ext.z() + radius + 10.0);
+      c.parallel_scale_m = 0.5 * std::max(ext.y(), ext.x() / (aspect * (1.0 - strip))) * 1.12;
+      const double visible_width_m = 2.0 * c.parallel_scale_m * aspect;
+      c.focal_point = ctr + Eigen::Vector3d(0.5 * strip * visible_width_m, 0, 0);
+      c.position = c.focal_point + Eigen::Vector3d(0, 0, ext.z() + radius + 10.0);
       c.view_up = Eigen::Vector3d::UnitY();
-      c.parallel_scale_m = 0.5 * std::max(ext.y(), ext.x() / aspect) * 1.12;
       break;
+    }
     case CameraPreset::Oblique: {
       c.view_angle_deg = 30.0;
       c.focal_point = ctr;
@@ -153,6 +160,80 @@ float strongest_of(const Fingerprint& f) {
 }  // namespace
 
 namespace {
+// Okabe-Ito vermillion and orange: fixed and temporary APs.
+constexpr Rgb kFixedAp{213, 94, 0}, kTemporaryAp{230, 159, 0};
+// The colour bar in normalised viewport coordinates: x, y (bottom-left), width, height; inside the kBarStrip.
+constexpr double kBarPosition[4] = {0.895, 0.15, 0.08, 0.6};
+
+bool show_axis_marker(const View3DOptions& o) {
+  return o.draw_annotations && (o.preset != CameraPreset::Top || o.camera);
+}
+
+// The colour bar with its title (above the bar) and labels, in image pixels (y down).
+cv::Rect colour_bar_box(int W, int H) {
+  const int x0 = static_cast<int>(std::floor((kBarPosition[0] - 0.02) * W));
+  const int y0 = std::max(
+      0, static_cast<int>(std::floor((1.0 - kBarPosition[1] - kBarPosition[3]) * H)) - 2 * std::max(12, H / 55));
+  const int y1 = std::min(H, static_cast<int>(std::ceil((1.0 - kBarPosition[1]) * H)) + std::max(11, H / 60));
+  return {x0, y0, W - x0, y1 - y0};
+}
+
+// AP labels on the rendered image (y down), placed by the 2-D maps' LabelPlacer so that no two overlap and none
+// covers an AP marker, the title, the colour bar or the axis marker. Records them in `drawn` (if any).
+void label_aps(Image& img, vtkRenderer* ren, const SiteData& site, const View3DOptions& o, nlohmann::json* drawn) {
+  if (img.channels != 3) return;
+  cv::Mat rgb(img.height, img.width, CV_8UC3, img.pixels.data());
+  const int W = img.width, H = img.height;
+  detail::LabelPlacer labels(cv::Rect(4, 4, W - 8, H - 8));
+  cv::Rect bar_box;
+  if (o.draw_annotations) {
+    const int title_h = 12 + std::max(14, H / 40) + 10 + std::max(11, H / 60) + 6;
+    labels.block({0, 0, W, title_h});
+    bar_box = colour_bar_box(W, H);
+    labels.block(bar_box);
+    if (show_axis_marker(o)) {
+      const int inset = static_cast<int>(std::ceil(0.16 * W));  // the axis marker's viewport (square)
+      labels.block({0, H - inset, inset, inset});
+    }
+  }
+  struct Anchor {
+    cv::Point px;
+    const ApMarker* ap;
+  };
+  std::vector<Anchor> shown;
+  std::size_t outside = 0;
+  const double r_px = std::max(6, H / 90);
+  for (const auto& a : site.aps) {
+    ren->SetWorldPoint(a.position_map.x(), a.position_map.y(), a.position_map.z(), 1.0);
+    ren->WorldToDisplay();
+    const double* d = ren->GetDisplayPoint();
+    // In front of the camera (display z in [0, 1]) and inside the image.
+    const cv::Point p(static_cast<int>(std::lround(d[0])), static_cast<int>(std::lround(H - d[1])));
+    if (!(d[2] >= 0.0 && d[2] <= 1.0) || p.x < 0 || p.y < 0 || p.x >= W || p.y >= H) {
+      ++outside;
+      continue;
+    }
+    labels.block({p.x - static_cast<int>(r_px), p.y - static_cast<int>(r_px), static_cast<int>(2 * r_px + 1),
+                  static_cast<int>(2 * r_px + 1)});
+    shown.push_back({p, &a});
+  }
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& s : shown) {
+    const std::string text = detail::short_ap_label(*s.ap);
+    const bool placed = labels.place(rgb, s.px, text, cv::Scalar(20, 20, 20), std::max(0.4, H / 1800.0), 140);
+    list.push_back({{"mac", format_mac(s.ap->mac)},
+                    {"label", text},
+                    {"temporary", s.ap->temporary},
+                    {"anchor_px", {s.px.x, s.px.y}},
+                    {"label_drawn", placed}});
+  }
+  if (drawn) {
+    (*drawn)["aps"] = list;
+    (*drawn)["aps_outside_view"] = outside;
+    (*drawn)["labels"] = labels.to_json();
+  }
+}
+
 // The map points drawn: without those above the sensor band (the ceiling), when there is a trajectory.
 std::vector<Eigen::Vector3f> drawn_cloud(const SiteData& site, const View3DOptions& o) {
   if (!(o.clip_above_sensor_m > 0) || site.trajectory.empty()) return site.map_cloud;
@@ -167,7 +248,8 @@ std::vector<Eigen::Vector3f> drawn_cloud(const SiteData& site, const View3DOptio
 }
 }  // namespace
 
-Image render_3d_image(const SiteData& site_in, const View3DOptions& o, Camera3D* camera_used) {
+namespace {
+Image render_3d(const SiteData& site_in, const View3DOptions& o, Camera3D* camera_used, nlohmann::json* drawn) {
   SiteData site;
   site.name = site_in.name;
   site.free_space = site_in.free_space;
@@ -201,6 +283,9 @@ Image render_3d_image(const SiteData& site_in, const View3DOptions& o, Camera3D*
       hi = std::max(hi, double(p.z()));
     }
     if (!(hi > lo)) hi = lo + 1.0;
+    // The bar's labels are 0.1 m apart: its range is rounded outwards to them (+ 0.0: never "-0.0").
+    lo = std::floor(lo * 10.0) / 10.0 + 0.0;
+    hi = std::ceil(hi * 10.0) / 10.0 + 0.0;
     for (std::size_t k = 0; k < site.map_cloud.size(); ++k) scalar[k] = site.map_cloud[k].z();
     bar_title = "height z [m]";
   } else {
@@ -297,34 +382,30 @@ Image render_3d_image(const SiteData& site_in, const View3DOptions& o, Camera3D*
     ren->AddActor(actor);
   }
 
-  // AP markers with labels.
+  // AP markers: fixed APs as vermillion spheres, temporary ones (not heard in every survey session) as orange
+  // spheres; their labels are placed on the rendered image (below), so that none overlap.
   const double diag = (b.max - b.min).norm();
   if (o.draw_aps && !site.aps.empty()) {
-    vtkNew<vtkPoints> pts;
-    for (const auto& a : site.aps) pts->InsertNextPoint(a.position_map.x(), a.position_map.y(), a.position_map.z());
-    vtkNew<vtkPolyData> poly;
-    poly->SetPoints(pts);
-    vtkNew<vtkSphereSource> sphere;
-    sphere->SetRadius(std::clamp(0.006 * diag, 0.2, 3.0));
-    sphere->SetThetaResolution(16);
-    sphere->SetPhiResolution(12);
-    vtkNew<vtkGlyph3DMapper> gm;
-    gm->SetInputData(poly);
-    gm->SetSourceConnection(sphere->GetOutputPort());
-    gm->ScalingOff();
-    vtkNew<vtkActor> actor;
-    actor->SetMapper(gm);
-    actor->GetProperty()->SetColor(0.95, 0.2, 0.2);
-    ren->AddActor(actor);
-    for (const auto& a : site.aps) {
-      vtkNew<vtkBillboardTextActor3D> label;
-      label->SetInput(a.label.c_str());
-      label->SetPosition(a.position_map.x(), a.position_map.y(), a.position_map.z());
-      label->SetDisplayOffset(8, 8);
-      label->GetTextProperty()->SetFontSize(std::max(10, o.height / 70));
-      label->GetTextProperty()->SetColor(1.0, 0.85, 0.85);
-      label->GetTextProperty()->SetFontFamilyToArial();
-      ren->AddActor(label);
+    for (const bool temporary : {false, true}) {
+      vtkNew<vtkPoints> pts;
+      for (const auto& a : site.aps)
+        if (a.temporary == temporary) pts->InsertNextPoint(a.position_map.x(), a.position_map.y(), a.position_map.z());
+      if (pts->GetNumberOfPoints() == 0) continue;
+      vtkNew<vtkPolyData> poly;
+      poly->SetPoints(pts);
+      vtkNew<vtkSphereSource> sphere;
+      sphere->SetRadius(std::clamp(0.006 * diag, 0.2, 3.0));
+      sphere->SetThetaResolution(16);
+      sphere->SetPhiResolution(12);
+      vtkNew<vtkGlyph3DMapper> gm;
+      gm->SetInputData(poly);
+      gm->SetSourceConnection(sphere->GetOutputPort());
+      gm->ScalingOff();
+      vtkNew<vtkActor> actor;
+      actor->SetMapper(gm);
+      const Rgb c = temporary ? kTemporaryAp : kFixedAp;
+      actor->GetProperty()->SetColor(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0);
+      ren->AddActor(actor);
     }
   }
 
@@ -339,6 +420,8 @@ Image render_3d_image(const SiteData& site_in, const View3DOptions& o, Camera3D*
   vc->SetClippingRange(cam.near_m, cam.far_m);
   if (camera_used) *camera_used = cam;
 
+  const double xy_extent = std::max(b.max.x() - b.min.x(), b.max.y() - b.min.y());
+  const bool z_labels = b.max.z() - b.min.z() >= 0.15 * xy_extent;
   if (o.draw_annotations) {
     vtkNew<vtkCubeAxesActor> axes;
     double bounds[6] = {b.min.x(), b.max.x(), b.min.y(), b.max.y(), b.min.z(), b.max.z()};
@@ -350,7 +433,12 @@ Image render_3d_image(const SiteData& site_in, const View3DOptions& o, Camera3D*
     axes->SetFlyModeToOuterEdges();
     axes->SetXLabelFormat("%.0f");
     axes->SetYLabelFormat("%.0f");
-    axes->SetZLabelFormat("%.0f");
+    axes->SetZLabelFormat(b.max.z() - b.min.z() < 10.0 ? "%.1f" : "%.0f");
+    if (!z_labels) {  // a flat site: its z ticks would print on top of each other; the subtitle gives the range
+      axes->ZAxisLabelVisibilityOff();
+      axes->ZAxisTickVisibilityOff();
+      axes->ZAxisMinorTickVisibilityOff();
+    }
     axes->SetScreenSize(std::max(8.0, o.height / 60.0));
     axes->SetGridLineLocation(vtkCubeAxesActor::VTK_GRID_LINES_FURTHEST);
     for (int k = 0; k < 3; ++k) {
@@ -375,8 +463,15 @@ Image render_3d_image(const SiteData& site_in, const View3DOptions& o, Camera3D*
     title->SetDisplayPosition(12, o.height - 12 - std::max(14, o.height / 40));
     ren->AddActor2D(title);
     vtkNew<vtkTextActor> sub;
-    const std::string s = "trajectory coloured by strongest RSSI (same scale, " + detail::fmt(o.color_min_dbm, 0) +
-                          ".." + detail::fmt(o.color_max_dbm, 0) + " dBm); red spheres: estimated AP positions";
+    std::string s = "trajectory coloured by strongest RSSI (same scale, " + detail::fmt(o.color_min_dbm, 0) + ".." +
+                    detail::fmt(o.color_max_dbm, 0) + " dBm)";
+    if (o.draw_aps && !site.aps.empty()) {
+      const auto temporary =
+          std::count_if(site.aps.begin(), site.aps.end(), [](const ApMarker& a) { return a.temporary; });
+      s += "; vermillion spheres: fixed APs (" + std::to_string(site.aps.size() - temporary) + ")";
+      if (temporary) s += ", orange: temporary APs (" + std::to_string(temporary) + ")";
+    }
+    if (!z_labels) s += "; z " + detail::fmt(b.min.z(), 1) + " .. " + detail::fmt(b.max.z(), 1) + " m";
     sub->SetInput(s.c_str());
     sub->GetTextProperty()->SetFontSize(std::max(11, o.height / 60));
     sub->GetTextProperty()->SetColor(0.8, 0.8, 0.8);
@@ -388,9 +483,9 @@ Image render_3d_image(const SiteData& site_in, const View3DOptions& o, Camera3D*
     bar->SetTitle(bar_title.c_str());
     bar->SetNumberOfLabels(6);
     bar->SetLabelFormat(o.color == ColorBy::Height ? "%.1f" : "%.0f");
-    bar->SetPosition(0.9, 0.15);
-    bar->SetWidth(0.08);
-    bar->SetHeight(0.6);
+    bar->SetPosition(kBarPosition[0], kBarPosition[1]);
+    bar->SetWidth(kBarPosition[2]);
+    bar->SetHeight(kBarPosition[3]);
     bar->UnconstrainedFontSizeOn();
     bar->GetTitleTextProperty()->SetFontSize(std::max(12, o.height / 55));
     bar->GetLabelTextProperty()->SetFontSize(std::max(11, o.height / 60));
@@ -398,7 +493,10 @@ Image render_3d_image(const SiteData& site_in, const View3DOptions& o, Camera3D*
     bar->GetLabelTextProperty()->SetColor(1, 1, 1);
     ren->AddActor2D(bar);
 
-    // Axis marker (x red, y green, z blue) in the bottom-left corner, turning with the main camera.
+    // Axis marker (x red, y green, z blue) in the bottom-left corner, turning with the main camera (not in the top
+    // view: north is up there, and the marker would sit on the map).
+  }
+  if (show_axis_marker(o)) {
     vtkNew<vtkRenderer> inset;
     inset->SetLayer(1);
     inset->SetViewport(0.0, 0.0, 0.16, 0.16 * o.width / o.height);
@@ -418,12 +516,28 @@ Image render_3d_image(const SiteData& site_in, const View3DOptions& o, Camera3D*
     ic->SetClippingRange(1, 20);
     ctx.window()->AddRenderer(inset);
   }
-  return ctx.render_image();
+  Image img = ctx.render_image();
+  if (drawn) {
+    (*drawn)["z_axis_labels"] = z_labels;
+    (*drawn)["colour_bar"] = {{"range", {lo, hi}}};
+    if (o.draw_annotations) {
+      const cv::Rect bb = colour_bar_box(o.width, o.height);
+      (*drawn)["colour_bar"]["box_px"] = {bb.x, bb.y, bb.width, bb.height};
+    }
+  }
+  if (o.draw_aps && !site.aps.empty()) label_aps(img, ren.Get(), site, o, drawn);
+  return img;
+}
+}  // namespace
+
+Image render_3d_image(const SiteData& site, const View3DOptions& o, Camera3D* camera_used) {
+  return render_3d(site, o, camera_used, nullptr);
 }
 
 ViewResult render_3d_view(const SiteData& site, const View3DOptions& o, const std::string& png_path) {
   Camera3D cam;
-  const Image img = render_3d_image(site, o, &cam);
+  nlohmann::json drawn = nlohmann::json::object();
+  const Image img = render_3d(site, o, &cam, &drawn);
   cv::Mat rgb(img.height, img.width, CV_8UC3, const_cast<std::uint8_t*>(img.pixels.data()));
   cv::Mat bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
@@ -435,6 +549,7 @@ ViewResult render_3d_view(const SiteData& site, const View3DOptions& o, const st
   side["drawn"] = {"map cloud (" + std::to_string(site.map_cloud.size()) + " points)"};
   if (o.draw_trajectory) side["drawn"].push_back("trajectory coloured by strongest RSSI of the nearest fingerprint");
   if (o.draw_aps) side["drawn"].push_back("estimated AP positions (" + std::to_string(site.aps.size()) + ")");
+  for (auto it = drawn.begin(); it != drawn.end(); ++it) side[it.key()] = it.value();
   side["preset"] = o.camera ? "explicit" : preset_name(o.preset);
   side["camera"] = {{"position_m", {cam.position.x(), cam.position.y(), cam.position.z()}},
                     {"focal_point_m", {cam.focal_point.x(), cam.focal_point.y(), cam.focal_point.z()}},

@@ -15,6 +15,7 @@ namespace radiomap::render {
 namespace {
 
 using detail::MapCanvas;
+using detail::short_ap_label;
 using nlohmann::json;
 
 const cv::Scalar kBlack(0, 0, 0), kWhite(255, 255, 255);
@@ -72,15 +73,6 @@ void draw_survey(MapCanvas& c, const SiteData& site, const MapStyle& style, json
     sidecar["drawn"].push_back("fingerprints (" + std::to_string(site.fingerprints.size()) + ")");
     legend.push_back({kBlack, "fingerprint (Wi-Fi scan)", 'r'});
   }
-}
-
-/// A short AP label: the SSID and the last two bytes of the MAC ("mine-net 00:07"), or "(hidden) 00:07".
-std::string short_ap_label(const ApMarker& a) {
-  const std::string mac = format_mac(a.mac);
-  std::string ssid = a.label.substr(0, a.label.rfind(' '));
-  if (ssid.empty() || ssid == a.label) ssid = "(hidden)";
-  if (ssid == "<hidden>") ssid = "(hidden)";
-  return ssid + " " + mac.substr(mac.size() - 5) + (a.temporary ? " (temp.)" : "");
 }
 
 /// AP icons at their estimated positions (fixed: filled diamond; temporary: hollow dashed diamond), labels placed
