@@ -99,6 +99,81 @@ EvalDoc load_eval(const std::string& eval_json, std::string& source) {
 
 }  // namespace
 
+ViewResult render_channel_chart(const SiteData& site, const std::string& png_path) {
+  // Each AP once, on the first non-zero channel it was heard on.
+  std::map<Mac, int> channel_of;
+  for (const auto& f : site.fingerprints)
+    for (const auto& r : f.readings) {
+      int& ch = channel_of[r.mac];
+      if (ch == 0) ch = r.channel;
+    }
+  if (channel_of.empty()) throw UsageError("channel chart: the fingerprints hear no AP");
+  std::map<int, int> g24, g5;
+  int unknown = 0;
+  for (const auto& [mac, ch] : channel_of) {
+    if (ch >= 1 && ch <= 14)
+      ++g24[ch];
+    else if (ch > 14)
+      ++g5[ch];
+    else
+      ++unknown;
+  }
+  int peak = 1;
+  for (const auto& m : {g24, g5})
+    for (const auto& [ch, n] : m) peak = std::max(peak, n);
+  const double ymax = std::max(2.0, std::ceil(peak * 1.25));
+  const double ystep = ymax <= 10 ? 1 : (ymax <= 25 ? 5 : 10);
+  const std::string title = (site.name.empty() ? std::string("site") : site.name) + ": Wi-Fi channel usage";
+  const std::string sub = std::to_string(channel_of.size()) + " APs heard" + (g5.empty() ? ", none on 5 GHz" : "") +
+                          (unknown ? "; " + std::to_string(unknown) + " on an unknown channel (not drawn)" : "");
+  // 2.4 GHz: each AP's 22 MHz span (its channel +-2, channels 5 MHz apart) shaded, then the bars.
+  Chart a(0, 15, 0, ymax);
+  a.axes(title + ", 2.4 GHz", sub + "; shading: each AP's 22 MHz span (channels within 4 overlap)", "channel", "APs", 1,
+         ystep);
+  const cv::Scalar bar = detail::bgr(0, 114, 178), span = detail::bgr(86, 180, 233);
+  for (const auto& [ch, n] : g24) {
+    cv::Mat layer = a.image().clone();
+    cv::rectangle(layer, a.px(std::max(0.0, ch - 2.2), 0), a.px(std::min(15.0, ch + 2.2), n), span, cv::FILLED);
+    cv::addWeighted(layer, 0.25, a.image(), 0.75, 0, a.image());
+  }
+  for (const auto& [ch, n] : g24) {
+    cv::rectangle(a.image(), a.px(ch - 0.3, 0), a.px(ch + 0.3, n), bar, cv::FILLED);
+    const std::string s = std::to_string(n);
+    const auto ts = detail::text_size(s, 0.5);
+    detail::text(a.image(), s, {a.px(ch, n).x - ts.width / 2, a.px(ch, n).y - 6}, 0.5, kBlack);
+  }
+  // 5 GHz: the channels in use, one slot each.
+  const int slots = std::max<int>(1, static_cast<int>(g5.size()));
+  Chart b(0.4, slots + 0.6, 0, ymax);
+  b.axes(title + ", 5 GHz", g5.empty() ? "no AP heard on 5 GHz" : "one slot per channel in use (channel number below)",
+         "channel", "APs", 1000, ystep);  // no numeric x ticks: the slots are labelled with their channel
+  int k = 1;
+  for (const auto& [ch, n] : g5) {
+    cv::rectangle(b.image(), b.px(k - 0.3, 0), b.px(k + 0.3, n), bar, cv::FILLED);
+    const std::string s = std::to_string(n), c = std::to_string(ch);
+    auto ts = detail::text_size(s, 0.5);
+    detail::text(b.image(), s, {b.px(k, n).x - ts.width / 2, b.px(k, n).y - 6}, 0.5, kBlack);
+    ts = detail::text_size(c, 0.45);
+    detail::text(b.image(), c, {b.px(k, 0).x - ts.width / 2, Chart::H - Chart::B + 24}, 0.45, kBlack);
+    ++k;
+  }
+  cv::Mat img;
+  if (g5.empty())
+    img = a.image();  // no 5 GHz panel without a 5 GHz AP (the subtitle says so)
+  else
+    cv::vconcat(a.image(), b.image(), img);
+  json side;
+  side["site"] = site.name;
+  side["drawn"] = {"APs per 2.4 GHz channel, with each AP's 22 MHz span", "APs per 5 GHz channel in use"};
+  json j24 = json::object(), j5 = json::object();
+  for (const auto& [ch, n] : g24) j24[std::to_string(ch)] = n;
+  for (const auto& [ch, n] : g5) j5[std::to_string(ch)] = n;
+  side["aps"] = channel_of.size();
+  side["aps_per_channel"] = {{"2.4 GHz", j24}, {"5 GHz", j5}};
+  side["unknown_channel"] = unknown;
+  return detail::publish(img, side, png_path, "channels");
+}
+
 ViewResult render_recall_chart(const std::string& eval_json, const std::string& png_path) {
   std::string source;
   const EvalDoc e = load_eval(eval_json, source);

@@ -174,7 +174,8 @@ ViewResult render_heatmap(const SiteData& site, const HeatmapOptions& o, const s
   // Okabe-Ito: bluish green / orange / vermillion, also apart in lightness.
   const Rgb kGood = {0, 158, 115}, kFair = {230, 159, 0}, kPoor = {213, 94, 0};
   const double max_count = std::max(1.0, std::isnan(layer.value_max) ? 1.0 : double(layer.value_max));
-  if (mode == HeatmapMode::Count)
+  const bool count_layer = mode == HeatmapMode::Count || mode == HeatmapMode::CoChannel;
+  if (count_layer)
     c.draw_raster(layer.raster, grid, [&](float v) { return viridis(v / max_count); });
   else if (mode == HeatmapMode::Coverage)
     c.draw_raster(layer.raster, grid,
@@ -214,6 +215,10 @@ ViewResult render_heatmap(const SiteData& site, const HeatmapOptions& o, const s
     case HeatmapMode::Coverage:
       what = "coverage at " + thr + " dBm";
       break;
+    case HeatmapMode::CoChannel:
+      what = "APs sharing the strongest 2.4 GHz AP's channel (overlapping channels, >= " + thr + " dBm)";
+      bar_label = "co-channel APs";
+      break;
   }
   const std::string title = o.style.title.empty() ? site_title(site) + ": " + what : o.style.title;
   const std::string sub = interp_label(o.layer.interpolation) + "; " + detail::fmt(g.resolution, 2) +
@@ -246,7 +251,7 @@ ViewResult render_heatmap(const SiteData& site, const HeatmapOptions& o, const s
                            {"cells_fair", n_fair},
                            {"cells_poor", n_poor}};
   } else {
-    const double blo = mode == HeatmapMode::Count ? 0 : lo, bhi = mode == HeatmapMode::Count ? max_count : hi;
+    const double blo = count_layer ? 0 : lo, bhi = count_layer ? max_count : hi;
     std::vector<std::pair<double, std::string>> marks;
     if (rssi_layer) marks = {{o.good_dbm, detail::fmt(o.good_dbm, 0)}, {o.fair_dbm, detail::fmt(o.fair_dbm, 0)}};
     c.draw_colorbar(bar_label, blo, bhi, y, marks);
@@ -276,7 +281,7 @@ ViewResult render_heatmap(const SiteData& site, const HeatmapOptions& o, const s
   if (mode == HeatmapMode::Coverage)
     side["colour_scale"] = {
         {"type", "binary"}, {"covered_rgb", MapColours::kCovered}, {"not_covered_rgb", MapColours::kNotCovered}};
-  else if (mode == HeatmapMode::Count)
+  else if (count_layer)
     side["colour_scale"] = {{"type", "viridis"}, {"min", 0}, {"max", max_count}, {"unit", "APs"}};
   else if (requirement)
     side["colour_scale"] = {{"type", "requirement"},

@@ -91,6 +91,13 @@ ViewResult render_eval_trajectory(const maps::Store& store, const std::string& e
   return render_eval_trajectory(site_from_store(store, true, o.style.draw_cloud), eval_json, png_path, o);
 }
 
+ViewResult render_channel_chart(const maps::Store& store, const std::string& png_path) {
+  SiteData site;
+  site.name = std::filesystem::path(store.dir()).filename().string();
+  site.fingerprints = store.fingerprints();
+  return render_channel_chart(site, png_path);
+}
+
 ViewResult render_correlation_matrix(const maps::Store& store, const WifiScan& query, std::size_t fingerprint_index,
                                      const CorrelationOptions& o, const std::string& png_path) {
   const auto& fps = store.fingerprints();

@@ -143,8 +143,10 @@ void register_heatmap(CLI::App* render, Registry& reg) {
   auto thr = std::make_shared<std::string>("-67");
   auto range = std::make_shared<std::vector<double>>(std::vector<double>{-95, -35});
   add_store_out(s, *c);
-  s->add_option("--mode", *mode, "strongest, second, count, coverage or ap")
-      ->check(CLI::IsMember({"strongest", "second", "count", "coverage", "ap"}))
+  s->add_option("--mode", *mode,
+                "strongest, second, count, coverage, cochannel (APs at or above --threshold on 2.4 GHz channels "
+                "overlapping the strongest 2.4 GHz AP's; try --threshold -82, 802.11's CCA level) or ap")
+      ->check(CLI::IsMember({"strongest", "second", "count", "coverage", "cochannel", "ap"}))
       ->capture_default_str();
   s->add_option("--ap", *ap, "One AP by MAC (aa:bb:cc:dd:ee:ff) or SSID (its strongest MAC); implies --mode ap");
   s->add_option("--threshold", *thr, "count/coverage level [dBm]: a number, voice (-67) or data (-75)")
@@ -325,6 +327,19 @@ void register_chart(CLI::App* render, Registry& reg, const std::string& name, co
   });
 }
 
+void register_channels(CLI::App* render, Registry& reg) {
+  auto* s = render->add_subcommand(
+      "channels",
+      "Wi-Fi channel usage: APs per 2.4 GHz channel (with each AP's 22 MHz span, so overlaps show) and per "
+      "5 GHz channel in use");
+  auto c = std::make_shared<Common>();
+  add_store_out(s, *c);
+  reg.add(s, [c]() {
+    report(render_channel_chart(maps::Store::open(c->store), c->out));
+    return kOk;
+  });
+}
+
 void register_correlation(CLI::App* render, Registry& reg) {
   auto* s = render->add_subcommand(
       "correlation",
@@ -360,7 +375,8 @@ void register_render(CLI::App& app, Registry& reg) {
   auto* render = app.add_subcommand(
       "render",
       "Off-screen views (PNG + sidecar JSON, byte-identical for the same inputs; no X server): heatmap, gaps, "
-      "view3d, overlay, trajectory, recall, errors, correlation. 'radiomap render <kind> --help' for each.");
+      "view3d, overlay, trajectory, recall, errors, channels, correlation. 'radiomap render <kind> --help' for "
+      "each.");
   render->require_subcommand(1);
   register_heatmap(render, reg);
   register_gaps(render, reg);
@@ -370,6 +386,7 @@ void register_render(CLI::App& app, Registry& reg) {
   register_chart(render, reg, "recall", "recall@N curves (N = 1..25) of the LiDAR, Wi-Fi and fused modes", true);
   register_chart(render, reg, "errors",
                  "Mean distance to the ground truth per candidate rank with min/max bars, for the three modes", false);
+  register_channels(render, reg);
   register_correlation(render, reg);
 }
 

@@ -79,6 +79,13 @@ ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDo
                   heatmap(render::HeatmapMode::Second, -67.0, "")});
   jobs.push_back({&figs.heatmaps, "heatmap_count.png", "Number of APs heard at -75 dBm or stronger.",
                   heatmap(render::HeatmapMode::Count, -75.0, "")});
+  jobs.push_back({&figs.heatmaps, "heatmap_cochannel.png",
+                  "Co-channel overlap: APs heard at -82 dBm or stronger (802.11's 20 MHz clear-channel level) on a 2.4 "
+                  "GHz channel overlapping that of the strongest 2.4 GHz AP there (0 = a clean channel).",
+                  heatmap(render::HeatmapMode::CoChannel, -82.0, "")});
+  jobs.push_back({&figs.heatmaps, "channels.png",
+                  "Channel usage: APs per 2.4 GHz channel (shading: each AP's 22 MHz span) and per 5 GHz channel.",
+                  [&site](const std::string& png) { return render::render_channel_chart(site, png); }});
   jobs.push_back({&figs.heatmaps, "heatmap_coverage67.png", "Coverage at -67 dBm (voice/real-time grade).",
                   heatmap(render::HeatmapMode::Coverage, -67.0, "")});
   jobs.push_back({&figs.heatmaps, "heatmap_coverage75.png", "Coverage at -75 dBm (data grade).",

@@ -4,6 +4,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <queue>
 #include <utility>
@@ -185,15 +186,17 @@ InterpolationMethod interpolation_method_from_string(const std::string& s) {
 
 RadioSamples RadioSamples::from_fingerprints(const std::vector<Fingerprint>& fingerprints) {
   RadioSamples out;
-  std::map<Mac, std::string> ssid;
+  std::map<Mac, std::pair<std::string, int>> seen;  // SSID, channel
   for (const auto& fp : fingerprints)
     for (const auto& r : fp.readings) {
-      auto& s = ssid[r.mac];
+      auto& [s, ch] = seen[r.mac];
       if (s.empty()) s = r.ssid;
+      if (ch == 0) ch = r.channel;
     }
-  for (const auto& [mac, s] : ssid) {
+  for (const auto& [mac, sc] : seen) {
     out.macs.push_back(mac);
-    out.ssids.push_back(s);
+    out.ssids.push_back(sc.first);
+    out.channels.push_back(sc.second);
   }
   out.rssi.assign(out.macs.size(), std::vector<float>(fingerprints.size(), NAN));
   for (std::size_t k = 0; k < fingerprints.size(); ++k) {
@@ -365,9 +368,13 @@ std::string to_string(HeatmapMode m) {
       return "count";
     case HeatmapMode::Coverage:
       return "coverage";
+    case HeatmapMode::CoChannel:
+      return "cochannel";
   }
   return "?";
 }
+
+bool channels_overlap_24ghz(int a, int b) { return a >= 1 && a <= 14 && b >= 1 && b <= 14 && std::abs(a - b) <= 4; }
 
 HeatmapMode heatmap_mode_from_string(const std::string& s) {
   if (s == "ap") return HeatmapMode::Ap;
@@ -375,7 +382,8 @@ HeatmapMode heatmap_mode_from_string(const std::string& s) {
   if (s == "second") return HeatmapMode::Second;
   if (s == "count") return HeatmapMode::Count;
   if (s == "coverage") return HeatmapMode::Coverage;
-  throw UsageError("heatmap mode '" + s + "': expected ap, strongest, second, count or coverage");
+  if (s == "cochannel") return HeatmapMode::CoChannel;
+  throw UsageError("heatmap mode '" + s + "': expected ap, strongest, second, count, coverage or cochannel");
 }
 
 namespace {
@@ -465,6 +473,47 @@ Accumulated accumulate(const RadioInterpolator& interp, const RadioSamples& samp
   return acc;
 }
 
+// One pass over the 2.4 GHz APs: per cell the strongest one at or above thr_dbm (its channel) and how many are at
+// or above it on each channel 1..14; then the count on channels overlapping the strongest one's, itself left out.
+Raster co_channel(const RadioInterpolator& interp, const RadioSamples& samples, std::size_t min_heard, double thr_dbm,
+                  std::vector<Mac>& aps_used) {
+  const auto& g = interp.geometry();
+  std::vector<float> best(g.size(), -kInf);
+  std::vector<std::uint8_t> best_channel(g.size(), 0);
+  std::vector<std::uint8_t> per_channel(g.size() * 14, 0);  // saturating counts, channels 1..14
+  for (std::size_t a = 0; a < samples.macs.size(); ++a) {
+    const int ch = samples.channels.empty() ? 0 : samples.channels[a];
+    if (ch < 1 || ch > 14 || times_heard(samples, a) < std::max<std::size_t>(min_heard, 1)) continue;
+    aps_used.push_back(samples.macs[a]);
+    const Raster r = interp.interpolate_ap(a);
+    for (std::size_t c = 0; c < g.size(); ++c) {
+      const float v = r.values[c];
+      if (!(v >= thr_dbm)) continue;
+      std::uint8_t& n = per_channel[c * 14 + static_cast<std::size_t>(ch - 1)];
+      if (n < 255) ++n;
+      if (v > best[c]) {
+        best[c] = v;
+        best_channel[c] = static_cast<std::uint8_t>(ch);
+      }
+    }
+  }
+  Raster out;
+  out.geometry = g;
+  out.values.assign(g.size(), NAN);
+  const auto& reached = interp.reached();
+  for (std::size_t c = 0; c < g.size(); ++c) {
+    if (!reached[c]) continue;
+    int n = 0;
+    if (best_channel[c] != 0) {
+      for (int ch = 1; ch <= 14; ++ch)
+        if (channels_overlap_24ghz(ch, best_channel[c])) n += per_channel[c * 14 + static_cast<std::size_t>(ch - 1)];
+      n -= 1;  // the strongest AP itself
+    }
+    out.values[c] = static_cast<float>(n);
+  }
+  return out;
+}
+
 void finish(RadioLayerResult& res, const FreeSpaceGrid& grid) {
   res.cells_free = grid.free_count();
   res.cells_interpolated = 0;
@@ -496,6 +545,13 @@ RadioLayerResult compute_radio_layer(const FreeSpaceGrid& grid, const RadioSampl
     finish(res, grid);
     return res;
   }
+  if (config.mode == HeatmapMode::CoChannel) {
+    res.raster = co_channel(interp, samples, config.min_times_heard, config.threshold_dbm, res.aps_used);
+    res.quantity = "cochannel_aps";
+    res.unit = "APs";
+    finish(res, grid);
+    return res;
+  }
   Accumulated acc = accumulate(interp, samples, config.min_times_heard, config.threshold_dbm);
   res.aps_used = acc.aps;
   switch (config.mode) {
@@ -522,6 +578,7 @@ RadioLayerResult compute_radio_layer(const FreeSpaceGrid& grid, const RadioSampl
       res.unit = "";
       break;
     case HeatmapMode::Ap:
+    case HeatmapMode::CoChannel:
       break;
   }
   finish(res, grid);

@@ -377,3 +377,59 @@ TEST(Gaps, NotMeasuredIsToldApartFromMeasuredWeak) {
   EXPECT_EQ(lobby.gaps[0].cells_measured_weak, 0u);
   EXPECT_NEAR(lobby.gaps[0].area_m2, (20.0 - 8.625) * 10.0, 2.6);
 }
+
+// The co-channel layer against a brute-force count from each AP's own interpolated raster: per cell, the strongest
+// 2.4 GHz AP at or above the threshold, then the others at or above it on channels within 4 of its own.
+TEST(Layers, CoChannelCountsTheApsOnOverlappingChannelsOfTheStrongest) {
+  const FreeSpaceGrid g = room(30, 6, 0.25);
+  // Five APs along the room: channels 1, 3 (overlaps 1), 6 (overlaps 3, not 1), 11, and 40 (5 GHz: never counted).
+  const std::vector<std::pair<Mac, int>> aps = {{1, 1}, {2, 3}, {3, 6}, {4, 11}, {5, 40}};
+  const std::vector<double> ap_x = {3, 9, 15, 21, 27};
+  std::vector<Fingerprint> fps;
+  for (double x = 0.5; x < 30; x += 1.0)
+    for (double y = 0.5; y < 6; y += 1.0) {
+      std::vector<ApReading> rs;
+      for (std::size_t k = 0; k < aps.size(); ++k) {
+        ApReading r = reading(aps[k].first, static_cast<int>(std::lround(log_distance(std::abs(x - ap_x[k]) + 1.0))));
+        r.channel = aps[k].second;
+        rs.push_back(r);
+      }
+      fps.push_back(fingerprint(x, y, rs));
+    }
+  const auto s = RadioSamples::from_fingerprints(fps);
+  ASSERT_EQ(s.channels, (std::vector<int>{1, 3, 6, 11, 40}));
+  RadioLayerConfig c;
+  c.mode = HeatmapMode::CoChannel;
+  c.threshold_dbm = -70;
+  const RadioLayerResult layer = compute_radio_layer(g, s, c);
+  EXPECT_EQ(layer.quantity, "cochannel_aps");
+  EXPECT_EQ(layer.aps_used.size(), 4u);  // the 5 GHz AP is not a 2.4 GHz competitor
+  const RadioInterpolator interp(g, s, c.interpolation);
+  std::vector<Raster> per_ap;
+  for (std::size_t a = 0; a < s.macs.size(); ++a) per_ap.push_back(interp.interpolate_ap(a));
+  std::size_t checked = 0, nonzero = 0;
+  for (std::size_t cell = 0; cell < g.geometry.size(); ++cell) {
+    if (!interp.reached()[cell]) {
+      EXPECT_TRUE(std::isnan(layer.raster.values[cell]));
+      continue;
+    }
+    int serving = -1;
+    for (std::size_t a = 0; a < 4; ++a)
+      if (per_ap[a].values[cell] >= -70 && (serving < 0 || per_ap[a].values[cell] > per_ap[serving].values[cell]))
+        serving = static_cast<int>(a);
+    int expected = 0;
+    if (serving >= 0)
+      for (std::size_t a = 0; a < 4; ++a)
+        if (static_cast<int>(a) != serving && per_ap[a].values[cell] >= -70 &&
+            std::abs(aps[a].second - aps[serving].second) <= 4)
+          ++expected;
+    EXPECT_EQ(layer.raster.values[cell], static_cast<float>(expected)) << "cell " << cell;
+    ++checked;
+    nonzero += expected > 0;
+  }
+  EXPECT_GT(checked, 1000u);
+  EXPECT_GT(nonzero, 50u);  // the test exercises overlaps, not only clean channels
+  EXPECT_TRUE(channels_overlap_24ghz(1, 5));
+  EXPECT_FALSE(channels_overlap_24ghz(1, 6));
+  EXPECT_FALSE(channels_overlap_24ghz(6, 40));
+}

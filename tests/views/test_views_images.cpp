@@ -544,3 +544,30 @@ TEST(HeatmapImage, ApIconsWithLabelsThatDoNotOverlap) {
   const auto [u, v] = pixel_of(side, 8.0, 6.0);
   EXPECT_EQ(rgb_at(img, u + 4, v), (Rgb{255, 255, 255}));  // inside the fixed diamond, beside its dark centre
 }
+
+// The channel chart counts each AP once, on its channel, per band (the reference: counted here from the readings).
+TEST(ChannelChart, CountsEachApOnceOnItsChannelPerBand) {
+  const auto dir = temp_dir("channels");
+  SiteData site;
+  site.name = "chan";
+  const std::vector<std::pair<Mac, int>> aps = {{1, 1}, {2, 1}, {3, 6}, {4, 11}, {5, 36}, {6, 36}, {7, 149}, {8, 0}};
+  for (int k = 0; k < 5; ++k) {  // every AP heard in every fingerprint: still one AP each
+    std::vector<ApReading> rs;
+    for (const auto& [mac, ch] : aps) {
+      ApReading r = reading(mac, -60 - k);
+      r.channel = ch;
+      rs.push_back(r);
+    }
+    site.fingerprints.push_back(fingerprint(k, 0, rs));
+  }
+  const ViewResult r = render_channel_chart(site, dir + "/channels.png");
+  const auto side = nlohmann::json::parse(r.sidecar_json);
+  EXPECT_EQ(side.at("aps").get<int>(), 8);
+  EXPECT_EQ(side.at("unknown_channel").get<int>(), 1);
+  const nlohmann::json expect24 = {{"1", 2}, {"6", 1}, {"11", 1}}, expect5 = {{"36", 2}, {"149", 1}};
+  EXPECT_EQ(side.at("aps_per_channel").at("2.4 GHz"), expect24);
+  EXPECT_EQ(side.at("aps_per_channel").at("5 GHz"), expect5);
+  EXPECT_EQ(r.height, 1200);  // both panels (there are 5 GHz APs)
+  site.fingerprints.clear();
+  EXPECT_THROW(render_channel_chart(site, dir + "/none.png"), radiomap::UsageError);
+}

@@ -247,6 +247,10 @@ ViewResult render_eval_trajectory(const SiteData& site, const eval::EvalDocument
 ViewResult render_recall_chart(const std::string& eval_json, const std::string& png_path);
 /// Mean distance to ground truth per candidate rank, with min/max bars, for the three modes.
 ViewResult render_error_chart(const std::string& eval_json, const std::string& png_path);
+/// Channel usage: how many APs the fingerprints hear on each channel, a 2.4 GHz panel (channels 1..14, each AP's
+/// 22 MHz span shaded behind the bars, so overlapping channels show) and a 5 GHz panel (the channels in use).
+/// The sidecar lists the counts per band and channel and the APs on an unknown channel. UsageError without APs.
+ViewResult render_channel_chart(const SiteData& site, const std::string& png_path);
 /// The paper's Wi-Fi correlation matrix between a query scan and a map fingerprint:
 /// C_ij = log2(-S_t,i - S_k,j) where MAC_t,i == MAC_k,j, else 0 (both scans' APs ordered by RSSI, strongest
 /// first, at most max_aps each); the sidecar holds the matrix and H = sum_ij C_ij.
@@ -276,6 +280,7 @@ ViewResult render_query_overlay(const maps::Store& store, const std::string& que
 ViewResult render_eval_trajectory(const maps::Store& store, const std::string& eval_json, const std::string& png_path,
                                   const OverlayOptions& options = {});
 /// Correlation of a query scan with the store's fingerprint `fingerprint_index`.
+ViewResult render_channel_chart(const maps::Store& store, const std::string& png_path);
 ViewResult render_correlation_matrix(const maps::Store& store, const WifiScan& query, std::size_t fingerprint_index,
                                      const CorrelationOptions& options, const std::string& png_path);
 

@@ -113,6 +113,7 @@ struct RadioSamples {
   std::vector<Eigen::Vector2d> positions;  ///< [m] map xy of each fingerprint
   std::vector<Mac> macs;                   ///< sorted ascending
   std::vector<std::string> ssids;          ///< aligned with macs (first non-empty SSID seen)
+  std::vector<int> channels;               ///< aligned with macs (first non-zero channel seen; 0 = unknown)
   /// rssi[a][s]: RSSI of AP macs[a] in sample s [dBm], NaN where not heard.
   std::vector<std::vector<float>> rssi;
   static RadioSamples from_fingerprints(const std::vector<Fingerprint>& fingerprints);
@@ -160,22 +161,28 @@ class RadioInterpolator {
 
 // ---- heatmap layers -----------------------------------------------------------------------------------------
 
-enum class HeatmapMode { Ap, Strongest, Second, Count, Coverage };
+/// CoChannel: at each cell, how many APs heard at or above the threshold share the air with the strongest 2.4 GHz
+/// AP heard there at or above it: those on a 2.4 GHz channel within 4 of its own (20 MHz channels 5 MHz apart
+/// overlap unless 5 apart: 1, 6, 11), that AP not counted; 0 = a clean channel or no 2.4 GHz AP at the threshold.
+enum class HeatmapMode { Ap, Strongest, Second, Count, Coverage, CoChannel };
 std::string to_string(HeatmapMode m);
-/// "ap", "strongest", "second", "count", "coverage"; throws UsageError otherwise.
+/// 2.4 GHz channels overlap (20 MHz wide, centres 5 MHz apart): |a - b| <= 4; both in 1..14.
+bool channels_overlap_24ghz(int a, int b);
+/// "ap", "strongest", "second", "count", "coverage", "cochannel"; throws UsageError otherwise.
 HeatmapMode heatmap_mode_from_string(const std::string& s);
 
 struct RadioLayerConfig {
   HeatmapMode mode = HeatmapMode::Strongest;
   std::string ap;                   ///< Ap mode: a MAC ("aa:bb:..") or an SSID (strongest-heard AP of that SSID)
-  double threshold_dbm = -67.0;     ///< [dBm] Count: APs at or above it; Coverage: strongest at or above it
+  double threshold_dbm = -67.0;     ///< [dBm] Count: APs at or above it; Coverage: strongest at or above it;
+                                    ///< CoChannel: the APs that count (-82 dBm is 802.11's 20 MHz CCA level)
   std::size_t min_times_heard = 1;  ///< APs heard in fewer fingerprints are left out of strongest/second/count
   InterpolationConfig interpolation;
 };
 
 struct RadioLayerResult {
-  Raster raster;              ///< dBm (Ap/Strongest/Second), count (Count) or 0/1 (Coverage); NaN = none
-  std::string quantity;       ///< "rssi", "ap_count", "coverage"
+  Raster raster;              ///< dBm (Ap/Strongest/Second), count (Count, CoChannel) or 0/1 (Coverage); NaN = none
+  std::string quantity;       ///< "rssi", "ap_count", "coverage", "cochannel_aps"
   std::string unit;           ///< "dBm", "APs", ""
   std::vector<Mac> aps_used;  ///< the APs interpolated
   std::string ap_label;       ///< Ap mode: "ssid (mac)"
