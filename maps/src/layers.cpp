@@ -98,6 +98,10 @@ std::vector<Keyframe> read_keyframes_csv(const std::string& path) {
     Eigen::Quaterniond q(io::parse_double(f[9], path, ln, "qw"), io::parse_double(f[6], path, ln, "qx"),
                          io::parse_double(f[7], path, ln, "qy"), io::parse_double(f[8], path, ln, "qz"));
     if (std::abs(q.norm() - 1.0) > 1e-6) throw InputError(path, ln, "qx qy qz qw", "quaternion is not unit");
+    // Normalised before it becomes a matrix: a quaternion one ulp off unit gives a slightly non-orthonormal matrix,
+    // whose quaternion is further off, and every `build --append` reads and rewrites this layer (the kill trials
+    // found a store that no longer verified after 42 appends: norm 1 - 1.8e-6).
+    q.normalize();
     k.T_map_robot.linear() = q.toRotationMatrix();
     k.T_map_robot.translation() = t;
     k.cloud_file = f[10];
