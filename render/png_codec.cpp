@@ -68,7 +68,9 @@ bool decode(std::FILE* f, int* width, int* height, std::string* rgb, char* error
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, error, on_error, on_warning);
   if (!png) return false;
   png_infop info = png_create_info_struct(png);
-  std::vector<png_bytep>* rows = nullptr;
+  // volatile: it is set after setjmp, and a non-volatile local changed between setjmp and longjmp has an
+  // indeterminate value after the jump (it read as null under -O1: the rows leaked on every bad PNG, LeakSanitizer).
+  std::vector<png_bytep>* volatile rows = nullptr;
   if (!info || setjmp(png_jmpbuf(png))) {
     delete rows;
     png_destroy_read_struct(&png, info ? &info : nullptr, nullptr);
