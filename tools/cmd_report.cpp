@@ -19,7 +19,7 @@ void register_report(CLI::App& app, Registry& reg) {
       "error charts, trajectory correctness). Writes OUT/index.html (opens offline), OUT/report.pdf (same content),\n"
       "OUT/images/ and OUT/report.json. Progress on stderr.");
   struct Opts {
-    std::string store, out, eval, title, date;
+    std::string store, out, eval, title, date, requirements;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
@@ -30,6 +30,9 @@ void register_report(CLI::App& app, Registry& reg) {
   sub->add_option("--date", o->date,
                   "Report date YYYY-MM-DD printed in the report (default: SOURCE_DATE_EPOCH as a UTC date, else "
                   "'not given'; never the clock, so the same inputs give the same bytes)");
+  sub->add_option("--requirements", o->requirements,
+                  "Requirements profile (JSON: min_rssi_dbm, min_second_rssi_dbm, min_aps + aps_rssi_dbm, "
+                  "min_area_share; docs/report.md): the report says PASS or FAIL and lists the failing areas");
   sub->add_flag("--json", o->json,
                 "Print what was written as JSON on stdout: {\"out_dir\", \"html\", \"pdf\", \"json\", \"pdf_pages\", "
                 "\"figures\", \"notes\"}");
@@ -38,6 +41,7 @@ void register_report(CLI::App& app, Registry& reg) {
     report::ReportConfig cfg;
     if (!o->title.empty()) cfg.title = o->title;
     cfg.report_date = report::report_date(o->date);
+    if (!o->requirements.empty()) cfg.requirements = radio::load_requirements(o->requirements);
     const auto r = report::make_report(store, o->eval, o->out, cfg, stderr_progress(reg));
     if (!reg.quiet)
       for (const auto& n : r.notes) say("note: " + n);

@@ -51,10 +51,13 @@ std::vector<CoverageGap> coverage_gaps(const std::vector<radio::Gap>& gaps) {
 
 ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDocument* eval,
                                     const std::string& eval_path, const std::string& image_dir,
-                                    const ProgressFn& progress) {
+                                    const ProgressFn& progress, const radio::RequirementsProfile* requirements) {
   ReportFigures figs;
   report_progress(progress, "report: loading the map", 0, 1);
   const render::SiteData site = render::site_from_store(store, /*free_space=*/true, /*cloud=*/true);
+  if (requirements)
+    figs.requirements = radio::check_requirements(
+        site.free_space, radio::RadioSamples::from_fingerprints(site.fingerprints), *requirements);
   report_progress(progress, "report: loading the map", 1, 1);
 
   // The most-heard AP gets its own heatmap (ties: the lower MAC, a fixed choice).
@@ -161,7 +164,8 @@ ReportResult make_report(const maps::Store& store, const std::string& eval_path,
   check::StagedDir staged(out_dir);
   const std::string scratch = staged.path() + "/.figures";
   fs::create_directories(scratch);
-  ReportFigures figs = render_report_figures(store, have_eval ? &eval : nullptr, eval_path, scratch, progress);
+  ReportFigures figs = render_report_figures(store, have_eval ? &eval : nullptr, eval_path, scratch, progress,
+                                             cfg.requirements ? &*cfg.requirements : nullptr);
 
   SurveySummary survey =
       summarize_survey(store.trajectory(), store.keyframes(), store.fingerprints(), store.aps().size());

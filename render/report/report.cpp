@@ -367,6 +367,65 @@ Document build_report_document(const SurveySummary& survey, const std::vector<ma
   }
   doc.sections.push_back(std::move(gaps));
 
+  // 4b. Requirements profile.
+  if (figures.requirements) {
+    const radio::RequirementsResult& q = *figures.requirements;
+    const radio::RequirementsProfile& p = q.profile;
+    Section req{"requirements", "Requirements: " + p.name + " (" + (q.passed ? "PASS" : "FAIL") + ")", {}};
+    std::string crit;
+    const auto add = [&](const std::string& c) { crit += (crit.empty() ? "" : "; ") + c; };
+    if (!std::isnan(p.min_rssi_dbm)) add("strongest AP >= " + fixed(p.min_rssi_dbm, 0) + " dBm");
+    if (!std::isnan(p.min_second_rssi_dbm)) add("second AP >= " + fixed(p.min_second_rssi_dbm, 0) + " dBm");
+    if (p.min_aps > 0) add(std::to_string(p.min_aps) + " APs >= " + fixed(p.aps_rssi_dbm, 0) + " dBm");
+    req.blocks.push_back(Block::paragraph(
+        (p.description.empty() ? std::string() : p.description + " ") + "Criteria: " + crit + ". " +
+        (q.passed ? "PASS" : "FAIL") + ": " + fixed(100.0 * q.passing_share(), 1) + " % of the measured free space (" +
+        fixed(q.measured_m2, 1) + " m2) meets every criterion; required " + fixed(100.0 * p.min_area_share, 1) +
+        " %. Not measured (no fingerprint within reach; neither passes nor fails): " + fixed(q.not_measured_m2, 1) +
+        " m2."));
+    Table share;
+    share.header = {"Criterion", "Met [m2]", "Met [%]"};
+    share.numeric = {false, true, true};
+    const auto row = [&](const std::string& name, double ok) {
+      if (std::isnan(ok)) return;
+      share.rows.push_back({name, fixed(ok, 1), fixed(q.measured_m2 > 0 ? 100.0 * ok / q.measured_m2 : 0.0, 1)});
+    };
+    row("strongest AP", q.rssi_ok_m2);
+    row("second AP", q.second_ok_m2);
+    row("AP count", q.aps_ok_m2);
+    row("all criteria", q.passing_m2);
+    share.caption = "The measured free space meeting each criterion.";
+    req.blocks.push_back(Block::table_of(std::move(share)));
+    if (q.failing.empty()) {
+      req.blocks.push_back(Block::paragraph("No failing area: every measured place meets the profile."));
+    } else {
+      Table t;
+      t.header = {"Area",
+                  "Area [m2]",
+                  "Weak [m2]",
+                  "No second AP [m2]",
+                  "Too few APs [m2]",
+                  "Centroid x, y [m]",
+                  "Bounding box [m]",
+                  "Verdict"};
+      t.numeric = {true, true, true, true, true, false, false, false};
+      const std::size_t n = std::min(q.failing.size(), cfg.max_requirement_rows);
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto& a = q.failing[i];
+        t.rows.push_back({std::to_string(i + 1), fixed(a.area_m2, 1), fixed(a.weak_m2, 1), fixed(a.no_second_m2, 1),
+                          fixed(a.few_aps_m2, 1), fixed(a.centroid.x(), 1) + ", " + fixed(a.centroid.y(), 1),
+                          "x " + fixed(a.bbox_min.x(), 1) + " .. " + fixed(a.bbox_max.x(), 1) + ", y " +
+                              fixed(a.bbox_min.y(), 1) + " .. " + fixed(a.bbox_max.y(), 1),
+                          "FAIL"});
+      }
+      t.caption = std::to_string(q.failing.size()) +
+                  " failing areas (connected measured places that miss a criterion)" +
+                  (n < q.failing.size() ? ", the " + std::to_string(n) + " largest listed" : "") + ".";
+      req.blocks.push_back(Block::table_of(std::move(t)));
+    }
+    doc.sections.push_back(std::move(req));
+  }
+
   // 5. 3D views.
   Section views{"views", "3D views", {}};
   for (const auto& f : figures.views_3d) views.blocks.push_back(Block::figure_of(f.image_path, f.caption));

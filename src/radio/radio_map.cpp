@@ -1,5 +1,6 @@
 // Radio rasters on the free-space grid: geodesic reach, IDW and GP interpolation, layers and coverage gaps.
 #include "radiomap/radio/radio_map.hpp"
+#include "radiomap/radio/requirements.hpp"
 
 #include <Eigen/Cholesky>
 #include <algorithm>
@@ -583,6 +584,90 @@ RadioLayerResult compute_radio_layer(const FreeSpaceGrid& grid, const RadioSampl
   }
   finish(res, grid);
   return res;
+}
+
+RequirementsResult check_requirements(const FreeSpaceGrid& grid, const RadioSamples& samples,
+                                      const RequirementsProfile& profile, const InterpolationConfig& interpolation) {
+  if (grid.free_count() == 0) throw UsageError("requirements: the free-space grid has no free cell");
+  const auto& g = grid.geometry;
+  const double cell_m2 = g.resolution * g.resolution;
+  RequirementsResult out;
+  out.profile = profile;
+  const bool need_rssi = !std::isnan(profile.min_rssi_dbm), need_second = !std::isnan(profile.min_second_rssi_dbm),
+             need_aps = profile.min_aps > 0;
+  if (need_rssi) out.rssi_ok_m2 = 0.0;
+  if (need_second) out.second_ok_m2 = 0.0;
+  if (need_aps) out.aps_ok_m2 = 0.0;
+  // Per cell: 0 = not free, 1 = not measured, 2 = passes, 3 = fails; and which criteria it misses.
+  std::vector<std::uint8_t> state(g.size(), 0), misses(g.size(), 0);
+  std::vector<std::uint8_t> reached(g.size(), 0);
+  Accumulated acc;
+  if (!samples.positions.empty()) {
+    const RadioInterpolator interp(grid, samples, interpolation);
+    acc = accumulate(interp, samples, 1, profile.aps_rssi_dbm);
+    reached = interp.reached();
+  }
+  for (std::size_t c = 0; c < g.size(); ++c) {
+    if (grid.cells[c] != CellState::Free) continue;
+    if (!reached[c]) {
+      state[c] = 1;
+      out.not_measured_m2 += cell_m2;
+      continue;
+    }
+    out.measured_m2 += cell_m2;
+    const bool rssi_ok = !need_rssi || acc.max1[c] >= profile.min_rssi_dbm;
+    const bool second_ok = !need_second || acc.max2[c] >= profile.min_second_rssi_dbm;
+    const bool aps_ok = !need_aps || acc.count[c] >= profile.min_aps;
+    if (need_rssi && rssi_ok) out.rssi_ok_m2 += cell_m2;
+    if (need_second && second_ok) out.second_ok_m2 += cell_m2;
+    if (need_aps && aps_ok) out.aps_ok_m2 += cell_m2;
+    misses[c] = static_cast<std::uint8_t>((rssi_ok ? 0 : 1) | (second_ok ? 0 : 2) | (aps_ok ? 0 : 4));
+    state[c] = misses[c] ? 3 : 2;
+    if (!misses[c]) out.passing_m2 += cell_m2;
+  }
+  // The failing areas: 4-connected components of failing cells.
+  std::vector<std::uint8_t> seen(g.size(), 0);
+  std::vector<std::size_t> stack;
+  for (std::size_t start = 0; start < g.size(); ++start) {
+    if (state[start] != 3 || seen[start]) continue;
+    RequirementArea a;
+    a.bbox_min = Eigen::Vector2d::Constant(1e300);
+    a.bbox_max = Eigen::Vector2d::Constant(-1e300);
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    std::size_t n = 0;
+    stack.assign(1, start);
+    seen[start] = 1;
+    while (!stack.empty()) {
+      const std::size_t c = stack.back();
+      stack.pop_back();
+      const int i = static_cast<int>(c % static_cast<std::size_t>(g.width)),
+                j = static_cast<int>(c / static_cast<std::size_t>(g.width));
+      const Eigen::Vector2d p(g.cell_x(i), g.cell_y(j));
+      sum += p;
+      ++n;
+      a.bbox_min = a.bbox_min.cwiseMin(p - Eigen::Vector2d::Constant(0.5 * g.resolution));
+      a.bbox_max = a.bbox_max.cwiseMax(p + Eigen::Vector2d::Constant(0.5 * g.resolution));
+      if (misses[c] & 1) a.weak_m2 += cell_m2;
+      if (misses[c] & 2) a.no_second_m2 += cell_m2;
+      if (misses[c] & 4) a.few_aps_m2 += cell_m2;
+      const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+      for (const auto& d : nb) {
+        if (!g.contains(i + d[0], j + d[1])) continue;
+        const std::size_t k = g.index(i + d[0], j + d[1]);
+        if (state[k] == 3 && !seen[k]) {
+          seen[k] = 1;
+          stack.push_back(k);
+        }
+      }
+    }
+    a.area_m2 = static_cast<double>(n) * cell_m2;
+    a.centroid = sum / static_cast<double>(n);
+    out.failing.push_back(a);
+  }
+  std::stable_sort(out.failing.begin(), out.failing.end(),
+                   [](const RequirementArea& x, const RequirementArea& y) { return x.area_m2 > y.area_m2; });
+  out.passed = out.measured_m2 > 0 && out.passing_m2 >= profile.min_area_share * out.measured_m2 - 1e-9;
+  return out;
 }
 
 std::string Gap::main_reason() const {

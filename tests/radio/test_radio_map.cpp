@@ -5,7 +5,9 @@
 #include <cmath>
 
 #include "common/radio_fixtures.hpp"
+#include "common/test_util.hpp"
 #include "radiomap/error.hpp"
+#include "radiomap/radio/requirements.hpp"
 
 using namespace fixtures;
 
@@ -432,4 +434,64 @@ TEST(Layers, CoChannelCountsTheApsOnOverlappingChannelsOfTheStrongest) {
   EXPECT_TRUE(channels_overlap_24ghz(1, 5));
   EXPECT_FALSE(channels_overlap_24ghz(1, 6));
   EXPECT_FALSE(channels_overlap_24ghz(6, 40));
+}
+
+// A 20 x 6 m room: the left half hears AP a at -50 and AP b at -70, the right half a at -80 and b at -60 (the
+// Layers test's survey). Against the profile "strongest >= -65, second >= -75": the left half passes, the right half
+// fails as one area on the second AP only; the passing share is the left half's.
+TEST(Requirements, TheFailingHalfIsOneAreaOfTheRightSizeAndCause) {
+  const FreeSpaceGrid g = room(20, 6, 0.25);
+  std::vector<Fingerprint> fps;
+  for (double x = 0.5; x < 20; x += 1.0)
+    for (double y = 0.5; y < 6; y += 1.0)
+      fps.push_back(fingerprint(x, y, {reading(1, x < 10 ? -50 : -80), reading(2, x < 10 ? -70 : -60)}));
+  const auto s = RadioSamples::from_fingerprints(fps);
+  InterpolationConfig ic;
+  ic.max_distance_m = 1.2;  // only the nearest samples: the halves' values are exact
+  RequirementsProfile p;
+  p.min_rssi_dbm = -65;
+  p.min_second_rssi_dbm = -75;
+  p.min_area_share = 0.4;
+  const RequirementsResult r = check_requirements(g, s, p, ic);
+  const double free_m2 = static_cast<double>(g.free_count()) * 0.0625;
+  EXPECT_NEAR(r.measured_m2 + r.not_measured_m2, free_m2, 1e-9);
+  ASSERT_EQ(r.failing.size(), 1u);
+  const RequirementArea& a = r.failing[0];
+  // The right half of the measured space, to within the strip between the last left and the first right fingerprint
+  // (x 9.5 .. 10.5: 1 m x 6 m), where the interpolation blends the two halves.
+  EXPECT_NEAR(a.area_m2, r.measured_m2 / 2, 6.0);
+  EXPECT_NEAR(a.centroid.x(), 15.0, 0.3);
+  EXPECT_NEAR(a.centroid.y(), 3.0, 0.3);
+  EXPECT_NEAR(a.no_second_m2, a.area_m2, 1e-9);  // the strongest is -60 there: only the second AP misses
+  EXPECT_EQ(a.weak_m2, 0.0);
+  EXPECT_NEAR(r.passing_m2, r.measured_m2 - a.area_m2, 1e-9);
+  EXPECT_TRUE(r.passed);  // ~50 % >= 40 %
+  p.min_area_share = 0.6;
+  EXPECT_FALSE(check_requirements(g, s, p, ic).passed);
+  // Two APs at -75 or better: the left half has -50/-70, the right -80/-60: only the left passes.
+  RequirementsProfile q;
+  q.min_aps = 2;
+  q.aps_rssi_dbm = -75;
+  const RequirementsResult rq = check_requirements(g, s, q, ic);
+  ASSERT_EQ(rq.failing.size(), 1u);
+  EXPECT_NEAR(rq.failing[0].few_aps_m2, rq.failing[0].area_m2, 1e-9);
+  EXPECT_NEAR(rq.failing[0].centroid.x(), 15.0, 0.3);
+}
+
+TEST(Requirements, TheProfileFileIsValidatedFieldByField) {
+  const RequirementsProfile p =
+      parse_requirements(R"({"name": "voice", "min_rssi_dbm": -67, "min_aps": 2, "min_area_share": 0.9})", "v.json");
+  EXPECT_EQ(p.name, "voice");
+  EXPECT_EQ(p.min_rssi_dbm, -67);
+  EXPECT_EQ(p.min_aps, 2);
+  EXPECT_TRUE(std::isnan(p.min_second_rssi_dbm));
+  const auto err = [](const std::string& text) {
+    return test_util::input_error_of([&] { parse_requirements(text, "r.json"); });
+  };
+  EXPECT_NE(err(R"({"min_rssi_dbn": -67})").find("r.json: field 'min_rssi_dbn': unknown key"), std::string::npos)
+      << err(R"({"min_rssi_dbn": -67})");
+  EXPECT_NE(err(R"({"min_rssi_dbm": 5})").find("min_rssi_dbm"), std::string::npos);
+  EXPECT_NE(err(R"({"min_rssi_dbm": 1e400})").find("r.json"), std::string::npos);
+  EXPECT_NE(err(R"({"name": "x"})").find("no criterion"), std::string::npos);
+  EXPECT_NE(err("[1]").find("expected a JSON object"), std::string::npos);
 }

@@ -533,3 +533,29 @@ TEST(CliMessages, VerifyCheckAndReportPrintJsonThatAgreesWithWhatTheyWrote) {
   ASSERT_NE(at, std::string::npos) << info;
   EXPECT_EQ(rj.at("pdf_pages").get<int>(), std::stoi(info.substr(at + 6)));
 }
+
+// --requirements: a profile is checked and printed (the small site is covered at -75 dBm, so a -75 profile passes,
+// and one asking -20 dBm everywhere fails); a bad profile is exit 3 naming the file and field, nothing written.
+TEST(ReportCli, RequirementsProfilePassesOrFailsAndABadOneWritesNothing) {
+  const fs::path& f = fixture();
+  const std::string store = (f / "map.store").string();
+  std::ofstream(f / "req_ok.json") << R"({"name": "data", "min_rssi_dbm": -75, "min_area_share": 0.9})";
+  std::ofstream(f / "req_hard.json") << R"({"name": "hard", "min_rssi_dbm": -20})";
+  std::ofstream(f / "req_bad.json") << R"({"name": "bad", "min_rssi_dbm": -67, "min_aps": "two"})";
+  ASSERT_EQ(sh(kExe + " -q report " + store + " --requirements " + (f / "req_ok.json").string() + " --out " +
+               (f / "req_ok").string() + " > /dev/null"),
+            0);
+  ASSERT_EQ(sh("pdftotext " + (f / "req_ok/report.pdf").string() + " " + (f / "req_ok.txt").string()), 0);
+  EXPECT_NE(read_bytes(f / "req_ok.txt").find("Requirements: data (PASS)"), std::string::npos);
+  ASSERT_EQ(sh(kExe + " -q report " + store + " --requirements " + (f / "req_hard.json").string() + " --out " +
+               (f / "req_hard").string() + " > /dev/null"),
+            0);
+  ASSERT_EQ(sh("pdftotext " + (f / "req_hard/report.pdf").string() + " " + (f / "req_hard.txt").string()), 0);
+  EXPECT_NE(read_bytes(f / "req_hard.txt").find("Requirements: hard (FAIL)"), std::string::npos);
+  const auto bad = test_util::run_logged(kExe + " -q report " + store + " --requirements " +
+                                             (f / "req_bad.json").string() + " --out " + (f / "req_bad").string(),
+                                         f / "req_bad.log");
+  EXPECT_EQ(bad.code, 3) << bad.out;
+  EXPECT_NE(bad.out.find("req_bad.json: field 'min_aps'"), std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(f / "req_bad"));
+}

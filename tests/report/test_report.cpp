@@ -374,3 +374,53 @@ TEST(ReportSummary, DatesScannerBandsAndNoNegativeZero) {
   EXPECT_EQ(report::report_date(""), "");
   EXPECT_THROW(report::report_date("16.12.2026"), radiomap::UsageError);
 }
+
+// The requirements section prints the check's verdict, the share per criterion and one row per failing area (the
+// largest first, cut at max_requirement_rows with a note), from a RequirementsResult given here.
+TEST(ReportDocument, RequirementsSectionGivesTheVerdictAndEveryFailingArea) {
+  const Fixture f = make_fixture("requirements", 1);
+  report::ReportFigures figs = f.figs;
+  radio::RequirementsResult q;
+  q.profile.name = "voice";
+  q.profile.min_rssi_dbm = -67;
+  q.profile.min_area_share = 0.95;
+  q.measured_m2 = 200.0;
+  q.not_measured_m2 = 12.5;
+  q.passing_m2 = 150.0;
+  q.rssi_ok_m2 = 150.0;
+  q.passed = false;
+  for (int i = 0; i < 5; ++i) {
+    radio::RequirementArea a;
+    a.area_m2 = 20.0 - 2.0 * i;
+    a.weak_m2 = a.area_m2;
+    a.centroid = Eigen::Vector2d(10.0 * i, 1.0);
+    q.failing.push_back(a);
+  }
+  figs.requirements = q;
+  report::ReportConfig cfg;
+  cfg.max_requirement_rows = 3;
+  const auto doc = report::build_report_document(f.survey, f.aps, nullptr, figs, cfg);
+  const report::Section* sec = nullptr;
+  for (const auto& s : doc.sections)
+    if (s.id == "requirements") sec = &s;
+  ASSERT_NE(sec, nullptr);
+  EXPECT_EQ(sec->title, "Requirements: voice (FAIL)");
+  ASSERT_GE(sec->blocks.size(), 3u);
+  EXPECT_NE(sec->blocks[0].text.find("FAIL: 75.0 % of the measured free space (200.0 m2)"), std::string::npos)
+      << sec->blocks[0].text;
+  EXPECT_NE(sec->blocks[0].text.find("required 95.0 %"), std::string::npos);
+  const report::Table& share = sec->blocks[1].table;
+  ASSERT_EQ(share.rows.size(), 2u);  // the one criterion required, and all criteria
+  EXPECT_EQ(share.rows[0], (std::vector<std::string>{"strongest AP", "150.0", "75.0"}));
+  const report::Table& areas = sec->blocks[2].table;
+  ASSERT_EQ(areas.rows.size(), 3u);
+  EXPECT_EQ(areas.rows[0][1], "20.0");
+  EXPECT_EQ(areas.rows[2][1], "16.0");
+  EXPECT_EQ(areas.rows[1][5], "10.0, 1.0");
+  EXPECT_NE(areas.caption.find("5 failing areas"), std::string::npos) << areas.caption;
+  EXPECT_NE(areas.caption.find("the 3 largest listed"), std::string::npos) << areas.caption;
+  // Without a profile there is no such section.
+  for (const auto& s : report::build_report_document(f.survey, f.aps, nullptr, f.figs, cfg).sections)
+    EXPECT_NE(s.id, "requirements");
+  if (!::testing::Test::HasFailure()) fs::remove_all(f.dir);
+}

@@ -11,10 +11,12 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "radiomap/progress.hpp"
+#include "radiomap/radio/requirements.hpp"
 #include "radiomap/report/document.hpp"
 #include "radiomap/types.hpp"
 
@@ -83,6 +85,8 @@ struct ReportFigures {
   std::vector<Figure> views_3d;
   std::vector<Figure> relocalization;  ///< recall chart, error chart, trajectory correctness figure
   std::vector<std::string> notes;      ///< what could not be drawn and why: printed in the report, never silent
+  /// The requirements profile checked over the mapped free space (ReportConfig::requirements), when given.
+  std::optional<radio::RequirementsResult> requirements;
 };
 
 struct ReportConfig {
@@ -91,6 +95,10 @@ struct ReportConfig {
   std::size_t max_failed_query_rows = 40;
   std::vector<int> recall_ranks = {1, 2, 3, 5, 10, 15, 20, 25};  ///< N of the recall@N table
   std::string report_date;  ///< printed as the report date (report_date()); empty: "not given"
+  /// A requirements profile (radio/requirements.hpp, `--requirements F.json`): checked over the mapped free space,
+  /// reported with pass/fail and the failing areas.
+  std::optional<radio::RequirementsProfile> requirements;
+  std::size_t max_requirement_rows = 40;  ///< failing areas listed (largest first); the report says when it cut
 };
 
 /// Builds the report Document. `eval` is the eval.json document (eval::read_eval_json) or nullptr (no
@@ -122,7 +130,8 @@ ReportResult make_report(const maps::Store& store, const std::string& eval_path,
 /// renderer.
 ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDocument* eval,
                                     const std::string& eval_path, const std::string& image_dir,
-                                    const ProgressFn& progress);
+                                    const ProgressFn& progress,
+                                    const radio::RequirementsProfile* requirements = nullptr);
 
 }  // namespace radiomap::report
 
