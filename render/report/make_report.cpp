@@ -1,5 +1,6 @@
 // make_report(): the store-level entry of `radiomap report`. Renders the figures through the renderer's views,
 // builds the Document and publishes the output folder all-or-nothing.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
@@ -47,6 +48,14 @@ std::vector<CoverageGap> coverage_gaps(const std::vector<radio::Gap>& gaps) {
   return out;
 }
 
+}  // namespace
+
+namespace {
+std::string fixed1(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", v);
+  return std::string(b) == "-0.0" ? "0.0" : b;
+}
 }  // namespace
 
 ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDocument* eval,
@@ -98,6 +107,32 @@ ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDo
         (most_heard->ssid.empty() ? std::string("(hidden)") : most_heard->ssid) + " " + format_mac(most_heard->mac);
     jobs.push_back({&figs.heatmaps, "heatmap_ap.png", "RSSI of the most-heard AP, " + label + ".",
                     heatmap(render::HeatmapMode::Ap, -67.0, format_mac(most_heard->mac))});
+  }
+  // One page per AP, most heard first (ties: the lower MAC), at most kMaxApPages.
+  constexpr std::size_t kMaxApPages = 100;
+  std::vector<const maps::ApInfo*> by_heard;
+  for (const auto& a : store.aps()) by_heard.push_back(&a);
+  std::stable_sort(by_heard.begin(), by_heard.end(), [](const maps::ApInfo* x, const maps::ApInfo* y) {
+    return x->times_heard != y->times_heard ? x->times_heard > y->times_heard : x->mac < y->mac;
+  });
+  if (by_heard.size() > kMaxApPages) {
+    figs.ap_pages_cut = by_heard.size() - kMaxApPages;
+    by_heard.resize(kMaxApPages);
+  }
+  for (const maps::ApInfo* a : by_heard) {
+    std::string mac = format_mac(a->mac), file = "ap_" + mac + ".png";
+    file.erase(std::remove(file.begin(), file.end(), ':'), file.end());
+    const std::string where = a->position_valid
+                                  ? "estimated position x " + fixed1(a->position_map.x()) + ", y " +
+                                        fixed1(a->position_map.y()) + ", z " + fixed1(a->position_map.z()) + " m, +- " +
+                                        fixed1(a->position_sigma_m) + " m (1 sigma)"
+                                  : "position not estimated (heard in too few places)";
+    jobs.push_back({&figs.ap_pages, file,
+                    (a->ssid.empty() ? std::string("(hidden)") : a->ssid) + " " + mac + ", channel " +
+                        (a->channel > 0 ? std::to_string(a->channel) : std::string("unknown")) + ": heard in " +
+                        std::to_string(a->times_heard) + " fingerprints (strongest " +
+                        std::to_string(a->strongest_rssi_dbm) + " dBm); " + where + ".",
+                    heatmap(render::HeatmapMode::Ap, -67.0, mac)});
   }
   jobs.push_back({&figs.coverage, "coverage_gaps.png",
                   "Coverage gaps: mapped free space not measured (no fingerprint within reach: survey it) or measured "

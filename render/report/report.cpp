@@ -325,6 +325,18 @@ Document build_report_document(const SurveySummary& survey, const std::vector<ma
   if (figures.heatmaps.empty()) heat.blocks.push_back(Block::paragraph("No heatmap was rendered."));
   doc.sections.push_back(std::move(heat));
 
+  // 3b. One page per AP.
+  if (!figures.ap_pages.empty()) {
+    Section pages{"ap_pages", "Access points one by one", {}};
+    pages.blocks.push_back(Block::paragraph(
+        "Each AP's own RSSI heatmap (inside the mapped free space, where its fingerprints reach), how often it was "
+        "heard, and its estimated position with its uncertainty; most heard first." +
+        (figures.ap_pages_cut ? " " + std::to_string(figures.ap_pages_cut) + " less-heard APs have no page here."
+                              : "")));
+    for (const auto& f : figures.ap_pages) pages.blocks.push_back(Block::figure_of(f.image_path, f.caption));
+    doc.sections.push_back(std::move(pages));
+  }
+
   // 4. Coverage gaps.
   Section gaps{"coverage", "Coverage gaps", {}};
   for (const auto& f : figures.coverage) gaps.blocks.push_back(Block::figure_of(f.image_path, f.caption));
@@ -399,29 +411,29 @@ Document build_report_document(const SurveySummary& survey, const std::vector<ma
     if (q.failing.empty()) {
       req.blocks.push_back(Block::paragraph("No failing area: every measured place meets the profile."));
     } else {
-      Table t;
-      t.header = {"Area",
-                  "Area [m2]",
-                  "Weak [m2]",
-                  "No second AP [m2]",
-                  "Too few APs [m2]",
-                  "Centroid x, y [m]",
-                  "Bounding box [m]",
-                  "Verdict"};
-      t.numeric = {true, true, true, true, true, false, false, false};
+      Table areas;
+      areas.header = {"Area",
+                      "Area [m2]",
+                      "Weak [m2]",
+                      "No second AP [m2]",
+                      "Too few APs [m2]",
+                      "Centroid x, y [m]",
+                      "Bounding box [m]",
+                      "Verdict"};
+      areas.numeric = {true, true, true, true, true, false, false, false};
       const std::size_t n = std::min(q.failing.size(), cfg.max_requirement_rows);
       for (std::size_t i = 0; i < n; ++i) {
         const auto& a = q.failing[i];
-        t.rows.push_back({std::to_string(i + 1), fixed(a.area_m2, 1), fixed(a.weak_m2, 1), fixed(a.no_second_m2, 1),
-                          fixed(a.few_aps_m2, 1), fixed(a.centroid.x(), 1) + ", " + fixed(a.centroid.y(), 1),
-                          "x " + fixed(a.bbox_min.x(), 1) + " .. " + fixed(a.bbox_max.x(), 1) + ", y " +
-                              fixed(a.bbox_min.y(), 1) + " .. " + fixed(a.bbox_max.y(), 1),
-                          "FAIL"});
+        areas.rows.push_back({std::to_string(i + 1), fixed(a.area_m2, 1), fixed(a.weak_m2, 1), fixed(a.no_second_m2, 1),
+                              fixed(a.few_aps_m2, 1), fixed(a.centroid.x(), 1) + ", " + fixed(a.centroid.y(), 1),
+                              "x " + fixed(a.bbox_min.x(), 1) + " .. " + fixed(a.bbox_max.x(), 1) + ", y " +
+                                  fixed(a.bbox_min.y(), 1) + " .. " + fixed(a.bbox_max.y(), 1),
+                              "FAIL"});
       }
-      t.caption = std::to_string(q.failing.size()) +
-                  " failing areas (connected measured places that miss a criterion)" +
-                  (n < q.failing.size() ? ", the " + std::to_string(n) + " largest listed" : "") + ".";
-      req.blocks.push_back(Block::table_of(std::move(t)));
+      areas.caption = std::to_string(q.failing.size()) +
+                      " failing areas (connected measured places that miss a criterion)" +
+                      (n < q.failing.size() ? ", the " + std::to_string(n) + " largest listed" : "") + ".";
+      req.blocks.push_back(Block::table_of(std::move(areas)));
     }
     doc.sections.push_back(std::move(req));
   }

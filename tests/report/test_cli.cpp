@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -558,4 +559,54 @@ TEST(ReportCli, RequirementsProfilePassesOrFailsAndABadOneWritesNothing) {
   EXPECT_EQ(bad.code, 3) << bad.out;
   EXPECT_NE(bad.out.find("req_bad.json: field 'min_aps'"), std::string::npos) << bad.out;
   EXPECT_FALSE(fs::exists(f / "req_bad"));
+}
+
+// One page per AP: the report's ap_pages section has a figure for every AP of the store's aps.csv (read here), most
+// heard first, whose caption gives that AP's MAC, channel, times heard and estimated position from the layer.
+TEST(ReportCli, EveryApGetsItsOwnPageWithItsPositionFromTheApsLayer) {
+  const fs::path& f = fixture();
+  struct Ap {
+    std::string mac;
+    int channel, heard;
+    double x, y;
+    bool valid;
+  };
+  std::vector<Ap> aps;
+  std::istringstream in(read_bytes(f / "map.store/aps.csv"));
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#' || line.rfind("mac,", 0) == 0) continue;
+    std::vector<std::string> c;
+    std::istringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) c.push_back(cell);
+    aps.push_back({c[0], std::stoi(c[1]), std::stoi(c[2]), std::stod(c[5]), std::stod(c[6]), c[4] == "1"});
+  }
+  ASSERT_GE(aps.size(), 4u);
+  const json report = json::parse(read_bytes(f / "report/report.json"));
+  const json* pages = nullptr;
+  for (const auto& s : report.at("sections"))
+    if (s.at("id") == "ap_pages") pages = &s;
+  ASSERT_NE(pages, nullptr);
+  std::vector<std::string> captions;
+  for (const auto& b : pages->at("blocks"))
+    if (b.contains("figure")) captions.push_back(b.at("figure").at("caption"));
+  ASSERT_EQ(captions.size(), aps.size());
+  int last_heard = 1 << 30;
+  for (const auto& cap : captions) {
+    const auto it =
+        std::find_if(aps.begin(), aps.end(), [&](const Ap& a) { return cap.find(a.mac) != std::string::npos; });
+    ASSERT_NE(it, aps.end()) << cap;
+    EXPECT_NE(cap.find("channel " + std::to_string(it->channel) + ":"), std::string::npos) << cap;
+    EXPECT_NE(cap.find("heard in " + std::to_string(it->heard) + " fingerprints"), std::string::npos) << cap;
+    if (it->valid) {
+      const auto one = [](double v) {  // one decimal, and no "-0.0" (the report prints none)
+        char b[32];
+        std::snprintf(b, sizeof b, "%.1f", v);
+        return std::string(b) == "-0.0" ? std::string("0.0") : std::string(b);
+      };
+      const std::string want = "x " + one(it->x) + ", y " + one(it->y);
+      EXPECT_NE(cap.find(want), std::string::npos) << cap << " (expected " << want << ")";
+    }
+    EXPECT_LE(it->heard, last_heard) << "most heard first";
+    last_heard = it->heard;
+  }
 }

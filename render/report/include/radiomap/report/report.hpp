@@ -82,6 +82,10 @@ struct ReportFigures {
   std::vector<Figure> coverage;
   std::vector<CoverageGap> gaps;
   bool gaps_listed = false;  ///< false: the renderer gave no gap list (the report says so)
+  /// One page per AP (most heard first): its own heatmap, where and how often it was heard, its estimated position
+  /// and uncertainty (in the caption).
+  std::vector<Figure> ap_pages;
+  std::size_t ap_pages_cut = 0;  ///< APs left without a page (beyond the cap); the report says so
   std::vector<Figure> views_3d;
   std::vector<Figure> relocalization;  ///< recall chart, error chart, trajectory correctness figure
   std::vector<std::string> notes;      ///< what could not be drawn and why: printed in the report, never silent
