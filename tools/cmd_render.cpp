@@ -133,7 +133,8 @@ void register_heatmap(CLI::App* render, Registry& reg) {
       "heatmap",
       "Radio heatmap over the map's top-down free space (walls dark, unmapped white, trajectory and fingerprints "
       "drawn): RSSI of one AP (--ap MAC|SSID), the strongest AP (default), the second strongest (roaming), the "
-      "number of APs at or above --threshold, or a coverage mask at --threshold. Interpolation never crosses walls "
+      "number of APs at or above --threshold, a coverage mask at --threshold, or the co-channel overlap (--mode "
+      "cochannel: APs on 2.4 GHz channels overlapping the strongest one's). Interpolation never crosses walls "
       "or leaves the mapped free space (geodesic reach). Example: radiomap render heatmap site.store --mode coverage "
       "--threshold voice --out cov.png");
   auto c = std::make_shared<Common>();
@@ -228,7 +229,8 @@ void register_view3d(CLI::App* render, Registry& reg) {
   auto* s = render->add_subcommand(
       "view3d",
       "3D view (VTK, off-screen): the map cloud coloured by height or by RSSI (--ap, or the strongest AP), the "
-      "trajectory coloured by the strongest RSSI, estimated AP positions as labelled markers, metric axes, colour "
+      "trajectory coloured by the strongest RSSI, estimated AP positions (fixed vermillion, temporary orange) with "
+      "labels that never overlap, metric axes, colour "
       "bar and an axis marker. Camera presets: top, oblique, follow (behind the robot at --follow-at).");
   auto c = std::make_shared<Common>();
   auto o = std::make_shared<View3DOptions>();
