@@ -15,6 +15,8 @@
 #include "radiomap/render/views.hpp"
 #include "radiomap/report/report.hpp"
 
+#include "format.hpp"
+
 namespace fs = std::filesystem;
 
 namespace radiomap::report {
@@ -48,14 +50,6 @@ std::vector<CoverageGap> coverage_gaps(const std::vector<radio::Gap>& gaps) {
   return out;
 }
 
-}  // namespace
-
-namespace {
-std::string fixed1(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.1f", v);
-  return std::string(b) == "-0.0" ? "0.0" : b;
-}
 }  // namespace
 
 ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDocument* eval,
@@ -122,11 +116,11 @@ ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDo
   for (const maps::ApInfo* a : by_heard) {
     std::string mac = format_mac(a->mac), file = "ap_" + mac + ".png";
     file.erase(std::remove(file.begin(), file.end(), ':'), file.end());
-    const std::string where = a->position_valid
-                                  ? "estimated position x " + fixed1(a->position_map.x()) + ", y " +
-                                        fixed1(a->position_map.y()) + ", z " + fixed1(a->position_map.z()) + " m, +- " +
-                                        fixed1(a->position_sigma_m) + " m (1 sigma)"
-                                  : "position not estimated (heard in too few places)";
+    const std::string where = a->position_valid ? "estimated position x " + detail::fixed(a->position_map.x(), 1) +
+                                                      ", y " + detail::fixed(a->position_map.y(), 1) + ", z " +
+                                                      detail::fixed(a->position_map.z(), 1) + " m, +- " +
+                                                      detail::fixed(a->position_sigma_m, 1) + " m (1 sigma)"
+                                                : "position not estimated (heard in too few places)";
     jobs.push_back({&figs.ap_pages, file,
                     (a->ssid.empty() ? std::string("(hidden)") : a->ssid) + " " + mac + ", channel " +
                         (a->channel > 0 ? std::to_string(a->channel) : std::string("unknown")) + ": heard in " +

@@ -2,6 +2,8 @@
 // relocalization section (Table I of the paper), as a Document; and the writer of the whole output folder.
 #include "radiomap/report/report.hpp"
 
+#include "format.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -21,15 +23,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string fixed(double v, int prec) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", prec, v);
-  std::string s = buf;
-  // A value that rounds to zero prints without a sign ("-0.0" -> "0.0").
-  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
-  return s;
-}
+using detail::fixed;
 
 /// "lo .. hi m", or "v m" when the two print the same (a flat extent).
 std::string range_text(double lo, double hi, int prec) {
