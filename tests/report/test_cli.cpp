@@ -403,8 +403,11 @@ std::vector<std::string> valid_list(const std::string& message) {
   return names;
 }
 
+/// This file's own outputs: not in the shared fixture folder, whose tests look for staging folders there.
+const fs::path& own() { return test_util::suite_dir("report_cli"); }
+
 test_util::CmdResult cli(const std::string& args, const std::string& log_name) {
-  return test_util::run_logged(kExe + " " + args, fixture() / (log_name + ".log"));
+  return test_util::run_logged(kExe + " " + args, own() / (log_name + ".log"));
 }
 
 }  // namespace
@@ -435,9 +438,9 @@ TEST(CliMessages, EveryUsageErrorAndEveryBadInputHasTheOneErrorFormat) {
   const std::vector<std::pair<std::string, int>> cases = {
       {"build --nonsense", 2},
       {"verify", 2},
-      {"render heatmap " + store + " --px-per-m abc --out " + (fixture() / "cli_x.png").string(), 2},
+      {"render heatmap " + store + " --px-per-m abc --out " + (own() / "cli_x.png").string(), 2},
       {"verify " + (fixture() / "no_such.store").string(), 3},
-      {"render heatmap " + store + " --ap no-such-ap --out " + (fixture() / "cli_ap.png").string(), 2},
+      {"render heatmap " + store + " --ap no-such-ap --out " + (own() / "cli_ap.png").string(), 2},
   };
   int n = 0;
   for (const auto& [args, code] : cases) {
@@ -445,9 +448,9 @@ TEST(CliMessages, EveryUsageErrorAndEveryBadInputHasTheOneErrorFormat) {
     EXPECT_EQ(r.code, code) << args << "\n" << r.out;
     EXPECT_EQ(r.out.rfind("radiomap: error: ", 0), 0u) << args << "\n" << r.out;
   }
-  EXPECT_FALSE(fs::exists(fixture() / "cli_ap.png"));
+  EXPECT_FALSE(fs::exists(own() / "cli_ap.png"));
   // --ap with a name no fingerprint hears lists those that are heard (every AP of the site file, by MAC).
-  const std::string ap = read_bytes(fixture() / "cli_err_4.log");
+  const std::string ap = read_bytes(own() / "cli_err_4.log");
   const json site = json::parse(read_bytes(kSrc + "small_site.json"));
   for (const auto& a : site.at("access_points"))
     EXPECT_NE(ap.find(a.at("mac").get<std::string>()), std::string::npos) << ap;
@@ -457,15 +460,15 @@ TEST(CliMessages, QuietLeavesNothingOnStderrButErrors) {
   const std::string store = (fixture() / "map.store").string();
   const std::vector<std::string> commands = {
       "-q verify " + store, "-q info " + store,
-      "-q render heatmap " + store + " --out " + (fixture() / "cli_quiet.png").string(),
-      "-q render view3d " + store + " --out " + (fixture() / "cli_quiet3d.png").string()};
+      "-q render heatmap " + store + " --out " + (own() / "cli_quiet.png").string(),
+      "-q render view3d " + store + " --out " + (own() / "cli_quiet3d.png").string()};
   int n = 0;
   for (const auto& c : commands) {
     const fs::path err = fixture() / ("cli_quiet_" + std::to_string(n++) + ".stderr");
     ASSERT_EQ(sh(kExe + " " + c + " > /dev/null 2> " + err.string()), 0) << c;
     EXPECT_EQ(read_bytes(err), "") << c;
   }
-  const fs::path err = fixture() / "cli_quiet_error.stderr";
+  const fs::path err = own() / "cli_quiet_error.stderr";
   EXPECT_EQ(sh(kExe + " -q verify " + (fixture() / "no_such.store").string() + " 2> " + err.string()), 3);
   EXPECT_EQ(read_bytes(err).rfind("radiomap: error: ", 0), 0u) << read_bytes(err);
 }
@@ -474,7 +477,7 @@ TEST(CliMessages, QuietLeavesNothingOnStderrButErrors) {
 // (carriage return + erase to the end of the line) and ends it once; into a file every update is a plain line.
 TEST(CliMessages, ProgressRewritesOneLineOnATerminalAndPrintsPlainLinesOtherwise) {
   const std::string store = (fixture() / "map.store").string();
-  const fs::path tty = fixture() / "cli_tty.out", plain = fixture() / "cli_plain.err";
+  const fs::path tty = own() / "cli_tty.out", plain = own() / "cli_plain.err";
   ASSERT_EQ(sh("script -qec '" + kExe + " verify " + store + "' /dev/null > " + tty.string()), 0);
   ASSERT_EQ(sh(kExe + " verify " + store + " > /dev/null 2> " + plain.string()), 0);
   const auto count = [](const std::string& s, const std::string& what) {
@@ -516,20 +519,20 @@ TEST(CliMessages, VerifyCheckAndReportPrintJsonThatAgreesWithWhatTheyWrote) {
   ASSERT_GT(layers, 10u);
   EXPECT_EQ(vj.at("layers_checked").get<std::size_t>(), layers);
   // check --json prints check.json.
-  const fs::path thr = f / "cli_loose.json";
+  const fs::path thr = own() / "cli_loose.json";
   std::ofstream(thr) << R"({"min_recall_at_1": {"fused": 0.01}})";
   const auto c = cli("-q check " + store + " --eval " + (f / "check/eval/eval.json").string() + " --thresholds " +
-                         thr.string() + " --out " + (f / "cli_check").string() + " --no-artifacts --json",
+                         thr.string() + " --out " + (own() / "cli_check").string() + " --no-artifacts --json",
                      "cli_check_json");
   ASSERT_EQ(c.code, 0) << c.out;
-  EXPECT_EQ(json::parse(c.out), json::parse(read_bytes(f / "cli_check/check.json")));
+  EXPECT_EQ(json::parse(c.out), json::parse(read_bytes(own() / "cli_check/check.json")));
   // report --json: the files it names exist, and its page count is poppler's reading of the PDF.
-  const auto r = cli("-q report " + store + " --out " + (f / "cli_report").string() + " --json", "cli_report_json");
+  const auto r = cli("-q report " + store + " --out " + (own() / "cli_report").string() + " --json", "cli_report_json");
   ASSERT_EQ(r.code, 0) << r.out;
   const json rj = json::parse(r.out);
   for (const char* k : {"html", "pdf", "json"}) EXPECT_TRUE(fs::is_regular_file(rj.at(k).get<std::string>())) << k;
-  ASSERT_EQ(sh("pdfinfo " + rj.at("pdf").get<std::string>() + " > " + (f / "cli_pdfinfo.txt").string()), 0);
-  const std::string info = read_bytes(f / "cli_pdfinfo.txt");
+  ASSERT_EQ(sh("pdfinfo " + rj.at("pdf").get<std::string>() + " > " + (own() / "cli_pdfinfo.txt").string()), 0);
+  const std::string info = read_bytes(own() / "cli_pdfinfo.txt");
   const std::size_t at = info.find("Pages:");
   ASSERT_NE(at, std::string::npos) << info;
   EXPECT_EQ(rj.at("pdf_pages").get<int>(), std::stoi(info.substr(at + 6)));
@@ -540,25 +543,26 @@ TEST(CliMessages, VerifyCheckAndReportPrintJsonThatAgreesWithWhatTheyWrote) {
 TEST(ReportCli, RequirementsProfilePassesOrFailsAndABadOneWritesNothing) {
   const fs::path& f = fixture();
   const std::string store = (f / "map.store").string();
-  std::ofstream(f / "req_ok.json") << R"({"name": "data", "min_rssi_dbm": -75, "min_area_share": 0.9})";
-  std::ofstream(f / "req_hard.json") << R"({"name": "hard", "min_rssi_dbm": -20})";
-  std::ofstream(f / "req_bad.json") << R"({"name": "bad", "min_rssi_dbm": -67, "min_aps": "two"})";
-  ASSERT_EQ(sh(kExe + " -q report " + store + " --requirements " + (f / "req_ok.json").string() + " --out " +
-               (f / "req_ok").string() + " > /dev/null"),
+  std::ofstream(own() / "req_ok.json") << R"({"name": "data", "min_rssi_dbm": -75, "min_area_share": 0.9})";
+  std::ofstream(own() / "req_hard.json") << R"({"name": "hard", "min_rssi_dbm": -20})";
+  std::ofstream(own() / "req_bad.json") << R"({"name": "bad", "min_rssi_dbm": -67, "min_aps": "two"})";
+  ASSERT_EQ(sh(kExe + " -q report " + store + " --requirements " + (own() / "req_ok.json").string() + " --out " +
+               (own() / "req_ok").string() + " > /dev/null"),
             0);
-  ASSERT_EQ(sh("pdftotext " + (f / "req_ok/report.pdf").string() + " " + (f / "req_ok.txt").string()), 0);
-  EXPECT_NE(read_bytes(f / "req_ok.txt").find("Requirements: data (PASS)"), std::string::npos);
-  ASSERT_EQ(sh(kExe + " -q report " + store + " --requirements " + (f / "req_hard.json").string() + " --out " +
-               (f / "req_hard").string() + " > /dev/null"),
+  ASSERT_EQ(sh("pdftotext " + (own() / "req_ok/report.pdf").string() + " " + (own() / "req_ok.txt").string()), 0);
+  EXPECT_NE(read_bytes(own() / "req_ok.txt").find("Requirements: data (PASS)"), std::string::npos);
+  ASSERT_EQ(sh(kExe + " -q report " + store + " --requirements " + (own() / "req_hard.json").string() + " --out " +
+               (own() / "req_hard").string() + " > /dev/null"),
             0);
-  ASSERT_EQ(sh("pdftotext " + (f / "req_hard/report.pdf").string() + " " + (f / "req_hard.txt").string()), 0);
-  EXPECT_NE(read_bytes(f / "req_hard.txt").find("Requirements: hard (FAIL)"), std::string::npos);
-  const auto bad = test_util::run_logged(kExe + " -q report " + store + " --requirements " +
-                                             (f / "req_bad.json").string() + " --out " + (f / "req_bad").string(),
-                                         f / "req_bad.log");
+  ASSERT_EQ(sh("pdftotext " + (own() / "req_hard/report.pdf").string() + " " + (own() / "req_hard.txt").string()), 0);
+  EXPECT_NE(read_bytes(own() / "req_hard.txt").find("Requirements: hard (FAIL)"), std::string::npos);
+  const auto bad =
+      test_util::run_logged(kExe + " -q report " + store + " --requirements " + (own() / "req_bad.json").string() +
+                                " --out " + (own() / "req_bad").string(),
+                            own() / "req_bad.log");
   EXPECT_EQ(bad.code, 3) << bad.out;
   EXPECT_NE(bad.out.find("req_bad.json: field 'min_aps'"), std::string::npos) << bad.out;
-  EXPECT_FALSE(fs::exists(f / "req_bad"));
+  EXPECT_FALSE(fs::exists(own() / "req_bad"));
 }
 
 // One page per AP: the report's ap_pages section has a figure for every AP of the store's aps.csv (read here), most
