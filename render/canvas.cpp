@@ -98,19 +98,34 @@ std::string short_ap_label(const ApMarker& a) {
 }
 
 void text(cv::Mat& img, const std::string& s, cv::Point org, double scale, cv::Scalar colour, int thickness) {
-  cv::putText(img, s, org, cv::FONT_HERSHEY_SIMPLEX, scale, colour, thickness, cv::LINE_AA);
+  cv::putText(img, s, org, cv::FONT_HERSHEY_SIMPLEX, std::max(scale, kMinTextScale), colour, thickness, cv::LINE_AA);
 }
 
 cv::Size text_size(const std::string& s, double scale, int thickness) {
   int base = 0;
-  return cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, scale, thickness, &base);
+  return cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, std::max(scale, kMinTextScale), thickness, &base);
 }
+
+int min_text_cap_px() { return text_size("H", kMinTextScale, 1).height; }
+}  // namespace radiomap::render::detail
+namespace radiomap::render {
+int map_text_cap_px() { return detail::min_text_cap_px(); }
+}  // namespace radiomap::render
+namespace radiomap::render::detail {
 
 MapCanvas::MapCanvas(const Eigen::Vector2d& min, const Eigen::Vector2d& max, double resolution_m, const MapStyle& style,
                      int header_lines)
-    : min_(min), max_(max), header_lines_(std::max(1, header_lines)) {
+    : min_(min), max_(max), header_lines_(std::max(1, header_lines)), part_label_(style.part_label) {
   if (!(resolution_m > 0)) throw UsageError("map view: resolution must be > 0");
-  const double w_m = std::max(max.x() - min.x(), resolution_m), h_m = std::max(max.y() - min.y(), resolution_m);
+  if (style.crop) {
+    min_ = min_.cwiseMax(style.crop_min);
+    max_ = max_.cwiseMin(style.crop_max);
+    if (!(max_.x() > min_.x()) || !(max_.y() > min_.y()))
+      throw UsageError("map view: the crop [" + fmt(style.crop_min.x(), 1) + ", " + fmt(style.crop_min.y(), 1) +
+                       "] .. [" + fmt(style.crop_max.x(), 1) + ", " + fmt(style.crop_max.y(), 1) +
+                       "] m lies outside the map");
+  }
+  const double w_m = std::max(max_.x() - min_.x(), resolution_m), h_m = std::max(max_.y() - min_.y(), resolution_m);
   // The output scale is chosen apart from the computing cell (the raster is sampled at each pixel's centre).
   const double longest = std::max(w_m, h_m);
   constexpr double kMaxExplicitPx = 16384;
@@ -132,9 +147,9 @@ MapCanvas::MapCanvas(const Eigen::Vector2d& min, const Eigen::Vector2d& max, dou
                      " px long (at most 16384): choose a smaller --px-per-m or --width");
   const int pw = std::max(1, static_cast<int>(std::lround(w_m * ppm_)));
   const int ph = std::max(1, static_cast<int>(std::lround(h_m * ppm_)));
-  const int top = kTop + 18 * (header_lines_ - 1);
+  const int top = kTop + MapFrame::kHeaderLinePx * (header_lines_ - 1);
   panel_ = cv::Rect(kLeft, top, pw, ph);
-  const int height = std::max(top + ph + kBottom, 480);
+  const int height = std::max(top + ph + kBottom, MapFrame::kMinHeight);
   img_ = cv::Mat(height, kLeft + pw + kRight, CV_8UC3, cv::Scalar(255, 255, 255));
 }
 
@@ -260,7 +275,7 @@ void MapCanvas::draw_frame(const std::string& title, const std::string& subtitle
   cv::rectangle(img_, {0, 0}, {panel_.x - 1, img_.rows - 1}, white, cv::FILLED);
   cv::rectangle(img_, {0, panel_.y + panel_.height}, {img_.cols - 1, img_.rows - 1}, white, cv::FILLED);
   cv::rectangle(img_, {panel_.x + panel_.width, 0}, {img_.cols - 1, img_.rows - 1}, white, cv::FILLED);
-  text(img_, title, {10, 24}, 0.65, title_colour, 2);
+  text(img_, part_label_.empty() ? title : title + " (" + part_label_ + ")", {10, 24}, 0.65, title_colour, 2);
   std::vector<std::string> lines;
   for (std::size_t a = 0; a <= subtitle.size();) {
     const std::size_t b = std::min(subtitle.find('\n', a), subtitle.size());
@@ -281,15 +296,22 @@ void MapCanvas::draw_frame(const std::string& title, const std::string& subtitle
     const auto ts = text_size(s, 0.42);
     text(img_, s, {u - ts.width / 2, panel_.y + panel_.height + 8 + ts.height + 2}, 0.42, black);
   }
+  // The y axis' name at mid-height; a tick label that would touch it is left out (its tick stays).
+  const cv::Point y_name(8, panel_.y + panel_.height / 2);
+  const cv::Size y_name_size = text_size("y [m]", 0.5);
+  const cv::Rect y_name_box(y_name.x - 2, y_name.y - y_name_size.height - 3, y_name_size.width + 4,
+                            y_name_size.height + 6);
   for (double y = std::ceil(min_.y() / step) * step; y <= max_.y() + 1e-9; y += step) {
     const int v = to_pxi(0, y).y;
     cv::line(img_, {panel_.x - 6, v}, {panel_.x, v}, black, 1);
     const std::string s = fmt(y, dec);
     const auto ts = text_size(s, 0.42);
-    text(img_, s, {panel_.x - 9 - ts.width, v + ts.height / 2}, 0.42, black);
+    const cv::Point org(panel_.x - 9 - ts.width, v + ts.height / 2);
+    if ((cv::Rect(org.x, org.y - ts.height, ts.width, ts.height) & y_name_box).area() > 0) continue;
+    text(img_, s, org, 0.42, black);
   }
   text(img_, "x [m]", {panel_.x + panel_.width / 2 - 20, panel_.y + panel_.height + 48}, 0.5, black);
-  text(img_, "y [m]", {8, panel_.y + panel_.height / 2}, 0.5, black);
+  text(img_, "y [m]", y_name, 0.5, black);
   // Scale bar in the bottom margin, left, under the tick labels (never over the map).
   double bar_m = nice_step(w_m / 8.0, 1);
   int bar_px = static_cast<int>(std::lround(bar_m * ppm_));
@@ -344,6 +366,14 @@ void MapCanvas::draw_colorbar(const std::string& label, double lo, double hi, in
 
 int MapCanvas::draw_legend(const std::vector<LegendItem>& items, int y_top) {
   const int x0 = panel_.x + panel_.width + 20;
+  // A legend longer than the image (a long, flat map) gets room: white rows added at the bottom.
+  int need = y_top;
+  for (const auto& it : items) {
+    const std::size_t n = std::max<std::size_t>(1, wrap_text(it.label, kLegendTextPx).size());
+    need += static_cast<int>(17 * (n - 1) + 22);
+  }
+  if (need + 8 > img_.rows)
+    cv::copyMakeBorder(img_, img_, 0, need + 8 - img_.rows, 0, 0, cv::BORDER_CONSTANT, cv::Scalar(255, 255, 255));
   int y = y_top;
   for (const auto& it : items) {
     if (it.shape != ' ') marker(img_, {x0 + 8, y}, it.shape, 6, it.colour);
@@ -381,7 +411,7 @@ std::vector<std::string> wrap_text(const std::string& s, int max_px, double scal
 bool LabelPlacer::place(cv::Mat& img, cv::Point anchor, const std::string& s, cv::Scalar colour, double scale,
                         int max_radius_px, bool leader) {
   int base = 0;
-  const cv::Size ts = cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &base);
+  const cv::Size ts = cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, std::max(scale, kMinTextScale), 1, &base);
   const int w = ts.width + 4, h = ts.height + base + 4;  // box with a 2 px halo
   // Directions in a fixed order: E, W, N, S, NE, NW, SE, SW.
   static const int dirs[8][2] = {{1, 0}, {-1, 0}, {0, -1}, {0, 1}, {1, -1}, {-1, -1}, {1, 1}, {-1, 1}};
@@ -432,7 +462,7 @@ nlohmann::json LabelPlacer::to_json() const {
 }
 
 ViewResult publish(const cv::Mat& bgr_image, nlohmann::json sidecar, const std::string& png_path,
-                   const std::string& kind) {
+                   const std::string& kind, int text_cap_px) {
   namespace fs = std::filesystem;
   const fs::path p(png_path);
   if (p.extension() != ".png") throw UsageError("output '" + png_path + "': the image must end in .png");
@@ -444,8 +474,12 @@ ViewResult publish(const cv::Mat& bgr_image, nlohmann::json sidecar, const std::
   res.sidecar_path = sidecar_path_for(png_path);
   res.width = bgr_image.cols;
   res.height = bgr_image.rows;
+  res.min_text_cap_px = text_cap_px;
   sidecar["kind"] = kind;
-  sidecar["image"] = {{"file", p.filename().string()}, {"width_px", res.width}, {"height_px", res.height}};
+  sidecar["image"] = {{"file", p.filename().string()},
+                      {"width_px", res.width},
+                      {"height_px", res.height},
+                      {"min_text_cap_px", text_cap_px}};
   res.sidecar_json = sidecar.dump(2) + "\n";
   // The sidecar is published first, the PNG last: a PNG on disk always has its sidecar beside it.
   io::publish_file(png_path, [&](const std::string& tmp) {

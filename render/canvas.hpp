@@ -32,7 +32,12 @@ std::string fmt(double v, int decimals);
 /// temporary AP gets " (temp.)". The 2-D maps and the 3-D view label APs with it.
 std::string short_ap_label(const ApMarker& a);
 
-/// Text helpers (Hershey simplex, anti-aliased).
+/// Text helpers (Hershey simplex, anti-aliased). No text is drawn smaller than kMinTextScale (smaller scales are
+/// raised to it, in text(), text_size(), wrap_text() and LabelPlacer alike), so every view can state the smallest
+/// text it holds: min_text_cap_px(), the cap height of "H" at that scale. The report sizes its figures on the
+/// page from it (text >= 7 pt in the PDF).
+constexpr double kMinTextScale = 0.4;
+int min_text_cap_px();
 void text(cv::Mat& img, const std::string& s, cv::Point org, double scale = 0.5, cv::Scalar colour = {0, 0, 0},
           int thickness = 1);
 cv::Size text_size(const std::string& s, double scale = 0.5, int thickness = 1);
@@ -73,7 +78,8 @@ class LabelPlacer {
 /// A top-down map panel with margins for title, axes and legends.
 class MapCanvas {
  public:
-  static constexpr int kLeft = 80, kRight = 270, kTop = 56, kBottom = 64;
+  static constexpr int kLeft = MapFrame::kLeft, kRight = MapFrame::kRight, kTop = MapFrame::kTop,
+                       kBottom = MapFrame::kBottom;
   /// The panel shows [min, max] (map metres). The scale is an integer multiple (or fraction) of the grid's
   /// pixels so that the panel's longer side is within [min_px, max_px].
   /// `header_lines`: text lines under the title (the subtitle and, e.g., an overlay's verdict), each 18 px.
@@ -136,14 +142,17 @@ class MapCanvas {
   Eigen::Vector2d min_, max_;
   double ppm_ = 1.0;
   int header_lines_ = 1;
+  std::string part_label_;  ///< MapStyle::part_label, shown after the title
 };
 
 /// Draws a marker of `shape` (as LegendItem::shape) centred at p.
 void marker(cv::Mat& img, cv::Point p, char shape, int size, cv::Scalar colour);
 
 /// Writes an RGB (BGR cv::Mat) PNG and its sidecar JSON atomically; fills the ViewResult paths and size.
+/// `text_cap_px`: the cap height of the smallest text in the image (the Hershey helpers' unless a view draws
+/// other text, as the 3-D view does with VTK's).
 ViewResult publish(const cv::Mat& bgr_image, nlohmann::json sidecar, const std::string& png_path,
-                   const std::string& kind);
+                   const std::string& kind, int text_cap_px = min_text_cap_px());
 
 nlohmann::json to_json(const InterpolationConfig& c);
 nlohmann::json to_json(const GridGeometry& g);

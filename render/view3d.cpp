@@ -48,6 +48,11 @@ ColorBy color_by_from_string(const std::string& s) {
 
 namespace {
 
+// The smallest text in a 3-D view [px] (VTK's fonts: Arial, capitals 0.716 em): 13 px keeps 9 px capitals, as the
+// 2-D views' smallest text, so that the report's pages hold the views at >= 7 pt.
+constexpr int kMinFontPx = 13;
+constexpr double kArialCapPerEm = 0.716;
+
 const char* preset_name(CameraPreset p) {
   return p == CameraPreset::Top ? "top" : (p == CameraPreset::Oblique ? "oblique" : "follow");
 }
@@ -439,7 +444,7 @@ Image render_3d(const SiteData& site_in, const View3DOptions& o, Camera3D* camer
       axes->ZAxisTickVisibilityOff();
       axes->ZAxisMinorTickVisibilityOff();
     }
-    axes->SetScreenSize(std::max(8.0, o.height / 60.0));
+    axes->SetScreenSize(std::max<double>(kMinFontPx, o.height / 60.0));  // as the smallest text actor
     axes->SetGridLineLocation(vtkCubeAxesActor::VTK_GRID_LINES_FURTHEST);
     for (int k = 0; k < 3; ++k) {
       axes->GetTitleTextProperty(k)->SetColor(0.9, 0.9, 0.9);
@@ -473,7 +478,7 @@ Image render_3d(const SiteData& site_in, const View3DOptions& o, Camera3D* camer
     }
     if (!z_labels) s += "; z " + detail::fmt(b.min.z(), 1) + " .. " + detail::fmt(b.max.z(), 1) + " m";
     sub->SetInput(s.c_str());
-    sub->GetTextProperty()->SetFontSize(std::max(11, o.height / 60));
+    sub->GetTextProperty()->SetFontSize(std::max(kMinFontPx, o.height / 60));
     sub->GetTextProperty()->SetColor(0.8, 0.8, 0.8);
     sub->SetDisplayPosition(12, o.height - 22 - std::max(14, o.height / 40) - std::max(11, o.height / 60));
     ren->AddActor2D(sub);
@@ -487,8 +492,8 @@ Image render_3d(const SiteData& site_in, const View3DOptions& o, Camera3D* camer
     bar->SetWidth(kBarPosition[2]);
     bar->SetHeight(kBarPosition[3]);
     bar->UnconstrainedFontSizeOn();
-    bar->GetTitleTextProperty()->SetFontSize(std::max(12, o.height / 55));
-    bar->GetLabelTextProperty()->SetFontSize(std::max(11, o.height / 60));
+    bar->GetTitleTextProperty()->SetFontSize(std::max(kMinFontPx + 1, o.height / 55));
+    bar->GetLabelTextProperty()->SetFontSize(std::max(kMinFontPx, o.height / 60));
     bar->GetTitleTextProperty()->SetColor(1, 1, 1);
     bar->GetLabelTextProperty()->SetColor(1, 1, 1);
     ren->AddActor2D(bar);
@@ -568,7 +573,9 @@ ViewResult render_3d_view(const SiteData& site, const View3DOptions& o, const st
   side["colour_scale"] = {{"type", "viridis"},
                           {"points", o.color == ColorBy::Height ? "height z [m], data range" : "RSSI [dBm]"},
                           {"trajectory_dbm", {o.color_min_dbm, o.color_max_dbm}}};
-  ViewResult r = detail::publish(bgr, side, png_path, "view3d");
+  // The smallest text: VTK's at kMinFontPx (Arial's capitals 0.716 em tall) or the labels' Hershey text.
+  const int vtk_cap_px = static_cast<int>(std::floor(kArialCapPerEm * std::max(kMinFontPx, o.height / 60)));
+  ViewResult r = detail::publish(bgr, side, png_path, "view3d", std::min(vtk_cap_px, detail::min_text_cap_px()));
   r.extent_min = b.min.head<2>();
   r.extent_max = b.max.head<2>();
   return r;

@@ -32,10 +32,10 @@ Block Block::table_of(Table t) {
   b.table = std::move(t);
   return b;
 }
-Block Block::figure_of(std::string image_path, std::string caption) {
+Block Block::figure_of(std::string image_path, std::string caption, int text_cap_px) {
   Block b;
   b.kind = Kind::kFigure;
-  b.figure = {std::move(image_path), std::move(caption)};
+  b.figure = {std::move(image_path), std::move(caption), text_cap_px};
   return b;
 }
 

@@ -52,6 +52,68 @@ std::vector<CoverageGap> coverage_gaps(const std::vector<radio::Gap>& gaps) {
 
 }  // namespace
 
+MapPageConfig renderer_map_page_config() {
+  MapPageConfig c;
+  c.frame_left_px = render::MapFrame::kLeft;
+  c.frame_right_px = render::MapFrame::kRight;
+  c.frame_top_px = render::MapFrame::kTop;
+  c.frame_bottom_px = render::MapFrame::kBottom;
+  c.header_px = 2 * render::MapFrame::kHeaderLinePx;
+  c.text_cap_px = render::map_text_cap_px();
+  return c;
+}
+
+MapPagePlan plan_map_pages(const Eigen::Vector2d& min, const Eigen::Vector2d& max, const PdfConfig& pdf,
+                           const MapPageConfig& cfg) {
+  const double w_m = max.x() - min.x(), h_m = max.y() - min.y();
+  if (!(w_m > 0) || !(h_m > 0)) throw UsageError("report: the map's extent is empty");
+  if (!(cfg.text_cap_px > 0) || !(cfg.tile_px_per_m > 0) || !(cfg.min_px_per_m > 0))
+    throw UsageError("report: the map page configuration needs text_cap_px, tile_px_per_m and min_px_per_m > 0");
+  // [pt/px] the smallest scale at which the figure's text is min_figure_text_pt, with 3 % to spare (the frame's
+  // text may wrap a line more than planned; a reader's tool rounds the image's ppi).
+  const double need = 1.03 * pdf.min_figure_text_pt * kDejaVuCapPerEm / cfg.text_cap_px;
+  const double content_w = pdf.page_width_pt - 2 * pdf.margin_pt,
+               content_h = pdf.page_height_pt - 2 * pdf.margin_pt - 12;
+  const int frame_w = cfg.frame_left_px + cfg.frame_right_px;
+  const int frame_h = cfg.frame_top_px + cfg.frame_bottom_px + cfg.header_px;
+  // The panel [px] a page holds at that scale: portrait (62 % of the height, as the writer's usual size), landscape.
+  const double port_w = content_w / need - frame_w - 2, port_h = 0.62 * content_h / need - frame_h - 2;
+  const double land_w = (pdf.page_height_pt - 2 * pdf.margin_pt) / need - frame_w - 2;
+  const double land_h = (pdf.page_width_pt - 2 * pdf.margin_pt - 12 - cfg.caption_pt) / need - frame_h - 2;
+  if (!(land_w > 50) || !(land_h > 50)) throw UsageError("report: the page leaves no room for a map at that text size");
+  const double ppm_port = std::min({cfg.max_px_per_m, port_w / w_m, port_h / h_m});
+  const double ppm_land = std::min({cfg.max_px_per_m, land_w / w_m, land_h / h_m});
+  MapPagePlan plan;
+  plan.landscape = !(ppm_port >= cfg.portrait_px_per_m || ppm_port >= ppm_land - 1e-9);
+  plan.px_per_m = plan.landscape ? ppm_land : ppm_port;
+  if (plan.px_per_m >= cfg.min_px_per_m) return plan;
+  // Details at tile_px_per_m: as few as cover the map with the overlap, all of one size.
+  const double tw = land_w / cfg.tile_px_per_m, th = land_h / cfg.tile_px_per_m;  // [m] the most a part spans
+  auto split = [&](double span, double most, int& n, double& size, double& overlap) {
+    overlap = std::min(cfg.overlap_m, 0.1 * most);
+    n = span <= most ? 1 : static_cast<int>(std::ceil((span - overlap) / (most - overlap)));
+    size = n == 1 ? span : (span + (n - 1) * overlap) / n;
+  };
+  int nx = 1, ny = 1;
+  double sx = w_m, sy = h_m, ox = 0, oy = 0;
+  split(w_m, tw, nx, sx, ox);
+  split(h_m, th, ny, sy, oy);
+  plan.detail_px_per_m = std::min({cfg.max_px_per_m, land_w / sx, land_h / sy});
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      MapPagePlan::Part p;
+      p.min.x() = min.x() + i * (sx - ox);
+      p.max.x() = i + 1 == nx ? max.x() : p.min.x() + sx;
+      p.max.y() = max.y() - j * (sy - oy);
+      p.min.y() = j + 1 == ny ? min.y() : p.max.y() - sy;
+      plan.details.push_back(p);
+    }
+  return plan;
+}
+
+// The 3-D views at a size whose 11 px text stays >= 7 pt across a landscape page (746 pt / 0.64 pt/px).
+constexpr int kView3dWidth = 1120, kView3dHeight = 630;
+
 ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDocument* eval,
                                     const std::string& eval_path, const std::string& image_dir,
                                     const ProgressFn& progress, const radio::RequirementsProfile* requirements) {
@@ -70,37 +132,87 @@ ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDo
         (a.times_heard == most_heard->times_heard && a.mac < most_heard->mac))
       most_heard = &a;
 
-  auto heatmap = [&](render::HeatmapMode mode, double threshold, const std::string& ap) {
+  // The 2-D maps are drawn for the PDF's pages: text >= 7 pt there, long sites in parts (plan_map_pages).
+  MapPagePlan plan;  // empty (px_per_m 0): no grid to plan on, the views' own automatic scale
+  const radio::FreeSpaceGrid& grid = site.free_space;
+  if (!grid.cells.empty()) {
+    const auto& g = grid.geometry;
+    plan = plan_map_pages({g.origin_x, g.origin_y}, {g.max_x(), g.max_y()}, PdfConfig{}, renderer_map_page_config());
+    // Details with no mapped free space in them show nothing: left out.
+    std::vector<MapPagePlan::Part> kept;
+    for (const auto& part : plan.details) {
+      bool any = false;
+      for (int j = std::max(0, g.row_of(part.min.y())); !any && j <= std::min(g.height - 1, g.row_of(part.max.y()));
+           ++j)
+        for (int i = std::max(0, g.col_of(part.min.x())); !any && i <= std::min(g.width - 1, g.col_of(part.max.x()));
+             ++i)
+          any = grid.is_free(i, j);
+      if (any) kept.push_back(part);
+    }
+    plan.details = kept;
+  }
+  figs.map_details = plan.details.size();
+  using MapDraw = std::function<render::ViewResult(const std::string&, const render::MapStyle&)>;
+  std::vector<Job> jobs;
+  // The whole map under `file`; with `details`, also the plan's details (file_detailK.png).
+  auto map_jobs = [&](std::vector<Figure>* into, const std::string& file, const std::string& caption, MapDraw draw,
+                      bool details = false) {
+    render::MapStyle whole;
+    whole.px_per_m = plan.px_per_m;
+    // A whole map drawn small (it has details) would be covered by the fingerprint rings: the details show them.
+    whole.draw_fingerprints = plan.details.empty();
+    jobs.push_back({into, file, caption, [draw, whole](const std::string& png) { return draw(png, whole); }});
+    if (!details) return;
+    const std::size_t n = plan.details.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto& part = plan.details[k];
+      render::MapStyle st;
+      st.px_per_m = plan.detail_px_per_m;
+      st.crop = true;
+      st.crop_min = part.min;
+      st.crop_max = part.max;
+      st.part_label = "detail " + std::to_string(k + 1) + " of " + std::to_string(n);
+      const std::string name = file.substr(0, file.size() - 4) + "_detail" + std::to_string(k + 1) + ".png";
+      const std::string cap = caption + " Detail " + std::to_string(k + 1) + " of " + std::to_string(n) + ": x " +
+                              detail::fixed(part.min.x(), 0) + " .. " + detail::fixed(part.max.x(), 0) + " m, y " +
+                              detail::fixed(part.min.y(), 0) + " .. " + detail::fixed(part.max.y(), 0) + " m.";
+      jobs.push_back({into, name, cap, [draw, st](const std::string& png) { return draw(png, st); }});
+    }
+  };
+  auto heatmap = [&](render::HeatmapMode mode, double threshold, const std::string& ap) -> MapDraw {
     render::HeatmapOptions o;
     o.layer.mode = mode;
     o.layer.threshold_dbm = threshold;
     o.layer.ap = ap;
-    return [o, &site](const std::string& png) { return render::render_heatmap(site, o, png); };
+    return [o, &site](const std::string& png, const render::MapStyle& st) {
+      render::HeatmapOptions oo = o;
+      oo.style = st;
+      return render::render_heatmap(site, oo, png);
+    };
   };
-  std::vector<Job> jobs;
-  jobs.push_back({&figs.heatmaps, "heatmap_strongest.png",
-                  "Strongest RSSI at each place (inverse-distance weighting inside the mapped free space).",
-                  heatmap(render::HeatmapMode::Strongest, -67.0, "")});
-  jobs.push_back({&figs.heatmaps, "heatmap_second.png", "Second-strongest RSSI: where a robot can roam to another AP.",
-                  heatmap(render::HeatmapMode::Second, -67.0, "")});
-  jobs.push_back({&figs.heatmaps, "heatmap_count.png", "Number of APs heard at -75 dBm or stronger.",
-                  heatmap(render::HeatmapMode::Count, -75.0, "")});
-  jobs.push_back({&figs.heatmaps, "heatmap_cochannel.png",
-                  "Co-channel overlap: APs heard at -82 dBm or stronger (802.11's 20 MHz clear-channel level) on a 2.4 "
-                  "GHz channel overlapping that of the strongest 2.4 GHz AP there (0 = a clean channel).",
-                  heatmap(render::HeatmapMode::CoChannel, -82.0, "")});
+  map_jobs(&figs.heatmaps, "heatmap_strongest.png",
+           "Strongest RSSI at each place (inverse-distance weighting inside the mapped free space).",
+           heatmap(render::HeatmapMode::Strongest, -67.0, ""), /*details=*/true);
+  map_jobs(&figs.heatmaps, "heatmap_second.png", "Second-strongest RSSI: where a robot can roam to another AP.",
+           heatmap(render::HeatmapMode::Second, -67.0, ""));
+  map_jobs(&figs.heatmaps, "heatmap_count.png", "Number of APs heard at -75 dBm or stronger.",
+           heatmap(render::HeatmapMode::Count, -75.0, ""));
+  map_jobs(&figs.heatmaps, "heatmap_cochannel.png",
+           "Co-channel overlap: APs heard at -82 dBm or stronger (802.11's 20 MHz clear-channel level) on a 2.4 "
+           "GHz channel overlapping that of the strongest 2.4 GHz AP there (0 = a clean channel).",
+           heatmap(render::HeatmapMode::CoChannel, -82.0, ""));
   jobs.push_back({&figs.heatmaps, "channels.png",
                   "Channel usage: APs per 2.4 GHz channel (shading: each AP's 22 MHz span) and per 5 GHz channel.",
                   [&site](const std::string& png) { return render::render_channel_chart(site, png); }});
-  jobs.push_back({&figs.heatmaps, "heatmap_coverage67.png", "Coverage at -67 dBm (voice/real-time grade).",
-                  heatmap(render::HeatmapMode::Coverage, -67.0, "")});
-  jobs.push_back({&figs.heatmaps, "heatmap_coverage75.png", "Coverage at -75 dBm (data grade).",
-                  heatmap(render::HeatmapMode::Coverage, -75.0, "")});
+  map_jobs(&figs.heatmaps, "heatmap_coverage67.png", "Coverage at -67 dBm (voice/real-time grade).",
+           heatmap(render::HeatmapMode::Coverage, -67.0, ""));
+  map_jobs(&figs.heatmaps, "heatmap_coverage75.png", "Coverage at -75 dBm (data grade).",
+           heatmap(render::HeatmapMode::Coverage, -75.0, ""));
   if (most_heard) {
     const std::string label =
         (most_heard->ssid.empty() ? std::string("(hidden)") : most_heard->ssid) + " " + format_mac(most_heard->mac);
-    jobs.push_back({&figs.heatmaps, "heatmap_ap.png", "RSSI of the most-heard AP, " + label + ".",
-                    heatmap(render::HeatmapMode::Ap, -67.0, format_mac(most_heard->mac))});
+    map_jobs(&figs.heatmaps, "heatmap_ap.png", "RSSI of the most-heard AP, " + label + ".",
+             heatmap(render::HeatmapMode::Ap, -67.0, format_mac(most_heard->mac)));
   }
   // One page per AP, most heard first (ties: the lower MAC), at most kMaxApPages.
   constexpr std::size_t kMaxApPages = 100;
@@ -121,29 +233,33 @@ ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDo
                                                       detail::fixed(a->position_map.z(), 1) + " m, +- " +
                                                       detail::fixed(a->position_sigma_m, 1) + " m (1 sigma)"
                                                 : "position not estimated (heard in too few places)";
-    jobs.push_back({&figs.ap_pages, file,
-                    (a->ssid.empty() ? std::string("(hidden)") : a->ssid) + " " + mac + ", channel " +
-                        (a->channel > 0 ? std::to_string(a->channel) : std::string("unknown")) + ": heard in " +
-                        std::to_string(a->times_heard) + " fingerprints (strongest " +
-                        std::to_string(a->strongest_rssi_dbm) + " dBm); " + where + ".",
-                    heatmap(render::HeatmapMode::Ap, -67.0, mac)});
+    map_jobs(&figs.ap_pages, file,
+             (a->ssid.empty() ? std::string("(hidden)") : a->ssid) + " " + mac + ", channel " +
+                 (a->channel > 0 ? std::to_string(a->channel) : std::string("unknown")) + ": heard in " +
+                 std::to_string(a->times_heard) + " fingerprints (strongest " + std::to_string(a->strongest_rssi_dbm) +
+                 " dBm); " + where + ".",
+             heatmap(render::HeatmapMode::Ap, -67.0, mac));
   }
-  jobs.push_back({&figs.coverage, "coverage_gaps.png",
-                  "Coverage gaps: mapped free space not measured (no fingerprint within reach: survey it) or measured "
-                  "below -75 dBm (numbered as in the table).",
-                  [&](const std::string& png) {
-                    const auto r = render::render_coverage_gaps(site, render::GapOptions{}, png);
-                    figs.gaps = coverage_gaps(r.gaps);
-                    figs.gaps_listed = true;
-                    return r;
-                  }});
+  map_jobs(
+      &figs.coverage, "coverage_gaps.png",
+      "Coverage gaps: mapped free space not measured (no fingerprint within reach: survey it) or measured "
+      "below -75 dBm (numbered as in the table).",
+      [&](const std::string& png, const render::MapStyle& st) {
+        render::GapOptions o;
+        o.style = st;
+        const auto r = render::render_coverage_gaps(site, o, png);
+        figs.gaps = coverage_gaps(r.gaps);  // of the whole map, the same for every part
+        figs.gaps_listed = true;
+        return r;
+      },
+      /*details=*/true);
   jobs.push_back({&figs.views_3d, "view3d_oblique.png",
                   "3D view (oblique): map coloured by height, trajectory "
                   "coloured by the strongest RSSI, APs as labelled markers.",
                   [&](const std::string& png) {
                     render::View3DOptions o;
-                    o.width = 1280;
-                    o.height = 720;
+                    o.width = kView3dWidth;
+                    o.height = kView3dHeight;
                     return render::render_3d_view(site, o, png);
                   }});
   jobs.push_back({&figs.views_3d, "view3d_top_rssi.png", "3D view from the top, map coloured by the strongest RSSI.",
@@ -151,8 +267,8 @@ ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDo
                     render::View3DOptions o;
                     o.preset = render::CameraPreset::Top;
                     o.color = render::ColorBy::Rssi;
-                    o.width = 1280;
-                    o.height = 720;
+                    o.width = kView3dWidth;
+                    o.height = kView3dHeight;
                     return render::render_3d_view(site, o, png);
                   }});
   if (eval) {
@@ -162,20 +278,21 @@ ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDo
     jobs.push_back({&figs.relocalization, "error_chart.png",
                     "Mean distance to the ground truth per candidate rank, with min/max (the paper's error figure).",
                     [&](const std::string& png) { return render::render_error_chart(eval_path, png); }});
-    jobs.push_back({&figs.relocalization, "eval_trajectory.png",
-                    "Trajectory correctness: each query green when its fused top-1 is correct, red when wrong.",
-                    [&](const std::string& png) {
-                      render::OverlayOptions o;
-                      o.margin_m = 0.0;  // the whole site
-                      return render::render_eval_trajectory(site, eval_path, png, o);
-                    }});
+    map_jobs(&figs.relocalization, "eval_trajectory.png",
+             "Trajectory correctness: each query green when its fused top-1 is correct, red when wrong.",
+             [&](const std::string& png, const render::MapStyle& st) {
+               render::OverlayOptions o;
+               o.margin_m = 0.0;  // the whole site
+               o.style = st;
+               return render::render_eval_trajectory(site, eval_path, png, o);
+             });
   }
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     report_progress(progress, "report: figures", i, jobs.size());
     const std::string png = (fs::path(image_dir) / jobs[i].file).string();
     try {
-      jobs[i].draw(png);
-      jobs[i].into->push_back({png, jobs[i].caption});
+      const render::ViewResult r = jobs[i].draw(png);
+      jobs[i].into->push_back({png, jobs[i].caption, r.min_text_cap_px});
     } catch (const UsageError& e) {
       // A view that has nothing to draw for this store (e.g. no AP above a level): said in the report.
       figs.notes.push_back(jobs[i].file + " was not drawn: " + e.what());

@@ -47,8 +47,12 @@ class PdfWriter {
   PdfWriter& operator=(const PdfWriter&) = delete;
 
   double left() const { return cfg_.margin_pt; }
-  double width() const { return cfg_.page_width_pt - 2 * cfg_.margin_pt; }
-  double bottom() const { return cfg_.page_height_pt - cfg_.margin_pt - 12.0; }
+  /// The current page's size (a landscape page is the portrait one turned).
+  double page_w() const { return landscape_ ? cfg_.page_height_pt : cfg_.page_width_pt; }
+  double page_h() const { return landscape_ ? cfg_.page_width_pt : cfg_.page_height_pt; }
+  double width() const { return page_w() - 2 * cfg_.margin_pt; }
+  double bottom() const { return page_h() - cfg_.margin_pt - 12.0; }
+  bool landscape() const { return landscape_; }
 
   void font(double size, bool bold = false, bool italic = false) {
     cairo_select_font_face(cr_, cfg_.font.c_str(), italic ? CAIRO_FONT_SLANT_ITALIC : CAIRO_FONT_SLANT_NORMAL,
@@ -63,11 +67,27 @@ class PdfWriter {
   }
   double line_height() const { return size_ * 1.35; }
 
-  void new_page() {
+  void new_page() { new_page(landscape_); }
+  void new_page(bool landscape) {
     footer();
     cairo_show_page(cr_);
     ++page_;
     y_ = cfg_.margin_pt;
+    set_orientation(landscape);
+  }
+  /// Continues on a page of this orientation: the current one when it is, or when nothing is on it yet (it is
+  /// turned), else a new page.
+  void orient(bool landscape) {
+    if (landscape == landscape_) return;
+    if (y_ > cfg_.margin_pt + 1e-6)
+      new_page(landscape);
+    else
+      set_orientation(landscape);
+  }
+  void set_orientation(bool landscape) {
+    if (landscape == landscape_) return;
+    landscape_ = landscape;
+    cairo_pdf_surface_set_size(surface_, page_w(), page_h());  // before anything is drawn on the page
   }
   void ensure(double h) {
     if (y_ + h > bottom() && y_ > cfg_.margin_pt + 1e-6) new_page();
@@ -287,10 +307,19 @@ class PdfWriter {
       throw InputError(f.image_path, "not a readable PNG: " + why);
     }
     const double iw = cairo_image_surface_get_width(img), ih = cairo_image_surface_get_height(img);
-    const double max_h = (bottom() - cfg_.margin_pt) * 0.62;
-    const double s = std::min({width() / iw, max_h / ih, 1.0});
+    // The scale that keeps the figure's text at min_figure_text_pt or more (0: none asked).
+    const double need = f.text_cap_px > 0 ? cfg_.min_figure_text_pt * kDejaVuCapPerEm / f.text_cap_px : 0.0;
     font(cfg_.body_font_pt - 1.0, false, true);
     const std::string cap = "Figure " + std::to_string(number) + ". " + f.caption;
+    double s = scale_on(landscape_, iw, ih, cap, need);
+    if (s < need - 1e-9) {  // too small here: the other orientation when it does better
+      const double other = scale_on(!landscape_, iw, ih, cap, need);
+      if (other > s + 1e-9) {
+        orient(!landscape_);
+        s = other;
+      }
+    }
+    font(cfg_.body_font_pt - 1.0, false, true);
     const auto cap_lines = wrap(cap, width());
     ensure(ih * s + 4.0 + cap_lines.size() * line_height());
     const double x = left() + (width() - iw * s) / 2.0;
@@ -305,8 +334,46 @@ class PdfWriter {
     cairo_set_line_width(cr_, 0.5);
     cairo_rectangle(cr_, x, y_, iw * s, ih * s);
     cairo_stroke(cr_);
+    PdfFigure placed;
+    placed.image_path = f.image_path;
+    placed.page = page_;
+    placed.landscape = landscape_;
+    placed.scale_pt_per_px = s;
+    placed.text_pt = f.text_cap_px > 0 ? f.text_cap_px * s / kDejaVuCapPerEm : 0.0;
+    placed_.push_back(placed);
     y_ += ih * s + 4.0;
     paragraph(cap, cfg_.body_font_pt - 1.0, false, true, 8.0);
+  }
+
+  /// The scale of an iw x ih px figure with this caption on a page of this orientation: the usual size (the page
+  /// width, at most 62 % of a portrait page's height, never above 1 pt/px) or, when that leaves its text below
+  /// min_figure_text_pt, as large as a whole page allows.
+  double scale_on(bool landscape, double iw, double ih, const std::string& cap, double need) {
+    const bool was = landscape_;
+    landscape_ = landscape;  // page geometry only; nothing is drawn
+    const double w = width(), content_h = bottom() - cfg_.margin_pt;
+    font(cfg_.body_font_pt - 1.0, false, true);
+    const double cap_h = wrap(cap, w).size() * line_height() + 12.0;
+    landscape_ = was;
+    const double whole = std::min({w / iw, (content_h - cap_h) / ih, 1.0});
+    const double usual = std::min(whole, (landscape ? content_h - cap_h : 0.62 * content_h) / ih);
+    return usual >= need - 1e-9 ? usual : whole;
+  }
+  const std::vector<PdfFigure>& placed() const { return placed_; }
+
+  /// Whether `f` would go on a landscape page (its text too small on a portrait one): a section opening with such a
+  /// figure starts its heading there, not alone at the foot of the portrait page before.
+  bool wants_landscape(const Figure& f, int number) {
+    if (f.text_cap_px <= 0) return false;
+    cairo_surface_t* img = cairo_image_surface_create_from_png(f.image_path.c_str());
+    const bool ok = cairo_surface_status(img) == CAIRO_STATUS_SUCCESS;
+    const double iw = ok ? cairo_image_surface_get_width(img) : 0, ih = ok ? cairo_image_surface_get_height(img) : 0;
+    cairo_surface_destroy(img);
+    if (!ok) return false;  // figure() names the bad PNG
+    const double need = cfg_.min_figure_text_pt * kDejaVuCapPerEm / f.text_cap_px;
+    const std::string cap = "Figure " + std::to_string(number) + ". " + f.caption;
+    const double portrait = scale_on(false, iw, ih, cap, need);
+    return portrait < need - 1e-9 && scale_on(true, iw, ih, cap, need) > portrait + 1e-9;
   }
 
   int finish(const std::string& path) {
@@ -326,7 +393,7 @@ class PdfWriter {
     font(7.5);
     cairo_set_source_rgb(cr_, 0.45, 0.45, 0.5);
     const std::string s = "radiomap report - page " + std::to_string(page_);
-    show(left() + (width() - advance(s)) / 2.0, cfg_.page_height_pt - cfg_.margin_pt * 0.6, s);
+    show(left() + (width() - advance(s)) / 2.0, page_h() - cfg_.margin_pt * 0.6, s);
   }
 
  private:
@@ -336,6 +403,8 @@ class PdfWriter {
   double y_ = 0.0;
   double size_ = 10.0;
   int page_ = 1;
+  bool landscape_ = false;
+  std::vector<PdfFigure> placed_;
 };
 
 }  // namespace
@@ -352,8 +421,12 @@ PdfResult write_pdf(const Document& doc, const std::string& pdf_path, const PdfC
     w.title(doc.title, doc.subtitle);
     int fig = 0;
     for (const auto& s : doc.sections) {
+      // Text goes on portrait pages; a figure picks its page's orientation (PdfConfig::min_figure_text_pt).
+      const bool opens_with_figure = !s.blocks.empty() && s.blocks.front().kind == Block::Kind::kFigure;
+      w.orient(opens_with_figure && w.wants_landscape(s.blocks.front().figure, fig + 1));
       w.heading(s.title);
       for (const auto& b : s.blocks) {
+        if (b.kind != Block::Kind::kFigure) w.orient(false);
         switch (b.kind) {
           case Block::Kind::kParagraph:
             w.paragraph(b.text, cfg.body_font_pt);
@@ -370,9 +443,12 @@ PdfResult write_pdf(const Document& doc, const std::string& pdf_path, const PdfC
         }
       }
     }
+    res.figures = w.placed();
     res.pages = w.finish(tmp);
   });
   res.pdf_path = pdf_path;
+  for (const auto& f : res.figures)
+    if (f.text_pt > 0 && f.text_pt < cfg.min_figure_text_pt - 1e-6) ++res.figures_below_min_text;
   return res;
 }
 

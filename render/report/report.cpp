@@ -151,7 +151,7 @@ Section relocalization_section(const eval::EvalDocument& eval, const std::vector
   }
   if (!kv.empty()) s.blocks.push_back(Block::key_values(std::move(kv)));
 
-  for (const auto& f : figures) s.blocks.push_back(Block::figure_of(f.image_path, f.caption));
+  for (const auto& f : figures) s.blocks.push_back(Block::figure_of(f.image_path, f.caption, f.text_cap_px));
 
   // The queries whose fused top-1 is wrong.
   Table wrong;
@@ -315,7 +315,8 @@ Document build_report_document(const SurveySummary& survey, const std::vector<ma
   heat.blocks.push_back(Block::paragraph(
       "RSSI interpolated inside the mapped free space only (never through walls nor into unsurveyed space), over the "
       "map's top-down view with the survey trajectory."));
-  for (const auto& f : figures.heatmaps) heat.blocks.push_back(Block::figure_of(f.image_path, f.caption));
+  for (const auto& f : figures.heatmaps)
+    heat.blocks.push_back(Block::figure_of(f.image_path, f.caption, f.text_cap_px));
   if (figures.heatmaps.empty()) heat.blocks.push_back(Block::paragraph("No heatmap was rendered."));
   doc.sections.push_back(std::move(heat));
 
@@ -327,13 +328,15 @@ Document build_report_document(const SurveySummary& survey, const std::vector<ma
         "heard, and its estimated position with its uncertainty; most heard first." +
         (figures.ap_pages_cut ? " " + std::to_string(figures.ap_pages_cut) + " less-heard APs have no page here."
                               : "")));
-    for (const auto& f : figures.ap_pages) pages.blocks.push_back(Block::figure_of(f.image_path, f.caption));
+    for (const auto& f : figures.ap_pages)
+      pages.blocks.push_back(Block::figure_of(f.image_path, f.caption, f.text_cap_px));
     doc.sections.push_back(std::move(pages));
   }
 
   // 4. Coverage gaps.
   Section gaps{"coverage", "Coverage gaps", {}};
-  for (const auto& f : figures.coverage) gaps.blocks.push_back(Block::figure_of(f.image_path, f.caption));
+  for (const auto& f : figures.coverage)
+    gaps.blocks.push_back(Block::figure_of(f.image_path, f.caption, f.text_cap_px));
   if (figures.gaps_listed) {
     double total = 0.0;
     Table g;
@@ -434,7 +437,8 @@ Document build_report_document(const SurveySummary& survey, const std::vector<ma
 
   // 5. 3D views.
   Section views{"views", "3D views", {}};
-  for (const auto& f : figures.views_3d) views.blocks.push_back(Block::figure_of(f.image_path, f.caption));
+  for (const auto& f : figures.views_3d)
+    views.blocks.push_back(Block::figure_of(f.image_path, f.caption, f.text_cap_px));
   if (figures.views_3d.empty()) views.blocks.push_back(Block::paragraph("No 3D view was rendered."));
   doc.sections.push_back(std::move(views));
 
@@ -457,6 +461,7 @@ ReportResult write_report_files(const Document& doc, const std::string& dir) {
   j["title"] = doc.title;
   j["subtitle"] = doc.subtitle;
   j["pdf_pages"] = r.pdf_pages;
+  j["pdf_figures_below_min_text"] = pdf.figures_below_min_text;
   auto& secs = j["sections"] = nlohmann::ordered_json::array();
   std::size_t fig = 0;
   for (const auto& s : doc.sections) {
@@ -478,7 +483,16 @@ ReportResult write_report_files(const Document& doc, const std::string& dir) {
           bj["table"] = {{"caption", b.table.caption}, {"header", b.table.header}, {"rows", b.table.rows}};
           break;
         case Block::Kind::kFigure:
-          bj["figure"] = {{"file", html.images.at(fig++)}, {"caption", b.figure.caption}};
+          bj["figure"] = {{"file", html.images.at(fig)}, {"caption", b.figure.caption}};
+          if (fig < pdf.figures.size()) {
+            const PdfFigure& p = pdf.figures[fig];
+            bj["figure"]["pdf"] = {{"page", p.page},
+                                   {"landscape", p.landscape},
+                                   {"scale_pt_per_px", p.scale_pt_per_px},
+                                   {"text_cap_px", b.figure.text_cap_px},
+                                   {"text_pt", p.text_pt}};
+          }
+          ++fig;
           break;
       }
       blocks.push_back(std::move(bj));

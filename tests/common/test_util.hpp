@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <sstream>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "radiomap/error.hpp"
 
@@ -100,5 +102,46 @@ inline int shell(const std::string& cmd) {
   const int rc = std::system(cmd.c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
 }
+
+/// PDF figures as poppler reads them (the report tests). One image of `pdfimages -list`: its page and its resolution on
+/// that page.
+struct PdfImage {
+  int page = 0, width = 0, height = 0;
+  double ppi = 0;  ///< [px per inch] x-ppi as poppler prints it (rounded to an integer)
+};
+inline std::vector<PdfImage> pdf_images(const std::filesystem::path& pdf, const std::filesystem::path& scratch) {
+  const std::filesystem::path list = scratch / "images.txt";
+  EXPECT_EQ(shell("pdfimages -list " + pdf.string() + " > " + list.string()), 0);
+  std::vector<PdfImage> out;
+  std::istringstream in(read_bytes(list));
+  std::string line;
+  std::getline(in, line);  // header
+  std::getline(in, line);  // ----
+  while (std::getline(in, line)) {
+    std::istringstream f(line);
+    std::vector<std::string> c;
+    for (std::string w; f >> w;) c.push_back(w);
+    if (c.size() < 14 || c[2] != "image") continue;  // smasks etc. are not figures
+    out.push_back({std::stoi(c[0]), std::stoi(c[3]), std::stoi(c[4]), std::stod(c[12])});
+  }
+  return out;
+}
+/// Page k (1-based) is landscape, by pdfinfo's page sizes.
+inline std::vector<bool> pdf_landscape_pages(const std::filesystem::path& pdf, const std::filesystem::path& scratch) {
+  const std::filesystem::path info = scratch / "pages.txt";
+  EXPECT_EQ(shell("pdfinfo -f 1 -l 100000 " + pdf.string() + " > " + info.string()), 0);
+  std::vector<bool> land(1, false);
+  std::istringstream in(read_bytes(info));
+  for (std::string line; std::getline(in, line);) {
+    double w = 0, h = 0;
+    int k = 0;
+    if (std::sscanf(line.c_str(), "Page %d size: %lf x %lf", &k, &w, &h) == 3) land.push_back(w > h);
+  }
+  return land;
+}
+/// The font size [pt] whose DejaVu Sans capitals (0.729 em) are as tall as `cap_px` capitals at `ppi`.
+inline double text_pt(int cap_px, double ppi) { return cap_px * 72.0 / ppi / 0.729; }
+/// pdfimages rounds the ppi: text within that rounding of 7 pt counts as 7 pt.
+inline double seven_pt_within_rounding(double ppi) { return 7.0 * (1.0 - 0.5 / ppi) - 1e-9; }
 
 }  // namespace test_util

@@ -350,14 +350,12 @@ TEST(ReportCli, RealStoreGivesARealPdfAndASelfContainedHtml) {
 
 // PDF text a reader can read: every word pdftotext finds is set at 7 pt or more. pdftotext -bbox gives each word's
 // box; its height is the font's ascent + descent, 1.164 em for DejaVu Sans (0.928 + 0.236), so a word at 7 pt is
-// 8.15 pt tall. pdffonts confirms the one embedded font. (The report of the small simulated site; figures' raster
-// text is not measured here.)
-TEST(ReportCli, EveryPdfWordIsAtLeastSevenPoints) {
-  const fs::path& f = fixture();
-  const fs::path pdf = f / "report/report.pdf";
+// 8.15 pt tall. pdffonts confirms the one embedded font. The raster text inside the figures is measured by
+// FiguresKeepTheirTextAtSevenPoints.
+void expect_every_word_at_seven_points(const fs::path& pdf, const fs::path& scratch) {
   ASSERT_TRUE(fs::is_regular_file(pdf));
-  ASSERT_EQ(sh("pdftotext -bbox " + pdf.string() + " " + (f / "bbox.html").string()), 0);
-  const std::string html = read_bytes(f / "bbox.html");
+  ASSERT_EQ(sh("pdftotext -bbox " + pdf.string() + " " + (scratch / "bbox.html").string()), 0);
+  const std::string html = read_bytes(scratch / "bbox.html");
   std::size_t words = 0;
   double smallest_pt = 1e9;
   for (std::size_t at = html.find("<word "); at != std::string::npos; at = html.find("<word ", at + 1)) {
@@ -372,8 +370,46 @@ TEST(ReportCli, EveryPdfWordIsAtLeastSevenPoints) {
   ASSERT_GT(words, 200u);
   std::printf("%zu words, smallest %.2f pt\n", words, smallest_pt);
   EXPECT_GE(smallest_pt, 7.0 - 0.01);
-  ASSERT_EQ(sh("pdffonts " + pdf.string() + " > " + (f / "fonts.txt").string()), 0);
-  EXPECT_NE(read_bytes(f / "fonts.txt").find("DejaVuSans"), std::string::npos);
+  ASSERT_EQ(sh("pdffonts " + pdf.string() + " > " + (scratch / "fonts.txt").string()), 0);
+  EXPECT_NE(read_bytes(scratch / "fonts.txt").find("DejaVuSans"), std::string::npos);
+}
+
+// The raster text inside the figures (axis labels, legends) a reader sees at 7 pt or more: report.json gives each
+// figure's smallest text (cap height in px, the renderer's); poppler gives where each image sits (page and ppi).
+// Returns the figures' captions.
+std::vector<std::string> expect_figure_text_at_seven_points(const fs::path& report_dir, const fs::path& scratch) {
+  const fs::path pdf = report_dir / "report.pdf";
+  const json j = json::parse(read_bytes(report_dir / "report.json"));
+  std::vector<int> caps;
+  std::vector<bool> landscape;
+  std::vector<std::string> captions;
+  for (const auto& s : j.at("sections"))
+    for (const auto& b : s.at("blocks"))
+      if (b.contains("figure")) {
+        caps.push_back(b["figure"]["pdf"]["text_cap_px"].get<int>());
+        landscape.push_back(b["figure"]["pdf"]["landscape"].get<bool>());
+        captions.push_back(b["figure"]["caption"].get<std::string>());
+      }
+  fs::create_directories(scratch);
+  const auto images = test_util::pdf_images(pdf, scratch);
+  const auto land = test_util::pdf_landscape_pages(pdf, scratch);
+  EXPECT_GE(caps.size(), 8u);
+  EXPECT_EQ(images.size(), caps.size());
+  double smallest = 1e9;
+  for (std::size_t k = 0; k < std::min(images.size(), caps.size()); ++k) {
+    EXPECT_GT(caps[k], 0) << "figure " << k + 1 << " states no text size";
+    const double pt = test_util::text_pt(caps[k], images[k].ppi);
+    smallest = std::min(smallest, pt);
+    EXPECT_GE(pt, test_util::seven_pt_within_rounding(images[k].ppi)) << "figure " << k + 1;
+    EXPECT_EQ(bool(land.at(images[k].page)), landscape[k]) << "figure " << k + 1;
+  }
+  EXPECT_EQ(j.at("pdf_figures_below_min_text").get<int>(), 0);
+  std::printf("%zu figures, smallest text inside them %.2f pt\n", images.size(), smallest);
+  return captions;
+}
+
+TEST(ReportCli, EveryPdfWordIsAtLeastSevenPoints) {
+  expect_every_word_at_seven_points(fixture() / "report/report.pdf", fixture());
 }
 
 // ---- The command line's own messages (issue 14): one error format, the nearest valid name, -q, progress, --json.
@@ -613,4 +649,34 @@ TEST(ReportCli, EveryApGetsItsOwnPageWithItsPositionFromTheApsLayer) {
     EXPECT_LE(it->heard, last_heard) << "most heard first";
     last_heard = it->heard;
   }
+}
+
+TEST(ReportCli, FiguresKeepTheirTextAtSevenPoints) {
+  expect_figure_text_at_seven_points(fixture() / "report", own() / "figure_text");
+}
+
+// The mine example (510 x 200 m of drifts): too large for one page at a readable map scale, so the whole map goes on
+// a landscape page and the main maps get details; every word and every figure's text stays >= 7 pt.
+TEST(ReportCli, TheMineReportKeepsEveryWordAndEveryFigureTextAtSevenPoints) {
+  const fs::path dir = own() / "mine";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string d = dir.string();
+  for (const auto& [args, log] : std::vector<std::pair<std::string, std::string>>{
+           {"simulate " + std::string(RADIOMAP_SOURCE_DIR) + "/examples/sites/mine.json --out " + d +
+                "/survey --runs run0 --lidar-stride 20 --threads 2",
+            "mine_simulate"},
+           {"build --trajectory " + d + "/survey/run0/trajectory_estimate.tum --scans " + d +
+                "/survey/run0/lidar --wifi " + d + "/survey/run0/wifi.log --out " + d + "/map.store",
+            "mine_build"},
+           {"report " + d + "/map.store --out " + d + "/report", "mine_report"}}) {
+    const auto r = cli(args, log);
+    ASSERT_EQ(r.code, 0) << r.out;
+  }
+  expect_every_word_at_seven_points(dir / "report/report.pdf", dir);
+  const auto captions = expect_figure_text_at_seven_points(dir / "report", dir / "figure_text");
+  std::size_t details = 0;
+  for (const auto& c : captions) details += c.find(" Detail ") != std::string::npos;
+  EXPECT_GE(details, 4u);  // the strongest-RSSI map and the gaps map, in details
+  fs::remove_all(dir / "survey");
 }

@@ -9,12 +9,14 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "common/test_util.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/eval/eval_json.hpp"
 #include "radiomap/maps/store.hpp"
 #include "radiomap/render/offscreen.hpp"
+#include "radiomap/render/views.hpp"
 #include "radiomap/report/report.hpp"
 
 using namespace radiomap;
@@ -423,4 +425,124 @@ TEST(ReportDocument, RequirementsSectionGivesTheVerdictAndEveryFailingArea) {
   for (const auto& s : report::build_report_document(f.survey, f.aps, nullptr, f.figs, cfg).sections)
     EXPECT_NE(s.id, "requirements");
   if (!::testing::Test::HasFailure()) fs::remove_all(f.dir);
+}
+
+// ---- Figures on the PDF's pages (issue 14): raster text inside a figure stays >= 7 pt.
+
+namespace {
+
+using test_util::pdf_images;
+using test_util::pdf_landscape_pages;
+using test_util::seven_pt_within_rounding;
+using test_util::text_pt;
+
+}  // namespace
+
+TEST(PdfLayout, AFigureGoesLandscapeWhenPortraitWouldShrinkItsTextBelowSevenPoints) {
+  const fs::path dir = temp_dir("pdf_layout");
+  report::Document doc;
+  doc.title = "layout";
+  report::Section a{"a", "Fits portrait", {}};
+  a.blocks.push_back(report::Block::figure_of(make_png(dir, "small.png", 600, 300), "small", 9));
+  report::Section b{"b", "Wide", {}};
+  b.blocks.push_back(report::Block::figure_of(make_png(dir, "wide.png", 1100, 500), "wide", 9));
+  b.blocks.push_back(report::Block::figure_of(make_png(dir, "long.png", 3000, 400), "too long for any page", 9));
+  report::Section c{"c", "No text", {}};
+  c.blocks.push_back(report::Block::paragraph("text goes back to a portrait page"));
+  c.blocks.push_back(report::Block::figure_of(make_png(dir, "plain.png", 1100, 500), "no text inside", 0));
+  doc.sections = {a, b, c};
+  const auto r = report::write_pdf(doc, (dir / "layout.pdf").string());
+
+  // A4 = 595.28 x 841.89 pt, 48 pt margins: 499.28 pt across a portrait page, 745.89 across a landscape one.
+  const auto images = pdf_images(dir / "layout.pdf", dir);
+  const auto land = pdf_landscape_pages(dir / "layout.pdf", dir);
+  ASSERT_EQ(images.size(), 4u);
+  ASSERT_EQ(int(land.size()) - 1, r.pages);
+  // 1: 600 px at 1 pt/px is wider than 499 pt: shrunk to the width, 9 px capitals at 0.83 pt/px = 10.3 pt.
+  EXPECT_FALSE(land.at(images[0].page));
+  EXPECT_NEAR(images[0].ppi, 72.0 * 600 / 499.28, 0.6);
+  EXPECT_GE(text_pt(9, images[0].ppi), 10.0);
+  // 2: portrait would give 499.28 / 1100 = 0.454 pt/px (5.6 pt): on a landscape page at 745.89 / 1100 (8.4 pt).
+  EXPECT_TRUE(land.at(images[1].page));
+  EXPECT_NEAR(images[1].ppi, 72.0 * 1100 / 745.89, 0.6);
+  EXPECT_GE(text_pt(9, images[1].ppi), seven_pt_within_rounding(images[1].ppi));
+  // 3: too long even across a landscape page (2.2 pt): as wide as that page, and counted.
+  EXPECT_TRUE(land.at(images[2].page));
+  EXPECT_NEAR(images[2].ppi, 72.0 * 3000 / 745.89, 0.6);
+  EXPECT_LT(text_pt(9, images[2].ppi), 7.0);
+  EXPECT_EQ(r.figures_below_min_text, 1u);
+  // 4: no text inside: portrait (after section c's paragraph, on a portrait page), shrunk to the width.
+  EXPECT_FALSE(land.at(images[3].page));
+  EXPECT_NEAR(images[3].ppi, 72.0 * 1100 / 499.28, 0.6);
+  // The writer's own account agrees with poppler's reading.
+  ASSERT_EQ(r.figures.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(r.figures[k].page, images[k].page) << k;
+    EXPECT_EQ(r.figures[k].landscape, bool(land.at(images[k].page))) << k;
+    EXPECT_NEAR(72.0 / r.figures[k].scale_pt_per_px, images[k].ppi, 0.6) << k;
+  }
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
+}
+
+namespace {
+
+/// The image [px] of a map part of w_m x h_m metres at ppm, with the renderer's frame.
+Eigen::Vector2d image_px(double w_m, double h_m, double ppm, const report::MapPageConfig& c) {
+  return {c.frame_left_px + c.frame_right_px + w_m * ppm,
+          std::max<double>(render::MapFrame::kMinHeight, c.frame_top_px + c.frame_bottom_px + c.header_px + h_m * ppm)};
+}
+
+}  // namespace
+
+TEST(MapPagePlan, EverySiteSizeFitsItsPageWithSevenPointTextAndLongSitesGetDetails) {
+  const report::PdfConfig pdf;
+  const report::MapPageConfig c = report::renderer_map_page_config();
+  ASSERT_GT(c.text_cap_px, 0);
+  const double scale = 7.0 * 0.729 / c.text_cap_px;  // [pt/px] 7 pt text
+  const double port_w = 595.28 - 96, land_w = 841.89 - 96, land_h = 595.28 - 96 - 12;
+  struct Site {
+    double w, h;
+    bool landscape, details;
+  };
+  // A room, a 180 m corridor (the corridors example), a 510 x 200 m mine, a 2 km tunnel, a 600 m square.
+  for (const Site s : {Site{40, 30, false, false}, Site{180, 30, true, false}, Site{510, 200, true, true},
+                       Site{2000, 12, true, true}, Site{600, 600, true, true}}) {
+    SCOPED_TRACE(std::to_string(s.w) + " x " + std::to_string(s.h) + " m");
+    const auto p = report::plan_map_pages({-3, 5}, {-3 + s.w, 5 + s.h}, pdf, c);
+    EXPECT_EQ(p.landscape, s.landscape);
+    EXPECT_LE(p.px_per_m, 16.0);
+    // The whole map at 7 pt text fits across its page.
+    const Eigen::Vector2d whole = image_px(s.w, s.h, p.px_per_m, c);
+    EXPECT_LE(whole.x() * scale, p.landscape ? land_w : port_w);
+    EXPECT_LE(whole.y() * scale, p.landscape ? land_h : 0.62 * (841.89 - 96 - 12));
+    if (!p.landscape) EXPECT_GE(p.px_per_m, c.portrait_px_per_m);
+    ASSERT_EQ(!p.details.empty(), s.details);
+    if (p.details.empty()) {
+      EXPECT_GE(p.px_per_m, c.min_px_per_m);
+      continue;
+    }
+    EXPECT_LT(p.px_per_m, c.min_px_per_m);
+    EXPECT_NEAR(p.detail_px_per_m, c.tile_px_per_m, 1.5);  // the details' scale, fitted to whole parts
+    EXPECT_GE(p.detail_px_per_m, c.tile_px_per_m - 1e-9);
+    // Every detail fits a landscape page at 7 pt; together they cover the extent, neighbours overlapping.
+    for (const auto& d : p.details) {
+      const Eigen::Vector2d img = image_px(d.max.x() - d.min.x(), d.max.y() - d.min.y(), p.detail_px_per_m, c);
+      EXPECT_LE(img.x() * scale, land_w);
+      EXPECT_LE(img.y() * scale, land_h);
+    }
+    for (double x = -3; x <= -3 + s.w; x += s.w / 97)
+      for (double y = 5; y <= 5 + s.h; y += s.h / 89) {
+        bool in = false;
+        for (const auto& d : p.details)
+          in = in || (x >= d.min.x() - 1e-9 && x <= d.max.x() + 1e-9 && y >= d.min.y() - 1e-9 && y <= d.max.y() + 1e-9);
+        ASSERT_TRUE(in) << x << ", " << y;
+      }
+    for (std::size_t k = 1; k < p.details.size(); ++k) {  // neighbours in a row share a strip of the map
+      const auto &l = p.details[k - 1], &r = p.details[k];
+      if (l.max.y() != r.max.y()) continue;
+      EXPECT_GT(l.max.x() - r.min.x(), 0.0);
+      EXPECT_LE(l.max.x() - r.min.x(), c.overlap_m + 1e-9);
+    }
+  }
+  EXPECT_THROW(report::plan_map_pages({0, 0}, {0, 10}, pdf, c), UsageError);
 }

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 #include <set>
 #include <sstream>
 
@@ -462,6 +463,70 @@ TEST(HeatmapImage, CorridorShowsTheHeatmapNotTheMarkersAtTheDefaults) {
   const auto rw = render_heatmap(site, wide, dir + "/wide.png");
   EXPECT_EQ(rw.width, 2000);
   EXPECT_EQ(read_json(rw.sidecar_path)["free_space"]["grid"]["resolution_m"], 0.25);
+}
+
+// A crop (the report's details of a long site): the view shows that part of the map only, each pixel as the whole
+// map's at the same place and scale (the reference), with its own frame; a legend longer than a flat map's image
+// gets room rather than being cut; the sidecar's smallest text is what OpenCV's Hershey font draws at the minimum.
+TEST(HeatmapImage, ACropShowsThatPartAsTheWholeMapDoesAndNothingIsCut) {
+  const auto dir = temp_dir("heatmap_crop");
+  const SiteData site = long_corridor();
+  HeatmapOptions whole;
+  whole.style.px_per_m = 8.0;
+  const auto rw = render_heatmap(site, whole, dir + "/whole.png");
+  HeatmapOptions part = whole;
+  part.style.crop = true;
+  part.style.crop_min = {50.0, -10.0};  // beyond the map in y: cut to the map
+  part.style.crop_max = {90.0, 10.0};
+  part.style.part_label = "detail 1 of 3";
+  const auto rp = render_heatmap(site, part, dir + "/part.png");
+  const json sw = read_json(rw.sidecar_path), sp = read_json(rp.sidecar_path);
+  EXPECT_DOUBLE_EQ(sp["extent_m"]["min"][0].get<double>(), 50.0);
+  EXPECT_DOUBLE_EQ(sp["extent_m"]["max"][0].get<double>(), 90.0);
+  EXPECT_DOUBLE_EQ(sp["extent_m"]["min"][1].get<double>(), sw["extent_m"]["min"][1].get<double>());
+  EXPECT_DOUBLE_EQ(sp["extent_m"]["max"][1].get<double>(), sw["extent_m"]["max"][1].get<double>());
+  EXPECT_EQ(sp["pixel_transform"]["panel_size_px"][0].get<int>(), 320);  // 40 m at 8 px/m
+  EXPECT_LT(rp.width, rw.width);
+  const Image iw = read_png(rw.png_path), ip = read_png(rp.png_path);
+  auto pixel = [](const Image& img, const json& side, double x, double y) {
+    const auto& t = side["pixel_transform"];
+    const double ppm = t["px_per_m"];
+    const int u = t["panel_px"][0].get<int>() + int(std::floor((x - side["extent_m"]["min"][0].get<double>()) * ppm));
+    const int v = t["panel_px"][1].get<int>() + int(std::floor((side["extent_m"]["max"][1].get<double>() - y) * ppm));
+    return std::array<int, 3>{img.at(u, v, 0), img.at(u, v, 1), img.at(u, v, 2)};
+  };
+  int same = 0, total = 0;
+  for (double x = 52.03; x < 88; x += 0.5)
+    for (double y : {0.33, 2.03}) {  // off the trajectory (y 1.2) and the fingerprint rings
+      ++total;
+      same += pixel(iw, sw, x, y) == pixel(ip, sp, x, y);
+    }
+  EXPECT_GE(same, total * 95 / 100) << same << " of " << total;
+  // The flat map at 4 px/m: the legend runs below the 480 px minimum height; the bottom rows stay blank.
+  HeatmapOptions flat;
+  flat.style.px_per_m = 4.0;
+  const auto rf = render_heatmap(site, flat, dir + "/flat.png");
+  const Image fi = read_png(rf.png_path);
+  int last_ink = 0;
+  for (int v = 0; v < fi.height; ++v)
+    for (int u = 0; u < fi.width; ++u)
+      if (fi.at(u, v, 0) < 200) last_ink = v;
+  EXPECT_LT(last_ink, fi.height - 4) << "something drawn at the image's bottom edge: cut";
+  // The smallest text: OpenCV's Hershey simplex at the documented minimum scale 0.4 draws capitals that tall.
+  cv::Mat m(60, 60, CV_8UC1, cv::Scalar(255));
+  cv::putText(m, "H", {10, 40}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0), 1, cv::LINE_8);
+  int top = 60, bottom = -1;
+  for (int v = 0; v < 60; ++v)
+    for (int u = 0; u < 60; ++u)
+      if (m.at<std::uint8_t>(v, u) < 128) top = std::min(top, v), bottom = std::max(bottom, v);
+  EXPECT_NEAR(sp["image"]["min_text_cap_px"].get<int>(), bottom - top + 1, 1);
+  EXPECT_EQ(rp.min_text_cap_px, map_text_cap_px());
+  // A crop outside the map is a usage error naming it.
+  HeatmapOptions off = whole;
+  off.style.crop = true;
+  off.style.crop_min = {500.0, 0.0};
+  off.style.crop_max = {600.0, 2.0};
+  EXPECT_THROW(render_heatmap(site, off, dir + "/off.png"), UsageError);
 }
 
 // --scale requirement: each place takes its class's colour (the model's RSSI, away from the class edges).

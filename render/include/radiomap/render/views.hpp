@@ -104,7 +104,9 @@ struct SiteData {
 struct ViewResult {
   std::string kind;  ///< "heatmap", "gaps", "view3d", "overlay", "trajectory", "recall", "errors", ...
   std::string png_path, sidecar_path;
-  int width = 0, height = 0;                             ///< [px]
+  int width = 0, height = 0;  ///< [px]
+  /// [px] cap height of the smallest text drawn ("H"): the report scales a figure so that it stays >= 7 pt.
+  int min_text_cap_px = 0;
   Eigen::Vector2d extent_min = Eigen::Vector2d::Zero();  ///< [m] map extent drawn (2-D map views)
   Eigen::Vector2d extent_max = Eigen::Vector2d::Zero();
   std::string sidecar_json;  ///< the sidecar as written
@@ -112,6 +114,15 @@ struct ViewResult {
 };
 
 enum class FreeSpaceSource { Auto, Octomap, MapCloud };
+
+/// The frame around every top-down map view's panel [px]: axes left, legends right, title and header lines on top
+/// (kHeaderLinePx for each header line beyond the first), the x axis below. The image is kLeft + panel + kRight
+/// wide and at least kMinHeight tall.
+struct MapFrame {
+  static constexpr int kLeft = 80, kRight = 270, kTop = 56, kBottom = 64, kHeaderLinePx = 18, kMinHeight = 480;
+};
+/// [px] cap height of the smallest text of the 2-D views and charts (ViewResult::min_text_cap_px).
+int map_text_cap_px();
 
 /// Common look of the top-down map views. The output's size is separate from the computing cell: the map is
 /// sampled at the image's pixels, whatever the grid's resolution.
@@ -123,8 +134,13 @@ struct MapStyle {
   int max_map_px = 4096;        ///< [px] ... and never beyond this (explicit scales are capped at 16384)
   bool draw_cloud = false;      ///< every map-cloud point as a dark pixel (useful for 2-D scans; 3-D clouds cover all)
   bool draw_trajectory = true;  ///< the survey trajectory (a thin line)
-  bool draw_fingerprints = true;               ///< a small hollow ring at each fingerprint
-  bool draw_aps = true;                        ///< AP icons at their estimated positions with de-overlapped labels
+  bool draw_fingerprints = true;  ///< a small hollow ring at each fingerprint
+  bool draw_aps = true;           ///< AP icons at their estimated positions with de-overlapped labels
+  /// A part of the map only (a tile of a long site, e.g. for the report's pages): when `crop` is set the view
+  /// shows [crop_min, crop_max] (map metres) intersected with the map's extent; the data beyond it is clipped.
+  bool crop = false;
+  Eigen::Vector2d crop_min = Eigen::Vector2d::Zero(), crop_max = Eigen::Vector2d::Zero();  ///< [m]
+  std::string part_label;                      ///< appended to the title when not empty (e.g. "part 2 of 3")
   static constexpr double kAutoPxPerM = 16.0;  ///< a 2.4 m corridor ~ 38 px wide
 };
 

@@ -21,6 +21,9 @@ struct Table {
 struct Figure {
   std::string image_path;  ///< a PNG on disk (absolute, or relative to the working directory)
   std::string caption;
+  /// [px] cap height of the smallest text inside the image (render::ViewResult::min_text_cap_px); 0 = no text
+  /// or unknown. The PDF writer scales the figure so that this text is at least PdfConfig::min_figure_text_pt.
+  int text_cap_px = 0;
 };
 
 struct Block {
@@ -34,7 +37,7 @@ struct Block {
   static Block paragraph(std::string text);
   static Block key_values(std::vector<std::pair<std::string, std::string>> items);
   static Block table_of(Table t);
-  static Block figure_of(std::string image_path, std::string caption);
+  static Block figure_of(std::string image_path, std::string caption, int text_cap_px = 0);
 };
 
 struct Section {
@@ -67,12 +70,31 @@ struct PdfConfig {
   double body_font_pt = 9.5;       ///< [pt]
   double table_font_pt = 7.5;      ///< [pt] tables shrink to no less than table_min_font_pt to fit the width
   double table_min_font_pt = 7.0;  ///< [pt] (text stays >= 7 pt: wide tables wrap their cells instead)
+  /// [pt] the text inside figures (Figure::text_cap_px) is set at least this large: its capitals at least as
+  /// tall as those of this size of the PDF's font (DejaVu Sans: 0.729 em). A figure that would be smaller on a
+  /// portrait page goes on a landscape page (the same size turned); one too big even there is placed as large as
+  /// that page allows and counted in PdfResult::figures_below_min_text (the report tiles long maps beforehand).
+  double min_figure_text_pt = 7.0;
   std::string font = "DejaVu Sans";
+};
+
+/// The capitals of DejaVu Sans, the PDF's font, are 0.729 em tall (1493 of 2048 units).
+constexpr double kDejaVuCapPerEm = 0.729;
+
+/// Where a figure went in the PDF.
+struct PdfFigure {
+  std::string image_path;
+  int page = 0;                ///< 1-based
+  bool landscape = false;      ///< on a landscape page
+  double scale_pt_per_px = 0;  ///< [pt/px] the image's scale on the page (72 / its ppi)
+  double text_pt = 0;          ///< [pt] the smallest text inside it, as a font size (0: Figure::text_cap_px = 0)
 };
 
 struct PdfResult {
   std::string pdf_path;
   int pages = 0;
+  std::vector<PdfFigure> figures;          ///< in document order
+  std::size_t figures_below_min_text = 0;  ///< figures whose text_pt < PdfConfig::min_figure_text_pt
 };
 
 /// Writes the PDF through a temporary name and an atomic rename. Throws InputError when a figure is missing or

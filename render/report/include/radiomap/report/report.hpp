@@ -76,6 +76,43 @@ struct CoverageGap {
   double not_measured_m2 = 0.0, measured_weak_m2 = 0.0, few_aps_m2 = 0.0;
 };
 
+/// How the report lays a top-down map out on its PDF pages so that the text inside stays at
+/// PdfConfig::min_figure_text_pt or more at any site size: the whole map on a portrait page when it keeps
+/// portrait_px_per_m there, else on a landscape page at the scale that fits; and when that whole-map scale is
+/// below min_px_per_m (a long or large site), the main maps also in details (tiles) at tile_px_per_m, each with
+/// its own axes and legend, overlapping by overlap_m. The frame sizes are the renderer's (render::MapFrame).
+struct MapPageConfig {
+  double max_px_per_m = 16.0;       ///< [px/m] never finer than the views' own default
+  double portrait_px_per_m = 10.0;  ///< [px/m] a 2.4 m corridor 24 px: ~5.5 mm on paper at 7 pt text
+  double min_px_per_m = 4.0;        ///< [px/m] a 2.4 m corridor ~10 px: ~2 mm on paper; below: details too
+  double tile_px_per_m = 8.0;       ///< [px/m] the details' scale
+  double overlap_m = 5.0;           ///< [m] details overlap this much (at most a tenth of one)
+  int frame_left_px = 80, frame_right_px = 270, frame_top_px = 56, frame_bottom_px = 64;  ///< [px]
+  int header_px = 36;        ///< [px] header lines beyond the first (two 18 px lines)
+  int text_cap_px = 9;       ///< [px] cap height of the smallest text (render::map_text_cap_px())
+  double caption_pt = 40.0;  ///< [pt] room kept under a figure for its caption
+};
+
+struct MapPagePlan {
+  struct Part {
+    Eigen::Vector2d min = Eigen::Vector2d::Zero(), max = Eigen::Vector2d::Zero();  ///< [m] map frame
+  };
+  double px_per_m = 0.0;   ///< [px/m] the whole map's scale
+  bool landscape = false;  ///< the whole map needs a landscape page
+  double detail_px_per_m = 0.0;
+  /// Details (empty: the whole map is enough): rows from the top (largest y), each left to right, covering the
+  /// extent.
+  std::vector<Part> details;
+};
+
+/// MapPageConfig's defaults with the renderer's frame and smallest text (render::MapFrame, map_text_cap_px()).
+MapPageConfig renderer_map_page_config();
+
+/// The page plan of the map extent [min, max] (metres). Pure; throws UsageError on an empty extent or a
+/// configuration that leaves no room for a map.
+MapPagePlan plan_map_pages(const Eigen::Vector2d& min, const Eigen::Vector2d& max, const PdfConfig& pdf,
+                           const MapPageConfig& cfg);
+
 /// The figures of the report (PNG paths) and the gap list, as produced by render_report_figures() or by a caller.
 struct ReportFigures {
   std::vector<Figure> heatmaps;
@@ -89,6 +126,7 @@ struct ReportFigures {
   std::vector<Figure> views_3d;
   std::vector<Figure> relocalization;  ///< recall chart, error chart, trajectory correctness figure
   std::vector<std::string> notes;      ///< what could not be drawn and why: printed in the report, never silent
+  std::size_t map_details = 0;         ///< details (tiles) of the main maps beside the whole (plan_map_pages)
   /// The requirements profile checked over the mapped free space (ReportConfig::requirements), when given.
   std::optional<radio::RequirementsResult> requirements;
 };
