@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "common/test_util.hpp"
 #include "radiomap/render/offscreen.hpp"
 #include "radiomap/render/scene_check.hpp"
 
@@ -55,7 +56,7 @@ TEST(Offscreen, NonSquareAndLargeSizes) {
 }
 
 TEST(Offscreen, CheckSceneReportAndPngRoundTrip) {
-  const auto path = (std::filesystem::temp_directory_path() / "radiomap_check_scene.png").string();
+  const auto path = (test_util::suite_dir("offscreen") / "check_scene.png").string();  // removed when all pass
   const auto rep = render_check_scene(path, 200, 100);
   EXPECT_TRUE(rep.ok) << rep.problem;
   const Image back = read_png(path);
