@@ -27,7 +27,7 @@ OctomapFileInfo check_octomap_file(const std::string& path) {
   if (!next_line(line) || line.rfind("# Octomap OcTree binary file", 0) != 0)
     throw InputError(path, 1, "", "not an OctoMap binary tree: the first line must be '# Octomap OcTree binary file'");
   OctomapFileInfo info;
-  bool have_size = false, have_res = false, have_data = false;
+  bool have_id = false, have_size = false, have_res = false, have_data = false;
   std::uint64_t size = 0;
   while (!have_data && next_line(line)) {
     if (line.empty() || line[0] == '#') continue;
@@ -37,6 +37,7 @@ OctomapFileInfo check_octomap_file(const std::string& path) {
       have_data = true;
     } else if (t[0] == "id" && t.size() == 2) {
       if (t[1] != "OcTree") throw InputError(path, line_no, "id", "'" + t[1] + "' is not an OcTree");
+      have_id = true;
     } else if (t[0] == "size" && t.size() == 2) {
       if (t[1].empty() || t[1].size() > 18 || t[1].find_first_not_of("0123456789") != std::string::npos)
         throw InputError(path, line_no, "size", "not a node count ('" + t[1].substr(0, 30) + "')");
@@ -54,6 +55,8 @@ OctomapFileInfo check_octomap_file(const std::string& path) {
     }
   }
   if (!have_data) throw InputError(path, "no 'data' line: truncated header");
+  // OctoMap refuses a header without its id ("ID not set"; found by the store_octomap fuzz target).
+  if (!have_id) throw InputError(path, "no 'id OcTree' line in the header");
   if (!have_size) throw InputError(path, "no 'size' line in the header");
   if (!have_res) throw InputError(path, "no 'res' line in the header");
   // The node stream, depth first (OccupancyOcTreeBase::readBinaryNode's order).

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 
 #include "radiomap/error.hpp"
@@ -150,8 +151,15 @@ LidarScan read_pcd(const std::string& path, const CloudReadOptions& options, Clo
   Eigen::Quaternionf orientation;
   int version = 0, data_type = 0;
   unsigned int data_idx = 0;
-  if (reader.readHeader(path, header, origin, orientation, version, data_type, data_idx) < 0)
-    throw InputError(path, "not a PCD file (unreadable header)");
+  int header_rc = 0;
+  try {  // PCL 1.13's header parser throws std::out_of_range on some headers (found by the pcd fuzz target)
+    header_rc = reader.readHeader(path, header, origin, orientation, version, data_type, data_idx);
+  } catch (const std::bad_alloc&) {
+    throw IoError(path + ": out of memory reading the PCD header");
+  } catch (const std::exception& e) {
+    throw InputError(path, std::string("not a PCD file PCL can read (its header parser failed: ") + e.what() + ")");
+  }
+  if (header_rc < 0) throw InputError(path, "not a PCD file (unreadable header)");
   // PCL must read the header as the check did, or the check's bounds say nothing about what PCL allocates.
   const std::uint64_t pcl_points = static_cast<std::uint64_t>(header.width) * header.height;
   if (pcl_points != layout.points || header.point_step != layout.point_step ||
@@ -169,6 +177,8 @@ LidarScan read_pcd(const std::string& path, const CloudReadOptions& options, Clo
     } catch (const std::bad_alloc&) {
       throw IoError(path + ": out of memory reading " + std::to_string(layout.points) + " points (" +
                     std::to_string(layout.points * layout.point_step) + " bytes)");
+    } catch (const std::exception& e) {
+      throw InputError(path, std::string("malformed PCD (PCL's reader failed: ") + e.what() + ")");
     }
     if (rc < 0) throw InputError(path, "malformed or truncated PCD (PCL could not read the data)");
   }

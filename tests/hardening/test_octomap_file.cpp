@@ -66,3 +66,19 @@ TEST(OctomapFile, AnInnerNodeWithoutChildrenIsRefused) {
     EXPECT_NE(std::string(e.what()).find("size"), std::string::npos) << e.what();
   }
 }
+
+TEST(OctomapFile, AHeaderWithoutItsIdIsRefusedAsOctoMapRefusesIt) {
+  // Found by the store_octomap fuzz target (round 5): the id line commented out ("#id OcTree"); the check passed
+  // the file, OctoMap's reader refuses it ("ID not set").
+  const fs::path p = test_util::suite_dir("octomap") / "no_id.bt";
+  std::ofstream(p, std::ios::binary) << "# Octomap OcTree binary file\n#id OcTree\nsize 1\nres 0.1\ndata\n"
+                                     << bytes({0, 0});
+  octomap::OcTree tree(0.1);
+  EXPECT_FALSE(tree.readBinary(p.string()));  // the reference
+  try {
+    maps::check_octomap_file(p.string());
+    FAIL() << "accepted a header without its id";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'id OcTree'"), std::string::npos) << e.what();
+  }
+}

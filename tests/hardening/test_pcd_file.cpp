@@ -186,3 +186,17 @@ TEST(PcdReader, ADirectoryIsNamedAsSuch) {
   fs::create_directories(dir() / "adir.pcd");
   expect_refused((dir() / "adir.pcd").string(), "is a directory");
 }
+
+TEST(PcdReader, AHeaderPclsParserThrowsOnIsAnInputErrorNotATermination) {
+  // Found by the pcd fuzz target (round 5; the input is kept as tests/hardening/data/pcl-header-throws.pcd): PCL
+  // 1.13's PCDReader::readHeader throws std::out_of_range on it, which ended the process ("terminate called").
+  const std::string input = std::string(RADIOMAP_SOURCE_DIR) + "/tests/hardening/data/pcl-header-throws.pcd";
+  pcl::PCDReader reader;  // the peer's own reading: it throws
+  pcl::PCLPointCloud2 cloud;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0, type = 0;
+  unsigned int offset = 0;
+  EXPECT_THROW(reader.readHeader(input, cloud, origin, orientation, version, type, offset), std::exception);
+  expect_refused(write("pcl_throws.pcd", io::read_file(input)), "header parser failed");
+}
