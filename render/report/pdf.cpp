@@ -52,7 +52,6 @@ class PdfWriter {
   double page_h() const { return landscape_ ? cfg_.page_width_pt : cfg_.page_height_pt; }
   double width() const { return page_w() - 2 * cfg_.margin_pt; }
   double bottom() const { return page_h() - cfg_.margin_pt - 12.0; }
-  bool landscape() const { return landscape_; }
 
   void font(double size, bool bold = false, bool italic = false) {
     cairo_select_font_face(cr_, cfg_.font.c_str(), italic ? CAIRO_FONT_SLANT_ITALIC : CAIRO_FONT_SLANT_NORMAL,
@@ -307,8 +306,7 @@ class PdfWriter {
       throw InputError(f.image_path, "not a readable PNG: " + why);
     }
     const double iw = cairo_image_surface_get_width(img), ih = cairo_image_surface_get_height(img);
-    // The scale that keeps the figure's text at min_figure_text_pt or more (0: none asked).
-    const double need = f.text_cap_px > 0 ? cfg_.min_figure_text_pt * kDejaVuCapPerEm / f.text_cap_px : 0.0;
+    const double need = min_scale(f);
     font(cfg_.body_font_pt - 1.0, false, true);
     const std::string cap = "Figure " + std::to_string(number) + ". " + f.caption;
     double s = scale_on(landscape_, iw, ih, cap, need);
@@ -345,6 +343,11 @@ class PdfWriter {
     paragraph(cap, cfg_.body_font_pt - 1.0, false, true, 8.0);
   }
 
+  /// [pt/px] the scale that keeps the figure's text at min_figure_text_pt or more (0: it states no text size).
+  double min_scale(const Figure& f) const {
+    return f.text_cap_px > 0 ? cfg_.min_figure_text_pt * kDejaVuCapPerEm / f.text_cap_px : 0.0;
+  }
+
   /// The scale of an iw x ih px figure with this caption on a page of this orientation: the usual size (the page
   /// width, at most 62 % of a portrait page's height, never above 1 pt/px) or, when that leaves its text below
   /// min_figure_text_pt, as large as a whole page allows.
@@ -370,7 +373,7 @@ class PdfWriter {
     const double iw = ok ? cairo_image_surface_get_width(img) : 0, ih = ok ? cairo_image_surface_get_height(img) : 0;
     cairo_surface_destroy(img);
     if (!ok) return false;  // figure() names the bad PNG
-    const double need = cfg_.min_figure_text_pt * kDejaVuCapPerEm / f.text_cap_px;
+    const double need = min_scale(f);
     const std::string cap = "Figure " + std::to_string(number) + ". " + f.caption;
     const double portrait = scale_on(false, iw, ih, cap, need);
     return portrait < need - 1e-9 && scale_on(true, iw, ih, cap, need) > portrait + 1e-9;
