@@ -71,7 +71,7 @@ MapPagePlan plan_map_pages(const Eigen::Vector2d& min, const Eigen::Vector2d& ma
     throw UsageError("report: the map page configuration needs text_cap_px, tile_px_per_m and min_px_per_m > 0");
   // [pt/px] the smallest scale at which the figure's text is min_figure_text_pt, with 3 % to spare (the frame's
   // text may wrap a line more than planned; a reader's tool rounds the image's ppi).
-  const double need = 1.03 * pdf.min_figure_text_pt * kDejaVuCapPerEm / cfg.text_cap_px;
+  const double need = 1.03 * min_figure_scale(pdf, cfg.text_cap_px);
   const double content_w = pdf.page_width_pt - 2 * pdf.margin_pt,
                content_h = pdf.page_height_pt - 2 * pdf.margin_pt - 12;
   const int frame_w = cfg.frame_left_px + cfg.frame_right_px;
@@ -111,7 +111,7 @@ MapPagePlan plan_map_pages(const Eigen::Vector2d& min, const Eigen::Vector2d& ma
   return plan;
 }
 
-// The 3-D views at a size whose 11 px text stays >= 7 pt across a landscape page (746 pt / 0.64 pt/px).
+// The 3-D views at a size whose smallest text (9 px capitals) stays >= 7 pt across a landscape page.
 constexpr int kView3dWidth = 1120, kView3dHeight = 630;
 
 ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDocument* eval,
@@ -151,7 +151,6 @@ ReportFigures render_report_figures(const maps::Store& store, const eval::EvalDo
     }
     plan.details = kept;
   }
-  figs.map_details = plan.details.size();
   using MapDraw = std::function<render::ViewResult(const std::string&, const render::MapStyle&)>;
   std::vector<Job> jobs;
   // The whole map under `file`; with `details`, also the plan's details (file_detailK.png).

@@ -344,9 +344,7 @@ class PdfWriter {
   }
 
   /// [pt/px] the scale that keeps the figure's text at min_figure_text_pt or more (0: it states no text size).
-  double min_scale(const Figure& f) const {
-    return f.text_cap_px > 0 ? cfg_.min_figure_text_pt * kDejaVuCapPerEm / f.text_cap_px : 0.0;
-  }
+  double min_scale(const Figure& f) const { return min_figure_scale(cfg_, f.text_cap_px); }
 
   /// The scale of an iw x ih px figure with this caption on a page of this orientation: the usual size (the page
   /// width, at most 62 % of a portrait page's height, never above 1 pt/px) or, when that leaves its text below

@@ -81,6 +81,11 @@ struct PdfConfig {
 /// The capitals of DejaVu Sans, the PDF's font, are 0.729 em tall (1493 of 2048 units).
 constexpr double kDejaVuCapPerEm = 0.729;
 
+/// [pt/px] the scale at which text with `text_cap_px` capitals is PdfConfig::min_figure_text_pt (0: no text).
+inline double min_figure_scale(const PdfConfig& cfg, int text_cap_px) {
+  return text_cap_px > 0 ? cfg.min_figure_text_pt * kDejaVuCapPerEm / text_cap_px : 0.0;
+}
+
 /// Where a figure went in the PDF.
 struct PdfFigure {
   std::string image_path;

@@ -126,7 +126,6 @@ struct ReportFigures {
   std::vector<Figure> views_3d;
   std::vector<Figure> relocalization;  ///< recall chart, error chart, trajectory correctness figure
   std::vector<std::string> notes;      ///< what could not be drawn and why: printed in the report, never silent
-  std::size_t map_details = 0;         ///< details (tiles) of the main maps beside the whole (plan_map_pages)
   /// The requirements profile checked over the mapped free space (ReportConfig::requirements), when given.
   std::optional<radio::RequirementsResult> requirements;
 };
