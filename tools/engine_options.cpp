@@ -31,6 +31,24 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
                   "Candidates of the selection verified by scan matching (--no-verification for none)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  sub->add_option("--verify-k-lidar-only", cfg.verify_k_lidar_only,
+                  "Candidates verified when K_f is the LiDAR list alone (Wi-Fi weak or absent); 0 = --verify-k")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  sub->add_option("--verify-extra-k", cfg.verify_extra_k,
+                  "Also verify the first N Wi-Fi and the first N LiDAR candidates that are not near a verified one "
+                  "(a right place the selection left out still gets scan-matched)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  sub->add_option("--verify-wifi-floor", cfg.verify_wifi_floor,
+                  "Verified candidates ordered by score x (F + (1 - F) x their Wi-Fi support relative to the best "
+                  "one's); 1 = by scan-match score alone")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  sub->add_option("--verify-wifi-sigma", cfg.verify_wifi_sigma_factor,
+                  "Width of the Wi-Fi support kernel, in spreads of the Wi-Fi candidates")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
   sub->add_option("--verify-radius", cfg.verification.search_radius_m,
                   "Scan matching searches this far around each verified candidate [m]")
       ->check(CLI::Range(0.0, 1000.0))

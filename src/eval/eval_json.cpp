@@ -73,6 +73,8 @@ void fields(Io& io, VerificationEntryRecord& e) {
   io("flipped", e.flipped);
   io("map_cells", e.map_cells);
   io("error_m", e.error_m);
+  io("extra", e.extra);
+  io("wifi_support", e.wifi_support);
 }
 template <class Io>
 void fields(Io& io, VerificationRecord& v) {
@@ -81,6 +83,7 @@ void fields(Io& io, VerificationRecord& v) {
   io("query_points", v.query_points);
   io("poses_scored", v.poses_scored);
   io("entries", v.entries);
+  io("wifi_support_max", v.wifi_support_max);
 }
 template <class Io>
 void fields(Io& io, RunnerUpRecord& r) {
@@ -210,6 +213,10 @@ void fields(Io& io, EvalConfigRecord& c) {
   io("run_registration", c.run_registration);
   io("run_verification", c.run_verification);
   io("verify_k", c.verify_k);
+  io("verify_k_lidar_only", c.verify_k_lidar_only);
+  io("verify_extra_k", c.verify_extra_k);
+  io("verify_wifi_floor", c.verify_wifi_floor);
+  io("verify_wifi_sigma", c.verify_wifi_sigma);
   io("horizontal", c.horizontal);
   io("queries_kind", c.queries_kind);
   io("protocol", c.protocol);
@@ -433,6 +440,7 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
   q.verification.reason = r.verification.reason;
   q.verification.query_points = r.verification.query_points;
   q.verification.poses_scored = r.verification.poses_scored;
+  if (r.verification.attempted) q.verification.wifi_support_max = r.verification.wifi_support_max;
   for (const auto& e : r.verification.entries) {
     const reloc::SeedMatch& sm = e.match;
     VerificationEntryRecord x;
@@ -448,6 +456,8 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
     x.flipped = sm.flipped;
     x.map_cells = sm.map_cells;
     x.error_m = err(sm.T_map_robot.translation());
+    x.extra = e.extra;
+    x.wifi_support = e.wifi_support;
     q.verification.entries.push_back(x);
   }
   RegistrationRecord& reg = q.registration.emplace();
@@ -515,6 +525,10 @@ EvalDocument to_document(const EvalResult& r) {
   k.run_registration = c.reloc.run_registration;
   k.run_verification = c.reloc.run_verification;
   k.verify_k = c.reloc.verify_k;
+  k.verify_k_lidar_only = c.reloc.verify_k_lidar_only;
+  k.verify_extra_k = c.reloc.verify_extra_k;
+  k.verify_wifi_floor = c.reloc.verify_wifi_floor;
+  k.verify_wifi_sigma = c.reloc.verify_wifi_sigma_factor;
   if (c.horizontal) k.horizontal = true;
   if (r.kind != RunKind::kLidarWifi) k.queries_kind = run_kind_name(r.kind);
   if (!r.protocol.name.empty()) {

@@ -149,11 +149,13 @@ struct Relocalizer::Impl {
     return c.lidar_rank >= 0 ? c.lidar_id : nearest_keyframe(c.position_map, before);
   }
 
-  /// The verification step: scan-matches the query around each of the first verify_k candidates of `sel`, then
-  /// orders those by score (ties: selection order), moves each to its matched position and drops one that lands
-  /// within two field cells of a better one. The other candidates keep their order behind them.
-  VerificationResult verify(SelectionResult& sel, const Descriptor& query, const RangeImage& image, bool noisy,
-                            double before) const {
+  /// The verification step: scan-matches the query around each of the first verify_k candidates of `sel` (and the
+  /// extra seeds of verify_extra_k), then orders those by score (weighted by their Wi-Fi support unless
+  /// verify_wifi_floor is 1; ties: seed order), moves each to its matched position and drops one that lands within
+  /// two field cells of a better one. The other candidates of `sel` keep their order behind them. `r` gives the
+  /// query's descriptor, its K_l and K_w and its stamp bound (not its selection: `sel` may be r.selection).
+  VerificationResult verify(SelectionResult& sel, const QueryResult& r, const RangeImage& image, bool noisy) const {
+    const double before = r.map_before_stamp;
     VerificationResult v;
     if (!cfg.run_verification) {
       v.reason = "verification disabled";
@@ -175,18 +177,38 @@ struct Relocalizer::Impl {
       v.reason = "the map cloud has no stamps: it cannot be matched as it was before the query";
       return v;
     }
-    const std::size_t n = std::min(cfg.verify_k, sel.candidates.size());
+    const std::size_t k =
+        sel.branch == Branch::kLidarOnly && cfg.verify_k_lidar_only > 0 ? cfg.verify_k_lidar_only : cfg.verify_k;
+    const std::size_t n = std::min(k, sel.candidates.size());
+    // The seeds: K_f's first n, then the extra ones (w0, l0, w1, l1, ...) away from every seed taken.
+    std::vector<FusedCandidate> pool(sel.candidates.begin(), sel.candidates.begin() + static_cast<std::ptrdiff_t>(n));
+    const double sep2 = cfg.verify_extra_sep_m * cfg.verify_extra_sep_m;
+    // Adds a seed at p (rank j of one modality, its id) unless a seed is already within verify_extra_sep_m.
+    const auto add_extra = [&](const Eigen::Vector3d& p, bool wifi, std::size_t j, std::size_t id) {
+      for (const FusedCandidate& c : pool)
+        if ((c.position_map - p).head<2>().squaredNorm() < sep2) return;
+      FusedCandidate c;
+      c.position_map = p;
+      (wifi ? c.wifi_rank : c.lidar_rank) = static_cast<long>(j);
+      (wifi ? c.wifi_id : c.lidar_id) = id;
+      pool.push_back(c);
+    };
+    for (std::size_t j = 0; j < cfg.verify_extra_k; ++j) {
+      if (j < r.wifi.size()) add_extra(r.wifi[j].position_map, true, j, r.wifi[j].fingerprint);
+      if (j < r.lidar.size()) add_extra(r.lidar[j].position_map, false, j, r.lidar[j].keyframe);
+    }
     std::vector<ScanMatchSeed> seeds;
     std::vector<VerificationResult::Entry> entries;
-    for (std::size_t i = 0; i < n; ++i) {
-      const FusedCandidate& c = sel.candidates[i];
+    for (std::size_t i = 0; i < pool.size(); ++i) {
+      const FusedCandidate& c = pool[i];
       VerificationResult::Entry e;
       e.selection_rank = i;
+      e.extra = i >= n;
       e.anchor_keyframe = anchor_of(c, before);
       e.seed_position = c.position_map;
       const Eigen::Isometry3d& kf = map.keyframe_poses[e.anchor_keyframe];
       ScanMatchSeed s;
-      s.T_map_robot = kf * Eigen::AngleAxisd(extractor->yaw_between(map.descriptors[e.anchor_keyframe], query),
+      s.T_map_robot = kf * Eigen::AngleAxisd(extractor->yaw_between(map.descriptors[e.anchor_keyframe], r.descriptor),
                                              Eigen::Vector3d::UnitZ());
       s.T_map_robot.translation() = Eigen::Vector3d(c.position_map.x(), c.position_map.y(), kf.translation().z());
       s.map_before_stamp = before;
@@ -201,9 +223,28 @@ struct Relocalizer::Impl {
       return v;
     }
     v.attempted = true;
-    for (std::size_t i = 0; i < n; ++i) entries[i].match = m.seeds[i];
+    // The Wi-Fi support of each matched place, relative to the best one's.
+    std::vector<PlaceCandidate> w;
+    for (const auto& c : r.wifi) w.push_back({c.fingerprint, c.position_map, c.score});
+    // The kernel is as wide as the places the radio cannot tell apart: the Wi-Fi candidates' spread, with the
+    // agreement radius's floor and no ceiling (sparse radio: a flat support that changes no order).
+    const double sigma = std::max(cfg.selection.agree_radius_min_m,
+                                  cfg.verify_wifi_sigma_factor * wifi_spread_m(w, cfg.selection.agree_spread_k));
+    double s_max = 0.0;
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+      entries[i].match = m.seeds[i];
+      if (!r.wifi.empty() && sigma > 0)
+        entries[i].wifi_support =
+            wifi_support(m.seeds[i].T_map_robot.translation(), r.wifi, cfg.selection.wifi_k, sigma);
+      s_max = std::max(s_max, entries[i].wifi_support);
+    }
+    v.wifi_support_max = s_max;
+    const double floor = std::clamp(cfg.verify_wifi_floor, 0.0, 1.0);
+    for (auto& e : entries)
+      e.ordered_by =
+          floor < 1.0 && s_max > 0 ? e.match.score * (floor + (1.0 - floor) * e.wifi_support / s_max) : e.match.score;
     std::stable_sort(entries.begin(), entries.end(),
-                     [](const auto& a, const auto& b) { return a.match.score > b.match.score; });
+                     [](const auto& a, const auto& b) { return a.ordered_by > b.ordered_by; });
     const double merge2 = std::pow(2.0 * matcher->config().resolution_m, 2);
     std::vector<FusedCandidate> out;
     for (const auto& e : entries) {
@@ -212,7 +253,7 @@ struct Relocalizer::Impl {
       for (const auto& k : v.entries)
         dup = dup || (k.match.T_map_robot.translation() - p).head<2>().squaredNorm() <= merge2;
       if (dup) continue;
-      FusedCandidate c = sel.candidates[e.selection_rank];
+      FusedCandidate c = pool[e.selection_rank];
       c.position_map = p;
       c.verify_score = e.match.score;
       out.push_back(c);
@@ -332,7 +373,7 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
 
   // Verification of the first candidates by scan matching against the map.
   t0 = Clock::now();
-  r.verification = m.verify(r.selection, r.descriptor, image, noisy, before);
+  r.verification = m.verify(r.selection, r, image, noisy);
   r.time_ms.verification = ms_since(t0);
 
   // (D) yaw prior from w, GICP around the best candidate (from its verified pose when there is one).
@@ -422,8 +463,19 @@ SelectionResult Relocalizer::reselect(const QueryResult& r, bool lidar_noisy, bo
 SelectionResult Relocalizer::reselect(const QueryResult& r, const RangeImage& image, bool lidar_noisy,
                                       bool wifi_weak) const {
   SelectionResult s = impl_->select(r, lidar_noisy, wifi_weak);
-  if (r.has_lidar) impl_->verify(s, r.descriptor, image, lidar_noisy, r.map_before_stamp);
+  if (r.has_lidar) impl_->verify(s, r, image, lidar_noisy);
   return s;
+}
+
+double wifi_support(const Eigen::Vector3d& p, const std::vector<WifiCandidate>& wifi, std::size_t k, double sigma_m) {
+  if (!(sigma_m > 0)) throw UsageError("wifi_support: sigma must be positive");
+  double num = 0.0, den = 0.0;
+  for (std::size_t j = 0; j < wifi.size() && j < k; ++j) {
+    const double wj = 1.0 / static_cast<double>(j + 1);
+    num += wj * std::exp(-(wifi[j].position_map - p).head<2>().squaredNorm() / (2.0 * sigma_m * sigma_m));
+    den += wj;
+  }
+  return den > 0 ? num / den : 0.0;
 }
 
 namespace {

@@ -118,9 +118,9 @@ TEST(Relocalizer, VerificationMovesTheCandidateToTheQueryBetweenKeyframes) {
     EXPECT_GT((rb.selection.candidates.front().position_map - truth).norm(), 0.5) << x << " " << y;
     EXPECT_GE(ra.selection.candidates.front().verify_score, 0.0);
     EXPECT_EQ(rb.selection.candidates.front().verify_score, -1.0);
-    // Verified candidates come first, in decreasing score.
+    // Verified candidates come first, in decreasing score (weighted by their Wi-Fi support: verify_wifi_floor).
     for (std::size_t i = 1; i < ra.verification.entries.size(); ++i)
-      EXPECT_GE(ra.verification.entries[i - 1].match.score, ra.verification.entries[i].match.score);
+      EXPECT_GE(ra.verification.entries[i - 1].ordered_by, ra.verification.entries[i].ordered_by);
     // The pose without registration is the verified pose, heading included.
     const double yaw_est =
         std::atan2(ra.registration.T_map_robot.linear()(1, 0), ra.registration.T_map_robot.linear()(0, 0));
@@ -313,6 +313,116 @@ TEST(Relocalizer, AnswersFromTheMapAsItWasBeforeAStamp) {
   bool later = false;
   for (const auto& c : all.lidar) later = later || c.keyframe >= 20;
   EXPECT_TRUE(later);
+}
+
+// The Wi-Fi support against its formula evaluated by hand: candidates at distances 0, 2 and 4 m (weights 1, 1/2, 1/3).
+TEST(WifiSupport, IsTheRankWeightedKernelOfTheCandidates) {
+  std::vector<WifiCandidate> w(3);
+  w[0].position_map = {10, 0, 0};
+  w[1].position_map = {10, 2, 5};  // 5 m higher: the horizontal distance counts
+  w[2].position_map = {6, 0, 0};
+  const Eigen::Vector3d p(10, 0, 0);
+  const double s = 2.0;
+  const double e1 = std::exp(-4.0 / 8.0), e2 = std::exp(-16.0 / 8.0);
+  EXPECT_NEAR(wifi_support(p, w, 3, s), (1.0 + 0.5 * e1 + e2 / 3.0) / (1.0 + 0.5 + 1.0 / 3.0), 1e-12);
+  EXPECT_NEAR(wifi_support(p, w, 2, s), (1.0 + 0.5 * e1) / 1.5, 1e-12);  // only the first k
+  EXPECT_NEAR(wifi_support(Eigen::Vector3d(500, 0, 0), w, 3, s), 0.0, 1e-12);
+  EXPECT_EQ(wifi_support(p, {}, 3, s), 0.0);
+  EXPECT_THROW(wifi_support(p, w, 3, 0.0), UsageError);
+}
+
+// A Wi-Fi scan from 11 m away leads the selection to the wrong end of the room; the extra LiDAR seeds
+// (verify_extra_k) get the query's own place scan-matched, and it wins. Without them the answer stays wrong.
+TEST(Relocalizer, ExtraSeedsVerifyAPlaceTheSelectionLeftOut) {
+  const World w;
+  RelocConfig base;
+  base.run_registration = false;
+  base.use_weak_test = false;
+  base.verify_extra_k = 0;
+  base.verify_wifi_floor = 1.0;  // by scan-match score alone: the extra seeds alone make the difference
+  base.verify_k = 1;             // one seed, searched 1.5 m around: the selection's first place decides without extras
+  base.verification.search_radius_m = 1.5;
+  RelocConfig extra = base;
+  extra.verify_extra_k = 3;
+  extra.verify_extra_sep_m = 1.0;
+  const Relocalizer a(w.map, base), b(w.map, extra);
+  int fixed = 0;
+  for (const auto& [x, y, yaw] :
+       std::vector<std::tuple<double, double, double>>{{-6.25, -1.4, 1.2}, {8.75, 5.35, 2.9}, {-0.25, -1.6, 0.3}}) {
+    const LidarScan scan = test::cast_scan(w.scene, w.model, x, y, yaw, 0.2 * kPi / 180);
+    const WifiScan wrong = radio(x > 0 ? x - 11.0 : x + 11.0, y);
+    const QueryResult ra = a.query(scan, wrong), rb = b.query(scan, wrong);
+    ASSERT_TRUE(rb.verification.attempted) << rb.verification.reason;
+    const Eigen::Vector3d truth(x, y, 0);
+    // The seeds without extras are the selection's first verify_k; with extras, more, each marked.
+    std::size_t extras = 0;
+    for (const auto& e : rb.verification.entries) extras += e.extra;
+    for (const auto& e : ra.verification.entries) EXPECT_FALSE(e.extra);
+    EXPECT_GT(extras, 0u);
+    const double err_a = (ra.selection.candidates.front().position_map - truth).head<2>().norm();
+    const double err_b = (rb.selection.candidates.front().position_map - truth).head<2>().norm();
+    EXPECT_LT(err_b, 0.3) << x << " " << y;
+    fixed += err_a > 3.0 && err_b < 0.3;
+  }
+  EXPECT_GE(fixed, 1);  // the misleading Wi-Fi misplaced at least one query without the extra seeds
+}
+
+// verify_k_lidar_only: a query without Wi-Fi (K_f = K_l) verifies that many candidates, one with Wi-Fi verify_k.
+TEST(Relocalizer, VerifiesMoreCandidatesWhenOnlyTheLidarListIsLeft) {
+  const World w;
+  RelocConfig cfg;
+  cfg.run_registration = false;
+  cfg.verify_k = 2;
+  cfg.verify_k_lidar_only = 6;
+  cfg.verify_extra_k = 0;
+  cfg.verification.search_radius_m = 0.5;  // windows that do not overlap: no verified candidate is merged away
+  const Relocalizer engine(w.map, cfg);
+  const LidarScan s = test::cast_scan(w.scene, w.model, 2.5, 5.0, 0.4);
+  const QueryResult l = engine.query(s, WifiScan{});
+  ASSERT_EQ(l.selection.branch, Branch::kLidarOnly);
+  ASSERT_GE(l.selection.candidates.size(), 6u);
+  std::size_t max_rank = 0;
+  for (const auto& e : l.verification.entries) max_rank = std::max(max_rank, e.selection_rank);
+  EXPECT_EQ(max_rank, 5u);  // seeds 0..5 were matched (one may have merged into a better one)
+  EXPECT_GE(l.verification.entries.size(), 5u);
+  const QueryResult f = engine.query(s, radio(2.5, 5.0));
+  ASSERT_EQ(f.selection.branch, Branch::kFused);
+  EXPECT_LE(f.verification.entries.size(), 2u);
+  for (const auto& e : f.verification.entries) EXPECT_LT(e.selection_rank, 2u);
+}
+
+// verify_wifi_floor: the verified order is by score x (floor + (1 - floor) support / best support), the support
+// recomputed here from the query's own Wi-Fi candidates; floor 1 orders by score alone.
+TEST(Relocalizer, WifiFloorOrdersTheVerifiedCandidatesBySupportWeightedScore) {
+  const World w;
+  for (const double floor : {0.0, 0.5, 1.0}) {
+    RelocConfig cfg;
+    cfg.run_registration = false;
+    cfg.verify_extra_k = 3;
+    cfg.verify_wifi_floor = floor;
+    const Relocalizer engine(w.map, cfg);
+    const double x = 1.25, y = 2.6;
+    const QueryResult r = engine.query(test::cast_scan(w.scene, w.model, x, y, -0.4), radio(x + 3.0, y));
+    ASSERT_TRUE(r.verification.attempted) << r.verification.reason;
+    ASSERT_GE(r.verification.entries.size(), 2u);
+    std::vector<PlaceCandidate> pc;
+    for (const auto& c : r.wifi) pc.push_back({c.fingerprint, c.position_map, c.score});
+    const double sigma = std::max(cfg.selection.agree_radius_min_m,
+                                  cfg.verify_wifi_sigma_factor * wifi_spread_m(pc, cfg.selection.agree_spread_k));
+    const double s_max = r.verification.wifi_support_max;  // over every seed, the merged duplicates too
+    ASSERT_GT(s_max, 0.0);
+    for (const auto& e : r.verification.entries) {
+      const double s = wifi_support(e.match.T_map_robot.translation(), r.wifi, cfg.selection.wifi_k, sigma);
+      EXPECT_NEAR(e.wifi_support, s, 1e-12);
+      EXPECT_LE(s, s_max + 1e-12);
+    }
+    for (std::size_t i = 0; i < r.verification.entries.size(); ++i) {
+      const auto& e = r.verification.entries[i];
+      const double want = floor < 1 ? e.match.score * (floor + (1 - floor) * e.wifi_support / s_max) : e.match.score;
+      EXPECT_NEAR(e.ordered_by, want, 1e-12) << floor;
+      if (i > 0) EXPECT_GE(r.verification.entries[i - 1].ordered_by, e.ordered_by) << floor;
+    }
+  }
 }
 
 // A LiDAR-only query (no Wi-Fi reading) is K_f = K_l and verified; a Wi-Fi-only query is K_f = K_w, with no pose.

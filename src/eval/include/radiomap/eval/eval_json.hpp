@@ -65,7 +65,9 @@ struct VerificationEntryRecord {
   double yaw_deg = 0.0, score = 0.0, scan_score = 0.0, map_score = 0.0, other_heading_score = 0.0;
   bool flipped = false;
   std::size_t map_cells = 0;
-  std::optional<double> error_m;  ///< [m]
+  std::optional<double> error_m;       ///< [m]
+  std::optional<bool> extra;           ///< a seed beyond K_f's first verify_k (RelocConfig::verify_extra_k)
+  std::optional<double> wifi_support;  ///< [0, 1] the Wi-Fi support of the matched position (relocalizer.hpp)
 };
 
 struct VerificationRecord {
@@ -73,6 +75,7 @@ struct VerificationRecord {
   std::string reason;
   std::size_t query_points = 0, poses_scored = 0;
   std::vector<VerificationEntryRecord> entries;
+  std::optional<double> wifi_support_max;  ///< the highest Wi-Fi support over every matched seed (relocalizer.hpp)
 };
 
 /// The verification's runner-up registered too (an ambiguous verification; RelocConfig::ambiguity_margin).
@@ -172,7 +175,9 @@ struct EvalConfigRecord {
   std::optional<bool> ap_grouping;             ///< virtual APs of one radio counted once
   std::optional<double> agree_radius_m, noise_variance_threshold;
   std::optional<bool> use_noise_test, use_weak_test, run_registration, run_verification;
-  std::optional<std::size_t> verify_k;
+  std::optional<std::size_t> verify_k, verify_k_lidar_only, verify_extra_k;
+  std::optional<double> verify_wifi_floor;  ///< [-] RelocConfig::verify_wifi_floor (1 = by scan-match score alone)
+  std::optional<double> verify_wifi_sigma;  ///< [-] RelocConfig::verify_wifi_sigma_factor
   /// Written only when they differ from the defaults (so an evaluation of a paired run reads as before):
   std::optional<bool> horizontal;            ///< errors are horizontal distances (written when true)
   std::optional<std::string> queries_kind;   ///< "lidar" or "wifi" (written when not "lidar+wifi", queries.hpp)

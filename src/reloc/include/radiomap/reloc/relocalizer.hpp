@@ -65,10 +65,28 @@ struct RelocConfig {
   LidarNoiseConfig noise;            ///< max_range_m <= 0 means: the map's LiDAR model max range
   bool use_noise_test = true;        ///< false: the LiDAR candidates are never discarded
   WifiWeakConfig weak;
-  bool use_weak_test = true;        ///< false: the Wi-Fi candidates are never discarded
-  ScanMatchConfig verification;     ///< the correlative scan matcher of the verification step
-  bool run_verification = true;     ///< false: K_f is the selection's, as in the paper (the "selection only" row)
-  std::size_t verify_k = 5;         ///< [-] candidates of K_f verified (each one the centre of a search window)
+  bool use_weak_test = true;     ///< false: the Wi-Fi candidates are never discarded
+  ScanMatchConfig verification;  ///< the correlative scan matcher of the verification step
+  bool run_verification = true;  ///< false: K_f is the selection's, as in the paper (the "selection only" row)
+  std::size_t verify_k = 5;      ///< [-] candidates of K_f verified (each one the centre of a search window)
+  /// [-] verify_k of a query whose K_f is K_l alone (the lidar_only branch: Wi-Fi weak or absent), where no radio
+  /// narrowed the candidates and the right place often ranks 5th-10th (0 = verify_k)
+  std::size_t verify_k_lidar_only = 10;
+  /// [-] also verified: the first verify_extra_k Wi-Fi candidates and the first verify_extra_k LiDAR candidates
+  /// (taken w0, l0, w1, l1, ...), each unless within verify_extra_sep_m of a place already verified, so that a right
+  /// place the selection left out or ranked beyond verify_k is still scan-matched (0 = K_f's first verify_k only)
+  std::size_t verify_extra_k = 3;
+  double verify_extra_sep_m = 3.0;  ///< [m] horizontal distance under which an extra seed adds nothing
+  /// [-] in [0, 1]: the verified candidates are ordered by score x (floor + (1 - floor) s / s_max), s = the Wi-Fi
+  /// support of the matched position (wifi_support() over the first selection.wifi_k Wi-Fi candidates, sigma =
+  /// verify_wifi_sigma_factor x their spread, wifi_spread_m(), at least selection.agree_radius_min_m), s_max the best
+  /// verified candidate's; 1 = by scan-match score alone. Look-alike places (rack aisles, doors every 6 m, a flat's
+  /// rooms seen by a 2-D scanner) match almost equally well and the radio tells them apart; where the radio is
+  /// sparse, its candidates spread wide and the support is flat.
+  double verify_wifi_floor = 0.5;
+  double verify_wifi_sigma_factor = 2.0;  ///< [-] the support kernel's width in Wi-Fi spreads
+  // verify_k_lidar_only, verify_extra_k, verify_wifi_floor and verify_wifi_sigma_factor were chosen together on
+  // every example site x 3 seeds and the real 2-D logs (docs/evaluation.md, "The verification's seeds and order").
   RegistrationConfig registration;  ///< max_move_m / max_turn_deg apply only from a verified pose
   bool run_registration = true;     ///< false: the pose is the candidate keyframe's pose with the yaw prior
   /// [-] when the verification's winner scores less than this above its runner-up, the runner-up is registered
@@ -114,8 +132,13 @@ struct VerificationResult {
     std::size_t anchor_keyframe = 0;                          ///< the keyframe whose w gave the heading prior
     Eigen::Vector3d seed_position = Eigen::Vector3d::Zero();  ///< [m] the candidate's position before matching
     SeedMatch match;                                          ///< the best pose in its window and its score
+    bool extra = false;       ///< a seed beyond K_f's first verify_k (RelocConfig::verify_extra_k); selection_rank
+                              ///< is then its place in the list of seeds
+    double wifi_support = 0;  ///< [0, 1] wifi_support() of the matched position (0 without Wi-Fi candidates)
+    double ordered_by = 0;    ///< the value the verified order sorts by (the score, or weighted by wifi_support)
   };
-  std::vector<Entry> entries;  ///< in the verified order (best score first); duplicates merged away
+  std::vector<Entry> entries;   ///< in the verified order (best score first); duplicates merged away
+  double wifi_support_max = 0;  ///< the highest wifi_support over every matched seed (duplicates included)
 };
 
 struct QueryResult {
@@ -179,6 +202,11 @@ class Relocalizer {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The Wi-Fi support of a place p: sum_j w_j exp(-|p - f_j|^2 / (2 sigma^2)) / sum_j w_j over the first k Wi-Fi
+/// candidates f_j (horizontal distance), w_j = 1 / (j + 1): 1 when all of them are at p, 0 far from all (or
+/// without candidates). Independent of the scorer's scale. Throws UsageError for sigma_m <= 0.
+double wifi_support(const Eigen::Vector3d& p, const std::vector<WifiCandidate>& wifi, std::size_t k, double sigma_m);
 
 /// The points of a range image on surfaces steeper than 30 deg: a pixel is dropped as floor or ceiling when it and
 /// its neighbour in the ring above or below (same column) differ less in height than tan(30 deg) times their
