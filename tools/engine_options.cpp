@@ -53,6 +53,10 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
                   "Scan matching searches this far around each verified candidate [m]")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
+  sub->add_option("--verify-max-range", cfg.verification.max_range_m,
+                  "Scan matching uses the query points up to this horizontal range [m]")
+      ->check(CLI::Range(1.0, 1000.0))
+      ->capture_default_str();
   sub->add_flag("--no-noise-test", sw.no_noise_test, "Never discard the LiDAR candidates");
   sub->add_flag("--no-weak-test", sw.no_weak_test, "Never discard the Wi-Fi candidates");
 }

@@ -98,6 +98,9 @@ struct RelocConfig {
     // correction (measured on both simulated sites: correct results moved at most 2.1 m, turned at most 3.1 deg).
     registration.max_move_m = 3.0;
     registration.max_turn_deg = 5.0;
+    // The verification sees the scan to 40 m, not the matcher's 25 m: a hall's far walls tell its look-alike rack
+    // aisles apart (chosen on every example site x 3 seeds and the real 2-D logs: docs/evaluation.md).
+    verification.max_range_m = 40.0;
   }
 };
 
