@@ -9,8 +9,10 @@
 ///     K_w          = Wi-Fi index top-k                                    (B)
 ///     noisy, weak  = Immerkaer test on the image, weak-signal test        (C)
 ///     K_f          = switching rule / intersection by place              (C)
-///     verification = the first verify_k of K_f re-ranked and moved by correlative scan matching of the range
-///                    image's vertical-surface points against the map around each (scan_match.hpp); skipped
+///     verification = the first verify_k of K_f (verify_k_lidar_only in the lidar_only branch) and the extra
+///                    seeds (the first verify_extra_k of K_w and of K_l away from those) moved by correlative scan
+///                    matching of the range image's vertical-surface points against the map around each
+///                    (scan_match.hpp) and ordered by score x their Wi-Fi support (verify_wifi_floor); skipped
 ///                    when the LiDAR is noisy
 ///     T_map_robot  = GICP(scan, map, from the verified pose of K_f[0])    (D)
 ///
@@ -89,8 +91,9 @@ struct RelocConfig {
   // every example site x 3 seeds and the real 2-D logs (docs/evaluation.md, "The verification's seeds and order").
   RegistrationConfig registration;  ///< max_move_m / max_turn_deg apply only from a verified pose
   bool run_registration = true;     ///< false: the pose is the candidate keyframe's pose with the yaw prior
-  /// [-] when the verification's winner scores less than this above its runner-up, the runner-up is registered
-  /// too; if it registers as well (fitness no worse), the answer is ambiguous: "not converged" (0 = never)
+  /// [-] when the verification's winner scores less than this above its runner-up (scan-match scores; a winner
+  /// the Wi-Fi order put first may score below it), the runner-up is registered too; if it registers as well
+  /// (fitness no worse), the answer is ambiguous: "not converged" (0 = never)
   double ambiguity_margin = 0.05;
   RelocConfig() {
     noise.max_range_m = 0.0;
