@@ -57,6 +57,11 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
                   "Scan matching uses the query points up to this horizontal range [m]")
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
+  sub->add_option("--verify-levels", cfg.verification.levels,
+                  "Scan matching's branch-and-bound levels above the fine grid (0 = score every pose; the result is "
+                  "the same, only the work differs)")
+      ->check(CLI::Range(0, 6))
+      ->capture_default_str();
   sub->add_flag("--no-noise-test", sw.no_noise_test, "Never discard the LiDAR candidates");
   sub->add_flag("--no-weak-test", sw.no_weak_test, "Never discard the Wi-Fi candidates");
 }

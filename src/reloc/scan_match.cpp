@@ -48,7 +48,8 @@ struct Field {
   /// node width of level h (ScanMatchConfig::coarse_cells^h). Row-major,
   /// index = y * size + x.
   std::vector<std::vector<float>> pyramid;
-  std::vector<float> row;  // scratch of the pyramid's separable max
+  std::vector<float> row;      // scratch of the pyramid's separable max
+  std::vector<double> sx, sy;  // [m] scratch: sums of the map points' coordinates per cell
   std::size_t occupied = 0;
   bool occ(std::size_t i) const { return cnt[i] != 0; }
 };
@@ -115,25 +116,37 @@ struct ScanMatcher::Impl {
                t1x = static_cast<std::int64_t>(std::floor(ex / kTile));
     const auto t0y = static_cast<std::int64_t>(std::floor(oy / kTile)),
                t1y = static_cast<std::int64_t>(std::floor(ey / kTile));
+    // The tiles' points are sorted by z: the slice is the run of each tile whose |z - cz| <= band_m (the same
+    // test as a scan of every point, which |z - cz|'s monotony on each side of cz makes a contiguous run).
+    auto below = [&](const MapPoint& m) { return m.p.z() < cz && std::abs(m.p.z() - cz) > cfg.band_m; };
+    auto not_above = [&](const MapPoint& m) { return !(m.p.z() > cz && std::abs(m.p.z() - cz) > cfg.band_m); };
+    f.sx.assign(n, 0.0);
+    f.sy.assign(n, 0.0);
     for (std::int64_t tx = t0x; tx <= t1x; ++tx)
       for (std::int64_t ty = t0y; ty <= t1y; ++ty) {
         const auto it = tiles.find(tile_key(tx, ty));
         if (it == tiles.end()) continue;
-        for (const auto& [p, stamp] : it->second) {
-          if (!(stamp < before_stamp) || std::abs(p.z() - cz) > cfg.band_m) continue;
-          const int ix = static_cast<int>(std::floor((p.x() - ox) / res));
-          const int iy = static_cast<int>(std::floor((p.y() - oy) / res));
+        const std::vector<MapPoint>& tile = it->second;
+        const auto lo = std::partition_point(tile.begin(), tile.end(), below);
+        const auto hi = std::partition_point(lo, tile.end(), not_above);
+        for (auto m = lo; m != hi; ++m) {
+          const Eigen::Vector3f& p = m->p;
+          if (!(m->stamp < before_stamp)) continue;
+          // The cell relative to the seed's (not to the grid's corner, which moves with the margin levels and
+          // coarse_cells need): a point on a cell border falls on the same side whatever the search's parameters.
+          const int ix = f.half + static_cast<int>(std::floor((p.x() - cx) / res + 0.5));
+          const int iy = f.half + static_cast<int>(std::floor((p.y() - cy) / res + 0.5));
           if (ix < 0 || iy < 0 || ix >= f.size || iy >= f.size) continue;
           const std::size_t i = static_cast<std::size_t>(iy) * f.size + ix;
-          f.mx[i] += p.x() - ox;  // in double, then rounded to float (as the sums always were)
-          f.my[i] += p.y() - oy;
+          f.sx[i] += p.x() - ox;  // in double: a cell's mean does not depend on the order of its points
+          f.sy[i] += p.y() - oy;
           ++f.cnt[i];
         }
       }
     for (std::size_t i = 0; i < n; ++i)
       if (f.cnt[i]) {
-        f.mx[i] /= static_cast<float>(f.cnt[i]);
-        f.my[i] /= static_cast<float>(f.cnt[i]);
+        f.mx[i] = static_cast<float>(f.sx[i] / f.cnt[i]);
+        f.my[i] = static_cast<float>(f.sy[i] / f.cnt[i]);
         ++f.occupied;
       }
     f.pyramid.resize(static_cast<std::size_t>(cfg.levels) + 1);
@@ -145,23 +158,26 @@ struct ScanMatcher::Impl {
       const std::vector<float>& a = f.pyramid[static_cast<std::size_t>(h - 1)];
       std::vector<float>& b = f.pyramid[static_cast<std::size_t>(h)];
       const int st = node_width(h - 1);
-      std::vector<float>& row = f.row;  // max over the b offsets along x, then along y
-      row.assign(n, 0.0f);
-      for (int y = 0; y < f.size; ++y)
-        for (int x = 0; x < f.size; ++x) {
-          float m = 0.0f;
-          for (int i = 0; i < bf && x + i * st < f.size; ++i)
-            m = std::max(m, a[static_cast<std::size_t>(y) * f.size + x + i * st]);
-          row[static_cast<std::size_t>(y) * f.size + x] = m;
+      std::vector<float>& row = f.row;  // max over the b offsets along x, then along y (offsets past the edge skipped)
+      const std::size_t sz = static_cast<std::size_t>(f.size);
+      row = a;
+      for (int y = 0; y < f.size; ++y) {
+        float* r = row.data() + y * sz;
+        const float* src = a.data() + y * sz;
+        for (int i = 1; i < bf; ++i) {
+          const int o = i * st;
+          for (int x = 0; x + o < f.size; ++x) r[x] = std::max(r[x], src[x + o]);
         }
-      b.assign(n, 0.0f);
-      for (int y = 0; y < f.size; ++y)
-        for (int x = 0; x < f.size; ++x) {
-          float m = 0.0f;
-          for (int j = 0; j < bf && y + j * st < f.size; ++j)
-            m = std::max(m, row[static_cast<std::size_t>(y + j * st) * f.size + x]);
-          b[static_cast<std::size_t>(y) * f.size + x] = m;
+      }
+      b = row;
+      for (int j = 1; j < bf; ++j) {
+        const int o = j * st;
+        for (int y = 0; y + o < f.size; ++y) {
+          float* d = b.data() + y * sz;
+          const float* src = row.data() + (y + o) * sz;
+          for (std::size_t x = 0; x < sz; ++x) d[x] = std::max(d[x], src[x]);
         }
+      }
     }
   }
 };
@@ -237,6 +253,8 @@ ScanMatcher::ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const S
                          static_cast<std::int64_t>(std::floor(p.y() / kTile)))]
         .push_back({p, stamped ? keys[i].stamp : -std::numeric_limits<double>::infinity()});
   }
+  for (auto& [k, tile] : impl_->tiles)  // by z, so that a seed's slice is one run of each tile (build_field)
+    std::stable_sort(tile.begin(), tile.end(), [](const MapPoint& a, const MapPoint& b) { return a.p.z() < b.p.z(); });
 }
 ScanMatcher::~ScanMatcher() = default;
 ScanMatcher::ScanMatcher(ScanMatcher&&) noexcept = default;
@@ -395,13 +413,37 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
           const int nx = std::clamp(0, tx, tx + w - 1), ny = std::clamp(0, ty, ty + w - 1);
           return nx * nx + ny * ny <= r2;
         };
-        auto bound_of = [&](int level, int yi, int tx, int ty) {
+        // The bounds of `count` nodes of one level and yaw in a row, at (tx0 + k * step, ty), k < count: each is the
+        // mean of pyramid[level] under the points, summed in point order (the same floats as one node at a time),
+        // four nodes at once (four independent sums: the loop is bound by the adds' latency otherwise). The nodes
+        // past the disc are computed too (their cells are inside the field's margin) but neither counted nor used.
+        auto bounds_row = [&](int level, int yi, int tx0, int ty, int step, int count, float* out) {
           const float* base = f.pyramid[static_cast<std::size_t>(level)].data() + centre +
-                              static_cast<std::ptrdiff_t>(ty) * f.size + tx;
-          float s = 0.0f;
-          for (const std::ptrdiff_t o : offsets[static_cast<std::size_t>(yi)]) s += base[o];
-          ++r.poses_scored;
-          return s * inv_n;
+                              static_cast<std::ptrdiff_t>(ty) * f.size + tx0;
+          const std::vector<std::ptrdiff_t>& off = offsets[static_cast<std::size_t>(yi)];
+          int k = 0;
+          for (; k + 4 <= count; k += 4) {
+            const float* b0 = base + static_cast<std::ptrdiff_t>(k) * step;
+            const std::ptrdiff_t d1 = step, d2 = 2 * step, d3 = 3 * step;
+            float s0 = 0.0f, s1 = 0.0f, s2 = 0.0f, s3 = 0.0f;
+            for (const std::ptrdiff_t o : off) {
+              const float* q = b0 + o;
+              s0 += q[0];
+              s1 += q[d1];
+              s2 += q[d2];
+              s3 += q[d3];
+            }
+            out[k] = s0 * inv_n;
+            out[k + 1] = s1 * inv_n;
+            out[k + 2] = s2 * inv_n;
+            out[k + 3] = s3 * inv_n;
+          }
+          for (; k < count; ++k) {
+            const float* b0 = base + static_cast<std::ptrdiff_t>(k) * step;
+            float s0 = 0.0f;
+            for (const std::ptrdiff_t o : off) s0 += b0[o];
+            out[k] = s0 * inv_n;
+          }
         };
         auto by_bound = [](const Node& a, const Node& b) {
           return std::tie(b.bound, a.yaw, a.ty, a.tx) < std::tie(a.bound, b.yaw, b.ty, b.tx);
@@ -417,11 +459,18 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
         };
         const int wtop = impl_->node_width(top);
         std::vector<Node> nodes;
+        const int row_nodes = 2 * radius_cells / wtop + 1;  // top nodes per row: tx = -radius_cells + k * wtop
+        std::vector<float> row_bounds(static_cast<std::size_t>(std::max(row_nodes, 16)));
         for (std::size_t yi = 0; yi < yaws.size(); ++yi)
-          for (int ty = -radius_cells; ty <= radius_cells; ty += wtop)
-            for (int tx = -radius_cells; tx <= radius_cells; tx += wtop)
-              if (in_disc(tx, ty, wtop))
-                nodes.push_back({bound_of(top, static_cast<int>(yi), tx, ty), top, static_cast<int>(yi), tx, ty});
+          for (int ty = -radius_cells; ty <= radius_cells; ty += wtop) {
+            bounds_row(top, static_cast<int>(yi), -radius_cells, ty, wtop, row_nodes, row_bounds.data());
+            for (int k = 0; k < row_nodes; ++k) {
+              const int tx = -radius_cells + k * wtop;
+              if (!in_disc(tx, ty, wtop)) continue;
+              ++r.poses_scored;
+              nodes.push_back({row_bounds[static_cast<std::size_t>(k)], top, static_cast<int>(yi), tx, ty});
+            }
+          }
         std::sort(nodes.begin(), nodes.end(), by_bound);
         // Best-first depth-first descent: a node whose bound cannot beat the best score found is dropped; a level-1
         // node's poses are scored in row order, a higher node is split into its children (best bound first).
@@ -440,20 +489,27 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
             if (nd.bound <= b.scan) continue;
             const int w = impl_->node_width(nd.level - 1);
             if (nd.level == 1) {
-              for (int bb = 0; bb < bf; ++bb)
+              for (int bb = 0; bb < bf; ++bb) {
+                bounds_row(0, nd.yaw, nd.tx, nd.ty + bb, 1, bf, row_bounds.data());
                 for (int aa = 0; aa < bf; ++aa) {
                   const int tx = nd.tx + aa, ty = nd.ty + bb;
-                  if (in_disc(tx, ty, 1)) consider(bound_of(0, nd.yaw, tx, ty), nd.yaw, tx, ty);
+                  if (!in_disc(tx, ty, 1)) continue;
+                  ++r.poses_scored;
+                  consider(row_bounds[static_cast<std::size_t>(aa)], nd.yaw, tx, ty);
                 }
+              }
               continue;
             }
             kids.clear();
-            for (int bb = 0; bb < bf; ++bb)
+            for (int bb = 0; bb < bf; ++bb) {
+              bounds_row(nd.level - 1, nd.yaw, nd.tx, nd.ty + bb * w, w, bf, row_bounds.data());
               for (int aa = 0; aa < bf; ++aa) {
                 const int tx = nd.tx + aa * w, ty = nd.ty + bb * w;
-                if (in_disc(tx, ty, w))
-                  kids.push_back({bound_of(nd.level - 1, nd.yaw, tx, ty), nd.level - 1, nd.yaw, tx, ty});
+                if (!in_disc(tx, ty, w)) continue;
+                ++r.poses_scored;
+                kids.push_back({row_bounds[static_cast<std::size_t>(aa)], nd.level - 1, nd.yaw, tx, ty});
               }
+            }
             std::sort(kids.begin(), kids.end(), by_bound);
             for (auto it = kids.rbegin(); it != kids.rend(); ++it) stack.push_back(*it);  // the best is popped first
           }

@@ -83,6 +83,67 @@ TEST(ScanMatcher, BranchAndBoundFindsTheExhaustiveSearchsBest) {
   EXPECT_LT(ra.seeds[1].score, 0.7 * ra.seeds[0].score);
 }
 
+TEST(ScanMatcher, EveryBranchAndBoundDepthAndWidthFindsTheExhaustiveSearchsBestScore) {
+  // Deeper trees (top nodes of coarse_cells^levels cells) and widths whose rows of nodes are not a multiple of
+  // four (the bounds are summed four nodes at a time, the rest one by one) prune differently, never the best.
+  // The seed is 10.1 m from the scene's x walls, 50.5 cells: their points lie on cell borders, which fall on the
+  // same side whatever the margin these parameters give the field (they once did not: width 5 scored 0.96, the
+  // exhaustive search 0.99, at the same pose).
+  const test::Scene scene;
+  const auto cloud = survey(scene);
+  ScanMatchConfig exhaustive;
+  exhaustive.levels = 0;
+  const ScanMatcher reference(cloud, exhaustive);
+  const LidarScan scan = test::cast_scan(scene, model(), -3.1, 2.6, 0.7, 0.1 * kDeg);
+  const std::vector<ScanMatchSeed> seeds{{pose(-1.9, 3.4, 0.7 - 1.5 * kDeg)}, {pose(6.0, -2.0, 2.0)}};
+  const ScanMatchResult rb = reference.match(scan.points, seeds);
+  ASSERT_TRUE(rb.attempted);
+  for (const auto& [levels, width] : std::vector<std::pair<int, int>>{{1, 3}, {1, 5}, {2, 3}, {2, 4}, {3, 4}}) {
+    ScanMatchConfig cfg;
+    cfg.levels = levels;
+    cfg.coarse_cells = width;
+    const ScanMatchResult ra = ScanMatcher(cloud, cfg).match(scan.points, seeds);
+    ASSERT_TRUE(ra.attempted);
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
+      EXPECT_FLOAT_EQ(ra.seeds[i].scan_score, rb.seeds[i].scan_score)
+          << "levels " << levels << ", width " << width << ", seed " << i;
+      EXPECT_EQ(ra.seeds[i].flipped, rb.seeds[i].flipped);
+    }
+    EXPECT_LT(ra.poses_scored, rb.poses_scored) << "levels " << levels << ", width " << width;
+  }
+}
+
+TEST(ScanMatcher, TheSliceIsTheMapPointsWithinTheBandOfTheSeedsHeight) {
+  // Lone map points (no floor to drop: too few neighbours) at heights around the seed's, in shuffled order over
+  // several tiles: the seed's slice has exactly the cells of those with |z - z_seed| <= band_m.
+  ScanMatchConfig cfg;
+  const double z_seed = 1.37;
+  std::vector<Eigen::Vector3f> cloud;
+  std::size_t inside = 0;
+  for (int i = 0; i < 400; ++i) {
+    const int j = (i * 173) % 400;  // a shuffle of 0..399
+    const double dz = -0.6 + 1.2 * j / 399.0;
+    // One point per 0.2 m cell, two cells apart: 20 x 20 points over 32 m x 32 m (16 tiles of 8 m).
+    const float x = static_cast<float>(-16.0 + 1.6 * (j % 20) + 0.1),
+                y = static_cast<float>(-16.0 + 1.6 * (j / 20) + 0.1);
+    cloud.emplace_back(x, y, static_cast<float>(z_seed + dz));
+    if (std::abs(static_cast<double>(cloud.back().z()) - z_seed) <= cfg.band_m) ++inside;
+  }
+  ASSERT_GT(inside, 100u);
+  ASSERT_LT(inside, 400u);
+  const ScanMatcher matcher(cloud, cfg);
+  const LidarScan scan = test::cast_scan(test::Scene{}, model(), 0.0, 0.0, 0.0);
+  const ScanMatchResult r = matcher.match(scan.points, {{pose(0.05, 0.05, 0.0)}});
+  ASSERT_TRUE(r.attempted) << r.reason;
+  // The seed's pose carries z = 0: build one at z_seed.
+  Eigen::Isometry3d T = pose(0.05, 0.05, 0.0);
+  T.translation().z() = z_seed;
+  const ScanMatchResult rz = matcher.match(scan.points, {{T}});
+  ASSERT_TRUE(rz.attempted) << rz.reason;
+  EXPECT_EQ(rz.seeds[0].map_cells, inside);
+  EXPECT_EQ(r.seeds[0].map_cells, 0u);  // z = 0 is 0.77 m below the lowest point: nothing in its slice
+}
+
 TEST(ScanMatcher, ResolvesTheOppositeHeading) {
   const test::Scene scene;
   const ScanMatcher matcher(survey(scene), ScanMatchConfig{});

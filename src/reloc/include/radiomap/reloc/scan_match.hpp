@@ -19,7 +19,9 @@
 ///   (the mean) per resolution_m cell.
 /// - Per seed, a likelihood field is built from the map points with z - z_seed in the slice within the search
 ///   window plus max_range_m: L(cell) = exp(-d^2 / (2 sigma^2)), d = distance from the cell centre to the nearest
-///   occupied cell centre (d <= 3 sigma, else 0).
+///   occupied cell centre (d <= 3 sigma, else 0). The cells are placed relative to the seed (one is centred on
+///   it), so that levels and coarse_cells, which only change the field's margin, never move a point across a cell
+///   border: every depth and width of the branch and bound finds the same best score.
 /// - Scan score of a pose (x, y, yaw): the mean of L over the query points it places (the map explains the
 ///   scan). The search covers the translations on the resolution_m grid within search_radius_m of the seed and
 ///   the yaws prior +- yaw_window_deg (step yaw_step_deg; also prior + 180 deg when both_headings; a window that
