@@ -250,8 +250,8 @@ struct Relocalizer::Impl {
     for (const auto& e : entries) {
       const Eigen::Vector3d p = e.match.T_map_robot.translation();
       bool dup = false;
-      for (const auto& k : v.entries)
-        dup = dup || (k.match.T_map_robot.translation() - p).head<2>().squaredNorm() <= merge2;
+      for (const auto& kept : v.entries)
+        dup = dup || (kept.match.T_map_robot.translation() - p).head<2>().squaredNorm() <= merge2;
       if (dup) continue;
       FusedCandidate c = pool[e.selection_rank];
       c.position_map = p;
