@@ -35,6 +35,11 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
                   "Candidates verified when K_f is the LiDAR list alone (Wi-Fi weak or absent); 0 = --verify-k")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
+  sub->add_option(
+         "--verify-k-no-radio", cfg.verify_k_no_radio,
+         "Candidates verified when the query has no Wi-Fi at all (a LiDAR-only run); 0 = --verify-k-lidar-only")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
   sub->add_option("--verify-extra-k", cfg.verify_extra_k,
                   "Also verify the first N Wi-Fi and the first N LiDAR candidates that are not near a verified one "
                   "(a right place the selection left out still gets scan-matched)")

@@ -214,6 +214,7 @@ void fields(Io& io, EvalConfigRecord& c) {
   io("run_verification", c.run_verification);
   io("verify_k", c.verify_k);
   io("verify_k_lidar_only", c.verify_k_lidar_only);
+  io("verify_k_no_radio", c.verify_k_no_radio);
   io("verify_extra_k", c.verify_extra_k);
   io("verify_wifi_floor", c.verify_wifi_floor);
   io("verify_wifi_sigma", c.verify_wifi_sigma);
@@ -526,6 +527,7 @@ EvalDocument to_document(const EvalResult& r) {
   k.run_verification = c.reloc.run_verification;
   k.verify_k = c.reloc.verify_k;
   k.verify_k_lidar_only = c.reloc.verify_k_lidar_only;
+  k.verify_k_no_radio = c.reloc.verify_k_no_radio;
   k.verify_extra_k = c.reloc.verify_extra_k;
   k.verify_wifi_floor = c.reloc.verify_wifi_floor;
   k.verify_wifi_sigma = c.reloc.verify_wifi_sigma_factor;

@@ -177,8 +177,9 @@ struct Relocalizer::Impl {
       v.reason = "the map cloud has no stamps: it cannot be matched as it was before the query";
       return v;
     }
-    const std::size_t k =
-        sel.branch == Branch::kLidarOnly && cfg.verify_k_lidar_only > 0 ? cfg.verify_k_lidar_only : cfg.verify_k;
+    std::size_t k = cfg.verify_k;
+    if (sel.branch == Branch::kLidarOnly && cfg.verify_k_lidar_only > 0) k = cfg.verify_k_lidar_only;
+    if (sel.branch == Branch::kLidarOnly && r.wifi.empty() && cfg.verify_k_no_radio > 0) k = cfg.verify_k_no_radio;
     const std::size_t n = std::min(k, sel.candidates.size());
     // The seeds: K_f's first n, then the extra ones (w0, l0, w1, l1, ...) away from every seed taken.
     std::vector<FusedCandidate> pool(sel.candidates.begin(), sel.candidates.begin() + static_cast<std::ptrdiff_t>(n));

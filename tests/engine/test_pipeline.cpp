@@ -367,13 +367,14 @@ TEST(Relocalizer, ExtraSeedsVerifyAPlaceTheSelectionLeftOut) {
   EXPECT_GE(fixed, 1);  // the misleading Wi-Fi misplaced at least one query without the extra seeds
 }
 
-// verify_k_lidar_only: a query without Wi-Fi (K_f = K_l) verifies that many candidates, one with Wi-Fi verify_k.
+// verify_k_no_radio: a query without Wi-Fi (K_f = K_l) verifies that many candidates, one with Wi-Fi verify_k.
 TEST(Relocalizer, VerifiesMoreCandidatesWhenOnlyTheLidarListIsLeft) {
   const World w;
   RelocConfig cfg;
   cfg.run_registration = false;
   cfg.verify_k = 2;
-  cfg.verify_k_lidar_only = 6;
+  cfg.verify_k_lidar_only = 4;  // a weak radio's lidar_only branch (not this query: it has none)
+  cfg.verify_k_no_radio = 6;
   cfg.verify_extra_k = 0;
   cfg.verification.search_radius_m = 0.5;  // windows that do not overlap: no verified candidate is merged away
   const Relocalizer engine(w.map, cfg);
@@ -389,6 +390,21 @@ TEST(Relocalizer, VerifiesMoreCandidatesWhenOnlyTheLidarListIsLeft) {
   ASSERT_EQ(f.selection.branch, Branch::kFused);
   EXPECT_LE(f.verification.entries.size(), 2u);
   for (const auto& e : f.verification.entries) EXPECT_LT(e.selection_rank, 2u);
+  // A weak radio (two APs heard: fewer than min_aps) leaves K_l alone too, with Wi-Fi candidates: verify_k_lidar_only.
+  WifiScan two = radio(2.5, 5.0);
+  two.readings.resize(2);
+  const QueryResult weak = engine.query(s, two);
+  ASSERT_EQ(weak.selection.branch, Branch::kLidarOnly) << weak.selection.reason;
+  ASSERT_FALSE(weak.wifi.empty());
+  max_rank = 0;
+  for (const auto& e : weak.verification.entries) max_rank = std::max(max_rank, e.selection_rank);
+  EXPECT_EQ(max_rank, 3u);
+  // verify_k_no_radio = 0 falls back on verify_k_lidar_only.
+  cfg.verify_k_no_radio = 0;
+  const QueryResult l0 = Relocalizer(w.map, cfg).query(s, WifiScan{});
+  max_rank = 0;
+  for (const auto& e : l0.verification.entries) max_rank = std::max(max_rank, e.selection_rank);
+  EXPECT_EQ(max_rank, 3u);
 }
 
 // verify_wifi_floor: the verified order is by score x (floor + (1 - floor) support / best support), the support

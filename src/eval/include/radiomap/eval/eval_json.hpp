@@ -175,7 +175,7 @@ struct EvalConfigRecord {
   std::optional<bool> ap_grouping;             ///< virtual APs of one radio counted once
   std::optional<double> agree_radius_m, noise_variance_threshold;
   std::optional<bool> use_noise_test, use_weak_test, run_registration, run_verification;
-  std::optional<std::size_t> verify_k, verify_k_lidar_only, verify_extra_k;
+  std::optional<std::size_t> verify_k, verify_k_lidar_only, verify_k_no_radio, verify_extra_k;
   std::optional<double> verify_wifi_floor;  ///< [-] RelocConfig::verify_wifi_floor (1 = by scan-match score alone)
   std::optional<double> verify_wifi_sigma;  ///< [-] RelocConfig::verify_wifi_sigma_factor
   /// Written only when they differ from the defaults (so an evaluation of a paired run reads as before):

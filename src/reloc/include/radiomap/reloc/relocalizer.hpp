@@ -9,7 +9,8 @@
 ///     K_w          = Wi-Fi index top-k                                    (B)
 ///     noisy, weak  = Immerkaer test on the image, weak-signal test        (C)
 ///     K_f          = switching rule / intersection by place              (C)
-///     verification = the first verify_k of K_f (verify_k_lidar_only in the lidar_only branch) and the extra
+///     verification = the first verify_k of K_f (verify_k_lidar_only in the lidar_only branch, verify_k_no_radio
+///                    when the query has no Wi-Fi at all) and the extra
 ///                    seeds (the first verify_extra_k of K_w and of K_l away from those) moved by correlative scan
 ///                    matching of the range image's vertical-surface points against the map around each
 ///                    (scan_match.hpp) and ordered by score x their Wi-Fi support (verify_wifi_floor); skipped
@@ -74,6 +75,11 @@ struct RelocConfig {
   /// [-] verify_k of a query whose K_f is K_l alone (the lidar_only branch: Wi-Fi weak or absent), where no radio
   /// narrowed the candidates and the right place often ranks 5th-10th (0 = verify_k)
   std::size_t verify_k_lidar_only = 10;
+  /// [-] verify_k of a lidar_only query that carries no Wi-Fi at all (a LiDAR-only run, a radio-free robot): no
+  /// support orders its seeds and no Wi-Fi candidate adds any, the scan match alone tells the places apart, and
+  /// deeper pays (the real 2-D logs: docs/evaluation.md); where the radio is present but weak, its support still
+  /// orders the seeds and deeper lists only add look-alikes (0 = verify_k_lidar_only)
+  std::size_t verify_k_no_radio = 20;
   /// [-] also verified: the first verify_extra_k Wi-Fi candidates and the first verify_extra_k LiDAR candidates
   /// (taken w0, l0, w1, l1, ...), each unless within verify_extra_sep_m of a place already verified, so that a right
   /// place the selection left out or ranked beyond verify_k is still scan-matched (0 = K_f's first verify_k only)
@@ -88,7 +94,8 @@ struct RelocConfig {
   double verify_wifi_floor = 0.5;
   double verify_wifi_sigma_factor = 2.0;  ///< [-] the support kernel's width in Wi-Fi spreads
   // verify_k_lidar_only, verify_extra_k, verify_wifi_floor and verify_wifi_sigma_factor were chosen together on
-  // every example site x 3 seeds and the real 2-D logs (docs/evaluation.md, "The verification's seeds and order").
+  // every example site x 3 seeds and the real 2-D logs (docs/evaluation.md, "The verification's seeds and order"),
+  // verify_k_no_radio on the same after the matcher's speed-up ("The verification's depth, radius and range").
   RegistrationConfig registration;  ///< max_move_m / max_turn_deg apply only from a verified pose
   bool run_registration = true;     ///< false: the pose is the candidate keyframe's pose with the yaw prior
   /// [-] when the verification's winner scores less than this above its runner-up (scan-match scores; a winner
