@@ -284,9 +284,11 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   estimate_wifi_position({}, {}, cfg.wifi.scorer, cfg.wifi_position);  // refuses an invalid configuration now
   impl_->weak_for_map = weak_test_for_map(impl_->cfg.weak, map.fingerprints);
   impl_->map = std::move(map);
-  if (impl_->cfg.run_verification && !impl_->map.map_cloud.empty())
-    impl_->matcher =
-        std::make_unique<ScanMatcher>(impl_->map.map_cloud, impl_->cfg.verification, impl_->map.map_cloud_stamps);
+  if (impl_->cfg.run_verification && !impl_->map.map_cloud.empty()) {
+    ScanMatchConfig vc = impl_->cfg.verification;  // the map score sees what the map's sensor sees
+    vc.fov_deg = std::clamp(std::min(vc.fov_deg, impl_->map.lidar_model.azimuth_fov_deg), 1.0, 360.0);
+    impl_->matcher = std::make_unique<ScanMatcher>(impl_->map.map_cloud, vc, impl_->map.map_cloud_stamps);
+  }
   if (impl_->map.map_cloud_stamps.empty()) {
     // The registration target (downsampled map, k-d tree, covariances) is built once here, not on every query; the
     // map cloud itself is then dropped (the matcher keeps what it needs).

@@ -187,10 +187,12 @@ ScanMatcher::ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const S
     : impl_(std::make_unique<Impl>()) {
   if (!(cfg.resolution_m > 0) || !(cfg.sigma_m > 0) || !(cfg.band_m > 0) || !(cfg.max_range_m > cfg.min_range_m) ||
       !(cfg.search_radius_m >= 0) || !(cfg.yaw_step_deg > 0) || !(cfg.yaw_window_deg >= 0) || cfg.coarse_cells < 1 ||
-      cfg.coarse_cells > 16 || cfg.levels < 0 || cfg.levels > 6 || cfg.max_points < 1)
+      cfg.coarse_cells > 16 || cfg.levels < 0 || cfg.levels > 6 || cfg.max_points < 1 || !(cfg.fov_deg > 0) ||
+      cfg.fov_deg > 360.0)
     throw UsageError(
         "ScanMatchConfig: resolution_m, sigma_m, band_m, yaw_step_deg > 0; max_range_m > min_range_m; "
-        "search_radius_m, yaw_window_deg >= 0; coarse_cells in [1, 16]; levels in [0, 6]; max_points >= 1 required");
+        "search_radius_m, yaw_window_deg >= 0; coarse_cells in [1, 16]; levels in [0, 6]; max_points >= 1; fov_deg in "
+        "(0, 360] required");
   if (!point_stamps.empty() && point_stamps.size() != map_points.size())
     throw UsageError("ScanMatcher: " + std::to_string(point_stamps.size()) + " stamps for " +
                      std::to_string(map_points.size()) + " map points");
@@ -342,6 +344,10 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
     double sum = 0.0;
     int hits = 0;
     for (int k = 0; k < n_rays; ++k) {
+      // Only the azimuths the sensor sees (relative to the robot's +x, in (-180, 180] deg): the map behind a
+      // 180-deg scanner predicts returns the scan cannot have.
+      const double rel_deg = 360.0 * (k <= n_rays / 2 ? k : k - n_rays) / n_rays;
+      if (cfg.fov_deg < 360.0 && std::abs(rel_deg) > 0.5 * cfg.fov_deg + 1e-9) continue;
       const double phi = yaw + 2.0 * kPi * k / n_rays;
       const double dx = std::cos(phi), dy = std::sin(phi);
       for (double d = cfg.min_range_m; d <= cfg.max_range_m; d += step) {

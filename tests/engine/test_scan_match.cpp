@@ -199,6 +199,38 @@ TEST(ScanMatcher, WorksForASingleRingScanner) {
   EXPECT_LT(std::abs(angle_diff(yaw_of(r.seeds[0].T_map_robot), yaw)), 0.6 * kDeg);
 }
 
+TEST(ScanMatcher, TheMapScoreRayCastsOnlyTheSensorsFieldOfView) {
+  // A 180-deg planar scanner in the closed room (every ray of the map slice hits a wall), its map from both
+  // headings. At the true pose, over the front half (fov_deg 180) the scan explains the map; over 360 deg the
+  // back half's predicted returns have no query point near them and score 0: the score drops by about the share
+  // of the rays in front, 181 of 360 (those within +-90 deg, both ends included).
+  const test::Scene scene;
+  const LidarModel planar = LidarModel::planar(180, 180, 80);
+  std::vector<Eigen::Vector3f> cloud;
+  for (double x = -10; x <= 13; x += 1.0)
+    for (double y : {-3.0, 1.0, 6.5})
+      for (double yaw : {0.3 * x, 0.3 * x + kPi}) {
+        const Eigen::Isometry3f T = pose(x, y, yaw).cast<float>();
+        for (const auto& p : test::cast_scan(scene, planar, x, y, yaw).points) cloud.push_back(T * p);
+      }
+  ScanMatchConfig cfg;
+  cfg.search_radius_m = 0.0;  // score the true pose only
+  cfg.yaw_window_deg = 0.0;
+  cfg.both_headings = false;
+  ScanMatchConfig front = cfg;
+  front.fov_deg = 180.0;
+  const double x = 3.7, y = -1.1, yaw = 2.3;
+  const LidarScan scan = test::cast_scan(scene, planar, x, y, yaw);
+  const ScanMatchResult all = ScanMatcher(cloud, cfg).match(scan.points, {{pose(x, y, yaw)}});
+  const ScanMatchResult half = ScanMatcher(cloud, front).match(scan.points, {{pose(x, y, yaw)}});
+  ASSERT_TRUE(all.attempted && half.attempted);
+  EXPECT_GT(half.seeds[0].map_score, 0.9);
+  EXPECT_NEAR(all.seeds[0].map_score / half.seeds[0].map_score, 181.0 / 360.0, 0.03);
+  EXPECT_DOUBLE_EQ(all.seeds[0].scan_score, half.seeds[0].scan_score);  // the scan's side does not change
+  front.fov_deg = 0.0;
+  EXPECT_THROW(ScanMatcher(cloud, front), UsageError);
+}
+
 TEST(ScanMatcher, SaysWhyWhenTheSliceHasTooFewPoints) {
   const test::Scene scene;
   const ScanMatcher matcher(survey(scene), ScanMatchConfig{});

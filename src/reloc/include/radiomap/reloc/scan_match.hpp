@@ -32,9 +32,10 @@
 ///   map_before_stamp keeps only the points observed before it (a voxel's stamp is its earliest point's). The
 ///   self-query protocols use it (a frame is matched against the part of the log before it).
 /// - Map score of that pose (the scan explains the map): the map slice is ray-cast from the pose over 360
-///   azimuths (0.1 m steps, min_range_m to max_range_m); each first hit, at the mean of its cell's map points,
-///   scores exp(-d^2 / (2 sigma^2)) with d its distance to the nearest query point (0 beyond 3 sigma); the mean.
-///   It penalises mapped structure the scan should have seen and did not, which the scan score cannot.
+///   azimuths, those within fov_deg of the robot's heading (0.1 m steps, min_range_m to max_range_m); each first hit,
+///   at the mean of its cell's map points, scores exp(-d^2 / (2 sigma^2)) with d its distance to the nearest query
+///   point (0 beyond 3 sigma); the mean. It penalises mapped structure the scan should have seen and did not, which the
+///   scan score cannot.
 /// - A seed's score = scan score x map score; of its two headings, the one with the higher score wins.
 /// - The result's pose takes x, y and yaw from the match, and z, roll and pitch from the seed.
 /// Deterministic; thread-safe (match() is const, no shared state).
@@ -66,6 +67,9 @@ struct ScanMatchConfig {
   std::size_t max_points = 800;  ///< [-] query points kept (evenly strided after downsampling)
   std::size_t min_points = 30;   ///< [-] fewer query points or map cells than this: not attempted
   bool use_map_score = true;     ///< false: a seed's score is the scan score alone (measured worse: evaluation.md)
+  /// [deg] the sensor's horizontal field of view, centred on the robot's +x, in (0, 360]: the map score ray-casts
+  /// only the azimuths within it (the Relocalizer passes its LiDAR model's)
+  double fov_deg = 360.0;
 };
 
 /// Where to search: a candidate's map position and a heading hypothesis for the robot.
