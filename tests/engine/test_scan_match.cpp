@@ -39,6 +39,18 @@ std::vector<Eigen::Vector3f> survey(const test::Scene& scene) {
   return cloud;
 }
 
+/// A map cloud of `scene` from a planar scanner's scans on a grid of survey poses, each pose in both headings.
+std::vector<Eigen::Vector3f> planar_survey(const test::Scene& scene, const LidarModel& planar) {
+  std::vector<Eigen::Vector3f> cloud;
+  for (double x = -10; x <= 13; x += 1.0)
+    for (double y : {-3.0, 1.0, 6.5})
+      for (double yaw : {0.3 * x, 0.3 * x + kPi}) {
+        const Eigen::Isometry3f T = pose(x, y, yaw).cast<float>();
+        for (const auto& p : test::cast_scan(scene, planar, x, y, yaw).points) cloud.push_back(T * p);
+      }
+  return cloud;
+}
+
 TEST(ScanMatcher, RecoversAKnownPoseFromAnOffsetSeed) {
   const test::Scene scene;
   const ScanMatcher matcher(survey(scene), ScanMatchConfig{});
@@ -182,13 +194,7 @@ TEST(ScanMatcher, WorksForASingleRingScanner) {
   // floor filter must keep the map's lines and the whole scan is the slice.
   const test::Scene scene;
   const LidarModel planar = LidarModel::planar(180, 180, 80);
-  std::vector<Eigen::Vector3f> cloud;
-  for (double x = -10; x <= 13; x += 1.0)
-    for (double y : {-3.0, 1.0, 6.5})
-      for (double yaw : {0.3 * x, 0.3 * x + kPi}) {
-        const Eigen::Isometry3f T = pose(x, y, yaw).cast<float>();
-        for (const auto& p : test::cast_scan(scene, planar, x, y, yaw).points) cloud.push_back(T * p);
-      }
+  const std::vector<Eigen::Vector3f> cloud = planar_survey(scene, planar);
   const ScanMatcher matcher(cloud, ScanMatchConfig{});
   const double x = 3.7, y = -1.1, yaw = 2.3;
   const LidarScan scan = test::cast_scan(scene, planar, x, y, yaw, 0.3 * kDeg);
@@ -206,13 +212,7 @@ TEST(ScanMatcher, TheMapScoreRayCastsOnlyTheSensorsFieldOfView) {
   // of the rays in front, 181 of 360 (those within +-90 deg, both ends included).
   const test::Scene scene;
   const LidarModel planar = LidarModel::planar(180, 180, 80);
-  std::vector<Eigen::Vector3f> cloud;
-  for (double x = -10; x <= 13; x += 1.0)
-    for (double y : {-3.0, 1.0, 6.5})
-      for (double yaw : {0.3 * x, 0.3 * x + kPi}) {
-        const Eigen::Isometry3f T = pose(x, y, yaw).cast<float>();
-        for (const auto& p : test::cast_scan(scene, planar, x, y, yaw).points) cloud.push_back(T * p);
-      }
+  const std::vector<Eigen::Vector3f> cloud = planar_survey(scene, planar);
   ScanMatchConfig cfg;
   cfg.search_radius_m = 0.0;  // score the true pose only
   cfg.yaw_window_deg = 0.0;
