@@ -43,13 +43,12 @@ struct Field {
   int size = 0;  // cells per side; the seed sits at the centre of cell (half, half)
   int half = 0;
   std::vector<std::uint32_t> cnt;
-  std::vector<float> mx, my;  // [m] mean of the map points of each occupied cell, from the grid's corner
   /// pyramid[0] = the likelihood field; pyramid[h](x, y) = its max over [x, x + w_h) x [y, y + w_h), w_h = the
   /// node width of level h (ScanMatchConfig::coarse_cells^h). Row-major,
   /// index = y * size + x.
   std::vector<std::vector<float>> pyramid;
   std::vector<float> row;      // scratch of the pyramid's separable max
-  std::vector<double> sx, sy;  // [m] scratch: sums of the map points' coordinates per cell
+  std::vector<double> sx, sy;  // [m] sums of the map points' coordinates per cell, from the grid's corner
   std::size_t occupied = 0;
   bool occ(std::size_t i) const { return cnt[i] != 0; }
 };
@@ -108,8 +107,6 @@ struct ScanMatcher::Impl {
     f.occupied = 0;
     const std::size_t n = static_cast<std::size_t>(f.size) * f.size;
     f.cnt.assign(n, 0);
-    f.mx.assign(n, 0.0f);
-    f.my.assign(n, 0.0f);
     const double ox = cx - (f.half + 0.5) * res, oy = cy - (f.half + 0.5) * res;
     const double ex = ox + f.size * res, ey = oy + f.size * res;
     const auto t0x = static_cast<std::int64_t>(std::floor(ox / kTile)),
@@ -140,14 +137,8 @@ struct ScanMatcher::Impl {
           const std::size_t i = static_cast<std::size_t>(iy) * f.size + ix;
           f.sx[i] += p.x() - ox;  // in double: a cell's mean does not depend on the order of its points
           f.sy[i] += p.y() - oy;
-          ++f.cnt[i];
+          if (f.cnt[i]++ == 0) ++f.occupied;
         }
-      }
-    for (std::size_t i = 0; i < n; ++i)
-      if (f.cnt[i]) {
-        f.mx[i] = static_cast<float>(f.sx[i] / f.cnt[i]);
-        f.my[i] = static_cast<float>(f.sy[i] / f.cnt[i]);
-        ++f.occupied;
       }
     f.pyramid.resize(static_cast<std::size_t>(cfg.levels) + 1);
     likelihood_field(f.cnt, f.size, kernel, f.pyramid[0]);
@@ -355,7 +346,8 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
         if (ix < 0 || iy < 0 || ix >= f.size || iy >= f.size) break;
         const std::size_t i = static_cast<std::size_t>(iy) * f.size + ix;
         if (!f.occ(i)) continue;
-        const double hx = f.mx[i] - rx, hy = f.my[i] - ry;
+        // The mean of the cell's map points (rounded to float, as the map's points are).
+        const double hx = static_cast<float>(f.sx[i] / f.cnt[i]) - rx, hy = static_cast<float>(f.sy[i] / f.cnt[i]) - ry;
         sum += query_likelihood(cy * hx + sy * hy, -sy * hx + cy * hy);
         ++hits;
         break;
