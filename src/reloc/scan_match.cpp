@@ -135,7 +135,7 @@ struct ScanMatcher::Impl {
           const int iy = f.half + static_cast<int>(std::floor((p.y() - cy) / res + 0.5));
           if (ix < 0 || iy < 0 || ix >= f.size || iy >= f.size) continue;
           const std::size_t i = static_cast<std::size_t>(iy) * f.size + ix;
-          f.sx[i] += p.x() - ox;  // in double: a cell's mean does not depend on the order of its points
+          f.sx[i] += p.x() - ox;  // in double: the order of a cell's points (by height) barely shows in its float mean
           f.sy[i] += p.y() - oy;
           if (f.cnt[i]++ == 0) ++f.occupied;
         }
