@@ -52,9 +52,12 @@ def wifi_support(p, wifi, k, sigma, weights="rank"):
 
 def pick(entries, wifi, rule):
     kind = rule["kind"]
-    if kind == "score" or not wifi:
-        return entries[0]
-    sig = rule.get("sigma_factor", 1.0) * agree_radius(wifi, hi=rule.get("sigma_max", 5.0))
+    if kind == "score" or not wifi:  # entries are in the engine's order: the highest score is not always first
+        return max(entries, key=lambda e: e["score"])
+    if rule.get("engine_sigma"):  # the engine's: sigma_factor x the spread, at least 1.5 m (relocalizer.cpp)
+        sig = max(1.5, rule["sigma_factor"] * spread(wifi))
+    else:
+        sig = rule.get("sigma_factor", 1.0) * agree_radius(wifi, hi=rule.get("sigma_max", 5.0))
     sup = [wifi_support(e["position"], wifi, rule.get("k", 10), sig, rule.get("weights", "rank")) for e in entries]
     top = max(sup)
     best, best_v = entries[0], -1e300
@@ -72,9 +75,9 @@ def pick(entries, wifi, rule):
 
 
 # The engine's defaults (RelocConfig: verify_wifi_floor 0.5, verify_wifi_sigma_factor 2, selection.wifi_k 10,
-# agree_radius_min_m 1.5, agree_spread_k 5).
+# agree_radius_min_m 1.5, agree_spread_k 5; verify_wifi_weak_weight 0.5 is the "half weight when weak" gate).
 ENGINE = {"name": "engine default: score x (0.50 + 0.50 support), sigma 2 spread (no ceiling), rank 10",
-          "kind": "mult", "floor": 0.5, "sigma_factor": 2.0, "k": 10, "weights": "rank", "sigma_max": 1e9}
+          "kind": "mult", "floor": 0.5, "sigma_factor": 2.0, "k": 10, "weights": "rank", "engine_sigma": True}
 RULES = [{"name": "highest scan-match score (verify_wifi_floor 1)", "kind": "score"}, ENGINE]
 for floor in (0.0, 0.25, 0.5, 0.75):
     for sf in (1.0, 2.0):
@@ -120,7 +123,7 @@ def check_engine(data):
             if not v.get("attempted") or not ents:
                 continue
             checked += 1
-            sig = ENGINE["sigma_factor"] * agree_radius(wifi, hi=1e9) if wifi else 0.0
+            sig = max(1.5, ENGINE["sigma_factor"] * spread(wifi)) if wifi else 0.0
             for x in ents:
                 s = wifi_support(x["position"], wifi, 10, sig) if wifi else 0.0
                 if abs(s - x["wifi_support"]) > 1e-4:
@@ -128,7 +131,14 @@ def check_engine(data):
                     print("%s seed %s query %d: support %.6f, engine %.6f" % (site, seed, q["index"], s,
                                                                             x["wifi_support"]))
             top = v.get("wifi_support_max") or 0.0
-            val = lambda x: x["score"] * (0.5 + 0.5 * x["wifi_support"] / top) if top > 0 else x["score"]
+            # where the radio was judged weak (lidar_only), its support weighs verify_wifi_weak_weight of the usual
+            floor = ENGINE["floor"]
+            if q["fused"]["branch"] == "lidar_only":
+                floor = 1.0 - (1.0 - floor) * cfg.get("verify_wifi_weak_weight", 1.0)
+            if top > 0 and "wifi_floor" in v and abs(v["wifi_floor"] - floor) > 1e-9:
+                bad += 1
+                print("%s seed %s query %d: floor %.3f, engine %.3f" % (site, seed, q["index"], floor, v["wifi_floor"]))
+            val = lambda x: x["score"] * (floor + (1 - floor) * x["wifi_support"] / top) if top > 0 else x["score"]
             best = max(range(len(ents)), key=lambda i: (val(ents[i]) - 1e-12 * i))
             if best != 0 and val(ents[best]) > val(ents[0]) + 1e-9:
                 bad += 1
@@ -146,7 +156,7 @@ def main(args):
     data = load(outs, where)
     if not data:
         sys.exit("verify_replay: no evaluations under %s" % ", ".join(o + "/cache/evals" for o in outs))
-    gate_sets = (("all branches", None), ("not when Wi-Fi is weak", "strong"))
+    gate_sets = (("all branches", None), ("not when Wi-Fi is weak", "strong"), ("half weight when weak", "half"))
     sites = sorted({d[0] for d in data})
     print("| rule | applied | " + " | ".join(sites) + " | mean | worst |")
     print("|---|---|" + "---|" * (len(sites) + 2))
@@ -159,10 +169,15 @@ def main(args):
                     v = q.get("verification") or {}
                     f = q["fused"]
                     entries = v.get("entries") or []
-                    if not v.get("attempted") or not entries or (gate == "strong" and f["wifi_weak"]):
+                    if not v.get("attempted") or not entries:
                         ok += bool(f["correct"])
                         continue
-                    ok += pick(entries, q["wifi_candidates"], rule)["error_m"] <= RADIUS
+                    r = rule
+                    if gate == "strong" and f["wifi_weak"]:  # a weak radio orders nothing: the highest score
+                        r = {"kind": "score"}
+                    elif gate == "half" and f["wifi_weak"] and rule["kind"] == "mult":
+                        r = dict(rule, floor=1.0 - 0.5 * (1.0 - rule["floor"]))
+                    ok += pick(entries, q["wifi_candidates"], r)["error_m"] <= RADIUS
                 per[site].append(100.0 * ok / max(1, len(e["queries"])))
             means = {s: statistics.mean(per[s]) for s in sites}
             worst = min(sites, key=lambda s: means[s])

@@ -122,13 +122,19 @@ void register_query(CLI::App& app, Registry& reg) {
       std::printf("\n");
     }
     if (r.verification.attempted) {
-      std::printf("verification: %zu candidates scan-matched (%zu query points, %zu poses scored)\n",
+      std::printf("verification: %zu candidates scan-matched (%zu query points, %zu poses scored)",
                   r.verification.entries.size(), r.verification.query_points, r.verification.poses_scored);
+      if (r.verification.wifi_floor < 1.0)
+        std::printf(", ordered by score x (%.2f + %.2f x Wi-Fi support)%s", r.verification.wifi_floor,
+                    1.0 - r.verification.wifi_floor,
+                    r.selection.branch == reloc::Branch::kLidarOnly ? " (weak radio)" : "");
+      std::printf("\n");
       for (const auto& e : r.verification.entries)
-        std::printf("  selection #%zu (%.2f, %.2f) -> (%.2f, %.2f): score %.3f = scan %.3f x map %.3f%s\n",
-                    e.selection_rank + 1, e.seed_position.x(), e.seed_position.y(),
-                    e.match.T_map_robot.translation().x(), e.match.T_map_robot.translation().y(), e.match.score,
-                    e.match.scan_score, e.match.map_score, e.match.flipped ? ", heading flipped" : "");
+        std::printf(
+            "  selection #%zu (%.2f, %.2f) -> (%.2f, %.2f): score %.3f = scan %.3f x map %.3f%s, Wi-Fi support %.2f\n",
+            e.selection_rank + 1, e.seed_position.x(), e.seed_position.y(), e.match.T_map_robot.translation().x(),
+            e.match.T_map_robot.translation().y(), e.match.score, e.match.scan_score, e.match.map_score,
+            e.match.flipped ? ", heading flipped" : "", e.wifi_support);
     } else {
       std::printf("verification: not done (%s)\n", r.verification.reason.c_str());
     }

@@ -50,6 +50,11 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
                   "one's); 1 = by scan-match score alone")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  sub->add_option("--verify-wifi-weak-weight", cfg.verify_wifi_weak_weight,
+                  "Where the radio is judged weak (the lidar_only branch), its support weighs this share of what it "
+                  "weighs otherwise in that order (1 = the same, 0 = not at all)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   sub->add_option("--verify-wifi-sigma", cfg.verify_wifi_sigma_factor,
                   "Width of the Wi-Fi support kernel, in spreads of the Wi-Fi candidates")
       ->check(CLI::Range(0.0, 1000.0))

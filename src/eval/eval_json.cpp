@@ -84,6 +84,7 @@ void fields(Io& io, VerificationRecord& v) {
   io("poses_scored", v.poses_scored);
   io("entries", v.entries);
   io("wifi_support_max", v.wifi_support_max);
+  io("wifi_floor", v.wifi_floor);
 }
 template <class Io>
 void fields(Io& io, RunnerUpRecord& r) {
@@ -218,6 +219,7 @@ void fields(Io& io, EvalConfigRecord& c) {
   io("verify_extra_k", c.verify_extra_k);
   io("verify_wifi_floor", c.verify_wifi_floor);
   io("verify_wifi_sigma", c.verify_wifi_sigma);
+  io("verify_wifi_weak_weight", c.verify_wifi_weak_weight);
   io("horizontal", c.horizontal);
   io("queries_kind", c.queries_kind);
   io("protocol", c.protocol);
@@ -441,7 +443,10 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
   q.verification.reason = r.verification.reason;
   q.verification.query_points = r.verification.query_points;
   q.verification.poses_scored = r.verification.poses_scored;
-  if (r.verification.attempted) q.verification.wifi_support_max = r.verification.wifi_support_max;
+  if (r.verification.attempted) {
+    q.verification.wifi_support_max = r.verification.wifi_support_max;
+    q.verification.wifi_floor = r.verification.wifi_floor;
+  }
   for (const auto& e : r.verification.entries) {
     const reloc::SeedMatch& sm = e.match;
     VerificationEntryRecord x;
@@ -531,6 +536,7 @@ EvalDocument to_document(const EvalResult& r) {
   k.verify_extra_k = c.reloc.verify_extra_k;
   k.verify_wifi_floor = c.reloc.verify_wifi_floor;
   k.verify_wifi_sigma = c.reloc.verify_wifi_sigma_factor;
+  k.verify_wifi_weak_weight = c.reloc.verify_wifi_weak_weight;
   if (c.horizontal) k.horizontal = true;
   if (r.kind != RunKind::kLidarWifi) k.queries_kind = run_kind_name(r.kind);
   if (!r.protocol.name.empty()) {

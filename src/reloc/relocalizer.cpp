@@ -151,9 +151,10 @@ struct Relocalizer::Impl {
 
   /// The verification step: scan-matches the query around each of the first verify_k candidates of `sel` (and the
   /// extra seeds of verify_extra_k), then orders those by score (weighted by their Wi-Fi support unless
-  /// verify_wifi_floor is 1; ties: seed order), moves each to its matched position and drops one that lands within
-  /// two field cells of a better one. The other candidates of `sel` keep their order behind them. `r` gives the
-  /// query's descriptor, its K_l and K_w and its stamp bound (not its selection: `sel` may be r.selection).
+  /// verify_wifi_floor is 1, half as much where the radio is weak; ties: seed order), moves each to its matched
+  /// position and drops one that lands within two field cells of a better one. The other candidates of `sel` keep their
+  /// order behind them. `r` gives the query's descriptor, its K_l and K_w and its stamp bound (not its selection: `sel`
+  /// may be r.selection).
   VerificationResult verify(SelectionResult& sel, const QueryResult& r, const RangeImage& image, bool noisy) const {
     const double before = r.map_before_stamp;
     VerificationResult v;
@@ -240,7 +241,10 @@ struct Relocalizer::Impl {
       s_max = std::max(s_max, entries[i].wifi_support);
     }
     v.wifi_support_max = s_max;
-    const double floor = std::clamp(cfg.verify_wifi_floor, 0.0, 1.0);
+    double floor = std::clamp(cfg.verify_wifi_floor, 0.0, 1.0);
+    if (sel.branch == Branch::kLidarOnly)
+      floor = 1.0 - (1.0 - floor) * std::clamp(cfg.verify_wifi_weak_weight, 0.0, 1.0);
+    v.wifi_floor = s_max > 0 ? floor : 1.0;
     for (auto& e : entries)
       e.ordered_by =
           floor < 1.0 && s_max > 0 ? e.match.score * (floor + (1.0 - floor) * e.wifi_support / s_max) : e.match.score;

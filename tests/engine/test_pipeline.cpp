@@ -408,35 +408,46 @@ TEST(Relocalizer, VerifiesMoreCandidatesWhenOnlyTheLidarListIsLeft) {
 }
 
 // verify_wifi_floor: the verified order is by score x (floor + (1 - floor) support / best support), the support
-// recomputed here from the query's own Wi-Fi candidates; floor 1 orders by score alone.
+// recomputed here from the query's own Wi-Fi candidates; floor 1 orders by score alone. Where the radio is weak
+// (two APs heard: the lidar_only branch), the support weighs verify_wifi_weak_weight of that: F = 1 - (1 - floor) w.
 TEST(Relocalizer, WifiFloorOrdersTheVerifiedCandidatesBySupportWeightedScore) {
   const World w;
-  for (const double floor : {0.0, 0.5, 1.0}) {
-    RelocConfig cfg;
-    cfg.run_registration = false;
-    cfg.verify_extra_k = 3;
-    cfg.verify_wifi_floor = floor;
-    const Relocalizer engine(w.map, cfg);
-    const double x = 1.25, y = 2.6;
-    const QueryResult r = engine.query(test::cast_scan(w.scene, w.model, x, y, -0.4), radio(x + 3.0, y));
-    ASSERT_TRUE(r.verification.attempted) << r.verification.reason;
-    ASSERT_GE(r.verification.entries.size(), 2u);
-    std::vector<PlaceCandidate> pc;
-    for (const auto& c : r.wifi) pc.push_back({c.fingerprint, c.position_map, c.score});
-    const double sigma = std::max(cfg.selection.agree_radius_min_m,
-                                  cfg.verify_wifi_sigma_factor * wifi_spread_m(pc, cfg.selection.agree_spread_k));
-    const double s_max = r.verification.wifi_support_max;  // over every seed, the merged duplicates too
-    ASSERT_GT(s_max, 0.0);
-    for (const auto& e : r.verification.entries) {
-      const double s = wifi_support(e.match.T_map_robot.translation(), r.wifi, cfg.selection.wifi_k, sigma);
-      EXPECT_NEAR(e.wifi_support, s, 1e-12);
-      EXPECT_LE(s, s_max + 1e-12);
-    }
-    for (std::size_t i = 0; i < r.verification.entries.size(); ++i) {
-      const auto& e = r.verification.entries[i];
-      const double want = floor < 1 ? e.match.score * (floor + (1 - floor) * e.wifi_support / s_max) : e.match.score;
-      EXPECT_NEAR(e.ordered_by, want, 1e-12) << floor;
-      if (i > 0) EXPECT_GE(r.verification.entries[i - 1].ordered_by, e.ordered_by) << floor;
+  for (const bool weak : {false, true}) {
+    for (const double floor : {0.0, 0.5, 1.0}) {
+      RelocConfig cfg;
+      cfg.run_registration = false;
+      cfg.verify_extra_k = 3;
+      cfg.verify_wifi_floor = floor;
+      cfg.verify_wifi_weak_weight = 0.3;
+      const Relocalizer engine(w.map, cfg);
+      const double x = 1.25, y = 2.6;
+      WifiScan scan = radio(x + 3.0, y);
+      if (weak) scan.readings.resize(2);  // fewer than min_aps
+      const QueryResult r = engine.query(test::cast_scan(w.scene, w.model, x, y, -0.4), scan);
+      ASSERT_EQ(r.selection.branch, weak ? Branch::kLidarOnly : Branch::kFused) << r.selection.reason;
+      ASSERT_TRUE(r.verification.attempted) << r.verification.reason;
+      ASSERT_GE(r.verification.entries.size(), 2u);
+      std::vector<PlaceCandidate> pc;
+      for (const auto& c : r.wifi) pc.push_back({c.fingerprint, c.position_map, c.score});
+      const double sigma = std::max(cfg.selection.agree_radius_min_m,
+                                    cfg.verify_wifi_sigma_factor * wifi_spread_m(pc, cfg.selection.agree_spread_k));
+      const double s_max = r.verification.wifi_support_max;  // over every seed, the merged duplicates too
+      ASSERT_GT(s_max, 0.0);
+      for (const auto& e : r.verification.entries) {
+        const double s = wifi_support(e.match.T_map_robot.translation(), r.wifi, cfg.selection.wifi_k, sigma);
+        EXPECT_NEAR(e.wifi_support, s, 1e-12);
+        EXPECT_LE(s, s_max + 1e-12);
+      }
+      const double f = weak ? 1.0 - (1.0 - floor) * 0.3 : floor;
+      EXPECT_NEAR(r.verification.wifi_floor, f, 1e-12);
+      for (std::size_t i = 0; i < r.verification.entries.size(); ++i) {
+        const auto& e = r.verification.entries[i];
+        const double want = f < 1 ? e.match.score * (f + (1 - f) * e.wifi_support / s_max) : e.match.score;
+        EXPECT_NEAR(e.ordered_by, want, 1e-12) << floor << " weak " << weak;
+        if (i > 0) {
+          EXPECT_GE(r.verification.entries[i - 1].ordered_by, e.ordered_by) << floor << " weak " << weak;
+        }
+      }
     }
   }
 }

@@ -515,7 +515,9 @@ TEST(MapPagePlan, EverySiteSizeFitsItsPageWithSevenPointTextAndLongSitesGetDetai
     const Eigen::Vector2d whole = image_px(s.w, s.h, p.px_per_m, c);
     EXPECT_LE(whole.x() * scale, p.landscape ? land_w : port_w);
     EXPECT_LE(whole.y() * scale, p.landscape ? land_h : 0.62 * (841.89 - 96 - 12));
-    if (!p.landscape) EXPECT_GE(p.px_per_m, c.portrait_px_per_m);
+    if (!p.landscape) {
+      EXPECT_GE(p.px_per_m, c.portrait_px_per_m);
+    }
     ASSERT_EQ(!p.details.empty(), s.details);
     if (p.details.empty()) {
       EXPECT_GE(p.px_per_m, c.min_px_per_m);

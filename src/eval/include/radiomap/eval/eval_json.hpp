@@ -76,6 +76,7 @@ struct VerificationRecord {
   std::size_t query_points = 0, poses_scored = 0;
   std::vector<VerificationEntryRecord> entries;
   std::optional<double> wifi_support_max;  ///< the highest Wi-Fi support over every matched seed (relocalizer.hpp)
+  std::optional<double> wifi_floor;        ///< [-] the order's floor actually applied (VerificationResult::wifi_floor)
 };
 
 /// The verification's runner-up registered too (an ambiguous verification; RelocConfig::ambiguity_margin).
@@ -178,6 +179,7 @@ struct EvalConfigRecord {
   std::optional<std::size_t> verify_k, verify_k_lidar_only, verify_k_no_radio, verify_extra_k;
   std::optional<double> verify_wifi_floor;  ///< [-] RelocConfig::verify_wifi_floor (1 = by scan-match score alone)
   std::optional<double> verify_wifi_sigma;  ///< [-] RelocConfig::verify_wifi_sigma_factor
+  std::optional<double> verify_wifi_weak_weight;  ///< [-] RelocConfig::verify_wifi_weak_weight
   /// Written only when they differ from the defaults (so an evaluation of a paired run reads as before):
   std::optional<bool> horizontal;            ///< errors are horizontal distances (written when true)
   std::optional<std::string> queries_kind;   ///< "lidar" or "wifi" (written when not "lidar+wifi", queries.hpp)

@@ -13,7 +13,8 @@
 ///                    when the query has no Wi-Fi at all) and the extra
 ///                    seeds (the first verify_extra_k of K_w and of K_l away from those) moved by correlative scan
 ///                    matching of the range image's vertical-surface points against the map around each
-///                    (scan_match.hpp) and ordered by score x their Wi-Fi support (verify_wifi_floor); skipped
+///                    (scan_match.hpp) and ordered by score x their Wi-Fi support (verify_wifi_floor;
+///                    verify_wifi_weak_weight where the radio is weak); skipped
 ///                    when the LiDAR is noisy
 ///     T_map_robot  = GICP(scan, map, from the verified pose of K_f[0])    (D)
 ///
@@ -93,9 +94,17 @@ struct RelocConfig {
   /// sparse, its candidates spread wide and the support is flat.
   double verify_wifi_floor = 0.5;
   double verify_wifi_sigma_factor = 2.0;  ///< [-] the support kernel's width in Wi-Fi spreads
+  /// [-] in [0, 1]: where the selection judged the radio weak (the lidar_only branch: too few APs heard, or too few
+  /// shared with the best fingerprint), its support weighs this much of what it weighs otherwise: the order is by
+  /// score x (F + (1 - F) s / s_max) with F = 1 - (1 - verify_wifi_floor) x this (0.75 with the defaults). One AP's
+  /// candidates can sit on the right aisle or a tunnel 30 m away, and a full-weight support then outvotes a scan
+  /// match that is clearly better (tunnels: 0.85 against 0.58); 1 = the radio weighs the same weak or not,
+  /// 0 = a weak radio does not order the verified candidates.
+  double verify_wifi_weak_weight = 0.5;
   // verify_k_lidar_only, verify_extra_k, verify_wifi_floor and verify_wifi_sigma_factor were chosen together on
   // every example site x 3 seeds and the real 2-D logs (docs/evaluation.md, "The verification's seeds and order"),
-  // verify_k_no_radio on the same after the matcher's speed-up ("The verification's depth, radius and range").
+  // verify_k_no_radio on the same after the matcher's speed-up ("The verification's depth, radius and range"),
+  // verify_wifi_weak_weight on the same ("A weak radio's support").
   RegistrationConfig registration;  ///< max_move_m / max_turn_deg apply only from a verified pose
   bool run_registration = true;     ///< false: the pose is the candidate keyframe's pose with the yaw prior
   /// [-] when the verification's winner scores less than this above its runner-up (scan-match scores; a winner
@@ -152,6 +161,9 @@ struct VerificationResult {
   };
   std::vector<Entry> entries;   ///< in the verified order (best score first); duplicates merged away
   double wifi_support_max = 0;  ///< the highest wifi_support over every matched seed (duplicates included)
+  /// [-] the floor F of the order actually applied (verify_wifi_floor, or raised by verify_wifi_weak_weight where the
+  /// radio was judged weak); 1 when no support ordered the candidates
+  double wifi_floor = 1;
 };
 
 struct QueryResult {
