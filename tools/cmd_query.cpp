@@ -134,7 +134,10 @@ void register_query(CLI::App& app, Registry& reg) {
             "  selection #%zu (%.2f, %.2f) -> (%.2f, %.2f): score %.3f = scan %.3f x map %.3f%s, Wi-Fi support %.2f\n",
             e.selection_rank + 1, e.seed_position.x(), e.seed_position.y(), e.match.T_map_robot.translation().x(),
             e.match.T_map_robot.translation().y(), e.match.score, e.match.scan_score, e.match.map_score,
-            e.match.flipped ? ", heading flipped" : "", e.wifi_support);
+            e.match.flipped         ? ", heading flipped"
+            : e.match.other_heading ? ", another heading"
+                                    : "",
+            e.wifi_support);
     } else {
       std::printf("verification: not done (%s)\n", r.verification.reason.c_str());
     }

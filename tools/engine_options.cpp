@@ -67,6 +67,37 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
                   "Scan matching uses the query points up to this horizontal range [m]")
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
+  sub->add_option("--verify-yaw-window", cfg.verification.yaw_window_deg,
+                  "Scan matching searches this many degrees on each side of the descriptor's heading (and of its "
+                  "opposite); 180 = every heading [deg]")
+      ->check(CLI::Range(0.0, 180.0))
+      ->capture_default_str();
+  sub->add_option("--verify-yaw-step", cfg.verification.yaw_step_deg, "Scan matching's heading step [deg]")
+      ->check(CLI::Range(0.05, 45.0))
+      ->capture_default_str();
+  sub->add_option("--verify-other-headings", cfg.verification.other_headings_weight,
+                  "Also search every other heading, its score weighted by this (0 = only the descriptor's heading "
+                  "and its opposite; 1 = every heading alike)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  sub->add_option("--verify-other-headings-step", cfg.verification.other_headings_step_deg,
+                  "The other headings' step [deg]")
+      ->check(CLI::Range(0.05, 45.0))
+      ->capture_default_str();
+  sub->add_option("--planar-yaw-window", cfg.planar_yaw_window_deg,
+                  "For a single-ring (2-D) scanner, the yaw window instead (180 = every heading; 0 = "
+                  "--verify-yaw-window) [deg]")
+      ->check(CLI::Range(0.0, 180.0))
+      ->capture_default_str();
+  sub->add_option("--planar-yaw-step", cfg.planar_yaw_step_deg,
+                  "For a single-ring scanner, the heading step instead (0 = --verify-yaw-step) [deg]")
+      ->check(CLI::Range(0.0, 45.0))
+      ->capture_default_str();
+  sub->add_option("--planar-levels", cfg.planar_levels,
+                  "For a single-ring scanner, the branch-and-bound levels instead (0 = --verify-levels; work, not "
+                  "answers)")
+      ->check(CLI::Range(0, 6))
+      ->capture_default_str();
   sub->add_option("--verify-levels", cfg.verification.levels,
                   "Scan matching's branch-and-bound levels above the fine grid (0 = score every pose; the result is "
                   "the same, only the work differs)")

@@ -71,6 +71,7 @@ void fields(Io& io, VerificationEntryRecord& e) {
   io("map_score", e.map_score);
   io("other_heading_score", e.other_heading_score);
   io("flipped", e.flipped);
+  io("other_heading", e.other_heading);
   io("map_cells", e.map_cells);
   io("error_m", e.error_m);
   io("extra", e.extra);
@@ -189,6 +190,8 @@ void fields(Io& io, EvalConfigRecord::Verification& v) {
   io("yaw_step_deg", v.yaw_step_deg);
   io("both_headings", v.both_headings);
   io("use_map_score", v.use_map_score);
+  io("other_headings_weight", v.other_headings_weight);
+  io("other_headings_step_deg", v.other_headings_step_deg);
 }
 template <class Io>
 void fields(Io& io, EvalConfigRecord& c) {
@@ -220,6 +223,8 @@ void fields(Io& io, EvalConfigRecord& c) {
   io("verify_wifi_floor", c.verify_wifi_floor);
   io("verify_wifi_sigma", c.verify_wifi_sigma);
   io("verify_wifi_weak_weight", c.verify_wifi_weak_weight);
+  io("planar_yaw_window_deg", c.planar_yaw_window_deg);
+  io("planar_yaw_step_deg", c.planar_yaw_step_deg);
   io("horizontal", c.horizontal);
   io("queries_kind", c.queries_kind);
   io("protocol", c.protocol);
@@ -460,6 +465,7 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
     x.map_score = sm.map_score;
     x.other_heading_score = sm.second_heading_score;
     x.flipped = sm.flipped;
+    x.other_heading = sm.other_heading;
     x.map_cells = sm.map_cells;
     x.error_m = err(sm.T_map_robot.translation());
     x.extra = e.extra;
@@ -537,6 +543,8 @@ EvalDocument to_document(const EvalResult& r) {
   k.verify_wifi_floor = c.reloc.verify_wifi_floor;
   k.verify_wifi_sigma = c.reloc.verify_wifi_sigma_factor;
   k.verify_wifi_weak_weight = c.reloc.verify_wifi_weak_weight;
+  k.planar_yaw_window_deg = c.reloc.planar_yaw_window_deg;
+  k.planar_yaw_step_deg = c.reloc.planar_yaw_step_deg;
   if (c.horizontal) k.horizontal = true;
   if (r.kind != RunKind::kLidarWifi) k.queries_kind = run_kind_name(r.kind);
   if (!r.protocol.name.empty()) {
@@ -544,9 +552,21 @@ EvalDocument to_document(const EvalResult& r) {
     k.exclude_recent_frames = r.protocol.exclude_recent_frames;
   }
   const auto& v = c.reloc.verification;
-  k.verification = EvalConfigRecord::Verification{v.resolution_m, v.sigma_m,         v.band_m,
-                                                  v.max_range_m,  v.search_radius_m, v.yaw_window_deg,
-                                                  v.yaw_step_deg, v.both_headings,   v.use_map_score};
+  k.verification = EvalConfigRecord::Verification{v.resolution_m,
+                                                  v.sigma_m,
+                                                  v.band_m,
+                                                  v.max_range_m,
+                                                  v.search_radius_m,
+                                                  v.yaw_window_deg,
+                                                  v.yaw_step_deg,
+                                                  v.both_headings,
+                                                  v.use_map_score,
+                                                  {},
+                                                  {}};
+  if (v.other_headings_weight > 0) {
+    k.verification->other_headings_weight = v.other_headings_weight;
+    k.verification->other_headings_step_deg = v.other_headings_step_deg;
+  }
   auto& modes = d.modes.emplace();
   for (const auto& [name, s] : r.modes) {
     ModeRecord& m = modes[name];

@@ -291,6 +291,11 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   if (impl_->cfg.run_verification && !impl_->map.map_cloud.empty()) {
     ScanMatchConfig vc = impl_->cfg.verification;  // the map score sees what the map's sensor sees
     vc.fov_deg = std::clamp(std::min(vc.fov_deg, impl_->map.lidar_model.azimuth_fov_deg), 1.0, 360.0);
+    if (impl_->map.lidar_model.rings == 1) {  // a 2-D scanner: its descriptor's heading is no prior
+      if (impl_->cfg.planar_yaw_window_deg > 0) vc.yaw_window_deg = impl_->cfg.planar_yaw_window_deg;
+      if (impl_->cfg.planar_yaw_step_deg > 0) vc.yaw_step_deg = impl_->cfg.planar_yaw_step_deg;
+      if (impl_->cfg.planar_levels > 0) vc.levels = impl_->cfg.planar_levels;
+    }
     impl_->matcher = std::make_unique<ScanMatcher>(impl_->map.map_cloud, vc, impl_->map.map_cloud_stamps);
   }
   if (impl_->map.map_cloud_stamps.empty()) {

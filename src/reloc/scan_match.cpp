@@ -179,11 +179,12 @@ ScanMatcher::ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const S
   if (!(cfg.resolution_m > 0) || !(cfg.sigma_m > 0) || !(cfg.band_m > 0) || !(cfg.max_range_m > cfg.min_range_m) ||
       !(cfg.search_radius_m >= 0) || !(cfg.yaw_step_deg > 0) || !(cfg.yaw_window_deg >= 0) || cfg.coarse_cells < 1 ||
       cfg.coarse_cells > 16 || cfg.levels < 0 || cfg.levels > 6 || cfg.max_points < 1 || !(cfg.fov_deg > 0) ||
-      cfg.fov_deg > 360.0)
+      cfg.fov_deg > 360.0 || !(cfg.other_headings_weight >= 0 && cfg.other_headings_weight <= 1) ||
+      !(cfg.other_headings_step_deg > 0))
     throw UsageError(
-        "ScanMatchConfig: resolution_m, sigma_m, band_m, yaw_step_deg > 0; max_range_m > min_range_m; "
-        "search_radius_m, yaw_window_deg >= 0; coarse_cells in [1, 16]; levels in [0, 6]; max_points >= 1; fov_deg in "
-        "(0, 360] required");
+        "ScanMatchConfig: resolution_m, sigma_m, band_m, yaw_step_deg, other_headings_step_deg > 0; max_range_m > "
+        "min_range_m; search_radius_m, yaw_window_deg >= 0; coarse_cells in [1, 16]; levels in [0, 6]; max_points >= "
+        "1; fov_deg in (0, 360]; other_headings_weight in [0, 1] required");
   if (!point_stamps.empty() && point_stamps.size() != map_points.size())
     throw UsageError("ScanMatcher: " + std::to_string(point_stamps.size()) + " stamps for " +
                      std::to_string(map_points.size()) + " map points");
@@ -365,7 +366,13 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
   int n_side = static_cast<int>(std::floor(cfg.yaw_window_deg / cfg.yaw_step_deg + 1e-9));
   const bool full_circle = (2 * n_side + 1) * cfg.yaw_step_deg >= 360.0 - 1e-9;
   const int n_full = static_cast<int>(std::ceil(360.0 / cfg.yaw_step_deg - 1e-9));
-  const int headings = cfg.both_headings && !full_circle ? 2 : 1;
+  const int prior_headings = cfg.both_headings && !full_circle ? 2 : 1;
+  // The other headings: the circle's yaws other_headings_step_deg apart, outside the prior's windows (and its
+  // opposite's), as one more hypothesis whose score is weighted by other_headings_weight.
+  const bool others = cfg.other_headings_weight > 0 && !full_circle;
+  const int n_other = others ? static_cast<int>(std::ceil(360.0 / cfg.other_headings_step_deg - 1e-9)) : 0;
+  const double prior_half = n_side * cfg.yaw_step_deg + 0.5 * cfg.other_headings_step_deg;  // [deg]
+  const int headings = prior_headings + (others ? 1 : 0);
   thread_local Field f;  // reused buffers (see Field)
 
   for (const ScanMatchSeed& seed : seeds) {
@@ -378,16 +385,24 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
     struct Best {
       double scan = -1.0, map = 0.0, score = -1.0, yaw = 0.0;
       int tx = 0, ty = 0;
-    } best_h[2];
+      bool found = false;
+    } best_h[3];
     if (f.occupied >= cfg.min_points) {
       for (int h = 0; h < headings; ++h) {
         // Offsets of the rotated points (in cells, as linear indices) for each yaw of this heading.
         std::vector<double> yaws;
         std::vector<std::vector<std::ptrdiff_t>> offsets;
-        const int j0 = full_circle ? 0 : -n_side, j1 = full_circle ? n_full - 1 : n_side;
+        const bool other = h == prior_headings;
+        const int j0 = full_circle || other ? 0 : -n_side, j1 = full_circle ? n_full - 1 : other ? n_other - 1 : n_side;
         for (int j = j0; j <= j1; ++j) {
-          const double yaw =
+          double yaw =
               full_circle ? yaw0 + 2.0 * kPi * j / n_full : yaw0 + h * kPi + j * cfg.yaw_step_deg * kPi / 180.0;
+          if (other) {
+            const double rel = 360.0 * j / n_other;  // [deg] from the prior, in [0, 360)
+            const double from_prior = std::min(rel, 360.0 - rel);
+            if (from_prior < prior_half || (prior_headings == 2 && std::abs(rel - 180.0) < prior_half)) continue;
+            yaw = yaw0 + rel * kPi / 180.0;
+          }
           const double cs = std::cos(yaw), sn = std::sin(yaw);
           std::vector<std::ptrdiff_t> off;
           off.reserve(pts.size());
@@ -447,8 +462,17 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
           return std::tie(b.bound, a.yaw, a.ty, a.tx) < std::tie(a.bound, b.yaw, b.ty, b.tx);
         };
         Best& b = best_h[h];
+        if (other) {
+          // A pose of the other headings wins only if weight x scan x map beats the prior's best, and map <= 1: its
+          // scan score must exceed that / weight, so the search starts there (what it finds is the same, it only
+          // prunes more; nothing found = the prior wins).
+          double need = 0.0;
+          for (int k = 0; k < prior_headings; ++k) need = std::max(need, best_h[k].score);
+          b.scan = need / cfg.other_headings_weight;
+        }
         auto consider = [&](float score, int yi, int tx, int ty) {
           if (score > b.scan) {
+            b.found = true;
             b.scan = score;
             b.yaw = yaws[static_cast<std::size_t>(yi)];
             b.tx = tx;
@@ -512,19 +536,27 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
             for (auto it = kids.rbegin(); it != kids.rend(); ++it) stack.push_back(*it);  // the best is popped first
           }
         }
+        if (!b.found) b.scan = -1.0;
         if (b.scan >= 0) {
           b.map = map_score(f, b.tx, b.ty, b.yaw);
           b.score = cfg.use_map_score ? b.scan * b.map : b.scan;
         }
       }
     }
-    const int w = headings == 2 && best_h[1].score > best_h[0].score ? 1 : 0;
+    // The hypotheses' scores, the other headings' weighted; the best wins (ties: the prior, then its opposite).
+    double weighted[3] = {0.0, 0.0, 0.0};
+    for (int h = 0; h < headings; ++h)
+      weighted[h] = std::max(0.0, best_h[h].score) * (h == prior_headings ? cfg.other_headings_weight : 1.0);
+    int w = 0;
+    for (int h = 1; h < headings; ++h)
+      if (weighted[h] > weighted[w]) w = h;
     const Best& b = best_h[w];
-    sm.score = std::max(0.0, b.score);
+    sm.score = weighted[w];
     sm.scan_score = std::max(0.0, b.scan);
     sm.map_score = b.map;
-    sm.second_heading_score = headings == 2 ? std::max(0.0, best_h[1 - w].score) : 0.0;
-    sm.flipped = w == 1;
+    sm.second_heading_score = prior_headings == 2 ? weighted[w == 1 ? 0 : 1] : 0.0;
+    sm.flipped = prior_headings == 2 && w == 1;
+    sm.other_heading = others && w == prior_headings;
     Eigen::Isometry3d T = seed.T_map_robot;
     if (b.scan >= 0) {
       T.linear() = Eigen::AngleAxisd(b.yaw - yaw0, Eigen::Vector3d::UnitZ()).toRotationMatrix() * T.linear();

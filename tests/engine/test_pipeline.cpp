@@ -37,29 +37,39 @@ WifiScan radio(double x, double y) {
   return s;
 }
 
+// A map of `scene` surveyed by `model` at keyframes on a grid (yaw 0.2 x), every `point_stride`-th scan point in
+// the map cloud, a fingerprint of radio() at each; the keyframe poses' yaws are off by `kf_yaw_error` [rad].
+MapData survey_map(const test::Scene& scene, const LidarModel& model, std::size_t point_stride,
+                   double kf_yaw_error = 0.0) {
+  MapData map;
+  map.lidar_model = model;
+  map.extractor_name = "fourier";
+  const auto ex = make_extractor("fourier", model);
+  for (double x = -10; x <= 13.5; x += 1.5) {
+    for (double y : {-2.0, 2.0, 6.0}) {
+      const double yaw = 0.2 * x;
+      const Eigen::Isometry3d T = pose(x, y, yaw);
+      const LidarScan s = test::cast_scan(scene, model, x, y, yaw);
+      map.keyframe_poses.push_back(pose(x, y, yaw + kf_yaw_error));
+      map.descriptors.push_back(ex->extract(s));
+      for (std::size_t i = 0; i < s.points.size(); i += point_stride)
+        map.map_cloud.push_back(T.cast<float>() * s.points[i]);
+      Fingerprint f;
+      f.position_map = T.translation();
+      f.readings = radio(x, y).readings;
+      map.fingerprints.push_back(f);
+    }
+  }
+  return map;
+}
+
 struct World {
   test::Scene scene;
   LidarModel model = LidarModel::vlp16_hires();
   MapData map;
   World() {
     model.azimuth_bins = 900;
-    map.lidar_model = model;
-    map.extractor_name = "fourier";
-    const auto ex = make_extractor("fourier", model);
-    for (double x = -10; x <= 13.5; x += 1.5) {
-      for (double y : {-2.0, 2.0, 6.0}) {
-        const double yaw = 0.2 * x;
-        const Eigen::Isometry3d T = pose(x, y, yaw);
-        const LidarScan s = test::cast_scan(scene, model, x, y, yaw);
-        map.keyframe_poses.push_back(T);
-        map.descriptors.push_back(ex->extract(s));
-        for (std::size_t i = 0; i < s.points.size(); i += 3) map.map_cloud.push_back(T.cast<float>() * s.points[i]);
-        Fingerprint f;
-        f.position_map = T.translation();
-        f.readings = radio(x, y).readings;
-        map.fingerprints.push_back(f);
-      }
-    }
+    map = survey_map(scene, model, 3);
   }
 };
 
@@ -447,6 +457,41 @@ TEST(Relocalizer, WifiFloorOrdersTheVerifiedCandidatesBySupportWeightedScore) {
         if (i > 0) {
           EXPECT_GE(r.verification.entries[i - 1].ordered_by, e.ordered_by) << floor << " weak " << weak;
         }
+      }
+    }
+  }
+}
+
+// A single-ring scanner's verification searches every heading (planar_yaw_window_deg = 180): the map's keyframes
+// say they faced 90 deg off what they did, so the heading prior (a keyframe's yaw + the descriptors' yaw between
+// it and the query) is 90 deg wrong while the map cloud is right. Every heading finds the true pose of each query;
+// the window of the prior (4 deg, and its opposite) alone cannot, and the 3-D scanners' weighted other headings
+// (on by default) find it too.
+TEST(Relocalizer, ASingleRingScannersVerificationSearchesEveryHeading) {
+  const test::Scene scene;
+  const LidarModel planar = LidarModel::planar(360, 360, 40);
+  MapData map = survey_map(scene, planar, 1, kPi / 2);  // the keyframes' headings 90 deg wrong
+  map.fingerprints.clear();                             // LiDAR only
+  const std::vector<std::tuple<double, double, double>> queries = {
+      {-7.1, -1.8, 0.9}, {2.6, 3.3, -2.0}, {8.1, 5.9, 2.7}};
+  for (const auto& [window, others] : std::vector<std::pair<double, double>>{{180.0, 0.0}, {4.0, 0.0}, {4.0, 0.9}}) {
+    RelocConfig cfg;
+    cfg.run_registration = false;
+    cfg.planar_yaw_window_deg = window;
+    cfg.verification.other_headings_weight = others;
+    const Relocalizer engine(map, cfg);
+    for (const auto& [x, y, yaw] : queries) {
+      const QueryResult r = engine.query(test::cast_scan(scene, planar, x, y, yaw, 0.3 * kPi / 180), WifiScan{});
+      ASSERT_TRUE(r.verification.attempted) << r.verification.reason;
+      const SeedMatch& m = r.verification.entries.front().match;
+      const double pos_err = (m.T_map_robot.translation() - Eigen::Vector3d(x, y, 0)).head<2>().norm();
+      const double yaw_m = std::atan2(m.T_map_robot.linear()(1, 0), m.T_map_robot.linear()(0, 0));
+      const double yaw_err = std::abs(std::atan2(std::sin(yaw_m - yaw), std::cos(yaw_m - yaw)));
+      if (window == 180.0 || others > 0) {
+        EXPECT_LT(pos_err, 0.3) << x << " " << y;
+        EXPECT_LT(yaw_err, 1.5 * kPi / 180) << x << " " << y;
+      } else {
+        EXPECT_GT(yaw_err, 20.0 * kPi / 180) << x << " " << y;  // the right heading was never tried
       }
     }
   }

@@ -170,6 +170,38 @@ TEST(ScanMatcher, ResolvesTheOppositeHeading) {
   EXPECT_LT(m.second_heading_score, m.score);
 }
 
+// other_headings_weight: a seed whose heading prior is 70 deg off. Without the other headings the true yaw is never
+// tried (the match lands elsewhere, scoring low); with them (1 deg apart) the true pose is found, reported as one of
+// the other headings, and its score is the weight x scan x map; at a weight too low for it to beat the prior's
+// best, the prior's pose wins with its own unweighted score.
+TEST(ScanMatcher, SearchesTheOtherHeadingsWithTheirScoreWeighted) {
+  const test::Scene scene;
+  const std::vector<Eigen::Vector3f> cloud = survey(scene);
+  const double x = 4.6, y = -1.2, yaw = -0.7;
+  const LidarScan scan = test::cast_scan(scene, model(), x, y, yaw, 0.1 * kDeg);
+  const ScanMatchSeed seed{pose(x + 0.6, y - 0.4, yaw + 70.0 * kDeg)};
+  const SeedMatch prior_only = ScanMatcher(cloud, ScanMatchConfig{}).match(scan.points, {seed}).seeds.at(0);
+  EXPECT_GT(std::abs(angle_diff(yaw_of(prior_only.T_map_robot), yaw)), 60.0 * kDeg);
+  EXPECT_FALSE(prior_only.other_heading);
+  EXPECT_LT(prior_only.score, 0.5);
+  for (const double weight : {1.0, 0.8}) {
+    ScanMatchConfig cfg;
+    cfg.other_headings_weight = weight;
+    const SeedMatch m = ScanMatcher(cloud, cfg).match(scan.points, {seed}).seeds.at(0);
+    EXPECT_TRUE(m.other_heading) << weight;
+    EXPECT_FALSE(m.flipped);
+    EXPECT_LT(std::abs(angle_diff(yaw_of(m.T_map_robot), yaw)), 1.0 * kDeg) << weight;
+    EXPECT_LT((m.T_map_robot.translation() - Eigen::Vector3d(x, y, 0)).head<2>().norm(), 0.25) << weight;
+    EXPECT_NEAR(m.score, weight * m.scan_score * m.map_score, 1e-12) << weight;
+    EXPECT_GT(m.scan_score, 0.8);
+  }
+  ScanMatchConfig low;
+  low.other_headings_weight = 0.5 * prior_only.score / 0.9;  // below what the true pose's scan x map (> 0.9) needs
+  const SeedMatch l = ScanMatcher(cloud, low).match(scan.points, {seed}).seeds.at(0);
+  EXPECT_FALSE(l.other_heading);
+  EXPECT_NEAR(l.score, prior_only.score, 1e-12);
+}
+
 TEST(ScanMatcher, MapScoreDropsByTheShareOfRaysAMappedPillarTheScanMissesIntercepts) {
   // The query is taken in the scene as it is; the map has one more pillar, of radius 1 m, 3 m ahead of the query.
   const test::Scene scene;
@@ -251,6 +283,12 @@ TEST(ScanMatcher, RejectsAnInvalidConfig) {
   EXPECT_THROW(ScanMatcher({}, cfg), UsageError);
   cfg = ScanMatchConfig{};
   cfg.levels = -1;
+  EXPECT_THROW(ScanMatcher({}, cfg), UsageError);
+  cfg = ScanMatchConfig{};
+  cfg.other_headings_weight = 1.5;
+  EXPECT_THROW(ScanMatcher({}, cfg), UsageError);
+  cfg = ScanMatchConfig{};
+  cfg.other_headings_step_deg = 0.0;
   EXPECT_THROW(ScanMatcher({}, cfg), UsageError);
 }
 

@@ -64,6 +64,8 @@ struct VerificationEntryRecord {
   Eigen::Vector3d seed_position = Eigen::Vector3d::Zero(), position = Eigen::Vector3d::Zero();  ///< [m]
   double yaw_deg = 0.0, score = 0.0, scan_score = 0.0, map_score = 0.0, other_heading_score = 0.0;
   bool flipped = false;
+  bool other_heading =
+      false;  ///< the matched yaw is one of the other headings (ScanMatchConfig::other_headings_weight)
   std::size_t map_cells = 0;
   std::optional<double> error_m;       ///< [m]
   std::optional<bool> extra;           ///< a seed beyond K_f's first verify_k (RelocConfig::verify_extra_k)
@@ -180,6 +182,8 @@ struct EvalConfigRecord {
   std::optional<double> verify_wifi_floor;  ///< [-] RelocConfig::verify_wifi_floor (1 = by scan-match score alone)
   std::optional<double> verify_wifi_sigma;  ///< [-] RelocConfig::verify_wifi_sigma_factor
   std::optional<double> verify_wifi_weak_weight;  ///< [-] RelocConfig::verify_wifi_weak_weight
+  std::optional<double> planar_yaw_window_deg;    ///< [deg] RelocConfig::planar_yaw_window_deg
+  std::optional<double> planar_yaw_step_deg;      ///< [deg] RelocConfig::planar_yaw_step_deg
   /// Written only when they differ from the defaults (so an evaluation of a paired run reads as before):
   std::optional<bool> horizontal;            ///< errors are horizontal distances (written when true)
   std::optional<std::string> queries_kind;   ///< "lidar" or "wifi" (written when not "lidar+wifi", queries.hpp)
@@ -188,6 +192,7 @@ struct EvalConfigRecord {
   struct Verification {
     std::optional<double> resolution_m, sigma_m, band_m, max_range_m, search_radius_m, yaw_window_deg, yaw_step_deg;
     std::optional<bool> both_headings, use_map_score;
+    std::optional<double> other_headings_weight, other_headings_step_deg;  ///< written when searched (weight > 0)
   };
   std::optional<Verification> verification;
 };

@@ -101,6 +101,19 @@ struct RelocConfig {
   /// match that is clearly better (tunnels: 0.85 against 0.58); 1 = the radio weighs the same weak or not,
   /// 0 = a weak radio does not order the verified candidates.
   double verify_wifi_weak_weight = 0.5;
+  /// [deg] the verification's yaw window (each side of the descriptor's heading) for a single-ring (2-D) scanner,
+  /// in place of verification.yaw_window_deg; 180 = every heading (0 = verification's). A 2-D scan's descriptor
+  /// compares one row of ranges, and its heading is no prior: of the verified seeds within 2 m of the truth, 40-63 %
+  /// matched more than 15 deg off it on the real 2-D logs and 42 % on the simulated apartment's planar scanner
+  /// (1-6 % on the 3-D sites), so the right place was matched at a wrong heading and lost. Every heading: intel
+  /// 49.2 -> 65.3 %, freiburg-079 35.3 -> 48.5 %, infinite-corridor 29.6 -> 31.5 %, the apartment 98.9 -> 100 %
+  /// (docs/evaluation.md, "Every heading for a 2-D scanner"). A 2-D slice has few points, so the circle's yaws cost
+  /// a few times what the prior's 34 do.
+  double planar_yaw_window_deg = 180.0;
+  double planar_yaw_step_deg = 1.0;  ///< [deg] its step (0 = verification.yaw_step_deg)
+  /// [-] the branch and bound's levels for the single-ring scanner's search (work, not answers: a circle of yaws
+  /// is cheaper with one more level); 0 = verification.levels
+  int planar_levels = 2;
   // verify_k_lidar_only, verify_extra_k, verify_wifi_floor and verify_wifi_sigma_factor were chosen together on
   // every example site x 3 seeds and the real 2-D logs (docs/evaluation.md, "The verification's seeds and order"),
   // verify_k_no_radio on the same after the matcher's speed-up ("The verification's depth, radius and range"),
@@ -120,6 +133,15 @@ struct RelocConfig {
     // The verification sees the scan to 40 m, not the matcher's 25 m: a hall's far walls tell its look-alike rack
     // aisles apart (chosen on every example site x 3 seeds and the real 2-D logs: docs/evaluation.md).
     verification.max_range_m = 40.0;
+    // Every other heading too, 2 deg apart, a pose there winning only by scoring 1 / 0.9 of the descriptor's
+    // heading's best: of the verified seeds within 2 m of the truth, 23 % matched > 15 deg off the descriptor's
+    // heading in the atrium (glass), 1-6 % on the other 3-D sites; a right place matched at a wrong heading was
+    // lost (atrium 89.3 -> 99.0 %; chosen on every example site x 3 seeds with the weights 0.8, 0.9, 1:
+    // docs/evaluation.md, "Every heading"). Two branch-and-bound levels: the circle's ~170 yaws cost least so
+    // (work, not answers).
+    verification.other_headings_weight = 0.9;
+    verification.other_headings_step_deg = 2.0;
+    verification.levels = 2;
   }
 };
 

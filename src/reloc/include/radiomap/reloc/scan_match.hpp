@@ -36,7 +36,8 @@
 ///   at the mean of its cell's map points, scores exp(-d^2 / (2 sigma^2)) with d its distance to the nearest query
 ///   point (0 beyond 3 sigma); the mean. It penalises mapped structure the scan should have seen and did not, which the
 ///   scan score cannot.
-/// - A seed's score = scan score x map score; of its two headings, the one with the higher score wins.
+/// - A seed's score = scan score x map score (x other_headings_weight for a pose of the other headings); of its
+///   heading hypotheses (the prior, its opposite, the other headings), the one with the higher score wins.
 /// - The result's pose takes x, y and yaw from the match, and z, roll and pitch from the seed.
 /// Deterministic; thread-safe (match() is const, no shared state).
 #include <Eigen/Core>
@@ -60,8 +61,13 @@ struct ScanMatchConfig {
                                  ///< error: median 0.15 deg, tail to 5-7 deg on the simulated sites)
   double yaw_step_deg = 0.5;     ///< [deg]
   bool both_headings = true;     ///< also search the prior + 180 deg (a corridor's w profile is near-symmetric)
-  int coarse_cells = 4;          ///< [cells] each branch-and-bound level's nodes are this many times wider (per
-                                 ///< side) than the level's below, in [1, 16]
+  /// [-] in [0, 1]: also search every other heading (the circle's yaws other_headings_step_deg apart outside the
+  /// windows above), its best pose's score weighted by this: a heading far from the descriptor's must match that
+  /// much better to win (0 = not searched; 1 = the descriptor's heading is no prior)
+  double other_headings_weight = 0.0;
+  double other_headings_step_deg = 1.0;  ///< [deg]
+  int coarse_cells = 4;                  ///< [cells] each branch-and-bound level's nodes are this many times wider (per
+                                         ///< side) than the level's below, in [1, 16]
   int levels = 1;                ///< [-] branch-and-bound levels above the fine grid (top nodes: coarse_cells^levels
                                  ///< cells a side; 0 = every pose scored), in [0, 6]
   std::size_t max_points = 800;  ///< [-] query points kept (evenly strided after downsampling)
@@ -87,6 +93,7 @@ struct SeedMatch {
   double map_score = 0.0;   ///< [0, 1] mean likelihood, in the query's field, of the returns the map predicts
   double second_heading_score = 0.0;  ///< score of the best pose with the other heading (0 when !both_headings)
   bool flipped = false;               ///< the best yaw is the prior + 180 deg
+  bool other_heading = false;         ///< the best yaw is one of the other headings (other_headings_weight)
   std::size_t map_cells = 0;          ///< occupied cells of the seed's slice of the map
 };
 
