@@ -69,7 +69,7 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
       ->capture_default_str();
   sub->add_option("--verify-yaw-window", cfg.verification.yaw_window_deg,
                   "Scan matching searches this many degrees on each side of the descriptor's heading (and of its "
-                  "opposite); 180 = every heading [deg]")
+                  "opposite); 180 = every heading; a single-ring scanner takes --planar-yaw-window instead [deg]")
       ->check(CLI::Range(0.0, 180.0))
       ->capture_default_str();
   sub->add_option("--verify-yaw-step", cfg.verification.yaw_step_deg, "Scan matching's heading step [deg]")

@@ -91,10 +91,12 @@ struct SeedMatch {
   double score = 0.0;                                             ///< [0, 1] scan_score * map_score: the seed's verdict
   double scan_score = 0.0;  ///< [0, 1] mean likelihood of the query points in the map's field (the search's score)
   double map_score = 0.0;   ///< [0, 1] mean likelihood, in the query's field, of the returns the map predicts
-  double second_heading_score = 0.0;  ///< score of the best pose with the other heading (0 when !both_headings)
-  bool flipped = false;               ///< the best yaw is the prior + 180 deg
-  bool other_heading = false;         ///< the best yaw is one of the other headings (other_headings_weight)
-  std::size_t map_cells = 0;          ///< occupied cells of the seed's slice of the map
+  /// score of the best pose of the prior's opposite heading (of the prior's when the opposite won; 0 when
+  /// !both_headings)
+  double second_heading_score = 0.0;
+  bool flipped = false;        ///< the best yaw is the prior + 180 deg
+  bool other_heading = false;  ///< the best yaw is one of the other headings (other_headings_weight)
+  std::size_t map_cells = 0;   ///< occupied cells of the seed's slice of the map
 };
 
 struct ScanMatchResult {
