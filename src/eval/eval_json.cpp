@@ -192,6 +192,7 @@ void fields(Io& io, EvalConfigRecord::Verification& v) {
   io("use_map_score", v.use_map_score);
   io("other_headings_weight", v.other_headings_weight);
   io("other_headings_step_deg", v.other_headings_step_deg);
+  io("levels", v.levels);
 }
 template <class Io>
 void fields(Io& io, EvalConfigRecord& c) {
@@ -562,7 +563,8 @@ EvalDocument to_document(const EvalResult& r) {
                                                   v.both_headings,
                                                   v.use_map_score,
                                                   {},
-                                                  {}};
+                                                  {},
+                                                  v.levels};
   if (v.other_headings_weight > 0) {
     k.verification->other_headings_weight = v.other_headings_weight;
     k.verification->other_headings_step_deg = v.other_headings_step_deg;
