@@ -395,13 +395,16 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
         const bool other = h == prior_headings;
         const int j0 = full_circle || other ? 0 : -n_side, j1 = full_circle ? n_full - 1 : other ? n_other - 1 : n_side;
         for (int j = j0; j <= j1; ++j) {
-          double yaw =
-              full_circle ? yaw0 + 2.0 * kPi * j / n_full : yaw0 + h * kPi + j * cfg.yaw_step_deg * kPi / 180.0;
-          if (other) {
+          double yaw = 0.0;
+          if (full_circle) {
+            yaw = yaw0 + 2.0 * kPi * j / n_full;
+          } else if (other) {
             const double rel = 360.0 * j / n_other;  // [deg] from the prior, in [0, 360)
             const double from_prior = std::min(rel, 360.0 - rel);
             if (from_prior < prior_half || (prior_headings == 2 && std::abs(rel - 180.0) < prior_half)) continue;
             yaw = yaw0 + rel * kPi / 180.0;
+          } else {
+            yaw = yaw0 + h * kPi + j * cfg.yaw_step_deg * kPi / 180.0;
           }
           const double cs = std::cos(yaw), sn = std::sin(yaw);
           std::vector<std::ptrdiff_t> off;
