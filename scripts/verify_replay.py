@@ -50,12 +50,17 @@ def wifi_support(p, wifi, k, sigma, weights="rank"):
     return sum(s * math.exp(-math.dist(p[:2], w["position"][:2]) ** 2 / (2 * sigma * sigma)) for s, w in zip(ws, wifi)) / tot
 
 
+def engine_sigma(wifi, factor):
+    """The engine's support kernel width: factor x the Wi-Fi candidates' spread, at least 1.5 m (relocalizer.cpp)."""
+    return max(1.5, factor * spread(wifi))
+
+
 def pick(entries, wifi, rule):
     kind = rule["kind"]
     if kind == "score" or not wifi:  # entries are in the engine's order: the highest score is not always first
         return max(entries, key=lambda e: e["score"])
-    if rule.get("engine_sigma"):  # the engine's: sigma_factor x the spread, at least 1.5 m (relocalizer.cpp)
-        sig = max(1.5, rule["sigma_factor"] * spread(wifi))
+    if rule.get("engine_sigma"):
+        sig = engine_sigma(wifi, rule["sigma_factor"])
     else:
         sig = rule.get("sigma_factor", 1.0) * agree_radius(wifi, hi=rule.get("sigma_max", 5.0))
     sup = [wifi_support(e["position"], wifi, rule.get("k", 10), sig, rule.get("weights", "rank")) for e in entries]
@@ -123,7 +128,7 @@ def check_engine(data):
             if not v.get("attempted") or not ents:
                 continue
             checked += 1
-            sig = max(1.5, ENGINE["sigma_factor"] * spread(wifi)) if wifi else 0.0
+            sig = engine_sigma(wifi, ENGINE["sigma_factor"]) if wifi else 0.0
             for x in ents:
                 s = wifi_support(x["position"], wifi, 10, sig) if wifi else 0.0
                 if abs(s - x["wifi_support"]) > 1e-4:
