@@ -141,6 +141,18 @@ void register_query(CLI::App& app, Registry& reg) {
     } else {
       std::printf("verification: not done (%s)\n", r.verification.reason.c_str());
     }
+    if (r.profile_check.attempted) {
+      std::printf(
+          "profile check (noisy scan, weak radio): %zu candidates, %zu returns near the horizon in %zu azimuth "
+          "bins, noise sigma %.1f m\n",
+          r.profile_check.entries.size(), r.profile_check.returns, r.profile_check.bins, r.profile_check.sigma_m);
+      for (const auto& e : r.profile_check.entries)
+        std::printf("  selection #%zu (%.2f, %.2f) -> (%.2f, %.2f) heading %.0f deg: log-likelihood %.1f\n",
+                    e.input_rank + 1, e.seed_position.x(), e.seed_position.y(), e.position.x(), e.position.y(),
+                    rad_to_deg(e.yaw_rad), e.log_likelihood);
+    } else if (!r.profile_check.reason.empty()) {
+      std::printf("profile check: not done (%s)\n", r.profile_check.reason.c_str());
+    }
     std::printf(
         "time [ms]: descriptor %.2f, lidar search %.3f, wifi search %.3f, selection %.3f, verification %.2f, "
         "registration %.2f, total %.2f\n",

@@ -10,6 +10,7 @@ void EngineSwitches::apply(reloc::RelocConfig& cfg) const {
   cfg.verification.use_map_score = !no_map_score;
   cfg.use_noise_test = !no_noise_test;
   cfg.use_weak_test = !no_weak_test;
+  cfg.run_profile_check = !no_profile_check;
 }
 
 void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& cfg) {
@@ -102,6 +103,20 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
                   "Scan matching's branch-and-bound levels above the fine grid (0 = score every pose; the result is "
                   "the same, only the work differs)")
       ->check(CLI::Range(0, 6))
+      ->capture_default_str();
+  sub->add_flag("--no-profile-check", sw.no_profile_check,
+                "Where the LiDAR is noisy and the radio weak, keep the ranked union's order instead of checking its "
+                "first candidates against the noisy scan's wall distances");
+  sub->add_option("--profile-check-k", cfg.profile_check.k,
+                  "Candidates the profile check re-orders (the first of the ranked union)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  sub->add_option("--profile-check-radius", cfg.profile_check.search_radius_m,
+                  "The profile check searches positions this far around each candidate [m]")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  sub->add_option("--profile-check-step", cfg.profile_check.search_step_m, "... on a grid of this step [m]")
+      ->check(CLI::Range(0.05, 100.0))
       ->capture_default_str();
   sub->add_flag("--no-noise-test", sw.no_noise_test, "Never discard the LiDAR candidates");
   sub->add_flag("--no-weak-test", sw.no_weak_test, "Never discard the Wi-Fi candidates");

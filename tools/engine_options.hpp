@@ -15,13 +15,14 @@ namespace radiomap::cli {
 struct EngineSwitches {
   std::string scorer = "sorensen";
   bool no_registration = false, no_verification = false, no_map_score = false, no_noise_test = false,
-       no_weak_test = false;
+       no_weak_test = false, no_profile_check = false;
   /// Writes the switches into `cfg`.
   void apply(reloc::RelocConfig& cfg) const;
 };
 
 /// Adds the engine's options to `sub`: --scorer, --agree-radius, --noise-threshold, --verify-k, --verify-radius,
-/// --no-registration, --no-verification, --no-map-score, --no-noise-test, --no-weak-test. They write into `sw`
+/// --no-registration, --no-verification, --no-map-score, --no-noise-test, --no-weak-test,
+/// --no-profile-check, --profile-check-*. They write into `sw`
 /// and `cfg`, which must outlive parsing.
 void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& cfg);
 

@@ -88,6 +88,25 @@ void fields(Io& io, VerificationRecord& v) {
   io("wifi_floor", v.wifi_floor);
 }
 template <class Io>
+void fields(Io& io, ProfileCheckEntryRecord& e) {
+  io("input_rank", e.input_rank);
+  io("seed_position", e.seed_position);
+  io("position", e.position);
+  io("yaw_deg", e.yaw_deg);
+  io("log_likelihood", e.log_likelihood);
+  io("error_m", e.error_m);
+}
+template <class Io>
+void fields(Io& io, ProfileCheckRecord& p) {
+  io("attempted", p.attempted);
+  io("reason", p.reason);
+  io("sigma_m", p.sigma_m);
+  io("returns", p.returns);
+  io("bins", p.bins);
+  io("poses_scored", p.poses_scored);
+  io("entries", p.entries);
+}
+template <class Io>
 void fields(Io& io, RunnerUpRecord& r) {
   io("converged", r.converged);
   io("fitness", r.fitness);
@@ -137,6 +156,7 @@ void fields(Io& io, QueryRecord& q) {
   io("wifi_position_error_m", q.wifi_position_error_m);
   io("fused", q.fused);
   io("verification", q.verification);
+  io("profile_check", q.profile_check);
   io("registration", q.registration);
   io("time_ms", q.time_ms);
   io("stage_time_ms", q.stage_time_ms);
@@ -195,6 +215,15 @@ void fields(Io& io, EvalConfigRecord::Verification& v) {
   io("levels", v.levels);
 }
 template <class Io>
+void fields(Io& io, EvalConfigRecord::ProfileCheck& p) {
+  io("k", p.k);
+  io("max_elevation_deg", p.max_elevation_deg);
+  io("azimuths", p.azimuths);
+  io("range_m", p.range_m);
+  io("search_radius_m", p.search_radius_m);
+  io("search_step_m", p.search_step_m);
+}
+template <class Io>
 void fields(Io& io, EvalConfigRecord& c) {
   io("correct_radius_m", c.correct_radius_m);
   io("max_rank", c.max_rank);
@@ -231,6 +260,8 @@ void fields(Io& io, EvalConfigRecord& c) {
   io("protocol", c.protocol);
   io("exclude_recent_frames", c.exclude_recent_frames);
   io("verification", c.verification);
+  io("run_profile_check", c.run_profile_check);
+  io("profile_check", c.profile_check);
 }
 template <class Io>
 void fields(Io& io, EvalDocument& d) {
@@ -256,6 +287,8 @@ RADIOMAP_EVAL_RECORD(FusedCandidateRecord)
 RADIOMAP_EVAL_RECORD(FusedRecord)
 RADIOMAP_EVAL_RECORD(VerificationEntryRecord)
 RADIOMAP_EVAL_RECORD(VerificationRecord)
+RADIOMAP_EVAL_RECORD(ProfileCheckEntryRecord)
+RADIOMAP_EVAL_RECORD(ProfileCheckRecord)
 RADIOMAP_EVAL_RECORD(RunnerUpRecord)
 RADIOMAP_EVAL_RECORD(RegistrationRecord)
 RADIOMAP_EVAL_RECORD(StageTimesRecord)
@@ -266,6 +299,7 @@ RADIOMAP_EVAL_RECORD(StatRecord)
 RADIOMAP_EVAL_RECORD(RegistrationSummaryRecord)
 RADIOMAP_EVAL_RECORD(TimingRecord)
 RADIOMAP_EVAL_RECORD(EvalConfigRecord::Verification)
+RADIOMAP_EVAL_RECORD(EvalConfigRecord::ProfileCheck)
 RADIOMAP_EVAL_RECORD(EvalConfigRecord)
 RADIOMAP_EVAL_RECORD(EvalDocument)
 #undef RADIOMAP_EVAL_RECORD
@@ -473,6 +507,18 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
     x.wifi_support = e.wifi_support;
     q.verification.entries.push_back(x);
   }
+  if (r.profile_check.attempted || !r.profile_check.reason.empty()) {
+    ProfileCheckRecord& pc = q.profile_check.emplace();
+    pc.attempted = r.profile_check.attempted;
+    pc.reason = r.profile_check.reason;
+    pc.sigma_m = r.profile_check.sigma_m;
+    pc.returns = r.profile_check.returns;
+    pc.bins = r.profile_check.bins;
+    pc.poses_scored = r.profile_check.poses_scored;
+    for (const auto& e : r.profile_check.entries)
+      pc.entries.push_back(
+          {e.input_rank, e.seed_position, e.position, rad_to_deg(e.yaw_rad), e.log_likelihood, err(e.position)});
+  }
   RegistrationRecord& reg = q.registration.emplace();
   if (r.has_pose) reg.T_map_robot = r.registration.T_map_robot.matrix();
   reg.attempted = r.registration.attempted;
@@ -569,6 +615,10 @@ EvalDocument to_document(const EvalResult& r) {
     k.verification->other_headings_weight = v.other_headings_weight;
     k.verification->other_headings_step_deg = v.other_headings_step_deg;
   }
+  k.run_profile_check = c.reloc.run_profile_check;
+  const auto& pc = c.reloc.profile_check;
+  k.profile_check = EvalConfigRecord::ProfileCheck{
+      pc.k, pc.max_elevation_deg, pc.range_m, pc.search_radius_m, pc.search_step_m, pc.azimuths};
   auto& modes = d.modes.emplace();
   for (const auto& [name, s] : r.modes) {
     ModeRecord& m = modes[name];

@@ -9,6 +9,7 @@ add_library(radiomap_reloc
   selection.cpp
   selection_scale.cpp
   scan_match.cpp
+  profile_check.cpp
   gicp.cpp
   relocalizer.cpp
 )

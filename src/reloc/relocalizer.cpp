@@ -149,6 +149,40 @@ struct Relocalizer::Impl {
     return c.lidar_rank >= 0 ? c.lidar_id : nearest_keyframe(c.position_map, before);
   }
 
+  /// The profile check of a noisy scan (RelocConfig::run_profile_check): K_f's first profile_check.k re-ordered by
+  /// it, each moved to its best position; the rest of K_f keeps its order behind them.
+  ProfileCheckResult check_profile(SelectionResult& sel, const QueryResult& r, const RangeImage& image) const {
+    ProfileCheckResult pc;
+    if (!cfg.run_profile_check) {
+      pc.reason = "profile check disabled";
+      return pc;
+    }
+    if (!matcher) {
+      pc.reason = "the map has no cloud";
+      return pc;
+    }
+    if (r.map_before_stamp < kInf && map.map_cloud_stamps.empty()) {
+      pc.reason = "the map cloud has no stamps: it cannot be checked as it was before the query";
+      return pc;
+    }
+    const std::size_t n = std::min(cfg.profile_check.k, sel.candidates.size());
+    std::vector<Eigen::Vector3d> positions;
+    for (std::size_t i = 0; i < n; ++i) positions.push_back(sel.candidates[i].position_map);
+    const double sigma = std::sqrt(std::max(r.noise.variance, 0.0)) * cfg.noise.max_range_m;
+    pc = profile_check(range_image_points(image, map.lidar_model), sigma, map.lidar_model.min_range_m,
+                       cfg.noise.max_range_m, positions, *matcher, cfg.profile_check, r.map_before_stamp);
+    if (!pc.attempted) return pc;
+    std::vector<FusedCandidate> out;
+    for (const auto& e : pc.entries) {
+      FusedCandidate c = sel.candidates[e.input_rank];
+      c.position_map = e.position;
+      out.push_back(c);
+    }
+    for (std::size_t i = n; i < sel.candidates.size(); ++i) out.push_back(sel.candidates[i]);
+    sel.candidates = std::move(out);
+    return pc;
+  }
+
   /// The verification step: scan-matches the query around each of the first verify_k candidates of `sel` (and the
   /// extra seeds of verify_extra_k), then orders those by score (weighted by their Wi-Fi support unless
   /// verify_wifi_floor is 1, half as much where the radio is weak; ties: seed order), moves each to its matched
@@ -386,6 +420,7 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
   // Verification of the first candidates by scan matching against the map.
   t0 = Clock::now();
   r.verification = m.verify(r.selection, r, image, noisy);
+  if (noisy && weak) r.profile_check = m.check_profile(r.selection, r, image);
   r.time_ms.verification = ms_since(t0);
 
   // (D) yaw prior from w, GICP around the best candidate (from its verified pose when there is one).
@@ -399,6 +434,12 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
     r.T_map_robot_guess = verified ? r.verification.entries.front().match.T_map_robot
                                    : m.map.keyframe_poses[r.anchor_keyframe] *
                                          Eigen::AngleAxisd(r.yaw_prior_rad, Eigen::Vector3d::UnitZ());
+    if (!verified && r.profile_check.attempted) {  // the check's pose: its position and heading
+      r.T_map_robot_guess = Eigen::Isometry3d::Identity();
+      r.T_map_robot_guess.translation() = r.profile_check.entries.front().position;
+      r.T_map_robot_guess.linear() =
+          Eigen::AngleAxisd(r.profile_check.entries.front().yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    }
     // A stamped map: the target is the map before the query's stamp (all of it without a bound).
     RegistrationTarget prefix;
     const RegistrationTarget* target = &m.target;
@@ -476,6 +517,7 @@ SelectionResult Relocalizer::reselect(const QueryResult& r, const RangeImage& im
                                       bool wifi_weak) const {
   SelectionResult s = impl_->select(r, lidar_noisy, wifi_weak);
   if (r.has_lidar) impl_->verify(s, r, image, lidar_noisy);
+  if (r.has_lidar && lidar_noisy && wifi_weak) impl_->check_profile(s, r, image);
   return s;
 }
 

@@ -256,6 +256,82 @@ ScanMatcher& ScanMatcher::operator=(ScanMatcher&&) noexcept = default;
 
 const ScanMatchConfig& ScanMatcher::config() const { return impl_->cfg; }
 
+std::vector<float> ScanMatcher::horizontal_profile(const Eigen::Vector3d& position_map, int azimuths, double range_m,
+                                                   double before_stamp) const {
+  return horizontal_profiles({position_map}, azimuths, range_m, before_stamp).front();
+}
+
+std::vector<std::vector<float>> ScanMatcher::horizontal_profiles(const std::vector<Eigen::Vector3d>& positions_map,
+                                                                 int azimuths, double range_m,
+                                                                 double before_stamp) const {
+  if (azimuths < 1 || !(range_m > 0) || positions_map.empty())
+    throw UsageError("horizontal_profiles: a position, azimuths >= 1 and range_m > 0 required");
+  const double cz = positions_map.front().z();
+  for (const auto& p : positions_map)
+    if (p.z() != cz) throw UsageError("horizontal_profiles: the positions must share one height");
+  const ScanMatchConfig& cfg = impl_->cfg;
+  const double res = cfg.resolution_m;
+  // The slice's occupancy on the map's own voxel columns (cells [i res, (i + 1) res) a side, as the map's voxels),
+  // so that a surface's voxels, one point each, leave no gap a ray could slip through, and a cell is the same
+  // whichever position's ray reads it. The grid covers every position's reach.
+  double x0 = positions_map.front().x(), x1 = x0, y0 = positions_map.front().y(), y1 = y0;
+  for (const auto& p : positions_map) {
+    x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x());
+    y0 = std::min(y0, p.y()), y1 = std::max(y1, p.y());
+  }
+  x0 -= range_m + res, x1 += range_m + res, y0 -= range_m + res, y1 += range_m + res;
+  const auto gx = static_cast<std::int64_t>(std::floor(x0 / res)), gy = static_cast<std::int64_t>(std::floor(y0 / res));
+  const std::int64_t nx = static_cast<std::int64_t>(std::floor(x1 / res)) - gx + 1,
+                     ny = static_cast<std::int64_t>(std::floor(y1 / res)) - gy + 1;
+  auto index = [&](double x, double y, std::size_t& i) {
+    const std::int64_t ix = static_cast<std::int64_t>(std::floor(x / res)) - gx;
+    const std::int64_t iy = static_cast<std::int64_t>(std::floor(y / res)) - gy;
+    if (ix < 0 || iy < 0 || ix >= nx || iy >= ny) return false;
+    i = static_cast<std::size_t>(iy * nx + ix);
+    return true;
+  };
+  std::vector<std::uint8_t> occ(static_cast<std::size_t>(nx * ny), 0);
+  auto below = [&](const MapPoint& m) { return m.p.z() < cz && std::abs(m.p.z() - cz) > cfg.band_m; };
+  auto not_above = [&](const MapPoint& m) { return !(m.p.z() > cz && std::abs(m.p.z() - cz) > cfg.band_m); };
+  for (auto tx = static_cast<std::int64_t>(std::floor(x0 / kTile));
+       tx <= static_cast<std::int64_t>(std::floor(x1 / kTile)); ++tx)
+    for (auto ty = static_cast<std::int64_t>(std::floor(y0 / kTile));
+         ty <= static_cast<std::int64_t>(std::floor(y1 / kTile)); ++ty) {
+      const auto it = impl_->tiles.find(tile_key(tx, ty));
+      if (it == impl_->tiles.end()) continue;
+      const auto lo = std::partition_point(it->second.begin(), it->second.end(), below);
+      const auto hi = std::partition_point(lo, it->second.end(), not_above);
+      std::size_t i = 0;
+      for (auto m = lo; m != hi; ++m)
+        if (m->stamp < before_stamp && index(m->p.x(), m->p.y(), i)) occ[i] = 1;
+    }
+  // Rays sampled every quarter cell (a surface's cells, 8-connected, are not crossed between samples but at a
+  // corner).
+  std::vector<double> dx(static_cast<std::size_t>(azimuths)), dy(static_cast<std::size_t>(azimuths));
+  for (int k = 0; k < azimuths; ++k) {
+    const double phi = 2.0 * kPi * k / azimuths;
+    dx[static_cast<std::size_t>(k)] = std::cos(phi);
+    dy[static_cast<std::size_t>(k)] = std::sin(phi);
+  }
+  const double step = 0.25 * res;
+  std::vector<std::vector<float>> out;
+  for (const auto& p : positions_map) {
+    std::vector<float>& prof =
+        out.emplace_back(static_cast<std::size_t>(azimuths), std::numeric_limits<float>::quiet_NaN());
+    for (int k = 0; k < azimuths; ++k) {
+      std::size_t i = 0;
+      for (double d = cfg.min_range_m; d <= range_m; d += step) {
+        if (!index(p.x() + d * dx[static_cast<std::size_t>(k)], p.y() + d * dy[static_cast<std::size_t>(k)], i)) break;
+        if (occ[i]) {
+          prof[static_cast<std::size_t>(k)] = static_cast<float>(d);
+          break;
+        }
+      }
+    }
+  }
+  return out;
+}
+
 ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robot,
                                    const std::vector<ScanMatchSeed>& seeds) const {
   const ScanMatchConfig& cfg = impl_->cfg;

@@ -169,6 +169,56 @@ TEST(Relocalizer, DoesNotVerifyWithANoisyScan) {
   EXPECT_NE(r.verification.reason.find("noisy"), std::string::npos) << r.verification.reason;
 }
 
+// A noisy scan with a weak radio (two APs heard): both lists are flagged, and the profile check re-orders the ranked
+// union's first candidates by the scan's wall distances; off, the union's order stands.
+TEST(Relocalizer, ChecksTheProfileOfANoisyScanWhereTheRadioIsWeak) {
+  const World w;
+  RelocConfig cfg;
+  cfg.run_registration = false;
+  const double x = 1.25, y = 2.6, yaw = -0.4;
+  RangeImage img = make_extractor("fourier", w.model)->project(test::cast_scan(w.scene, w.model, x, y, yaw));
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, std::sqrt(0.015) * w.model.max_range_m);
+  for (float& v : img.range)
+    if (v >= 0) v = static_cast<float>(std::clamp(v + n(rng), w.model.min_range_m, w.model.max_range_m));
+  WifiScan two = radio(x, y);
+  two.readings.resize(2);
+  const Relocalizer engine(w.map, cfg);
+  const QueryResult r = engine.query(img, range_image_points(img, w.model), two);
+  ASSERT_TRUE(r.noise.noisy);
+  ASSERT_TRUE(r.weak.weak);
+  ASSERT_EQ(r.selection.branch, Branch::kUnionFallback);
+  ASSERT_TRUE(r.profile_check.attempted) << r.profile_check.reason;
+  EXPECT_EQ(r.profile_check.entries.size(), std::min(cfg.profile_check.k, r.selection.candidates.size()));
+  EXPECT_NEAR(r.profile_check.sigma_m, std::sqrt(r.noise.variance) * w.model.max_range_m, 1e-9);
+  const Eigen::Vector3d truth(x, y, 0);
+  EXPECT_LT((r.selection.candidates.front().position_map - truth).head<2>().norm(), 1.5);
+  EXPECT_EQ(r.selection.candidates.front().position_map, r.profile_check.entries.front().position);
+  EXPECT_LT(std::abs(std::remainder(r.T_map_robot_guess.linear().eulerAngles(0, 1, 2).z() - yaw, 2 * kPi)),
+            5.0 * kPi / 180);
+  // Off: the ranked union's own order, whose first candidate is elsewhere.
+  cfg.run_profile_check = false;
+  const QueryResult off = Relocalizer(w.map, cfg).query(img, range_image_points(img, w.model), two);
+  EXPECT_FALSE(off.profile_check.attempted);
+  EXPECT_NE(off.profile_check.reason.find("disabled"), std::string::npos);
+  const SelectionResult plain = engine.reselect(r, true, true);
+  ASSERT_FALSE(plain.candidates.empty());
+  EXPECT_EQ(off.selection.candidates.front().position_map, plain.candidates.front().position_map);
+  EXPECT_GT((plain.candidates.front().position_map - truth).head<2>().norm(), 3.0);
+  // A clean scan or a radio that is not weak: not considered.
+  EXPECT_FALSE(engine.query(img, range_image_points(img, w.model), radio(x, y)).profile_check.attempted);
+  // query.json carries the check, and reads back to the same document.
+  const std::string text = query_to_json(r);
+  const QueryRecord q = read_query_json(text, "query.json");
+  ASSERT_TRUE(q.profile_check);
+  EXPECT_TRUE(q.profile_check->attempted);
+  ASSERT_EQ(q.profile_check->entries.size(), r.profile_check.entries.size());
+  EXPECT_EQ(q.profile_check->entries.front().input_rank, r.profile_check.entries.front().input_rank);
+  EXPECT_NEAR(q.profile_check->entries.front().yaw_deg, rad_to_deg(r.profile_check.entries.front().yaw_rad), 1e-9);
+  EXPECT_EQ(write_query_json(q), text);
+  EXPECT_FALSE(read_query_json(query_to_json(off), "off.json").profile_check->attempted);
+}
+
 TEST(VerticalSurfacePoints, DropsTheFloorAndCeilingAndKeepsTheWalls) {
   // Reference: which surface of the analytic scene each back-projected pixel lies on.
   const World w;

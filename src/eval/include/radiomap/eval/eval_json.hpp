@@ -81,6 +81,21 @@ struct VerificationRecord {
   std::optional<double> wifi_floor;        ///< [-] the order's floor actually applied (VerificationResult::wifi_floor)
 };
 
+/// The profile check of a noisy scan with a weak radio (profile_check.hpp); written only for the queries it ran on.
+struct ProfileCheckEntryRecord {
+  std::size_t input_rank = 0;  ///< the candidate's rank in K_f before the check
+  Eigen::Vector3d seed_position = Eigen::Vector3d::Zero(), position = Eigen::Vector3d::Zero();  ///< [m]
+  double yaw_deg = 0.0, log_likelihood = 0.0;
+  std::optional<double> error_m;  ///< [m] of position
+};
+struct ProfileCheckRecord {
+  bool attempted = false;
+  std::string reason;
+  double sigma_m = 0.0;  ///< [m] the noise model's standard deviation
+  std::size_t returns = 0, bins = 0, poses_scored = 0;
+  std::vector<ProfileCheckEntryRecord> entries;
+};
+
 /// The verification's runner-up registered too (an ambiguous verification; RelocConfig::ambiguity_margin).
 struct RunnerUpRecord {
   bool converged = false;
@@ -128,6 +143,8 @@ struct QueryRecord {
   std::optional<double> wifi_position_error_m;   ///< [m] its distance to the ground truth
   std::optional<FusedRecord> fused;              ///< absent (or null) in a document that lacks it
   VerificationRecord verification;
+  std::optional<ProfileCheckRecord>
+      profile_check;  ///< absent: not considered (the scan not noisy or the radio not weak)
   std::optional<RegistrationRecord> registration;  ///< absent or null: not registered
   std::optional<double> time_ms;                   ///< [ms] timing: not deterministic
   StageTimesRecord stage_time_ms;                  ///< [ms] timing
@@ -196,6 +213,13 @@ struct EvalConfigRecord {
     std::optional<int> levels;  ///< the branch and bound's levels (work, not answers)
   };
   std::optional<Verification> verification;
+  std::optional<bool> run_profile_check;  ///< absent in documents before the profile check
+  struct ProfileCheck {
+    std::optional<std::size_t> k;
+    std::optional<double> max_elevation_deg, range_m, search_radius_m, search_step_m;
+    std::optional<int> azimuths;
+  };
+  std::optional<ProfileCheck> profile_check;
 };
 
 /// The eval.json document.

@@ -28,6 +28,7 @@
 
 #include "radiomap/descriptor.hpp"
 #include "radiomap/reloc/place_index.hpp"
+#include "radiomap/reloc/profile_check.hpp"
 #include "radiomap/reloc/registration.hpp"
 #include "radiomap/reloc/scan_match.hpp"
 #include "radiomap/reloc/selection.hpp"
@@ -118,6 +119,15 @@ struct RelocConfig {
   // every example site x 3 seeds and the real 2-D logs (docs/evaluation.md, "The verification's seeds and order"),
   // verify_k_no_radio on the same after the matcher's speed-up ("The verification's depth, radius and range"),
   // verify_wifi_weak_weight on the same ("A weak radio's support").
+  /// Where the LiDAR is flagged noisy and the radio weak (the union_fallback branch of both flags), the profile check
+  /// (profile_check.hpp) re-orders K_f's first profile_check.k by the noisy scan's near-horizontal ranges against
+  /// the map slice's wall distances, and moves each to its best position (its noise sigma: the noise test's
+  /// variance x noise.max_range_m). Neither modality is trusted alone there; the radio's candidates spread over
+  /// the places one AP cannot tell apart, and the check tells them apart by their walls. Measured on every example
+  /// site x 3 seeds (docs/evaluation.md, "A noisy scan's range profile"); where the radio is not weak it is not
+  /// run: there its candidates are right more often than the check.
+  bool run_profile_check = true;
+  ProfileCheckConfig profile_check;
   RegistrationConfig registration;  ///< max_move_m / max_turn_deg apply only from a verified pose
   bool run_registration = true;     ///< false: the pose is the candidate keyframe's pose with the yaw prior
   /// [-] when the verification's winner scores less than this above its runner-up (scan-match scores; a winner
@@ -202,6 +212,8 @@ struct QueryResult {
   WifiWeakResult weak;
   SelectionResult selection;        ///< branch, reason, K_f (after verification: re-ranked, verified positions)
   VerificationResult verification;  ///< the scan-matching step between selection and registration
+  /// the profile check of a noisy scan with a weak radio (RelocConfig::run_profile_check); not attempted otherwise
+  ProfileCheckResult profile_check;
   bool has_pose = false;            ///< false when there is no candidate at all
   std::size_t anchor_keyframe = 0;  ///< the keyframe whose pose seeded the registration
   double yaw_prior_rad = 0.0;       ///< yaw_between(anchor, query) from w
@@ -238,7 +250,7 @@ class Relocalizer {
   /// evaluation's "selection only" row).
   SelectionResult reselect(const QueryResult& r, bool lidar_noisy, bool wifi_weak) const;
   /// Re-runs the selection of `r` with other switches, and the verification on the query's range `image` unless
-  /// `lidar_noisy` (used by the evaluation for the "no noise test" row).
+  /// `lidar_noisy` (then the profile check where `wifi_weak` too); used by the evaluation for the "no noise test" row.
   SelectionResult reselect(const QueryResult& r, const RangeImage& image, bool lidar_noisy, bool wifi_weak) const;
 
   const MapData& map() const;

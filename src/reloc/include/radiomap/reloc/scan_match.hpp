@@ -121,6 +121,19 @@ class ScanMatcher {
   /// Matches `scan_robot` (points in the robot frame) around every seed.
   ScanMatchResult match(const std::vector<Eigen::Vector3f>& scan_robot, const std::vector<ScanMatchSeed>& seeds) const;
 
+  /// The map slice's range profile from `position_map`: for each of `azimuths` horizontal rays (ray k at azimuth
+  /// 2 pi k / azimuths in the map frame, from +x towards +y), the horizontal distance [m] of its first occupied
+  /// cell of the slice |z - position_map.z()| <= band_m (the map's resolution_m voxel columns; the ray sampled every
+  /// resolution_m / 4 from min_range_m), or NaN when none lies within range_m. Only map points observed before
+  /// `before_stamp` count. The slice is the one match() scores against (horizontal surfaces dropped).
+  std::vector<float> horizontal_profile(const Eigen::Vector3d& position_map, int azimuths, double range_m,
+                                        double before_stamp = std::numeric_limits<double>::infinity()) const;
+  /// The same from each of `positions_map` (at one height, else UsageError), on one occupancy grid: profile i is
+  /// horizontal_profile(positions_map[i], ...) exactly.
+  std::vector<std::vector<float>> horizontal_profiles(
+      const std::vector<Eigen::Vector3d>& positions_map, int azimuths, double range_m,
+      double before_stamp = std::numeric_limits<double>::infinity()) const;
+
   const ScanMatchConfig& config() const;
 
  private:

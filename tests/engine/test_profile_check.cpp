@@ -1,0 +1,165 @@
+// The profile check (profile_check.hpp) against references: the map slice's range profile against the exact ray
+// cast of an analytic scene, the censored mean against numerical integration, and known poses of that scene
+// recovered from scans under the evaluation protocol's noise (12 m standard deviation).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "radiomap/angles.hpp"
+#include "radiomap/descriptor.hpp"
+#include "radiomap/error.hpp"
+#include "radiomap/reloc/profile_check.hpp"
+#include "radiomap/reloc/relocalizer.hpp"
+#include "radiomap/reloc/scan_match.hpp"
+#include "synthetic.hpp"
+
+namespace radiomap {
+namespace {
+
+using namespace reloc;
+using test::pose;
+
+LidarModel model() {
+  LidarModel m = LidarModel::vlp16_hires();
+  m.azimuth_bins = 900;
+  return m;
+}
+
+/// The query points of a scan of `scene` from (x, y, yaw), its range image degraded as the evaluation's noise
+/// protocol does: each range + N(0, sigma^2), clamped to the sensor's range.
+std::vector<Eigen::Vector3f> noisy_points(const test::Scene& scene, double x, double y, double yaw, double sigma,
+                                          unsigned seed) {
+  const LidarModel m = model();
+  const auto ex = make_extractor("fourier", m);
+  RangeImage img = ex->project(test::cast_scan(scene, m, x, y, yaw));
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, sigma);
+  for (float& v : img.range)
+    if (v >= 0) v = static_cast<float>(std::clamp(v + n(rng), m.min_range_m, m.max_range_m));
+  return range_image_points(img, m);
+}
+
+/// The scene's vertical surfaces (walls and pillars) sampled every 5 cm, from 1 m below to 1 m above the sensor:
+/// a complete map, so that a ray's first hit is the scene's own.
+std::vector<Eigen::Vector3f> surfaces(const test::Scene& scene) {
+  std::vector<Eigen::Vector3f> cloud;
+  const double h = 0.05;
+  auto column = [&](double x, double y) {
+    for (double z = -1.0; z <= 1.0 + 1e-9; z += 0.1) cloud.emplace_back(x, y, z);
+  };
+  for (double x = scene.xmin; x <= scene.xmax + 1e-9; x += h) {
+    column(x, scene.ymin);
+    column(x, scene.ymax);
+  }
+  for (double y = scene.ymin; y <= scene.ymax + 1e-9; y += h) {
+    column(scene.xmin, y);
+    column(scene.xmax, y);
+  }
+  for (const auto& p : scene.pillars)
+    for (double a = 0; a < 2 * kPi; a += h / p.r) column(p.x + p.r * std::cos(a), p.y + p.r * std::sin(a));
+  return cloud;
+}
+
+double angle_diff(double a, double b) { return std::atan2(std::sin(a - b), std::cos(a - b)); }
+
+TEST(ScanMatcherProfile, ReadsTheWallDistancesOfAnAnalyticScene) {
+  const test::Scene scene;
+  const ScanMatcher matcher(surfaces(scene), ScanMatchConfig{});
+  for (const auto& [x, y] : std::vector<std::pair<double, double>>{{0.5, 0.5}, {-7.0, 1.5}, {9.0, 3.0}}) {
+    const int A = 360;
+    const std::vector<float> prof = matcher.horizontal_profile(Eigen::Vector3d(x, y, 0), A, 40.0);
+    ASSERT_EQ(prof.size(), static_cast<std::size_t>(A));
+    std::vector<double> err;
+    // The grid stands for each surface with its cells: the first hit lies between the exact casts against the
+    // scene with every surface grown and shrunk by a cell's diagonal plus the ray's step (0.33 m).
+    const double g = 0.2 * std::sqrt(2.0) + 0.05;
+    test::Scene grown = scene, shrunk = scene;
+    grown.xmin += g, grown.xmax -= g, grown.ymin += g, grown.ymax -= g;
+    shrunk.xmin -= g, shrunk.xmax += g, shrunk.ymin -= g, shrunk.ymax += g;
+    for (auto& p : grown.pillars) p.r += g;
+    for (auto& p : shrunk.pillars) p.r -= g;
+    for (int k = 0; k < A; ++k) {
+      const double phi = 2 * kPi * k / A, c = std::cos(phi), s = std::sin(phi);
+      const float d = prof[static_cast<std::size_t>(k)];
+      ASSERT_FALSE(std::isnan(d)) << k;
+      EXPECT_GE(d, grown.cast(x, y, 0.0, c, s, 0.0) - 1e-6) << k << " at " << x << ", " << y;
+      EXPECT_LE(d, shrunk.cast(x, y, 0.0, c, s, 0.0) + 1e-6) << k << " at " << x << ", " << y;
+      err.push_back(std::abs(d - scene.cast(x, y, 0.0, c, s, 0.0)));
+    }
+    std::sort(err.begin(), err.end());
+    EXPECT_LT(err[err.size() / 2], 0.2);  // most rays: within a cell of the exact wall distance
+  }
+  // Several positions on one grid: each profile bit for bit its own.
+  const std::vector<Eigen::Vector3d> several = {{0.5, 0.5, 0}, {-7.0, 1.5, 0}, {9.0, 3.0, 0}, {9.5, 3.0, 0}};
+  const auto profiles = matcher.horizontal_profiles(several, 360, 40.0);
+  ASSERT_EQ(profiles.size(), several.size());
+  for (std::size_t i = 0; i < several.size(); ++i) {
+    const auto one = matcher.horizontal_profile(several[i], 360, 40.0);
+    for (std::size_t k = 0; k < one.size(); ++k)
+      EXPECT_TRUE(one[k] == profiles[i][k] || (std::isnan(one[k]) && std::isnan(profiles[i][k]))) << i << " " << k;
+  }
+  EXPECT_THROW(matcher.horizontal_profiles({{0, 0, 0}, {1, 0, 0.5}}, 36, 10.0), UsageError);  // two heights
+  // Nothing within reach reads NaN: from the room's centre no wall is within 2 m.
+  const std::vector<float> near = matcher.horizontal_profile(Eigen::Vector3d(0.0, 2.0, 0), 36, 1.0);
+  for (const float v : near) EXPECT_TRUE(std::isnan(v)) << v;
+  EXPECT_THROW(matcher.horizontal_profile(Eigen::Vector3d::Zero(), 0, 10.0), UsageError);
+}
+
+TEST(CensoredMean, MatchesNumericalIntegration) {
+  for (const auto& [d, sigma, lo, hi] : std::vector<std::array<double, 4>>{
+           {3.0, 12.2, 0.3, 100.0}, {50.0, 12.2, 0.3, 100.0}, {98.0, 14.7, 0.5, 120.0}, {5.0, 0.5, 0.3, 100.0}}) {
+    // E[clamp(X, lo, hi)], X ~ N(d, sigma^2): the midpoint rule over d +- 12 sigma.
+    const int n = 200000;
+    const double a = d - 12 * sigma, h = 24 * sigma / n;
+    double e = 0;
+    for (int i = 0; i < n; ++i) {
+      const double x = a + (i + 0.5) * h;
+      e += std::clamp(x, lo, hi) * std::exp(-0.5 * std::pow((x - d) / sigma, 2)) / (sigma * std::sqrt(2 * kPi)) * h;
+    }
+    EXPECT_NEAR(censored_mean(d, sigma, lo, hi), e, 1e-6 * std::max(1.0, e)) << d << " " << sigma;
+  }
+}
+
+TEST(ProfileCheck, FindsThePlaceAndHeadingOfAScanUnderTwelveMetresOfNoise) {
+  const test::Scene scene;
+  const ScanMatcher matcher(surfaces(scene), ScanMatchConfig{});
+  const LidarModel m = model();
+  const double sigma = std::sqrt(0.015) * m.max_range_m;  // the protocol's variance on the normalised image: 12.2 m
+  ProfileCheckConfig cfg;
+  for (const auto& [x, y, yaw] :
+       std::vector<std::array<double, 3>>{{1.25, 2.6, -0.4}, {-6.5, -1.0, 2.1}, {10.0, 5.5, 1.0}}) {
+    const auto pts = noisy_points(scene, x, y, yaw, sigma, 7);
+    // Candidates: four places elsewhere in the room, and one 1.4 m from the truth (third).
+    std::vector<Eigen::Vector3d> cands = {{-9, 7, 0}, {12, -3, 0}, {x + 1.0, y - 1.0, 0}, {-3, 6.5, 0}, {6, -3.5, 0}};
+    const ProfileCheckResult r = profile_check(pts, sigma, m.min_range_m, m.max_range_m, cands, matcher, cfg);
+    ASSERT_TRUE(r.attempted) << r.reason;
+    ASSERT_EQ(r.entries.size(), cands.size());
+    EXPECT_EQ(r.entries.front().input_rank, 2u) << x << ", " << y;
+    EXPECT_LT((r.entries.front().position - Eigen::Vector3d(x, y, 0)).head<2>().norm(), 1.1);
+    // The heading to a few degrees: 360 bins of about 20 returns, each 12 m off, against walls 2-14 m away.
+    EXPECT_LT(std::abs(angle_diff(r.entries.front().yaw_rad, yaw)), 6.0 * kPi / 180) << r.entries.front().yaw_rad;
+    EXPECT_EQ(r.entries.front().log_likelihood, 0.0);
+    for (std::size_t i = 1; i < r.entries.size(); ++i)
+      EXPECT_LE(r.entries[i].log_likelihood, r.entries[i - 1].log_likelihood);
+    EXPECT_LT(r.entries[1].log_likelihood, -10.0);  // the other places are far less likely
+    // The same inputs give the same answer.
+    const ProfileCheckResult again = profile_check(pts, sigma, m.min_range_m, m.max_range_m, cands, matcher, cfg);
+    EXPECT_EQ(again.entries.front().position, r.entries.front().position);
+    EXPECT_EQ(again.entries.front().yaw_rad, r.entries.front().yaw_rad);
+  }
+  // No noise level, no candidate, no return near the horizon: not attempted, and why.
+  const auto pts = noisy_points(scene, 1.0, 1.0, 0.0, sigma, 1);
+  EXPECT_FALSE(profile_check(pts, 0.0, m.min_range_m, m.max_range_m, {{0, 0, 0}}, matcher, cfg).attempted);
+  EXPECT_FALSE(profile_check(pts, sigma, m.min_range_m, m.max_range_m, {}, matcher, cfg).attempted);
+  const std::vector<Eigen::Vector3f> up = {{0.1f, 0.0f, 5.0f}, {0.0f, 0.1f, 3.0f}};
+  const ProfileCheckResult none = profile_check(up, sigma, m.min_range_m, m.max_range_m, {{0, 0, 0}}, matcher, cfg);
+  EXPECT_FALSE(none.attempted);
+  EXPECT_NE(none.reason.find("horizon"), std::string::npos) << none.reason;
+  cfg.azimuths = 4;
+  EXPECT_THROW(profile_check(pts, sigma, m.min_range_m, m.max_range_m, {{0, 0, 0}}, matcher, cfg), UsageError);
+}
+
+}  // namespace
+}  // namespace radiomap
