@@ -1,5 +1,9 @@
 // Side-by-side descriptor benchmark: radiomap's extractors against Scan Context (irapkaist/scancontext, its C++
 // module, built from the peer's checkout outside the repository) on the same real-size scans.
+// Get the peer outside the repository and point the build at it (nothing of it is committed here):
+//   git clone https://github.com/irapkaist/scancontext /work/peers/scancontext   # measured at 856cdc7
+//   cmake -S . -B build -DRADIOMAP_PEER_SCANCONTEXT=/work/peers/scancontext && cmake --build build --target
+//   peer_descriptor
 //
 //   peer_descriptor MAP_RUN QUERY_RUN MODEL [--map-stride N] [--stride N] [--rounds R] [--extractors a,b,...]
 //                   [--radius M] [--json FILE]

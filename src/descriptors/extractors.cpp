@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -21,15 +23,6 @@ void normalize(DescriptorVector& v) {
   if (n > 0.0f) v /= n;
 }
 
-/// The w vector of a per-bin accumulation: bin mean (0 where a bin got no sample), scaled to unit norm.
-DescriptorVector unit_mean_profile(const std::array<float, kDim>& sum, const std::array<int, kDim>& count) {
-  DescriptorVector w;
-  for (std::size_t j = 0; j < static_cast<std::size_t>(kDim); ++j)
-    w[static_cast<int>(j)] = count[j] > 0 ? sum[j] / static_cast<float>(count[j]) : 0.0f;
-  normalize(w);
-  return w;
-}
-
 /// Column c of a range image -> bin of a 64-bin profile over increasing azimuth [-180, 180).
 std::vector<int> column_to_profile_bin(int cols) {
   std::vector<int> bin(static_cast<std::size_t>(cols));
@@ -40,6 +33,66 @@ std::vector<int> column_to_profile_bin(int cols) {
   }
   return bin;
 }
+
+/// Splits a positive, finite double into its mantissa in [1, 2) (left in x) and its binary exponent (returned):
+/// exact, so that a long product can be carried on without overflow.
+inline std::int64_t take_exponent(double& x) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  const std::int64_t e = static_cast<std::int64_t>(bits >> 52) - 1023;
+  bits = (bits & ((std::uint64_t{1} << 52) - 1)) | (std::uint64_t{1023} << 52);
+  std::memcpy(&x, &bits, sizeof bits);
+  return e;
+}
+
+/// The w of "fourier" and "histogram": per bin of a 64-bin azimuth profile, the mean of log(1 + range) over the
+/// valid pixels of its columns (0 where a bin has none), scaled to unit L2 norm.
+/// A bin's sum of logs is computed as the log of the product of its (1 + range) (one log per bin, not one per
+/// pixel): per column the product over the rows in double, its exponent taken out every 8 rows (8 factors of at
+/// most 1 + FLT_MAX stay below DBL_MAX), then the columns' mantissas and exponents multiplied / added per bin.
+/// Every product is exact to a few double ulps, so the result is the exact mean to about 1e-15 before its
+/// rounding to float (finer than the per-pixel float log1p and float sums it replaces).
+class LogRangeProfile {
+ public:
+  explicit LogRangeProfile(int cols) : bin_(column_to_profile_bin(cols)) {}
+
+  DescriptorVector operator()(const RangeImage& image) const {
+    const std::size_t cols = static_cast<std::size_t>(image.cols);
+    std::vector<double> prod(cols, 1.0);
+    std::vector<std::int64_t> expo(cols, 0);
+    std::vector<int> count(cols, 0);
+    for (int r = 0; r < image.rows; ++r) {
+      const float* row = &image.range[static_cast<std::size_t>(r) * cols];
+      for (std::size_t c = 0; c < cols; ++c) {
+        const bool valid = row[c] >= 0.0f;
+        prod[c] *= valid ? 1.0 + static_cast<double>(row[c]) : 1.0;
+        count[c] += valid;
+      }
+      if (r % 8 == 7 || r + 1 == image.rows)
+        for (std::size_t c = 0; c < cols; ++c) expo[c] += take_exponent(prod[c]);
+    }
+    std::array<double, kDim> mant;
+    mant.fill(1.0);
+    std::array<std::int64_t, kDim> e{};
+    std::array<int, kDim> n{};
+    for (std::size_t c = 0; c < cols; ++c) {
+      const std::size_t j = static_cast<std::size_t>(bin_[c]);
+      mant[j] *= prod[c];  // both in [1, 2)
+      e[j] += expo[c] + take_exponent(mant[j]);
+      n[j] += count[c];
+    }
+    constexpr double kLn2 = 0.693147180559945309417;
+    DescriptorVector w;
+    for (std::size_t j = 0; j < static_cast<std::size_t>(kDim); ++j)
+      w[static_cast<int>(j)] =
+          n[j] > 0 ? static_cast<float>((std::log(mant[j]) + static_cast<double>(e[j]) * kLn2) / n[j]) : 0.0f;
+    normalize(w);
+    return w;
+  }
+
+ private:
+  std::vector<int> bin_;  // column -> profile bin
+};
 
 void check_image(const RangeImage& image, const LidarModel& model, const char* who) {
   if (image.rows != model.rings || image.cols != model.azimuth_bins ||
@@ -81,7 +134,8 @@ class Params {
 // ---------------------------------------------------------------------------------------------------------------
 class FourierExtractor final : public DescriptorExtractor {
  public:
-  FourierExtractor(const LidarModel& model, const FourierConfig& cfg) : model_(model), cfg_(cfg) {
+  FourierExtractor(const LidarModel& model, const FourierConfig& cfg)
+      : model_(model), cfg_(cfg), profile_(model.azimuth_bins) {
     if (model.rings < 1 || model.azimuth_bins < 8)
       throw UsageError("fourier extractor: model '" + model.name + "' needs rings >= 1, azimuth_bins >= 8");
     static const int kAllowed[] = {1, 2, 4, 8, 16, 32, 64};
@@ -100,16 +154,15 @@ class FourierExtractor final : public DescriptorExtractor {
     col_sector_.resize(static_cast<std::size_t>(cols));
     for (int c = 0; c < cols; ++c)
       col_sector_[static_cast<std::size_t>(c)] = static_cast<int>(static_cast<long long>(c) * cfg.sectors / cols);
-    col_wbin_ = column_to_profile_bin(cols);
     row_band_.resize(static_cast<std::size_t>(model.rings));
     for (int r = 0; r < model.rings; ++r) row_band_[static_cast<std::size_t>(r)] = r * bands_ / model.rings;
-    cos_.resize(static_cast<std::size_t>(freqs_) * cfg.sectors);
-    sin_.resize(cos_.size());
+    cos_t_.resize(static_cast<std::size_t>(freqs_) * cfg.sectors);  // [s][k]
+    sin_t_.resize(cos_t_.size());
     for (int k = 0; k < freqs_; ++k)
       for (int s = 0; s < cfg.sectors; ++s) {
         const double a = 2.0 * kPi * k * s / cfg.sectors;
-        cos_[static_cast<std::size_t>(k) * cfg.sectors + s] = static_cast<float>(std::cos(a));
-        sin_[static_cast<std::size_t>(k) * cfg.sectors + s] = static_cast<float>(std::sin(a));
+        cos_t_[static_cast<std::size_t>(s) * freqs_ + k] = static_cast<float>(std::cos(a));
+        sin_t_[static_cast<std::size_t>(s) * freqs_ + k] = static_cast<float>(std::sin(a));
       }
   }
 
@@ -127,52 +180,35 @@ class FourierExtractor final : public DescriptorExtractor {
 
   Descriptor extract(const RangeImage& image) const override {
     check_image(image, model_, "fourier");
-    const int S = cfg_.sectors;
-    std::vector<float> cell(static_cast<std::size_t>(bands_) * S, 0.0f);
-    std::vector<int> count(cell.size(), 0);
-    std::array<float, kDim> wsum{};
-    std::array<int, kDim> wcount{};
-    for (int r = 0; r < image.rows; ++r) {
-      const float* row = &image.range[static_cast<std::size_t>(r) * image.cols];
-      const std::size_t base = static_cast<std::size_t>(row_band_[static_cast<std::size_t>(r)]) * S;
-      for (int c = 0; c < image.cols; ++c) {
-        const float v = row[c];
-        if (v < 0.0f) continue;
-        const float lv = std::log1p(v);
-        const float cv = cfg_.log_range ? lv : v;
-        const std::size_t k = base + static_cast<std::size_t>(col_sector_[static_cast<std::size_t>(c)]);
-        if (cfg_.max_pool)
-          cell[k] = std::max(cell[k], cv);
-        else
-          cell[k] += cv;
-        ++count[k];
-        const int j = col_wbin_[static_cast<std::size_t>(c)];
-        wsum[static_cast<std::size_t>(j)] += lv;
-        ++wcount[static_cast<std::size_t>(j)];
-      }
-    }
-    if (!cfg_.max_pool)
-      for (std::size_t k = 0; k < cell.size(); ++k)
-        if (count[k] > 0) cell[k] /= static_cast<float>(count[k]);
-
+    const std::vector<float> cell = cfg_.max_pool && !cfg_.log_range ? max_range_cells(image) : pooled_cells(image);
     Descriptor d;
-    // q: |DFT_k| per band (a yaw is a circular shift of the sectors: only the phases change).
+    // q: |DFT_k| per band (a yaw is a circular shift of the sectors: only the phases change). The freqs_ sums of a
+    // band run side by side (each still over s = 0 .. S-1 in order: the same float sums as one at a time).
+    const int S = cfg_.sectors;
+    const std::size_t F = static_cast<std::size_t>(freqs_);
+    std::vector<float> re(F), im(F);
     for (int b = 0; b < bands_; ++b) {
       const float* x = &cell[static_cast<std::size_t>(b) * S];
-      for (int k = 0; k < freqs_; ++k) {
-        const float* cs = &cos_[static_cast<std::size_t>(k) * S];
-        const float* sn = &sin_[static_cast<std::size_t>(k) * S];
-        float re = 0.0f, im = 0.0f;
-        for (int s = 0; s < S; ++s) {
-          re += x[s] * cs[s];
-          im += x[s] * sn[s];
+      std::fill(re.begin(), re.end(), 0.0f);
+      std::fill(im.begin(), im.end(), 0.0f);
+      for (int s = 0; s < S; ++s) {
+        const float xs = x[s];
+        const float* cs = &cos_t_[static_cast<std::size_t>(s) * F];
+        const float* sn = &sin_t_[static_cast<std::size_t>(s) * F];
+        for (std::size_t k = 0; k < F; ++k) {
+          re[k] += xs * cs[k];
+          im[k] += xs * sn[k];
         }
-        const float mag = std::sqrt(re * re + im * im) / static_cast<float>(S);
-        d.q[b * freqs_ + k] = static_cast<float>(std::pow(mag, cfg_.magnitude_power));
+      }
+      for (std::size_t k = 0; k < F; ++k) {
+        const float mag = std::sqrt(re[k] * re[k] + im[k] * im[k]) / static_cast<float>(S);
+        // pow(mag, 1) is mag exactly: skip the call for the default power.
+        d.q[b * freqs_ + static_cast<int>(k)] =
+            cfg_.magnitude_power == 1.0 ? mag : static_cast<float>(std::pow(mag, cfg_.magnitude_power));
       }
     }
     normalize(d.q);
-    d.w = unit_mean_profile(wsum, wcount);
+    d.w = profile_(image);
     return d;
   }
 
@@ -181,12 +217,64 @@ class FourierExtractor final : public DescriptorExtractor {
   }
 
  private:
+  /// The default cells (max_pool, ranges in metres): per band, the max over its rows column by column, then
+  /// over each sector's columns. 0 where a cell is empty (an empty pixel, -1, never wins a max against 0).
+  std::vector<float> max_range_cells(const RangeImage& image) const {
+    const int S = cfg_.sectors;
+    const std::size_t cols = static_cast<std::size_t>(image.cols);
+    std::vector<float> cell(static_cast<std::size_t>(bands_) * S, 0.0f);
+    std::vector<float> colmax(cols);
+    for (int r0 = 0; r0 < image.rows;) {
+      const int b = row_band_[static_cast<std::size_t>(r0)];
+      std::fill(colmax.begin(), colmax.end(), 0.0f);
+      int r = r0;
+      for (; r < image.rows && row_band_[static_cast<std::size_t>(r)] == b; ++r) {
+        const float* row = &image.range[static_cast<std::size_t>(r) * cols];
+        for (std::size_t c = 0; c < cols; ++c) colmax[c] = std::max(colmax[c], row[c]);
+      }
+      float* band = &cell[static_cast<std::size_t>(b) * S];
+      for (std::size_t c = 0; c < cols; ++c) {
+        float& v = band[col_sector_[c]];
+        v = std::max(v, colmax[c]);
+      }
+      r0 = r;
+    }
+    return cell;
+  }
+
+  /// The other cells: the max or the mean of the valid pixels, of the range or of log(1 + range).
+  std::vector<float> pooled_cells(const RangeImage& image) const {
+    const int S = cfg_.sectors;
+    std::vector<float> cell(static_cast<std::size_t>(bands_) * S, 0.0f);
+    std::vector<int> count(cell.size(), 0);
+    for (int r = 0; r < image.rows; ++r) {
+      const float* row = &image.range[static_cast<std::size_t>(r) * image.cols];
+      const std::size_t base = static_cast<std::size_t>(row_band_[static_cast<std::size_t>(r)]) * S;
+      for (int c = 0; c < image.cols; ++c) {
+        const float v = row[c];
+        if (v < 0.0f) continue;
+        const float cv = cfg_.log_range ? std::log1p(v) : v;
+        const std::size_t k = base + static_cast<std::size_t>(col_sector_[static_cast<std::size_t>(c)]);
+        if (cfg_.max_pool)
+          cell[k] = std::max(cell[k], cv);
+        else
+          cell[k] += cv;
+        ++count[k];
+      }
+    }
+    if (!cfg_.max_pool)
+      for (std::size_t k = 0; k < cell.size(); ++k)
+        if (count[k] > 0) cell[k] /= static_cast<float>(count[k]);
+    return cell;
+  }
+
   LidarModel model_;
   FourierConfig cfg_;
+  LogRangeProfile profile_;
   int bands_ = 1;
   int freqs_ = kDim;
-  std::vector<int> col_sector_, col_wbin_, row_band_;
-  std::vector<float> cos_, sin_;
+  std::vector<int> col_sector_, row_band_;
+  std::vector<float> cos_t_, sin_t_;  // cos / sin(2 pi k s / sectors), [s][k]
 };
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -339,9 +427,9 @@ class ScanContextExtractor final : public DescriptorExtractor {
 /// [0, max_range_m], normalised), w = the 64-bin azimuth profile of mean log range (as "fourier").
 class HistogramExtractor final : public DescriptorExtractor {
  public:
-  HistogramExtractor(const LidarModel& model, double max_range_m) : model_(model), max_range_m_(max_range_m) {
+  HistogramExtractor(const LidarModel& model, double max_range_m)
+      : model_(model), max_range_m_(max_range_m), profile_(model.azimuth_bins) {
     if (!(max_range_m > 0.0)) throw UsageError("histogram extractor: max_range_m must be > 0");
-    col_wbin_ = column_to_profile_bin(model.azimuth_bins);
   }
   std::string name() const override { return "histogram"; }
   std::string params_json() const override {
@@ -353,20 +441,12 @@ class HistogramExtractor final : public DescriptorExtractor {
   Descriptor extract(const RangeImage& image) const override {
     check_image(image, model_, "histogram");
     Descriptor d;
-    std::array<float, kDim> wsum{};
-    std::array<int, kDim> wcount{};
-    for (int r = 0; r < image.rows; ++r)
-      for (int c = 0; c < image.cols; ++c) {
-        const float v = image.at(r, c);
-        if (v < 0.0f) continue;
-        const int b = std::min(kDim - 1, static_cast<int>(v / max_range_m_ * kDim));
-        d.q[b] += 1.0f;
-        const int j = col_wbin_[static_cast<std::size_t>(c)];
-        wsum[static_cast<std::size_t>(j)] += std::log1p(v);
-        ++wcount[static_cast<std::size_t>(j)];
-      }
+    for (const float v : image.range) {
+      if (v < 0.0f) continue;
+      d.q[std::min(kDim - 1, static_cast<int>(v / max_range_m_ * kDim))] += 1.0f;
+    }
     normalize(d.q);
-    d.w = unit_mean_profile(wsum, wcount);
+    d.w = profile_(image);
     return d;
   }
   double yaw_between(const Descriptor& reference, const Descriptor& query) const override {
@@ -376,7 +456,7 @@ class HistogramExtractor final : public DescriptorExtractor {
  private:
   LidarModel model_;
   double max_range_m_;
-  std::vector<int> col_wbin_;
+  LogRangeProfile profile_;
 };
 
 }  // namespace

@@ -19,6 +19,7 @@ namespace radiomap::reloc {
 
 /// Spherical projection of `scan` (sensor frame) to a range image for `model` (convention above). When the scan
 /// has per-point rings (scan.ring of the same size as points) they select the row; otherwise the elevation does.
+/// Thread-safe; each calling thread keeps one scratch image (rings x (azimuth_bins + 16) floats) between calls.
 RangeImage project_to_range_image(const LidarScan& scan, const LidarModel& model);
 
 /// "fourier": the non-learned (q, w) extractor of method.md (A).
