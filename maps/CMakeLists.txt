@@ -12,6 +12,7 @@ add_library(radiomap_maps
   src/store_writer.cpp
   src/build.cpp
   src/store_lock.cpp
+  src/store_cache.cpp
   src/octomap_file.cpp
   src/manifest_schema.cpp
   src/verify.cpp

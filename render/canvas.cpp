@@ -164,12 +164,20 @@ Eigen::Vector2d MapCanvas::to_map(int u, int v) const {
   return {min_.x() + (u - panel_.x + 0.5) / ppm_, max_.y() - (v - panel_.y + 0.5) / ppm_};
 }
 
+void MapCanvas::cells_of_pixels(const GridGeometry& g, std::vector<int>& col, std::vector<int>& row) const {
+  col.resize(static_cast<std::size_t>(panel_.width));
+  row.resize(static_cast<std::size_t>(panel_.height));
+  for (int u = 0; u < panel_.width; ++u) col[u] = g.col_of(to_map(panel_.x + u, panel_.y).x());
+  for (int v = 0; v < panel_.height; ++v) row[v] = g.row_of(to_map(panel_.x, panel_.y + v).y());
+}
+
 void MapCanvas::draw_free_space(const FreeSpaceGrid& grid) {
   const auto& g = grid.geometry;
+  std::vector<int> col, row;
+  cells_of_pixels(g, col, row);
   for (int v = panel_.y; v < panel_.y + panel_.height; ++v)
     for (int u = panel_.x; u < panel_.x + panel_.width; ++u) {
-      const Eigen::Vector2d p = to_map(u, v);
-      const int i = g.col_of(p.x()), j = g.row_of(p.y());
+      const int i = col[u - panel_.x], j = row[v - panel_.y];
       cv::Vec3b c(250, 250, 250);
       if (g.contains(i, j)) {
         const CellState s = grid.at(i, j);

@@ -96,15 +96,19 @@ class MapCanvas {
   Eigen::Vector2d min() const { return min_; }
   Eigen::Vector2d max() const { return max_; }
 
+  /// The grid column of each panel pixel column and the grid row of each panel pixel row (to_map() is separable:
+  /// its x depends on u only, its y on v only), so that a raster is drawn without a to_map() per pixel.
+  void cells_of_pixels(const GridGeometry& g, std::vector<int>& col, std::vector<int>& row) const;
   /// Occupancy background: unknown white, free light grey, occupied dark grey.
   void draw_free_space(const FreeSpaceGrid& grid);
   /// Fill free cells that have a value with colour_of(value) (values NaN are left as they are).
   template <class F>
   void draw_raster(const Raster& r, const FreeSpaceGrid& grid, F colour_of) {
+    std::vector<int> col, row;
+    cells_of_pixels(r.geometry, col, row);
     for (int v = panel_.y; v < panel_.y + panel_.height; ++v)
       for (int u = panel_.x; u < panel_.x + panel_.width; ++u) {
-        const Eigen::Vector2d p = to_map(u, v);
-        const int i = r.geometry.col_of(p.x()), j = r.geometry.row_of(p.y());
+        const int i = col[u - panel_.x], j = row[v - panel_.y];
         if (!r.geometry.contains(i, j)) continue;
         if (!grid.is_free(i, j)) continue;
         const float val = r.at(i, j);

@@ -20,11 +20,14 @@ using nlohmann::json;
 
 const cv::Scalar kBlack(0, 0, 0), kWhite(255, 255, 255);
 
-FreeSpaceGrid site_free_space(const SiteData& site, const FreeSpaceConfig& config) {
+// The site's grid, or one carved from its map cloud into `carved` (no copy of a grid the site has: 38 MB at 0.05 m
+// on the mine).
+const FreeSpaceGrid& site_free_space(const SiteData& site, const FreeSpaceConfig& config, FreeSpaceGrid& carved) {
   if (!site.free_space.cells.empty()) return site.free_space;
   if (site.trajectory.empty())
     throw UsageError("map view: the site has no free-space grid and no trajectory to carve one from");
-  return free_space_from_cloud(site.map_cloud, site.trajectory, config);
+  carved = free_space_from_cloud(site.map_cloud, site.trajectory, config);
+  return carved;
 }
 
 std::string site_title(const SiteData& site) { return site.name.empty() ? std::string("site") : site.name; }
@@ -154,7 +157,8 @@ void items_extent(const std::vector<Eigen::Vector2d>& pts, double margin, const 
 }  // namespace
 
 ViewResult render_heatmap(const SiteData& site, const HeatmapOptions& o, const std::string& png_path) {
-  const FreeSpaceGrid grid = site_free_space(site, o.free_space_config);
+  FreeSpaceGrid carved;
+  const FreeSpaceGrid& grid = site_free_space(site, o.free_space_config, carved);
   const RadioSamples samples = RadioSamples::from_fingerprints(site.fingerprints);
   if (samples.positions.empty()) throw UsageError("heatmap: the site has no fingerprint");
   const RadioLayerResult layer = compute_radio_layer(grid, samples, o.layer);
@@ -305,7 +309,8 @@ ViewResult render_heatmap(const SiteData& site, const HeatmapOptions& o, const s
 }
 
 ViewResult render_coverage_gaps(const SiteData& site, const GapOptions& o, const std::string& png_path) {
-  const FreeSpaceGrid grid = site_free_space(site, o.free_space_config);
+  FreeSpaceGrid carved;
+  const FreeSpaceGrid& grid = site_free_space(site, o.free_space_config, carved);
   const RadioSamples samples = RadioSamples::from_fingerprints(site.fingerprints);
   const GapResult gaps = find_coverage_gaps(grid, samples, o.gaps);
   const auto& g = grid.geometry;
@@ -510,7 +515,8 @@ ViewResult render_query_overlay(const SiteData& site, const eval::QueryRecord& q
   QueryDoc q = query_doc(query, source, "");
   if (!q.fused_error_m && q.gt_position && q.fused_position)  // a document without the error: measure it here
     q.fused_error_m = (*q.fused_position - *q.gt_position).norm();
-  const FreeSpaceGrid grid = site_free_space(site, FreeSpaceConfig{});
+  FreeSpaceGrid carved;
+  const FreeSpaceGrid& grid = site_free_space(site, FreeSpaceConfig{}, carved);
   const std::vector<Eigen::Vector3f> scan = load_query_scan(q, source);
   std::vector<Eigen::Vector3f> scan_map;
   if (q.T_map_robot) {
@@ -674,7 +680,8 @@ ViewResult render_eval_trajectory(const SiteData& site, const eval::EvalDocument
   if (o.colour_by == TrajectoryColour::Verdict && o.query_verdicts.size() != e.queries.size())
     throw UsageError("trajectory: coloured by verdict needs one verdict per query (" +
                      std::to_string(o.query_verdicts.size()) + " for " + std::to_string(e.queries.size()) + ")");
-  const FreeSpaceGrid grid = site_free_space(site, FreeSpaceConfig{});
+  FreeSpaceGrid carved;
+  const FreeSpaceGrid& grid = site_free_space(site, FreeSpaceConfig{}, carved);
   const auto& g = grid.geometry;
   MapCanvas c({g.origin_x, g.origin_y}, {g.max_x(), g.max_y()}, g.resolution, o.style);
   c.draw_free_space(grid);

@@ -1,16 +1,45 @@
 // The Store overloads of the views: read what a view needs from a map store, then draw from plain data.
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <set>
 
 #include "radiomap/error.hpp"
 #include "radiomap/maps/store.hpp"
+#include "radiomap/maps/store_cache.hpp"
 #include "radiomap/render/views.hpp"
 
 namespace radiomap::render {
 
+namespace {
+
+// Everything the store's free-space grid is computed from: the computation's version, the source, the SHA-256 of
+// each layer read (as the manifest records them) and every FreeSpaceConfig field (exact decimal round trip).
+std::string free_space_key(const maps::Store& store, bool use_octomap, bool cloud_obstacles, const FreeSpaceConfig& c) {
+  char num[64];
+  auto f = [&](const char* name, double v) {
+    std::snprintf(num, sizeof(num), "%.17g", v);
+    return std::string(name) + "=" + num + "\n";
+  };
+  std::string key = "free_space " + std::to_string(radio::kFreeSpaceVersion) + "\n";
+  key +=
+      std::string("source ") + (use_octomap ? (cloud_obstacles ? "octomap+map_cloud" : "octomap") : "map_cloud") + "\n";
+  for (const auto& l : store.layers())
+    if ((l.name == "octomap" && use_octomap) || (l.name == "map_cloud" && (!use_octomap || cloud_obstacles)) ||
+        l.name.rfind("trajectory/", 0) == 0)
+      key += "layer " + l.name + " " + l.sha256 + "\n";
+  key += f("resolution_m", c.resolution_m) + f("band_below_m", c.band_below_m) + f("band_above_m", c.band_above_m) +
+         f("margin_m", c.margin_m) + f("max_range_m", c.max_range_m) + f("rays", c.rays) +
+         f("pose_step_m", c.pose_step_m) + f("occupied_dilation", c.occupied_dilation) +
+         f("cloud_obstacles", c.cloud_obstacles) + f("cloud_obstacle_dilation", c.cloud_obstacle_dilation) +
+         f("reachable_only", c.reachable_only);
+  return key;
+}
+
+}  // namespace
+
 SiteData site_from_store(const maps::Store& store, bool free_space, bool cloud, FreeSpaceSource source,
-                         const FreeSpaceConfig& config) {
+                         const FreeSpaceConfig& config, bool use_cache) {
   SiteData site;
   std::filesystem::path dir(store.dir());
   if (dir.filename().empty()) dir = dir.parent_path();
@@ -48,31 +77,61 @@ SiteData site_from_store(const maps::Store& store, bool free_space, bool cloud, 
   if (source == FreeSpaceSource::Octomap && !has_octomap)
     throw InputError(store.dir(), 0, "layers", "the store has no octomap layer (use --free-space cloud)");
   const bool cloud_obstacles = use_octomap && config.cloud_obstacles && has_cloud;
+
+  // The free-space grid: from the store's cache when it holds one for exactly these layers and parameters.
+  std::string key;
+  bool cached = false;
+  if (free_space && use_cache && (use_octomap || has_cloud)) {
+    key = free_space_key(store, use_octomap, cloud_obstacles, config);
+    if (const auto bytes = maps::read_store_cache(store, "free_space", key)) {
+      try {
+        site.free_space = radio::decode_free_space(*bytes, maps::store_cache_path(store, "free_space", key));
+        cached = true;
+        site.free_space_cache = "hit";
+      } catch (const InputError&) {
+        // checksummed but not a grid (another radiomap's format): computed again below and overwritten
+      }
+    }
+  } else if (free_space) {
+    site.free_space_cache = "off";
+  }
+  const bool compute = free_space && !cached;
   std::vector<Eigen::Vector3f> map_cloud;
-  if (cloud || (free_space && !use_octomap) || cloud_obstacles) map_cloud = store.load_map_cloud();
-  if (use_octomap) {
+  if (cloud || (compute && !use_octomap) || (compute && cloud_obstacles)) map_cloud = store.load_map_cloud();
+  if (compute && use_octomap) {
     site.free_space = free_space_from_octomap(store.octomap_path(), site.trajectory, config);
     if (cloud_obstacles) {
       // The OctoMap clears glass (most beams pass through it); its few returns in the map cloud are walls.
       add_cloud_obstacles(site.free_space, map_cloud, site.trajectory, config);
       site.free_space.source = "octomap+map_cloud";
     }
-  } else if (free_space) {
+  } else if (compute) {
     site.free_space = free_space_from_cloud(map_cloud, site.trajectory, config);
   }
-  if (cloud || (free_space && !use_octomap)) site.map_cloud = std::move(map_cloud);
-  if (free_space && config.reachable_only) keep_reachable_free_space(site.free_space, site.trajectory);
+  if (compute && config.reachable_only) keep_reachable_free_space(site.free_space, site.trajectory);
+  if (compute && !key.empty()) {
+    const std::string why =
+        maps::write_store_cache(store, "free_space", key, radio::encode_free_space(site.free_space));
+    site.free_space_cache = why.empty() ? "stored" : "not stored: " + why;
+  }
+  if (cloud) site.map_cloud = std::move(map_cloud);
   return site;
 }
 
 ViewResult render_heatmap(const maps::Store& store, const HeatmapOptions& o, const std::string& png_path) {
-  return render_heatmap(site_from_store(store, true, o.style.draw_cloud, o.free_space, o.free_space_config), o,
-                        png_path);
+  const SiteData site =
+      site_from_store(store, true, o.style.draw_cloud, o.free_space, o.free_space_config, o.cache_free_space);
+  ViewResult r = render_heatmap(site, o, png_path);
+  r.free_space_cache = site.free_space_cache;
+  return r;
 }
 
 ViewResult render_coverage_gaps(const maps::Store& store, const GapOptions& o, const std::string& png_path) {
-  return render_coverage_gaps(site_from_store(store, true, o.style.draw_cloud, o.free_space, o.free_space_config), o,
-                              png_path);
+  const SiteData site =
+      site_from_store(store, true, o.style.draw_cloud, o.free_space, o.free_space_config, o.cache_free_space);
+  ViewResult r = render_coverage_gaps(site, o, png_path);
+  r.free_space_cache = site.free_space_cache;
+  return r;
 }
 
 ViewResult render_3d_view(const maps::Store& store, const View3DOptions& o, const std::string& png_path) {

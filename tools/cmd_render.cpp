@@ -28,6 +28,7 @@ struct RadioArgs {
   double resolution_m = FreeSpaceConfig{}.resolution_m;
   std::string free_space = "auto";
   bool all_free_space = false;
+  bool no_cache = false;
   std::size_t min_heard = 1;
 
   void add(CLI::App* s) {
@@ -50,6 +51,8 @@ struct RadioArgs {
     s->add_flag("--all-free-space", all_free_space,
                 "Keep free space the survey cannot reach (seen through glass) and, with the OctoMap, do not take the "
                 "map cloud's returns as walls");
+    s->add_flag("--no-cache", no_cache,
+                "Compute the free-space grid even when the store's cache (STORE/cache) holds it, and do not cache it");
     s->add_option("--min-heard", min_heard, "strongest/second/count: ignore APs heard in fewer fingerprints")
         ->capture_default_str();
   }
@@ -123,9 +126,11 @@ void add_store_out(CLI::App* s, Common& c) {
   s->add_option("--title", c.title, "Title (default: names the kind and the site)");
 }
 
-void report(const ViewResult& r) {
+void report(const ViewResult& r, bool quiet = true) {
   std::printf("%s: %s (%dx%d), sidecar %s\n", r.kind.c_str(), r.png_path.c_str(), r.width, r.height,
               r.sidecar_path.c_str());
+  if (!quiet && r.free_space_cache.rfind("not stored", 0) == 0)
+    std::fprintf(stderr, "note: the free-space grid was computed and %s\n", r.free_space_cache.c_str());
 }
 
 void register_heatmap(CLI::App* render, Registry& reg) {
@@ -164,7 +169,7 @@ void register_heatmap(CLI::App* render, Registry& reg) {
   auto st = std::make_shared<StyleArgs>();
   st->add(s);
   r->add(s);
-  reg.add(s, [c, r, mode, ap, thr, range, scale, levels, st]() {
+  reg.add(s, [c, r, mode, ap, thr, range, scale, levels, st, &reg]() {
     HeatmapOptions o;
     o.layer.mode = ap->empty() ? heatmap_mode_from_string(*mode) : HeatmapMode::Ap;
     o.layer.ap = *ap;
@@ -174,6 +179,7 @@ void register_heatmap(CLI::App* render, Registry& reg) {
     o.layer.interpolation = r->interpolation();
     o.free_space = r->source();
     o.free_space_config = r->free_space_config();
+    o.cache_free_space = !r->no_cache;
     o.color_min_dbm = (*range)[0];
     o.color_max_dbm = (*range)[1];
     o.scale = rssi_scale_from_string(*scale);
@@ -181,7 +187,7 @@ void register_heatmap(CLI::App* render, Registry& reg) {
     o.fair_dbm = (*levels)[1];
     st->apply(o.style);
     o.style.title = c->title;
-    report(render_heatmap(maps::Store::open(c->store), o, c->out));
+    report(render_heatmap(maps::Store::open(c->store), o, c->out), reg.quiet);
     return kOk;
   });
 }
@@ -210,7 +216,7 @@ void register_gaps(CLI::App* render, Registry& reg) {
   auto st = std::make_shared<StyleArgs>();
   st->add(s);
   r->add(s);
-  reg.add(s, [c, r, g, min_rssi, st]() {
+  reg.add(s, [c, r, g, min_rssi, st, &reg]() {
     GapOptions o;
     o.gaps = *g;
     o.gaps.min_rssi_dbm = *min_rssi == "off" ? NAN : parse_threshold(*min_rssi, "--min-rssi");
@@ -218,9 +224,10 @@ void register_gaps(CLI::App* render, Registry& reg) {
     o.gaps.radio.min_times_heard = r->min_heard;
     o.free_space = r->source();
     o.free_space_config = r->free_space_config();
+    o.cache_free_space = !r->no_cache;
     st->apply(o.style);
     o.style.title = c->title;
-    report(render_coverage_gaps(maps::Store::open(c->store), o, c->out));
+    report(render_coverage_gaps(maps::Store::open(c->store), o, c->out), reg.quiet);
     return kOk;
   });
 }

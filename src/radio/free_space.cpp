@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 
@@ -279,6 +280,111 @@ std::size_t keep_reachable_free_space(FreeSpaceGrid& grid, const Trajectory& tra
     }
   grid.unreachable_cells += dropped;
   return dropped;
+}
+
+namespace {
+
+constexpr char kGridMagic[8] = {'R', 'M', 'F', 'S', 'G', 'R', 'I', 'D'};
+constexpr std::uint32_t kGridFormat = 1;
+
+template <class T>
+void put(std::string& out, T v) {
+  char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  out.append(b, sizeof(T));
+}
+
+class Reader {
+ public:
+  Reader(std::string_view bytes, const std::string& what) : bytes_(bytes), what_(what) {}
+  template <class T>
+  T get(const char* field) {
+    if (bytes_.size() - pos_ < sizeof(T)) fail(std::string("truncated at ") + field);
+    T v;
+    std::memcpy(&v, bytes_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return v;
+  }
+  std::string_view take(std::size_t n, const char* field) {
+    if (bytes_.size() - pos_ < n) fail(std::string("truncated at ") + field);
+    const std::string_view v = bytes_.substr(pos_, n);
+    pos_ += n;
+    return v;
+  }
+  bool done() const { return pos_ == bytes_.size(); }
+  [[noreturn]] void fail(const std::string& problem) const {
+    throw InputError(what_, "not a free-space grid: " + problem);
+  }
+
+ private:
+  std::string_view bytes_;
+  const std::string& what_;
+  std::size_t pos_ = 0;
+};
+
+}  // namespace
+
+std::string encode_free_space(const FreeSpaceGrid& grid) {
+  const auto& g = grid.geometry;
+  if (grid.cells.size() != g.size()) throw UsageError("encode_free_space: cells do not match the geometry");
+  std::string out(kGridMagic, sizeof(kGridMagic));
+  put(out, kGridFormat);
+  put(out, g.origin_x);
+  put(out, g.origin_y);
+  put(out, g.resolution);
+  put<std::int32_t>(out, g.width);
+  put<std::int32_t>(out, g.height);
+  put<std::uint64_t>(out, grid.cloud_obstacle_cells);
+  put<std::uint64_t>(out, grid.unreachable_cells);
+  put<std::uint32_t>(out, static_cast<std::uint32_t>(grid.source.size()));
+  out += grid.source;
+  // runs: (state u8, length u32), row-major
+  std::string runs;
+  std::uint64_t n_runs = 0;
+  for (std::size_t c = 0; c < grid.cells.size();) {
+    std::size_t e = c + 1;
+    while (e < grid.cells.size() && grid.cells[e] == grid.cells[c] && e - c < 0xffffffffu) ++e;
+    put<std::uint8_t>(runs, static_cast<std::uint8_t>(grid.cells[c]));
+    put<std::uint32_t>(runs, static_cast<std::uint32_t>(e - c));
+    ++n_runs;
+    c = e;
+  }
+  put(out, n_runs);
+  out += runs;
+  return out;
+}
+
+FreeSpaceGrid decode_free_space(std::string_view bytes, const std::string& what) {
+  Reader r(bytes, what);
+  if (r.take(sizeof(kGridMagic), "magic") != std::string_view(kGridMagic, sizeof(kGridMagic))) r.fail("bad magic");
+  if (r.get<std::uint32_t>("format") != kGridFormat) r.fail("unknown format version");
+  FreeSpaceGrid grid;
+  auto& g = grid.geometry;
+  g.origin_x = r.get<double>("origin_x");
+  g.origin_y = r.get<double>("origin_y");
+  g.resolution = r.get<double>("resolution");
+  g.width = r.get<std::int32_t>("width");
+  g.height = r.get<std::int32_t>("height");
+  if (!std::isfinite(g.origin_x) || !std::isfinite(g.origin_y) || !(g.resolution > 0) || !std::isfinite(g.resolution) ||
+      g.width <= 0 || g.height <= 0 || static_cast<double>(g.width) * g.height > 4.0e8)
+    r.fail("bad geometry");
+  grid.cloud_obstacle_cells = r.get<std::uint64_t>("cloud_obstacle_cells");
+  grid.unreachable_cells = r.get<std::uint64_t>("unreachable_cells");
+  const auto source_bytes = r.get<std::uint32_t>("source");
+  grid.source = std::string(r.take(source_bytes, "source"));
+  const auto n_runs = r.get<std::uint64_t>("runs");
+  if (n_runs > g.size()) r.fail("more runs than cells");
+  grid.cells.reserve(g.size());
+  for (std::uint64_t k = 0; k < n_runs; ++k) {
+    const auto state = r.get<std::uint8_t>("run state");
+    const auto length = r.get<std::uint32_t>("run length");
+    if (state > static_cast<std::uint8_t>(CellState::Occupied)) r.fail("bad cell state");
+    if (length == 0 || length > g.size() - grid.cells.size()) r.fail("runs do not add up to the grid");
+    grid.cells.insert(grid.cells.end(), length, static_cast<CellState>(state));
+  }
+  if (grid.cells.size() != g.size()) r.fail("runs do not add up to the grid");
+  if (!r.done()) r.fail("bytes after the grid");
+  return grid;
 }
 
 }  // namespace radiomap::radio

@@ -4,10 +4,14 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <exception>
 #include <map>
+#include <memory>
 #include <queue>
+#include <thread>
 #include <utility>
 
 #include "radiomap/error.hpp"
@@ -216,8 +220,181 @@ int RadioSamples::find(Mac mac) const {
   return it != macs.end() && *it == mac ? static_cast<int>(it - macs.begin()) : -1;
 }
 
+namespace {
+
+// Grid index -> number among the reached cells (their rank in grid order), in O(1) from a bit set and a count per
+// 64 cells: 4.5 bits per grid cell, where a table of 32-bit numbers would take 32.
+class CellRank {
+ public:
+  explicit CellRank(const std::vector<std::uint8_t>& mask)
+      : bits_((mask.size() + 63) / 64, 0), before_(bits_.size(), 0) {
+    for (std::size_t c = 0; c < mask.size(); ++c)
+      if (mask[c]) bits_[c >> 6] |= std::uint64_t{1} << (c & 63);
+    std::uint32_t n = 0;
+    for (std::size_t w = 0; w < bits_.size(); ++w) {
+      before_[w] = n;
+      n += static_cast<std::uint32_t>(__builtin_popcountll(bits_[w]));
+    }
+  }
+  std::uint32_t operator()(std::uint32_t c) const {
+    const std::uint64_t below = (std::uint64_t{1} << (c & 63)) - 1;
+    return before_[c >> 6] + static_cast<std::uint32_t>(__builtin_popcountll(bits_[c >> 6] & below));
+  }
+
+ private:
+  std::vector<std::uint64_t> bits_;
+  std::vector<std::uint32_t> before_;
+};
+
+// One fingerprint's bounded Dijkstra: the same moves, costs and bound as dijkstra() above, so the same distances,
+// bit for bit, computed faster:
+// - on a window of the grid around the seed cell: every cell a path of length <= max_m reaches has its centre within
+//   max_m of the seed's, so within floor(max_m / res) + 1 cells of it in x and in y (one more is kept for rounding).
+//   The window's free cells are copied into a byte mask with a 2-cell border of non-free cells (no bounds checks; a
+//   move's intermediate cells lie between its ends, so inside the window when both ends are);
+// - with a bucket queue (Dial's) instead of a binary heap: buckets res/2 wide. Every move costs at least res, so a
+//   cell's final distance exceeds that of the cell it is reached from by more than a bucket: when bucket k is taken,
+//   every cell in it is final (it can only be reached from earlier buckets) and its cells relax only later buckets.
+//   Dijkstra's distances do not depend on the order in which cells of final distance are expanded, so they are
+//   those of the heap, float for float;
+// - the reached cells are read back in grid order by scanning their bounding box (no sort).
+// The window's state is reset after each call, so one WindowDijkstra serves every fingerprint of a thread.
+class WindowDijkstra {
+ public:
+  WindowDijkstra(const FreeSpaceGrid& grid, double max_m) : grid_(grid), max_m_(max_m) {
+    const auto& g = grid.geometry;
+    const double r = std::floor(max_m / g.resolution) + 2.0;
+    radius_ = static_cast<int>(std::min<double>(r, std::max(g.width, g.height)));
+    side_ = 2 * radius_ + 1;
+    stride_ = side_ + 2 * kPad;
+    const std::size_t n = static_cast<std::size_t>(stride_) * stride_;
+    dist_.assign(n, kInf);
+    free_.assign(n, 0);
+    settled_.assign(n, 0);
+    res_ = static_cast<float>(g.resolution);
+    bucket_m_ = 0.5 * g.resolution;
+    buckets_.resize(static_cast<std::size_t>(std::floor(max_m / bucket_m_)) + 2);
+    for (const Move& m : moves()) {
+      LocalMove lm;
+      lm.to = m.dx + m.dy * stride_;
+      lm.step = m.cost * res_;
+      lm.n_req = m.n_req;
+      for (int k = 0; k < m.n_req; ++k) lm.req[k] = m.req[k][0] + m.req[k][1] * stride_;
+      local_moves_.push_back(lm);
+    }
+  }
+
+  // The cells reached from `seed` (a free grid cell) starting at distance d0 [m]: grid indices ascending and their
+  // distances [m].
+  void run(long seed, float d0, std::vector<std::uint32_t>& cells, std::vector<float>& dist) {
+    const auto& g = grid_.geometry;
+    cells.clear();
+    dist.clear();
+    if (!(d0 <= max_m_)) return;
+    const int si = static_cast<int>(seed % g.width), sj = static_cast<int>(seed / g.width);
+    i0_ = si - radius_ - kPad;  // grid column of local column 0 (the border included)
+    j0_ = sj - radius_ - kPad;
+    // the window's free mask (the border and cells outside the grid stay 0)
+    for (int lj = kPad; lj < kPad + side_; ++lj) {
+      const int j = j0_ + lj;
+      std::uint8_t* row = &free_[static_cast<std::size_t>(lj) * stride_];
+      if (j < 0 || j >= g.height) {
+        std::fill(row + kPad, row + kPad + side_, std::uint8_t{0});
+        continue;
+      }
+      for (int li = kPad; li < kPad + side_; ++li) {
+        const int i = i0_ + li;
+        row[li] = i >= 0 && i < g.width && grid_.cells[g.index(i, j)] == CellState::Free;
+      }
+    }
+    int lo_i = stride_, hi_i = -1, lo_j = stride_, hi_j = -1;
+    auto reach = [&](std::uint32_t c, float d) {
+      if (dist_[c] == kInf) {
+        const int li = static_cast<int>(c % stride_), lj = static_cast<int>(c / stride_);
+        lo_i = std::min(lo_i, li);
+        hi_i = std::max(hi_i, li);
+        lo_j = std::min(lo_j, lj);
+        hi_j = std::max(hi_j, lj);
+      }
+      dist_[c] = d;
+      buckets_[static_cast<std::size_t>(d / bucket_m_)].push_back(c);
+    };
+    reach(static_cast<std::uint32_t>((sj - j0_) * stride_ + (si - i0_)), d0);
+    for (std::size_t k = 0; k < buckets_.size(); ++k) {
+      for (std::size_t e = 0; e < buckets_[k].size(); ++e) {  // (no push into bucket k while it is taken)
+        const std::uint32_t c = buckets_[k][e];
+        if (settled_[c]) continue;
+        settled_[c] = 1;
+        const float d = dist_[c];
+        for (const LocalMove& m : local_moves_) {
+          const std::uint32_t n = static_cast<std::uint32_t>(static_cast<int>(c) + m.to);
+          if (!free_[n]) continue;
+          if (m.n_req && (!free_[c + m.req[0]] || !free_[c + m.req[1]])) continue;
+          const float nd = d + m.step;
+          if (nd > max_m_) continue;
+          if (nd < dist_[n]) reach(n, nd);
+        }
+      }
+      buckets_[k].clear();
+    }
+    // read back in grid order: rows of the bounding box, then columns
+    for (int lj = lo_j; lj <= hi_j; ++lj)
+      for (int li = lo_i; li <= hi_i; ++li) {
+        const std::size_t c = static_cast<std::size_t>(lj) * stride_ + li;
+        if (dist_[c] == kInf) continue;
+        cells.push_back(static_cast<std::uint32_t>(g.index(i0_ + li, j0_ + lj)));
+        dist.push_back(dist_[c]);
+        dist_[c] = kInf;
+        settled_[c] = 0;
+      }
+  }
+
+ private:
+  static constexpr int kPad = 2;  // the longest move is 2 cells
+  struct LocalMove {
+    int to = 0;      // offset of the target cell in the window
+    float step = 0;  // [m] m.cost * res, as dijkstra() computes it
+    int n_req = 0;
+    int req[2] = {0, 0};
+  };
+  const FreeSpaceGrid& grid_;
+  double max_m_;
+  float res_ = 0;
+  double bucket_m_ = 0;
+  int radius_ = 0, side_ = 0, stride_ = 0, i0_ = 0, j0_ = 0;
+  std::vector<float> dist_;
+  std::vector<std::uint8_t> free_, settled_;
+  std::vector<std::vector<std::uint32_t>> buckets_;
+  std::vector<LocalMove> local_moves_;
+};
+
+// Runs fn(t, k) for k = 0 .. n - 1 on `threads` threads (t = the thread's number), fn(0, .) on the calling one;
+// rethrows the first exception a thread threw.
+template <class Fn>
+void parallel_for(std::size_t n, unsigned threads, Fn&& fn) {
+  threads = static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(threads, n)));
+  std::atomic<std::size_t> next{0};
+  std::vector<std::exception_ptr> errors(threads);
+  auto work = [&](unsigned t) {
+    try {
+      for (std::size_t k; (k = next.fetch_add(1)) < n;) fn(t, k);
+    } catch (...) {
+      errors[t] = std::current_exception();
+      next = n;
+    }
+  };
+  std::vector<std::thread> helpers;
+  for (unsigned t = 1; t < threads; ++t) helpers.emplace_back(work, t);
+  work(0);
+  for (auto& h : helpers) h.join();
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+}  // namespace
+
 RadioInterpolator::RadioInterpolator(const FreeSpaceGrid& grid, const RadioSamples& samples,
-                                     const InterpolationConfig& config)
+                                     const InterpolationConfig& config, unsigned threads)
     : grid_(&grid), samples_(&samples), config_(config) {
   const auto& g = grid.geometry;
   g.validate("RadioInterpolator");
@@ -226,58 +403,102 @@ RadioInterpolator::RadioInterpolator(const FreeSpaceGrid& grid, const RadioSampl
     throw UsageError("interpolation: idw_power and idw_min_distance_m must be > 0");
   if (!(config.gp_length_scale_m > 0) || !(config.gp_signal_sigma_db > 0) || !(config.gp_noise_sigma_db >= 0))
     throw UsageError("interpolation: gp_length_scale_m and gp_signal_sigma_db must be > 0, noise >= 0");
+  if (g.size() > std::numeric_limits<std::uint32_t>::max())
+    throw UsageError("interpolation: a grid of " + std::to_string(g.size()) + " cells is too large");
+  if (threads == 0) threads = std::min(8u, std::max(1u, std::thread::hardware_concurrency()));
 
-  // Geodesic reach of each fingerprint.
-  std::vector<float> dist(g.size(), kInf);
-  std::vector<long> sample_cell(samples.positions.size(), -1);
-  sample_used_.assign(samples.positions.size(), -1);
-  reached_.assign(g.size(), 0);
-  for (std::size_t s = 0; s < samples.positions.size(); ++s) {
+  // Geodesic reach of each fingerprint, one bounded Dijkstra each, on the threads (each result is independent).
+  const std::size_t n_samples = samples.positions.size();
+  std::vector<long> sample_cell(n_samples, -1);
+  std::vector<float> sample_off(n_samples, 0.0f);
+  sample_used_.assign(n_samples, -1);
+  for (std::size_t s = 0; s < n_samples; ++s) {
     double off = 0;
-    const long c = nearest_free_cell(grid, samples.positions[s], config.snap_m, off);
-    if (c < 0) {
+    sample_cell[s] = nearest_free_cell(grid, samples.positions[s], config.snap_m, off);
+    sample_off[s] = static_cast<float>(off);
+    if (sample_cell[s] < 0) {
       ++result_.samples_dropped;
       continue;
     }
-    Reach r;
-    dijkstra(grid, {{c, static_cast<float>(off)}}, config.max_distance_m, dist, &r.cells);
-    std::sort(r.cells.begin(), r.cells.end());
-    r.dist.reserve(r.cells.size());
-    for (auto cell : r.cells) {
-      r.dist.push_back(dist[cell]);
-      dist[cell] = kInf;
-      reached_[cell] = 1;
-    }
-    sample_cell[s] = c;
     sample_used_[s] = static_cast<int>(reach_.size());
-    reach_.push_back(std::move(r));
+    reach_.emplace_back();
   }
   result_.samples_used = reach_.size();
-  result_.cells_reached = static_cast<std::size_t>(std::count(reached_.begin(), reached_.end(), 1));
+  std::vector<long> used_cell(reach_.size());
+  std::vector<float> used_off(reach_.size());
+  for (std::size_t s = 0; s < n_samples; ++s)
+    if (sample_used_[s] >= 0) {
+      used_cell[sample_used_[s]] = sample_cell[s];
+      used_off[sample_used_[s]] = sample_off[s];
+    }
+  const bool idw = config.method == InterpolationMethod::Idw;
+  std::vector<std::vector<std::uint32_t>> grid_cells(reach_.size());  // grid indices, until numbered
+  {
+    std::vector<std::unique_ptr<WindowDijkstra>> windows(threads);
+    parallel_for(reach_.size(), threads, [&](unsigned t, std::size_t a) {
+      if (!windows[t]) windows[t] = std::make_unique<WindowDijkstra>(grid, config.max_distance_m);
+      Reach& r = reach_[a];
+      windows[t]->run(used_cell[a], used_off[a], grid_cells[a], r.dist);
+      if (idw) {  // max(d, min)^p, and in place of d the weight 1 / max(d, min)^p (summed below)
+        r.idw_pow.resize(r.dist.size());
+        for (std::size_t k = 0; k < r.dist.size(); ++k) {
+          const double dp = std::pow(std::max<double>(r.dist[k], config.idw_min_distance_m), config.idw_power);
+          r.idw_pow[k] = static_cast<float>(dp);
+          r.dist[k] = static_cast<float>(1.0 / dp);
+        }
+      }
+    });
+  }
+  reached_.assign(g.size(), 0);
+  for (const auto& cells : grid_cells)
+    for (const auto c : cells) reached_[c] = 1;
+  for (std::size_t c = 0; c < g.size(); ++c)
+    if (reached_[c]) cells_.push_back(static_cast<std::uint32_t>(c));
+  result_.cells_reached = cells_.size();
+  {
+    const CellRank rank(reached_);
+    parallel_for(reach_.size(), threads, [&](unsigned, std::size_t a) {
+      std::vector<std::uint32_t>& cells = grid_cells[a];
+      for (auto& c : cells) c = rank(c);
+      reach_[a].cells.swap(cells);
+      std::vector<std::uint32_t>().swap(cells);
+    });
+  }
 
-  if (config.method == InterpolationMethod::Idw) {
-    idw_den_.assign(g.size(), 0.0f);
-    for (const auto& r : reach_)
-      for (std::size_t k = 0; k < r.cells.size(); ++k)
-        idw_den_[r.cells[k]] += static_cast<float>(
-            1.0 / std::pow(std::max<double>(r.dist[k], config.idw_min_distance_m), config.idw_power));
+  if (idw) {
+    // sum_i w_i per cell, the fingerprints in order (the same float sums whatever the thread count)
+    idw_den_.assign(cells_.size(), 0.0f);
+    for (auto& r : reach_) {
+      for (std::size_t k = 0; k < r.cells.size(); ++k) idw_den_[r.cells[k]] += r.dist[k];  // the weights
+      std::vector<float>().swap(r.dist);
+    }
     return;
   }
 
   // GP: K_ij = k(d_ij) between used fingerprints (geodesic, symmetrised), factorised once.
   const std::size_t n = reach_.size();
-  std::vector<long> used_cell;
-  for (std::size_t s = 0; s < sample_cell.size(); ++s)
-    if (sample_used_[s] >= 0) used_cell.push_back(sample_cell[s]);
+  const CellRank rank(reached_);
+  std::vector<std::uint32_t> used_number(n);
+  constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();  // a seed no fingerprint reaches
+  for (std::size_t a = 0; a < n; ++a)
+    used_number[a] = reached_[used_cell[a]] ? rank(static_cast<std::uint32_t>(used_cell[a])) : kNone;
+  std::vector<float> dist(cells_.size(), kInf);
   Eigen::MatrixXd D = Eigen::MatrixXd::Constant(n, n, std::numeric_limits<double>::infinity());
   for (std::size_t a = 0; a < n; ++a) {
     const auto& r = reach_[a];
     for (std::size_t k = 0; k < r.cells.size(); ++k) dist[r.cells[k]] = r.dist[k];
-    for (std::size_t b = 0; b < n; ++b) D(a, b) = dist[used_cell[b]];
+    for (std::size_t b = 0; b < n; ++b) D(a, b) = used_number[b] == kNone ? kInf : dist[used_number[b]];
     for (auto cell : r.cells) dist[cell] = kInf;
   }
   const double l2 = 2.0 * config.gp_length_scale_m * config.gp_length_scale_m;
   const double sf2 = config.gp_signal_sigma_db * config.gp_signal_sigma_db;
+  parallel_for(n, threads, [&](unsigned, std::size_t a) {
+    Reach& r = reach_[a];
+    r.gp_k.resize(r.dist.size());
+    for (std::size_t k = 0; k < r.dist.size(); ++k)
+      r.gp_k[k] = gp_kernel(static_cast<double>(r.dist[k]), sf2, l2, config.max_distance_m);
+    std::vector<float>().swap(r.dist);
+  });
   Eigen::MatrixXd K(n, n);
   for (std::size_t a = 0; a < n; ++a)
     for (std::size_t b = 0; b < n; ++b) {
@@ -302,15 +523,11 @@ RadioInterpolator::RadioInterpolator(const FreeSpaceGrid& grid, const RadioSampl
               " fingerprints is not positive definite even with jitter; use --method idw");
 }
 
-Raster RadioInterpolator::interpolate_ap(std::size_t ap) const {
+void RadioInterpolator::interpolate_ap_reached(std::size_t ap, std::vector<float>& out) const {
   if (ap >= samples_->macs.size()) throw UsageError("interpolate_ap: AP index out of range");
-  const auto& g = grid_->geometry;
   const auto& values = samples_->rssi[ap];
   const float floor_dbm = static_cast<float>(config_.missing_rssi_dbm);
-  Raster out;
-  out.geometry = g;
-  out.values.assign(g.size(), NAN);
-  std::vector<float> acc(g.size(), 0.0f);
+  out.assign(cells_.size(), 0.0f);  // the sum, then the value
 
   if (config_.method == InterpolationMethod::Idw) {
     // v = floor + sum_{heard} w_i (s_i - floor) / sum_i w_i  (not heard: s_i = floor, contributes 0)
@@ -318,13 +535,12 @@ Raster RadioInterpolator::interpolate_ap(std::size_t ap) const {
       if (sample_used_[s] < 0 || std::isnan(values[s])) continue;
       const auto& r = reach_[sample_used_[s]];
       const float ds = values[s] - floor_dbm;
-      for (std::size_t k = 0; k < r.cells.size(); ++k)
-        acc[r.cells[k]] += ds / static_cast<float>(std::pow(std::max<double>(r.dist[k], config_.idw_min_distance_m),
-                                                            config_.idw_power));
+      const std::uint32_t* cell = r.cells.data();
+      const float* wp = r.idw_pow.data();
+      for (std::size_t k = 0, m = r.cells.size(); k < m; ++k) out[cell[k]] += ds / wp[k];
     }
-    for (std::size_t c = 0; c < g.size(); ++c)
-      if (reached_[c]) out.values[c] = floor_dbm + acc[c] / idw_den_[c];
-    return out;
+    for (std::size_t k = 0; k < cells_.size(); ++k) out[k] = floor_dbm + out[k] / idw_den_[k];
+    return;
   }
 
   // GP: alpha = (K + sn^2 I)^-1 (s - mu); v(c) = mu + sum_i k(d_ic) alpha_i.
@@ -340,20 +556,24 @@ Raster RadioInterpolator::interpolate_ap(std::size_t ap) const {
     const auto L = gp_chol_.triangularView<Eigen::Lower>();
     Eigen::VectorXd alpha = L.solve(y);
     L.transpose().solveInPlace(alpha);
-    const double l2 = 2.0 * config_.gp_length_scale_m * config_.gp_length_scale_m;
-    const double sf2 = config_.gp_signal_sigma_db * config_.gp_signal_sigma_db;
     const double amax = alpha.cwiseAbs().maxCoeff();
     for (std::size_t a = 0; a < n; ++a) {
       if (std::abs(alpha(a)) <= 1e-9 * amax) continue;  // contributes < 1e-9 of the largest term
       const auto& r = reach_[a];
-      for (std::size_t k = 0; k < r.cells.size(); ++k) {
-        const double d = r.dist[k];
-        acc[r.cells[k]] += static_cast<float>(gp_kernel(d, sf2, l2, config_.max_distance_m) * alpha(a));
-      }
+      const double al = alpha(a);
+      for (std::size_t k = 0; k < r.cells.size(); ++k) out[r.cells[k]] += static_cast<float>(r.gp_k[k] * al);
     }
   }
-  for (std::size_t c = 0; c < g.size(); ++c)
-    if (reached_[c]) out.values[c] = floor_dbm + acc[c];
+  for (float& v : out) v = floor_dbm + v;
+}
+
+Raster RadioInterpolator::interpolate_ap(std::size_t ap) const {
+  std::vector<float> v;
+  interpolate_ap_reached(ap, v);
+  Raster out;
+  out.geometry = grid_->geometry;
+  out.values.assign(out.geometry.size(), NAN);
+  for (std::size_t k = 0; k < cells_.size(); ++k) out.values[cells_[k]] = v[k];
   return out;
 }
 
@@ -432,25 +652,36 @@ std::size_t times_heard(const RadioSamples& s, std::size_t a) {
   return n;
 }
 
+// Per-cell layers on the reached cells only (numbered as RadioInterpolator::reached_cells()).
 struct Accumulated {
   std::vector<float> max1, max2, count;
   std::vector<Mac> aps;
 };
 
-// One pass over the APs: strongest, second strongest and the number of APs at or above count_dbm, per cell.
+// A layer on the reached cells spread onto the whole grid: NaN on the cells not reached.
+std::vector<float> on_grid(const RadioInterpolator& interp, const std::vector<float>& reached_values) {
+  std::vector<float> out(interp.geometry().size(), NAN);
+  const auto& cells = interp.reached_cells();
+  for (std::size_t k = 0; k < cells.size(); ++k) out[cells[k]] = reached_values[k];
+  return out;
+}
+
+// One pass over the APs: strongest, second strongest and the number of APs at or above count_dbm, per reached cell
+// (where no AP has a value, the floor).
 Accumulated accumulate(const RadioInterpolator& interp, const RadioSamples& samples, std::size_t min_heard,
                        double count_dbm) {
-  const auto& g = interp.geometry();
+  const std::size_t n = interp.reached_count();
   Accumulated acc;
-  acc.max1.assign(g.size(), -kInf);
-  acc.max2.assign(g.size(), -kInf);
-  acc.count.assign(g.size(), 0.0f);
+  acc.max1.assign(n, -kInf);
+  acc.max2.assign(n, -kInf);
+  acc.count.assign(n, 0.0f);
+  std::vector<float> r;
   for (std::size_t a = 0; a < samples.macs.size(); ++a) {
     if (times_heard(samples, a) < std::max<std::size_t>(min_heard, 1)) continue;
     acc.aps.push_back(samples.macs[a]);
-    const Raster r = interp.interpolate_ap(a);
-    for (std::size_t c = 0; c < g.size(); ++c) {
-      const float v = r.values[c];
+    interp.interpolate_ap_reached(a, r);
+    for (std::size_t c = 0; c < n; ++c) {
+      const float v = r[c];
       if (std::isnan(v)) continue;
       if (v > acc.max1[c]) {
         acc.max2[c] = acc.max1[c];
@@ -461,13 +692,8 @@ Accumulated accumulate(const RadioInterpolator& interp, const RadioSamples& samp
       if (v >= count_dbm) acc.count[c] += 1.0f;
     }
   }
-  const auto& reached = interp.reached();
   const float floor_dbm = static_cast<float>(interp.config().missing_rssi_dbm);
-  for (std::size_t c = 0; c < g.size(); ++c) {
-    if (!reached[c]) {
-      acc.max1[c] = acc.max2[c] = acc.count[c] = NAN;
-      continue;
-    }
+  for (std::size_t c = 0; c < n; ++c) {
     if (acc.max1[c] == -kInf) acc.max1[c] = floor_dbm;
     if (acc.max2[c] == -kInf) acc.max2[c] = floor_dbm;
   }
@@ -478,40 +704,40 @@ Accumulated accumulate(const RadioInterpolator& interp, const RadioSamples& samp
 // or above it on each channel 1..14; then the count on channels overlapping the strongest one's, itself left out.
 Raster co_channel(const RadioInterpolator& interp, const RadioSamples& samples, std::size_t min_heard, double thr_dbm,
                   std::vector<Mac>& aps_used) {
-  const auto& g = interp.geometry();
-  std::vector<float> best(g.size(), -kInf);
-  std::vector<std::uint8_t> best_channel(g.size(), 0);
-  std::vector<std::uint8_t> per_channel(g.size() * 14, 0);  // saturating counts, channels 1..14
+  const std::size_t n = interp.reached_count();
+  std::vector<float> best(n, -kInf);
+  std::vector<std::uint8_t> best_channel(n, 0);
+  std::vector<std::uint8_t> per_channel(n * 14, 0);  // saturating counts, channels 1..14
+  std::vector<float> r;
   for (std::size_t a = 0; a < samples.macs.size(); ++a) {
     const int ch = samples.channels.empty() ? 0 : samples.channels[a];
     if (ch < 1 || ch > 14 || times_heard(samples, a) < std::max<std::size_t>(min_heard, 1)) continue;
     aps_used.push_back(samples.macs[a]);
-    const Raster r = interp.interpolate_ap(a);
-    for (std::size_t c = 0; c < g.size(); ++c) {
-      const float v = r.values[c];
+    interp.interpolate_ap_reached(a, r);
+    for (std::size_t c = 0; c < n; ++c) {
+      const float v = r[c];
       if (!(v >= thr_dbm)) continue;
-      std::uint8_t& n = per_channel[c * 14 + static_cast<std::size_t>(ch - 1)];
-      if (n < 255) ++n;
+      std::uint8_t& k = per_channel[c * 14 + static_cast<std::size_t>(ch - 1)];
+      if (k < 255) ++k;
       if (v > best[c]) {
         best[c] = v;
         best_channel[c] = static_cast<std::uint8_t>(ch);
       }
     }
   }
-  Raster out;
-  out.geometry = g;
-  out.values.assign(g.size(), NAN);
-  const auto& reached = interp.reached();
-  for (std::size_t c = 0; c < g.size(); ++c) {
-    if (!reached[c]) continue;
-    int n = 0;
+  std::vector<float> count(n, 0.0f);
+  for (std::size_t c = 0; c < n; ++c) {
+    int k = 0;
     if (best_channel[c] != 0) {
       for (int ch = 1; ch <= 14; ++ch)
-        if (channels_overlap_24ghz(ch, best_channel[c])) n += per_channel[c * 14 + static_cast<std::size_t>(ch - 1)];
-      n -= 1;  // the strongest AP itself
+        if (channels_overlap_24ghz(ch, best_channel[c])) k += per_channel[c * 14 + static_cast<std::size_t>(ch - 1)];
+      k -= 1;  // the strongest AP itself
     }
-    out.values[c] = static_cast<float>(n);
+    count[c] = static_cast<float>(k);
   }
+  Raster out;
+  out.geometry = interp.geometry();
+  out.values = on_grid(interp, count);
   return out;
 }
 
@@ -557,22 +783,22 @@ RadioLayerResult compute_radio_layer(const FreeSpaceGrid& grid, const RadioSampl
   res.aps_used = acc.aps;
   switch (config.mode) {
     case HeatmapMode::Strongest:
-      res.raster.values = std::move(acc.max1);
+      res.raster.values = on_grid(interp, acc.max1);
       res.quantity = "rssi";
       res.unit = "dBm";
       break;
     case HeatmapMode::Second:
-      res.raster.values = std::move(acc.max2);
+      res.raster.values = on_grid(interp, acc.max2);
       res.quantity = "rssi";
       res.unit = "dBm";
       break;
     case HeatmapMode::Count:
-      res.raster.values = std::move(acc.count);
+      res.raster.values = on_grid(interp, acc.count);
       res.quantity = "ap_count";
       res.unit = "APs";
       break;
     case HeatmapMode::Coverage:
-      res.raster.values = std::move(acc.max1);
+      res.raster.values = on_grid(interp, acc.max1);
       for (float& v : res.raster.values)
         if (!std::isnan(v)) v = v >= config.threshold_dbm ? 1.0f : 0.0f;
       res.quantity = "coverage";
@@ -605,6 +831,9 @@ RequirementsResult check_requirements(const FreeSpaceGrid& grid, const RadioSamp
   if (!samples.positions.empty()) {
     const RadioInterpolator interp(grid, samples, interpolation);
     acc = accumulate(interp, samples, 1, profile.aps_rssi_dbm);
+    acc.max1 = on_grid(interp, acc.max1);
+    acc.max2 = on_grid(interp, acc.max2);
+    acc.count = on_grid(interp, acc.count);
     reached = interp.reached();
   }
   for (std::size_t c = 0; c < g.size(); ++c) {
@@ -696,6 +925,8 @@ GapResult find_coverage_gaps(const FreeSpaceGrid& grid, const RadioSamples& samp
   if ((use_rssi || config.min_aps > 0) && !samples.positions.empty()) {
     const RadioInterpolator interp(grid, samples, config.radio.interpolation);
     Accumulated acc = accumulate(interp, samples, config.radio.min_times_heard, config.count_rssi_dbm);
+    acc.max1 = on_grid(interp, acc.max1);
+    acc.count = on_grid(interp, acc.count);
     for (std::size_t c = 0; c < g.size(); ++c) {
       if (grid.cells[c] != CellState::Free) continue;
       weak[c] = use_rssi && !(acc.max1[c] >= config.min_rssi_dbm);

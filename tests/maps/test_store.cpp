@@ -32,6 +32,7 @@
 #include "radiomap/maps/build.hpp"
 #include "radiomap/maps/export.hpp"
 #include "radiomap/maps/store.hpp"
+#include "radiomap/maps/store_cache.hpp"
 #include "radiomap/maps/verify.hpp"
 
 namespace fs = std::filesystem;
@@ -512,4 +513,170 @@ TEST(RealData, IlcWalksMakeAWifiOnlyStore) {
   EXPECT_EQ(s.fingerprints().size(), expect);
   EXPECT_GT(s.aps().size(), 50u);
   EXPECT_EQ(run("verify " + out).code, 0);
+}
+
+// ---- derived data cached in the store (store_cache.hpp; the renderer's free-space grid) ----------------------
+
+namespace {
+
+// Every file under dir (relative path -> bytes), the cache folder left out.
+std::map<std::string, std::string> files_of(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    const std::string rel = fs::relative(e.path(), dir).string();
+    if (rel.rfind("cache", 0) == 0 || !e.is_regular_file()) continue;
+    out[rel] = io::read_file(e.path().string());
+  }
+  return out;
+}
+
+std::vector<fs::path> cache_entries(const fs::path& store) {
+  std::vector<fs::path> out;
+  if (!fs::is_directory(store / "cache")) return out;
+  for (const auto& e : fs::directory_iterator(store / "cache")) out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+TEST(StoreCache, AnEntryIsReadBackOnlyForItsKeyAndWhole) {
+  const fs::path base = fresh("cache_api");
+  const fs::path dir = base / "store";
+  fs::copy(built_store(), dir, fs::copy_options::recursive);
+  const maps::Store store = maps::Store::open(dir.string());
+  EXPECT_FALSE(maps::read_store_cache(store, "thing", "key 1").has_value());
+  const std::string payload("payload\0with a zero byte", 24);
+  ASSERT_EQ(maps::write_store_cache(store, "thing", "key 1", payload), "");
+  EXPECT_EQ(maps::read_store_cache(store, "thing", "key 1").value_or("none"), payload);
+  EXPECT_FALSE(maps::read_store_cache(store, "thing", "key 2").has_value());
+  EXPECT_FALSE(maps::read_store_cache(store, "other", "key 1").has_value());
+  const std::string path = maps::store_cache_path(store, "thing", "key 1");
+  EXPECT_EQ(fs::path(path).parent_path(), dir / "cache");
+  const std::string bytes = io::read_file(path);
+  // a flipped payload byte, a truncated file, another entry's bytes under this name: misses, never data
+  for (std::size_t at : {bytes.size() - 1, bytes.size() - 10, std::size_t{3}}) {
+    std::string bad = bytes;
+    bad[at] = static_cast<char>(bad[at] ^ 0x01);
+    { std::ofstream(path, std::ios::binary) << bad; }
+    EXPECT_FALSE(maps::read_store_cache(store, "thing", "key 1").has_value()) << at;
+  }
+  { std::ofstream(path, std::ios::binary) << bytes.substr(0, bytes.size() - 1); }
+  EXPECT_FALSE(maps::read_store_cache(store, "thing", "key 1").has_value());
+  fs::copy_file(path, maps::store_cache_path(store, "thing", "key 2"));
+  EXPECT_FALSE(maps::read_store_cache(store, "thing", "key 2").has_value());
+  // a store that cannot take a cache (here: "cache" is a file, as a read-only store would refuse the folder)
+  const fs::path dir2 = base / "store2";
+  fs::copy(built_store(), dir2, fs::copy_options::recursive);
+  { std::ofstream(dir2 / "cache") << "not a folder"; }
+  const maps::Store store2 = maps::Store::open(dir2.string());
+  const std::string why = maps::write_store_cache(store2, "thing", "key 1", payload);
+  EXPECT_NE(why.find("cache"), std::string::npos) << why;
+  EXPECT_FALSE(maps::read_store_cache(store2, "thing", "key 1").has_value());
+  EXPECT_TRUE(maps::verify_store(dir.string()).ok);
+}
+
+// `render heatmap` computes the free-space grid once and caches it in the store: the image and the sidecar are
+// the ones computed without the cache (--no-cache), byte for byte, at two resolutions; no layer and not the manifest
+// is touched (every file compared, verify passes); a damaged entry is computed again and rewritten; a store that
+// cannot take the cache still renders the same image, with a note.
+TEST(StoreCache, HeatmapFromTheCachedGridIsTheComputedOne) {
+  const fs::path base = fresh("cache_heatmap");
+  const fs::path dir = base / "store";
+  fs::copy(built_store(), dir, fs::copy_options::recursive);
+  const auto before = files_of(dir);
+  auto render = [&](const std::string& res, const std::string& out, const std::string& extra) {
+    fs::create_directories(base / out);
+    const CmdResult r = run("render heatmap " + dir.string() + " --resolution " + res + " --out " +
+                            (base / out / "h.png").string() + " " + extra);
+    EXPECT_EQ(r.code, 0) << r.out;
+    return r;
+  };
+  auto same = [&](const std::string& a, const std::string& b) {
+    EXPECT_EQ(io::read_file((base / a / "h.png").string()), io::read_file((base / b / "h.png").string())) << a << b;
+    EXPECT_EQ(io::read_file((base / a / "h.json").string()), io::read_file((base / b / "h.json").string())) << a << b;
+  };
+  for (const std::string res : {"0.1", "0.25"}) {
+    render(res, "computed" + res, "--no-cache");
+    render(res, "first" + res, "");
+    render(res, "cached" + res, "");
+    same("computed" + res, "first" + res);
+    same("computed" + res, "cached" + res);
+  }
+  const auto entries = cache_entries(dir);
+  ASSERT_EQ(entries.size(), 2u);  // one per resolution
+  EXPECT_EQ(files_of(dir), before);
+  EXPECT_TRUE(maps::verify_store(dir.string()).ok);
+  EXPECT_EQ(run("verify " + dir.string()).code, 0);
+
+  // the cached renders read neither the OctoMap nor the map cloud: a copy with both broken renders the same image
+  const fs::path bare = base / "bare" / "store";  // the same name: the title shows it
+  fs::create_directories(bare.parent_path());
+  fs::copy(dir, bare, fs::copy_options::recursive);
+  { std::ofstream(bare / "octomap.bt", std::ios::trunc) << "not an octomap"; }  // (open() wants the files there)
+  { std::ofstream(bare / "map_cloud.pcd", std::ios::trunc) << "not a cloud"; }
+  fs::create_directories(base / "bare_out");
+  const CmdResult from_cache =
+      run("render heatmap " + bare.string() + " --resolution 0.1 --out " + (base / "bare_out" / "h.png").string());
+  ASSERT_EQ(from_cache.code, 0) << from_cache.out;
+  EXPECT_EQ(io::read_file((base / "bare_out" / "h.png").string()),
+            io::read_file((base / "computed0.1" / "h.png").string()));
+  EXPECT_NE(run("render heatmap " + bare.string() + " --resolution 0.1 --no-cache --out " +
+                (base / "bare_out" / "n.png").string())
+                .code,
+            0);
+
+  // damaged: computed again (the same image) and rewritten whole
+  const std::string good = io::read_file(entries[0].string());
+  std::string bad = good;
+  bad[bad.size() / 2] = static_cast<char>(bad[bad.size() / 2] ^ 0x10);
+  { std::ofstream(entries[0], std::ios::binary) << bad; }
+  for (const std::string res : {"0.1", "0.25"}) render(res, "again" + res, "");
+  same("computed0.1", "again0.1");
+  same("computed0.25", "again0.25");
+  EXPECT_EQ(io::read_file(entries[0].string()), good);
+
+  // a store that cannot take the cache
+  const fs::path dir2 = base / "unwritable" / "store";
+  fs::create_directories(dir2.parent_path());
+  fs::copy(built_store(), dir2, fs::copy_options::recursive);
+  { std::ofstream(dir2 / "cache") << "not a folder"; }
+  fs::create_directories(base / "nocache_store");
+  const CmdResult r =
+      run("render heatmap " + dir2.string() + " --resolution 0.1 --out " + (base / "nocache_store" / "h.png").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("note: the free-space grid was computed and not stored"), std::string::npos) << r.out;
+  EXPECT_EQ(io::read_file((base / "nocache_store" / "h.png").string()),
+            io::read_file((base / "computed0.1" / "h.png").string()));
+}
+
+// Renders started together on a store without a cache: all succeed with the same image, and one whole entry is
+// left (no temporary files).
+TEST(StoreCache, ConcurrentFirstRendersAgree) {
+  const fs::path base = fresh("cache_concurrent");
+  const fs::path dir = base / "store";
+  fs::copy(built_store(), dir, fs::copy_options::recursive);
+  std::string cmd;
+  for (int k = 0; k < 4; ++k) {
+    fs::create_directories(base / std::to_string(k));
+    cmd += kExe + " -q render heatmap " + dir.string() + " --resolution 0.1 --out " +
+           (base / std::to_string(k) / "h.png").string() + " > " + (base / (std::to_string(k) + ".log")).string() +
+           " 2>&1 & ";
+  }
+  ASSERT_EQ(test_util::shell(cmd + "wait"), 0);
+  for (int k = 0; k < 4; ++k) {
+    ASSERT_TRUE(fs::exists(base / std::to_string(k) / "h.png"))
+        << io::read_file((base / (std::to_string(k) + ".log")).string());
+    EXPECT_EQ(io::read_file((base / std::to_string(k) / "h.png").string()),
+              io::read_file((base / "0" / "h.png").string()));
+  }
+  const auto entries = cache_entries(dir);
+  ASSERT_EQ(entries.size(), 1u);
+  EXPECT_EQ(entries[0].filename().string().rfind("free_space-", 0), 0u);
+  fs::create_directories(base / "after");
+  ASSERT_EQ(run("render heatmap " + dir.string() + " --resolution 0.1 --no-cache --out " +
+                (base / "after" / "h.png").string())
+                .code,
+            0);
+  EXPECT_EQ(io::read_file((base / "after" / "h.png").string()), io::read_file((base / "0" / "h.png").string()));
 }

@@ -2,7 +2,11 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <random>
 
 #include "common/radio_fixtures.hpp"
 #include "common/test_util.hpp"
@@ -494,4 +498,186 @@ TEST(Requirements, TheProfileFileIsValidatedFieldByField) {
   EXPECT_NE(err(R"({"min_rssi_dbm": 1e400})").find("r.json"), std::string::npos);
   EXPECT_NE(err(R"({"name": "x"})").find("no criterion"), std::string::npos);
   EXPECT_NE(err("[1]").find("expected a JSON object"), std::string::npos);
+}
+
+// ---- the interpolator against brute force ---------------------------------------------------------------------
+
+namespace {
+
+// A 30 m x 14 m hall with random wall pieces (a fixed seed), 0.2 m cells.
+FreeSpaceGrid walled_hall(unsigned seed) {
+  FreeSpaceGrid g = room(30, 14, 0.2);
+  std::uint32_t x = seed;
+  auto next = [&x] {  // xorshift32: the same walls on every platform
+    x ^= x << 13;
+    x ^= x >> 17;
+    x ^= x << 5;
+    return x;
+  };
+  for (int k = 0; k < 18; ++k) {
+    const double cx = 1.0 + (next() % 2800) / 100.0, cy = 1.0 + (next() % 1200) / 100.0;
+    const double len = 1.0 + (next() % 500) / 100.0;
+    if (next() % 2)
+      g.fill_rect(cx, cy, cx + len, cy + 0.3, CellState::Occupied);
+    else
+      g.fill_rect(cx, cy, cx + 0.3, cy + len, CellState::Occupied);
+  }
+  return g;
+}
+
+// Fingerprints at random places (some inside walls: they snap, or are dropped), hearing 5 APs at random, with
+// random RSSI.
+std::vector<Fingerprint> random_survey(unsigned seed, int n) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> ux(-0.5, 30.5), uy(-0.5, 14.5);
+  std::uniform_int_distribution<int> rssi(-95, -35), heard(0, 2);
+  std::vector<Fingerprint> out;
+  for (int k = 0; k < n; ++k) {
+    std::vector<ApReading> rs;
+    for (Mac a = 1; a <= 5; ++a)
+      if (heard(rng) > 0) rs.push_back(reading(0x024f1a000000ULL + a, rssi(rng)));
+    const double x = ux(rng), y = uy(rng);
+    out.push_back(fingerprint(x, y, rs));
+  }
+  return out;
+}
+
+}  // namespace
+
+// The interpolator's windowed Dijkstra, reached-cell numbering and precomputed weights give what the definitions
+// give computed the slow way: one full-grid geodesic_distance() per fingerprint, then the IDW / GP formulas of
+// InterpolationConfig in double, cell by cell.
+TEST(Interpolator, MatchesTheFormulasComputedByBruteForce) {
+  for (const unsigned seed : {1u, 2u, 3u}) {
+    const FreeSpaceGrid g = walled_hall(seed);
+    const auto samples = RadioSamples::from_fingerprints(random_survey(seed, 60));
+    for (const auto method : {InterpolationMethod::Idw, InterpolationMethod::Gp}) {
+      InterpolationConfig cfg;
+      cfg.method = method;
+      cfg.max_distance_m = 4.0;
+      // brute force: distances from every fingerprint that snaps onto the free space
+      std::vector<std::vector<float>> d;
+      std::vector<std::size_t> used;
+      for (std::size_t s = 0; s < samples.positions.size(); ++s) {
+        auto ds = geodesic_distance(g, {samples.positions[s]}, cfg.max_distance_m, cfg.snap_m);
+        if (std::none_of(ds.begin(), ds.end(), [](float v) { return std::isfinite(v); })) continue;
+        d.push_back(std::move(ds));
+        used.push_back(s);
+      }
+      const RadioInterpolator interp(g, samples, cfg, 3);
+      ASSERT_EQ(interp.result().samples_used, used.size());
+      // GP weights: alpha = (K + sn^2 I)^-1 (s - mu) per AP, K from the symmetrised fingerprint distances
+      const double l2 = 2 * cfg.gp_length_scale_m * cfg.gp_length_scale_m, sf2 = 400.0, c = cfg.max_distance_m;
+      auto k = [&](double x) {
+        if (!(x < c)) return 0.0;
+        const double r = x / c, t = 1 - r;
+        return sf2 * std::exp(-x * x / l2) * t * t * t * t * (4 * r + 1);
+      };
+      const std::size_t n = used.size();
+      Eigen::MatrixXd K(n, n);
+      // the snapped cell of each used fingerprint: where its own distance field is smallest
+      std::vector<std::size_t> seed_cell(n);
+      for (std::size_t a = 0; a < n; ++a)
+        seed_cell[a] = static_cast<std::size_t>(std::min_element(d[a].begin(), d[a].end()) - d[a].begin());
+      for (std::size_t a = 0; a < n; ++a)
+        for (std::size_t b = 0; b < n; ++b) {
+          const double dab = d[a][seed_cell[b]], dba = d[b][seed_cell[a]];
+          const double x = std::isfinite(dab) && std::isfinite(dba) ? 0.5 * (dab + dba) : std::min(dab, dba);
+          K(a, b) = k(x) + (a == b ? cfg.gp_noise_sigma_db * cfg.gp_noise_sigma_db : 0.0);
+        }
+      const Eigen::LLT<Eigen::MatrixXd> llt(K);
+      ASSERT_EQ(llt.info(), Eigen::Success);
+      for (std::size_t ap = 0; ap < samples.macs.size(); ++ap) {
+        const Raster got = interp.interpolate_ap(ap);
+        Eigen::VectorXd y = Eigen::VectorXd::Zero(n);
+        for (std::size_t a = 0; a < n; ++a) {
+          const float v = samples.rssi[ap][used[a]];
+          if (!std::isnan(v)) y(a) = v - cfg.missing_rssi_dbm;
+        }
+        const Eigen::VectorXd alpha = llt.solve(y);
+        std::size_t reached = 0;
+        for (std::size_t cell = 0; cell < g.geometry.size(); ++cell) {
+          double num = 0, den = 0, gp = 0;
+          bool any = false;
+          for (std::size_t a = 0; a < n; ++a) {
+            if (!std::isfinite(d[a][cell])) continue;
+            any = true;
+            const double w = 1.0 / std::pow(std::max<double>(d[a][cell], cfg.idw_min_distance_m), cfg.idw_power);
+            const float v = samples.rssi[ap][used[a]];
+            den += w;
+            if (!std::isnan(v)) num += w * (v - cfg.missing_rssi_dbm);
+            gp += k(d[a][cell]) * alpha(a);
+          }
+          ASSERT_EQ(any, interp.reached()[cell] == 1) << "cell " << cell;
+          if (!any) {
+            EXPECT_TRUE(std::isnan(got.values[cell]));
+            continue;
+          }
+          ++reached;
+          const double want = cfg.missing_rssi_dbm + (method == InterpolationMethod::Idw ? num / den : gp);
+          // float sums: IDW of terms up to 60 dB, GP of terms up to ~3000 dB that cancel
+          ASSERT_NEAR(got.values[cell], want, method == InterpolationMethod::Idw ? 1e-3 : 1e-2)
+              << "seed " << seed << " " << to_string(method) << " AP " << ap << " cell " << cell;
+        }
+        EXPECT_EQ(reached, interp.reached_count());
+        EXPECT_GT(reached, g.free_count() / 4);
+      }
+    }
+  }
+}
+
+// The result does not depend on the number of threads, bit for bit (each fingerprint's reach is computed alone and
+// the sums are taken in fingerprint order).
+TEST(Interpolator, TheSameBitsOnOneOrManyThreads) {
+  const FreeSpaceGrid g = walled_hall(7);
+  const auto samples = RadioSamples::from_fingerprints(random_survey(7, 80));
+  for (const auto method : {InterpolationMethod::Idw, InterpolationMethod::Gp}) {
+    InterpolationConfig cfg;
+    cfg.method = method;
+    const RadioInterpolator one(g, samples, cfg, 1), four(g, samples, cfg, 4);
+    ASSERT_EQ(one.reached_cells(), four.reached_cells());
+    for (std::size_t ap = 0; ap < samples.macs.size(); ++ap) {
+      const Raster a = one.interpolate_ap(ap), b = four.interpolate_ap(ap);
+      ASSERT_EQ(0, std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(float))) << ap;
+    }
+  }
+}
+
+// ---- the free-space grid as bytes (the store's cache) ---------------------------------------------------------
+
+TEST(FreeSpace, EncodedGridReadsBackCellForCellAndDamageIsAnError) {
+  FreeSpaceGrid g = walled_hall(5);
+  g.source = "octomap+map_cloud";
+  g.cloud_obstacle_cells = 123;
+  g.unreachable_cells = 4567;
+  g.fill_rect(3, 3, 5, 5, CellState::Unknown);
+  const std::string bytes = encode_free_space(g);
+  EXPECT_LT(bytes.size(), g.cells.size());  // run-length encoded
+  const FreeSpaceGrid back = decode_free_space(bytes, "grid.bin");
+  EXPECT_EQ(back.geometry.origin_x, g.geometry.origin_x);
+  EXPECT_EQ(back.geometry.origin_y, g.geometry.origin_y);
+  EXPECT_EQ(back.geometry.resolution, g.geometry.resolution);
+  EXPECT_EQ(back.geometry.width, g.geometry.width);
+  EXPECT_EQ(back.geometry.height, g.geometry.height);
+  EXPECT_EQ(back.cells, g.cells);
+  EXPECT_EQ(back.source, g.source);
+  EXPECT_EQ(back.cloud_obstacle_cells, 123u);
+  EXPECT_EQ(back.unreachable_cells, 4567u);
+  EXPECT_EQ(encode_free_space(back), bytes);
+  // truncated anywhere, a byte more, a bad state, a wrong magic: InputError naming the file
+  for (const std::size_t cut : {std::size_t{0}, std::size_t{5}, std::size_t{40}, bytes.size() - 1}) {
+    EXPECT_THROW(decode_free_space(bytes.substr(0, cut), "grid.bin"), InputError) << cut;
+  }
+  EXPECT_THROW(decode_free_space(bytes + "x", "grid.bin"), InputError);
+  std::string bad = bytes;
+  bad[0] = 'X';
+  try {
+    decode_free_space(bad, "grid.bin");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("grid.bin"), std::string::npos) << e.what();
+  }
+  bad = bytes;
+  bad[bytes.size() - 5] = 7;  // the last run's state
+  EXPECT_THROW(decode_free_space(bad, "grid.bin"), InputError);
 }

@@ -98,6 +98,9 @@ struct SiteData {
   Trajectory trajectory;                   ///< survey trajectory
   std::vector<Fingerprint> fingerprints;
   std::vector<ApMarker> aps;  ///< APs with a valid estimated position
+  /// site_from_store(): how the free-space grid was had: "hit" (read from the store's cache), "stored" (computed
+  /// and cached), "not stored: <why>" (computed; the cache could not be written), "off" or "" (not asked for).
+  std::string free_space_cache;
 };
 
 /// What a render call produced.
@@ -109,8 +112,9 @@ struct ViewResult {
   int min_text_cap_px = 0;
   Eigen::Vector2d extent_min = Eigen::Vector2d::Zero();  ///< [m] map extent drawn (2-D map views)
   Eigen::Vector2d extent_max = Eigen::Vector2d::Zero();
-  std::string sidecar_json;  ///< the sidecar as written
-  std::vector<Gap> gaps;     ///< kind "gaps": the listed coverage gaps (as in the sidecar's "gaps")
+  std::string sidecar_json;      ///< the sidecar as written
+  std::vector<Gap> gaps;         ///< kind "gaps": the listed coverage gaps (as in the sidecar's "gaps")
+  std::string free_space_cache;  ///< views of a store: SiteData::free_space_cache (not in the sidecar)
 };
 
 enum class FreeSpaceSource { Auto, Octomap, MapCloud };
@@ -156,6 +160,7 @@ struct HeatmapOptions {
   RadioLayerConfig layer;  ///< mode (default strongest), AP, threshold, interpolation
   FreeSpaceSource free_space = FreeSpaceSource::Auto;
   FreeSpaceConfig free_space_config;  ///< resolution_m (default 0.25 m/px) and the height band
+  bool cache_free_space = true;       ///< views of a store: read / write its free-space grid in the store's cache
   double color_min_dbm = -95.0;       ///< [dBm] colour scale of RSSI layers
   double color_max_dbm = -35.0;       ///< [dBm]
   RssiScale scale = RssiScale::Continuous;
@@ -168,6 +173,7 @@ struct GapOptions {
   GapConfig gaps;
   FreeSpaceSource free_space = FreeSpaceSource::Auto;
   FreeSpaceConfig free_space_config;
+  bool cache_free_space = true;  ///< views of a store: as HeatmapOptions::cache_free_space
   MapStyle style;
 };
 
@@ -285,8 +291,15 @@ std::size_t best_correlated_fingerprint(const WifiScan& query, const std::vector
 /// source allows, else the map cloud; with the OctoMap the map cloud's in-band returns are walls too when
 /// config.cloud_obstacles; then only the free space reachable from the trajectory is kept when
 /// config.reachable_only, radio_map.hpp); `cloud`: load the map cloud.
+///
+/// The grid is computed once per store and parameters: with `use_cache`, it is read from the store's cache
+/// (maps/store_cache.hpp: STORE/cache/free_space-*.bin) when an entry exists for exactly this store's layers (the
+/// SHA-256 of the OctoMap, map cloud and trajectory layers the manifest records), source, every FreeSpaceConfig
+/// field and kFreeSpaceVersion; else it is computed as above and cached (a store that cannot be written is only
+/// not cached: SiteData::free_space_cache says so). The grid is the same either way, cell for cell.
 SiteData site_from_store(const maps::Store& store, bool free_space, bool cloud,
-                         FreeSpaceSource source = FreeSpaceSource::Auto, const FreeSpaceConfig& config = {});
+                         FreeSpaceSource source = FreeSpaceSource::Auto, const FreeSpaceConfig& config = {},
+                         bool use_cache = true);
 
 ViewResult render_heatmap(const maps::Store& store, const HeatmapOptions& options, const std::string& png_path);
 ViewResult render_coverage_gaps(const maps::Store& store, const GapOptions& options, const std::string& png_path);

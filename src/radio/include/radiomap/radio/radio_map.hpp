@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -64,6 +65,18 @@ struct FreeSpaceGrid {
   /// Sets every cell whose centre lies in the axis-aligned rectangle [x0, x1] x [y0, y1] to `state`.
   void fill_rect(double x0, double y0, double x1, double y1, CellState state);
 };
+
+/// Version of the free-space computation (free_space_from_octomap, free_space_from_cloud, add_cloud_obstacles,
+/// keep_reachable_free_space, FreeSpaceConfig's defaults): part of the key of every cached grid, so that a grid
+/// cached by another version is recomputed, never reused. Bump it with any change that alters the cells.
+inline constexpr int kFreeSpaceVersion = 1;
+
+/// The grid as bytes, for a cache: geometry, source, counts and the cells run-length encoded (a 0.05 m grid of the
+/// mine, 38 M cells, is well under 1 MB). Little-endian; the same grid gives the same bytes.
+std::string encode_free_space(const FreeSpaceGrid& grid);
+/// The inverse of encode_free_space(). Throws InputError(what, ...) when the bytes are not exactly one whole grid
+/// (wrong magic or version, a bad geometry or cell state, runs that do not add up to width x height, bytes left).
+FreeSpaceGrid decode_free_space(std::string_view bytes, const std::string& what);
 
 /// A scalar field over a grid; NaN = no value (not free, or not reached by any fingerprint).
 struct Raster {
@@ -123,6 +136,14 @@ struct RadioSamples {
 
 /// The interpolation stage: precomputes, once, which cells each fingerprint reaches (geodesically) and the
 /// method's weights; then interpolates any AP.
+///
+/// Memory and time: everything per cell is kept only for the cells some fingerprint reaches (the "reached" cells,
+/// numbered 0..reached_count()-1 in grid order), never for the whole grid, so the cost follows the surveyed free
+/// space, not the map's bounding box. Each fingerprint's Dijkstra runs in a window of (2 reach / resolution + 1)^2
+/// cells around it; the fingerprints are spread over the machine's cores (each result is independent of the
+/// others and of the thread count, so the output is too). Per reach entry it keeps the cell and the method's
+/// weight (IDW: max(d, min)^p; GP: k(d)), so interpolating one AP is one multiply-add per entry of the
+/// fingerprints that heard it.
 class RadioInterpolator {
  public:
   struct Result {
@@ -132,21 +153,29 @@ class RadioInterpolator {
     double gp_jitter = 0.0;           ///< [dB^2] extra diagonal added so that K factorised (0 = none needed)
   };
 
-  /// Throws UsageError on a non-positive parameter.
-  RadioInterpolator(const FreeSpaceGrid& grid, const RadioSamples& samples, const InterpolationConfig& config);
+  /// Throws UsageError on a non-positive parameter. threads: 0 = the machine's cores (at most 8).
+  RadioInterpolator(const FreeSpaceGrid& grid, const RadioSamples& samples, const InterpolationConfig& config,
+                    unsigned threads = 0);
   const Result& result() const { return result_; }
   const InterpolationConfig& config() const { return config_; }
   const GridGeometry& geometry() const { return grid_->geometry; }
 
   /// RSSI of AP `ap` (index into samples.macs) at every cell [dBm]; NaN where not interpolated.
   Raster interpolate_ap(std::size_t ap) const;
+  /// The same values on the reached cells only: out[k] is the RSSI at grid cell reached_cells()[k] [dBm].
+  void interpolate_ap_reached(std::size_t ap, std::vector<float>& out) const;
   /// Per-cell: 1 where some fingerprint reaches the cell, else 0 (the "interpolated" mask).
   const std::vector<std::uint8_t>& reached() const { return reached_; }
+  /// The grid index of each reached cell, ascending.
+  const std::vector<std::uint32_t>& reached_cells() const { return cells_; }
+  std::size_t reached_count() const { return cells_.size(); }
 
  private:
   struct Reach {
-    std::vector<std::uint32_t> cells;
-    std::vector<float> dist;  ///< [m]
+    std::vector<std::uint32_t> cells;  ///< reached-cell numbers (indices into cells_), ascending
+    std::vector<float> dist;           ///< [m] geodesic distance (GP only; emptied for IDW)
+    std::vector<float> idw_pow;        ///< IDW: max(d, idw_min_distance_m)^idw_power (as float)
+    std::vector<double> gp_k;          ///< GP: k(d)
   };
   const FreeSpaceGrid* grid_;
   const RadioSamples* samples_;
@@ -155,8 +184,9 @@ class RadioInterpolator {
   std::vector<int> sample_used_;  ///< per sample: index into reach_, or -1
   std::vector<Reach> reach_;
   std::vector<std::uint8_t> reached_;
-  std::vector<float> idw_den_;  ///< IDW: sum_i w_i per cell
-  Eigen::MatrixXd gp_chol_;     ///< GP: lower Cholesky factor of K + (sigma_n^2 + jitter) I
+  std::vector<std::uint32_t> cells_;  ///< grid index of each reached cell, ascending
+  std::vector<float> idw_den_;        ///< IDW: sum_i w_i per reached cell
+  Eigen::MatrixXd gp_chol_;           ///< GP: lower Cholesky factor of K + (sigma_n^2 + jitter) I
 };
 
 // ---- heatmap layers -----------------------------------------------------------------------------------------
