@@ -14,8 +14,11 @@ Each store is first copied to OUT_DIR/stores/ (radiomap caches its free-space gr
 the originals are never written). Per row (site, resolution):
   1. one `radiomap render heatmap` with --no-cache (the grid computed, nothing cached), then one that computes and
      caches it ("first use"); its sidecar gives the grid geometry the peer evaluates on;
-  2. ROUNDS rounds, each: radiomap (cache warm), radiomap --no-cache, and the peer's Rbf (one round of
-     rbf_heatmap.py: Rbf construction + evaluation, its CSV reading excluded), the order rotating every round;
+  2. ROUNDS rounds, each: radiomap (cache warm), radiomap --no-cache, the peer's Rbf evaluated in blocks of 64
+     rows (one round of rbf_heatmap.py: Rbf construction + evaluation, its CSV reading excluded; faster than the
+     peer itself) and, where it fits in half the available memory, the peer as it runs (python-wifi-survey-heatmap
+     evaluates the whole meshgrid in one call: cells x samples x 8 bytes, 4.4 GB on the corridors at 0.1 m), the
+     order rotating every round;
   3. medians; ratio = peer median / radiomap median (> 1: radiomap faster). Peak RSS from /usr/bin/time -f %M.
 Rows: corridors 0.25, corridors 0.1, mine 0.1 (side by side); mine 0.05 (radiomap alone: the peer would evaluate
 38 M cells x 215 samples). --rows picks some, e.g. --rows corridors:0.1,mine:0.05 (":radiomap" = no peer).
@@ -50,6 +53,19 @@ def timed(cmd):
     return wall, rss, p.stdout
 
 
+def count_fingerprints(path):
+    with open(path) as f:
+        return len({line.split(",", 1)[0] for line in f if line[:1].isdigit()})
+
+
+def mem_available():
+    with open("/proc/meminfo") as f:
+        for line in f:
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    return 0
+
+
 def loadavg():
     with open("/proc/loadavg") as f:
         return " ".join(f.read().split()[:3])
@@ -80,6 +96,7 @@ def main():
 
     results = {"load_start": loadavg(), "radiomap": os.path.abspath(a.radiomap), "rounds": a.rounds, "rows": []}
     print("load average at the start: %s; %d rounds" % (results["load_start"], a.rounds), flush=True)
+    results["startup_s"] = statistics.median(timed([a.radiomap, "--version"])[0] for _ in range(a.rounds))
     for spec in a.rows.split(","):
         parts = spec.split(":")
         site, res = parts[0], parts[1]
@@ -98,15 +115,19 @@ def main():
         peer = [a.python, os.path.join(HERE, "rbf_heatmap.py"), os.path.join(store, "fingerprints.csv"),
                 repr(g["origin_m"][0]), repr(g["origin_m"][1]), repr(g["resolution_m"]), str(width), str(height),
                 "--rounds", "1"]
-        times = {"radiomap": [], "radiomap_no_cache": [], "peer": []}
-        rss = {"radiomap": [], "radiomap_no_cache": [], "peer": []}
+        samples = count_fingerprints(os.path.join(store, "fingerprints.csv"))
+        whole_fits = with_peer and 1.5 * width * height * samples * 8 < 0.5 * mem_available()  # peak: 1.0x measured
+        peer_whole = peer + ["--chunk-rows", str(height)]
+        times = {"radiomap": [], "radiomap_no_cache": [], "peer": [], "peer_whole": []}
+        rss = {"radiomap": [], "radiomap_no_cache": [], "peer": [], "peer_whole": []}
         for r in range(a.rounds):
-            order = ["radiomap", "radiomap_no_cache"] + (["peer"] if with_peer else [])
+            order = (["radiomap", "radiomap_no_cache"] + (["peer"] if with_peer else []) +
+                     (["peer_whole"] if whole_fits else []))
             order = order[r % len(order):] + order[:r % len(order)]
             for what in order:
-                if what == "peer":
-                    _, kb, out = timed(peer)
-                    times["peer"].append(json.loads(out)["median_s"])
+                if what in ("peer", "peer_whole"):
+                    _, kb, out = timed(peer if what == "peer" else peer_whole)
+                    times[what].append(json.loads(out)["median_s"])
                 else:
                     wall, kb, _ = timed(base if what == "radiomap" else nocache)
                     times[what].append(wall)
@@ -115,26 +136,33 @@ def main():
                "cells": width * height, "first_use_s": first_wall, "first_use_rss_kib": first_rss,
                "single_no_cache_s": uncached_wall, "times_s": times, "peak_rss_kib": rss,
                "median_s": {k: statistics.median(v) for k, v in times.items() if v}}
+        row["samples"] = samples
         if with_peer:
             row["ratio"] = row["median_s"]["peer"] / row["median_s"]["radiomap"]
             row["ratio_no_cache"] = row["median_s"]["peer"] / row["median_s"]["radiomap_no_cache"]
+        if whole_fits:
+            row["ratio_whole"] = row["median_s"]["peer_whole"] / row["median_s"]["radiomap"]
         results["rows"].append(row)
         print(json.dumps({k: row[k] for k in ("site", "resolution_m", "cells", "median_s") if k in row}), flush=True)
     results["load_end"] = loadavg()
 
     print("\nload average: %s at the start, %s at the end; medians of %d interleaved rounds" %
           (results["load_start"], results["load_end"], a.rounds))
-    print("\n| row | cells | radiomap (cached grid) | radiomap --no-cache | peer Rbf (interpolation alone) | ratio "
-          "| ratio, --no-cache | radiomap peak RSS | peer peak RSS |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("\nstart-up alone (`radiomap --version`): median %.3f s" % results["startup_s"])
+    print("\n| row | cells x samples | radiomap (cached grid) | radiomap --no-cache | peer Rbf, blocks of 64 rows "
+          "| ratio | ratio, --no-cache | peer Rbf as it runs (whole meshgrid) | ratio | radiomap peak RSS "
+          "| peer peak RSS (blocks / whole) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    mib = lambda v: "%.0f MiB" % (max(v) / 1024.0) if v else "-"
     for row in results["rows"]:
         m = row["median_s"]
-        peer = m.get("peer")
-        print("| %s %.2f m | %d | %.3f s | %.3f s | %s | %s | %s | %.0f MiB | %s |" % (
-            row["site"], row["resolution_m"], row["cells"], m["radiomap"], m["radiomap_no_cache"],
+        peer, whole = m.get("peer"), m.get("peer_whole")
+        print("| %s %.2f m | %d x %d | %.3f s | %.3f s | %s | %s | %s | %s | %s | %s | %s / %s |" % (
+            row["site"], row["resolution_m"], row["cells"], row["samples"], m["radiomap"], m["radiomap_no_cache"],
             "%.2f s" % peer if peer else "-", "%.1f" % row["ratio"] if peer else "-",
-            "%.1f" % row["ratio_no_cache"] if peer else "-", max(row["peak_rss_kib"]["radiomap"]) / 1024.0,
-            "%.0f MiB" % (max(row["peak_rss_kib"]["peer"]) / 1024.0) if peer else "-"))
+            "%.1f" % row["ratio_no_cache"] if peer else "-", "%.2f s" % whole if whole else "-",
+            "%.1f" % row["ratio_whole"] if whole else "-", mib(row["peak_rss_kib"]["radiomap"]),
+            mib(row["peak_rss_kib"]["peer"]), mib(row["peak_rss_kib"]["peer_whole"])))
     with open(os.path.join(a.out, "heatmap.json"), "w") as f:
         json.dump(results, f, indent=1)
     return 0

@@ -8,7 +8,8 @@ evaluated on a regular grid, on a radiomap store's fingerprints (strongest RSSI 
 The grid is the one `radiomap render heatmap` drew (its sidecar JSON's geometry), so both interpolate the same
 samples onto the same cells. The grid is evaluated in blocks of --chunk-rows rows (the peer itself evaluates the
 whole meshgrid at once, which needs width x height x samples x 8 bytes: 3.6 GB on the corridors at 0.1 m, more than
-this machine has on the mine); blocks bound the memory and do not slow the evaluation. Prints one JSON object:
+this machine has on the mine); blocks bound the memory and make the evaluation faster, not slower (1.5-6x on
+the corridors, BENCHMARKS.md: --chunk-rows HEIGHT runs the peer's own whole-meshgrid call). Prints one JSON object:
 the time of each round [s] (Rbf construction + evaluation; reading the CSV excluded) and their median.
 """
 import csv
