@@ -702,8 +702,8 @@ Accumulated accumulate(const RadioInterpolator& interp, const RadioSamples& samp
 
 // One pass over the 2.4 GHz APs: per cell the strongest one at or above thr_dbm (its channel) and how many are at
 // or above it on each channel 1..14; then the count on channels overlapping the strongest one's, itself left out.
-Raster co_channel(const RadioInterpolator& interp, const RadioSamples& samples, std::size_t min_heard, double thr_dbm,
-                  std::vector<Mac>& aps_used) {
+std::vector<float> co_channel(const RadioInterpolator& interp, const RadioSamples& samples, std::size_t min_heard,
+                              double thr_dbm, std::vector<Mac>& aps_used) {
   const std::size_t n = interp.reached_count();
   std::vector<float> best(n, -kInf);
   std::vector<std::uint8_t> best_channel(n, 0);
@@ -735,10 +735,7 @@ Raster co_channel(const RadioInterpolator& interp, const RadioSamples& samples, 
     }
     count[c] = static_cast<float>(k);
   }
-  Raster out;
-  out.geometry = interp.geometry();
-  out.values = on_grid(interp, count);
-  return out;
+  return count;
 }
 
 void finish(RadioLayerResult& res, const FreeSpaceGrid& grid) {
@@ -757,57 +754,41 @@ void finish(RadioLayerResult& res, const FreeSpaceGrid& grid) {
 RadioLayerResult compute_radio_layer(const FreeSpaceGrid& grid, const RadioSamples& samples,
                                      const RadioLayerConfig& config) {
   if (grid.free_count() == 0) throw UsageError("radio layer: the free-space grid has no free cell");
-  const RadioInterpolator interp(grid, samples, config.interpolation);
+  // The layer on the reached cells, then spread onto the grid once the interpolator is gone (its per-cell data and
+  // the grid-sized raster are never held together: 0.05 m on the mine, 41 M cells).
+  auto interp = std::make_unique<const RadioInterpolator>(grid, samples, config.interpolation);
   RadioLayerResult res;
-  res.interpolation = interp.result();
-  res.raster.geometry = grid.geometry;
+  res.interpolation = interp->result();
+  std::vector<float> values;
   if (config.mode == HeatmapMode::Ap) {
     const int a = resolve_ap(samples, config.ap);
-    res.raster = interp.interpolate_ap(static_cast<std::size_t>(a));
+    interp->interpolate_ap_reached(static_cast<std::size_t>(a), values);
     res.aps_used = {samples.macs[a]};
     res.ap_label = (samples.ssids[a].empty() ? std::string("<hidden>") : samples.ssids[a]) + " (" +
                    format_mac(samples.macs[a]) + ")";
     res.quantity = "rssi";
     res.unit = "dBm";
-    finish(res, grid);
-    return res;
-  }
-  if (config.mode == HeatmapMode::CoChannel) {
-    res.raster = co_channel(interp, samples, config.min_times_heard, config.threshold_dbm, res.aps_used);
+  } else if (config.mode == HeatmapMode::CoChannel) {
+    values = co_channel(*interp, samples, config.min_times_heard, config.threshold_dbm, res.aps_used);
     res.quantity = "cochannel_aps";
     res.unit = "APs";
-    finish(res, grid);
-    return res;
-  }
-  Accumulated acc = accumulate(interp, samples, config.min_times_heard, config.threshold_dbm);
-  res.aps_used = acc.aps;
-  switch (config.mode) {
-    case HeatmapMode::Strongest:
-      res.raster.values = on_grid(interp, acc.max1);
-      res.quantity = "rssi";
-      res.unit = "dBm";
-      break;
-    case HeatmapMode::Second:
-      res.raster.values = on_grid(interp, acc.max2);
-      res.quantity = "rssi";
-      res.unit = "dBm";
-      break;
-    case HeatmapMode::Count:
-      res.raster.values = on_grid(interp, acc.count);
-      res.quantity = "ap_count";
-      res.unit = "APs";
-      break;
-    case HeatmapMode::Coverage:
-      res.raster.values = on_grid(interp, acc.max1);
-      for (float& v : res.raster.values)
+  } else {
+    Accumulated acc = accumulate(*interp, samples, config.min_times_heard, config.threshold_dbm);
+    res.aps_used = acc.aps;
+    res.quantity =
+        config.mode == HeatmapMode::Count ? "ap_count" : (config.mode == HeatmapMode::Coverage ? "coverage" : "rssi");
+    res.unit = config.mode == HeatmapMode::Count ? "APs" : (config.mode == HeatmapMode::Coverage ? "" : "dBm");
+    values = std::move(config.mode == HeatmapMode::Second ? acc.max2
+                                                          : (config.mode == HeatmapMode::Count ? acc.count : acc.max1));
+    if (config.mode == HeatmapMode::Coverage)
+      for (float& v : values)
         if (!std::isnan(v)) v = v >= config.threshold_dbm ? 1.0f : 0.0f;
-      res.quantity = "coverage";
-      res.unit = "";
-      break;
-    case HeatmapMode::Ap:
-    case HeatmapMode::CoChannel:
-      break;
   }
+  const std::vector<std::uint32_t> cells = interp->reached_cells();
+  interp.reset();
+  res.raster.geometry = grid.geometry;
+  res.raster.values.assign(grid.geometry.size(), NAN);
+  for (std::size_t k = 0; k < cells.size(); ++k) res.raster.values[cells[k]] = values[k];
   finish(res, grid);
   return res;
 }
