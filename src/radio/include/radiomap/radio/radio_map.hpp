@@ -71,8 +71,8 @@ struct FreeSpaceGrid {
 /// cached by another version is recomputed, never reused. Bump it with any change that alters the cells.
 inline constexpr int kFreeSpaceVersion = 1;
 
-/// The grid as bytes, for a cache: geometry, source, counts and the cells run-length encoded (a 0.05 m grid of the
-/// mine, 38 M cells, is well under 1 MB). Little-endian; the same grid gives the same bytes.
+/// The grid as bytes, for a cache: geometry, source, counts and the cells run-length encoded (the mine's 0.05 m
+/// grid, 41 M cells, takes 180 kB). Little-endian; the same grid gives the same bytes.
 std::string encode_free_space(const FreeSpaceGrid& grid);
 /// The inverse of encode_free_space(). Throws InputError(what, ...) when the bytes are not exactly one whole grid
 /// (wrong magic or version, a bad geometry or cell state, runs that do not add up to width x height, bytes left).
@@ -137,13 +137,13 @@ struct RadioSamples {
 /// The interpolation stage: precomputes, once, which cells each fingerprint reaches (geodesically) and the
 /// method's weights; then interpolates any AP.
 ///
-/// Memory and time: everything per cell is kept only for the cells some fingerprint reaches (the "reached" cells,
-/// numbered 0..reached_count()-1 in grid order), never for the whole grid, so the cost follows the surveyed free
-/// space, not the map's bounding box. Each fingerprint's Dijkstra runs in a window of (2 reach / resolution + 1)^2
-/// cells around it; the fingerprints are spread over the machine's cores (each result is independent of the
-/// others and of the thread count, so the output is too). Per reach entry it keeps the cell and the method's
-/// weight (IDW: max(d, min)^p; GP: k(d)), so interpolating one AP is one multiply-add per entry of the
-/// fingerprints that heard it.
+/// Memory and time: apart from the 1-byte reached() mask, everything per cell is kept only for the cells some
+/// fingerprint reaches (the "reached" cells, numbered 0..reached_count()-1 in grid order), so the cost follows the
+/// surveyed free space, not the map's bounding box. Each fingerprint's Dijkstra runs in a window of about
+/// (2 reach / resolution)^2 cells around it; the fingerprints are spread over the machine's cores (each result is
+/// independent of the others and of the thread count, so the output is too). Per reach entry it keeps the cell and
+/// the method's weight (IDW: max(d, min)^p; GP: k(d)), so interpolating one AP is one division (IDW) or
+/// multiplication (GP) and one addition per entry of the fingerprints that heard it.
 class RadioInterpolator {
  public:
   struct Result {
@@ -173,7 +173,7 @@ class RadioInterpolator {
  private:
   struct Reach {
     std::vector<std::uint32_t> cells;  ///< reached-cell numbers (indices into cells_), ascending
-    std::vector<float> dist;           ///< [m] geodesic distance (GP only; emptied for IDW)
+    std::vector<float> dist;           ///< [m] geodesic distance; emptied once the weights are computed
     std::vector<float> idw_pow;        ///< IDW: max(d, idw_min_distance_m)^idw_power (as float)
     std::vector<double> gp_k;          ///< GP: k(d)
   };
