@@ -23,6 +23,7 @@ void register_build(CLI::App& app, Registry& reg) {
     std::string run, out, config, lidar_model, append;
     bool force = false, skip_non_monotonic = false, no_wait = false;
     double lock_timeout_s = -1.0;
+    unsigned threads = 0;
   };
   auto o = std::make_shared<Opts>();
   auto* run_opt = sub->add_option(
@@ -56,6 +57,9 @@ void register_build(CLI::App& app, Registry& reg) {
   sub->add_option("--lock-timeout", o->lock_timeout_s,
                   "Wait at most this many seconds for another radiomap writing the store, then fail (exit 3)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--threads", o->threads,
+                  "Threads for the LiDAR stages (0 = all cores; 1 = one after another); the store is the same bytes "
+                  "for any number");
   reg.add(sub, [o, &reg]() {
     maps::BuildRequest req;
     req.input = o->in;
@@ -76,6 +80,7 @@ void register_build(CLI::App& app, Registry& reg) {
     }
     req.out_dir = o->out;
     req.force = o->force;
+    req.threads = static_cast<int>(o->threads);
     req.append_to = o->append;
     if (req.out_dir.empty() && req.append_to.empty()) throw UsageError("build: --out STORE is required");
     if (!config.empty()) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <thread>
 
 #include "inputs.hpp"
 #include "layers.hpp"
@@ -107,41 +108,61 @@ struct LidarLayers {
 
 /// Stages 1-4 over one run's LiDAR frames, streamed: frame poses, keyframe selection, map accumulation, keyframe
 /// cloud, descriptor, OctoMap insertion. Only frames that are keyframes or on the map stride are read.
+///
+/// `pipelined`: four stages side by side, each in frame order (SerialLane): this thread reads the frames, selects
+/// the keyframes and moves the points to the map frame; one lane adds every frame to the map's voxel grid; one
+/// writes each keyframe's cloud, extracts its descriptor and casts its OctoMap rays; the last updates the OctoMap
+/// by those rays' cells. Each stage sees what it
+/// would see with one thread, in the same order, so the store is the same bytes; a failure is the one the
+/// one-thread build meets first (the lowest frame; at one frame: read, then map, then keyframe).
 void run_lidar_frames(const Run& run, const BuildConfig& cfg, std::uint32_t session, MapBuilder& map,
                       const DescriptorStage* descriptors, StoreWriter& writer, LidarLayers& out, BuildResult& result,
-                      StageClock& clock, const ProgressFn& progress) {
+                      StageClock& clock, const ProgressFn& progress, bool pipelined) {
   const FramePoses::Result poses = FramePoses::of(run);
   result.frames_total += poses.total;
   result.frames_outside_span += poses.outside_span;
   result.frames_in_span += poses.in_span.size();
   io::CloudReadOptions read_opt;
   read_opt.allow_empty = cfg.skip_empty_scans;
+  for (const char* stage :
+       {"read_scans", "map_accumulate", "keyframe_clouds", "descriptors", "octomap_rays", "octomap_insert"})
+    clock.add(stage, 0.0);  // the manifest's order of the stages, whichever lane starts first
   KeyframeSelector selector{cfg.keyframes};
+  constexpr std::size_t kWaiting = 8;            // frames queued per lane (memory: a few MB)
+  SerialLane octomap_lane(pipelined, kWaiting);  // fed by keyframe_lane: declared first, so destroyed after it
+  SerialLane map_lane(pipelined, kWaiting), keyframe_lane(pipelined, kWaiting);
+  SerialLane::Failure read_failure;
   for (std::size_t k = 0; k < poses.in_span.size(); ++k) {
+    if (map_lane.failed() || keyframe_lane.failed() || octomap_lane.failed()) break;
     const FramePoses::Frame& f = poses.in_span[k];
     report_progress(progress, "frames", f.index, run.scans.size());
     const bool keyframe = selector.offer(f.T_map_robot);
     if (!keyframe && !map.on_stride(k)) continue;
-    LidarScan scan;
-    {
+    auto scan = std::make_shared<LidarScan>();
+    try {
       ScopedTimer t{clock, "read_scans"};
-      scan = io::read_scan(f.file->path, read_opt);
-      scan.stamp = f.file->stamp;
+      *scan = io::read_scan(f.file->path, read_opt);
+      scan->stamp = f.file->stamp;
+    } catch (...) {
+      read_failure = {4 * k, std::current_exception()};
+      break;
     }
-    if (scan.points.empty()) {
+    if (scan->points.empty()) {
       ++result.frames_empty_skipped;
       continue;
     }
     const Eigen::Isometry3f T = f.T_map_robot.cast<float>();
-    std::vector<Eigen::Vector3f> points_map(scan.points.size());
-    for (std::size_t i = 0; i < scan.points.size(); ++i) points_map[i] = T * scan.points[i];
-    try {
-      map.add_frame(points_map);
-    } catch (const UsageError& e) {  // the grid's range refused a point: this scan's (or the voxel size's) fault
-      throw InputError(f.file->path, std::string(e.what()) + " (a map-frame point of this scan; map.voxel_m = " +
-                                         std::to_string(cfg.map.voxel_m) + " m keys reach +-" +
-                                         std::to_string(cfg.map.voxel_m * (1 << 20)) + " m)");
-    }
+    auto points_map = std::make_shared<std::vector<Eigen::Vector3f>>(scan->points.size());
+    for (std::size_t i = 0; i < scan->points.size(); ++i) (*points_map)[i] = T * scan->points[i];
+    map_lane.post(4 * k + 1, [&map, &cfg, points_map, path = f.file->path] {
+      try {
+        map.add_frame(*points_map);
+      } catch (const UsageError& e) {  // the grid's range refused a point: this scan's (or the voxel size's) fault
+        throw InputError(path, std::string(e.what()) + " (a map-frame point of this scan; map.voxel_m = " +
+                                   std::to_string(cfg.map.voxel_m) + " m keys reach +-" +
+                                   std::to_string(cfg.map.voxel_m * (1 << 20)) + " m)");
+      }
+    });
     if (!keyframe) continue;
     selector.accept(f.T_map_robot);
     Keyframe kf;
@@ -150,18 +171,30 @@ void run_lidar_frames(const Run& run, const BuildConfig& cfg, std::uint32_t sess
     kf.T_map_robot = f.T_map_robot;
     kf.session = session;
     kf.cloud_file = numbered("keyframes/%06lu.pcd", kf.id);
-    {
-      ScopedTimer t{clock, "keyframe_clouds"};
-      io::write_pcd_binary(writer.path(kf.cloud_file), scan);
-    }
-    if (descriptors) {
-      ScopedTimer t{clock, "descriptors"};
-      out.descriptors.push_back(descriptors->extract(scan));
-    }
-    map.add_keyframe(points_map, f.T_map_robot.translation());
+    keyframe_lane.post(4 * k + 2, [&, scan, points_map, file = writer.path(kf.cloud_file),
+                                   origin = Eigen::Vector3d(f.T_map_robot.translation())] {
+      {
+        ScopedTimer t{clock, "keyframe_clouds"};
+        io::write_pcd_binary(file, *scan);
+      }
+      if (descriptors) {
+        ScopedTimer t{clock, "descriptors"};
+        out.descriptors.push_back(descriptors->extract(*scan));
+      }
+      auto cells = std::make_shared<ScanInserter::Cells>();
+      map.keyframe_cells(*points_map, origin, *cells);
+      octomap_lane.post(4 * k + 3, [&map, cells] { map.add_keyframe_cells(*cells); });
+    });
     out.keyframes.push_back(std::move(kf));
     ++out.keyframes_added;
   }
+  map_lane.finish();
+  keyframe_lane.finish();  // before the lane it feeds
+  octomap_lane.finish();
+  SerialLane::Failure first = read_failure;
+  for (const SerialLane::Failure& f : {map_lane.failure(), keyframe_lane.failure(), octomap_lane.failure()})
+    if (f.error && (!first.error || f.order < first.order)) first = f;
+  if (first.error) std::rethrow_exception(first.error);
   report_progress(progress, "frames", run.scans.size(), run.scans.size());
 }
 
@@ -261,12 +294,16 @@ BuildResult build_store(const BuildRequest& req) {
   }
   const bool any_lidar = inputs.has_lidar || (previous && !previous->keyframes().empty());
   std::optional<MapBuilder> map;
-  if (any_lidar) map.emplace(MapBuilder::Config{cfg.map, cfg.octomap, req.threads}, previous, clock);
+  // More than one thread: the LiDAR stages side by side (run_lidar_frames), the OctoMap's rays on one of them.
+  const int threads =
+      req.threads > 0 ? req.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const bool pipelined = threads > 1;
+  if (any_lidar) map.emplace(MapBuilder::Config{cfg.map, cfg.octomap, pipelined ? 1 : threads}, previous, clock);
   fs::create_directories(writer.path("keyframes"));
   if (map)
     for (const Run& run : inputs.runs)
       run_lidar_frames(run, cfg, plan.session, *map, descriptors ? &*descriptors : nullptr, writer, lidar, result,
-                       clock, req.progress);
+                       clock, req.progress, pipelined);
   result.keyframes_added = lidar.keyframes_added;
   if (inputs.has_lidar && result.frames_in_span == 0)
     throw InputError(req.input.scans_dir, "no LiDAR frame inside the trajectory's time span [" +

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <thread>
 
+#include "radiomap/hash.hpp"
+
 namespace radiomap::maps {
 namespace {
 
@@ -22,14 +24,7 @@ inline octomap::OcTreeKey unpack(std::uint64_t v) {
 }
 constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
 
-inline std::uint64_t mix(std::uint64_t x) {  // murmur3's finaliser
-  x ^= x >> 33;
-  x *= 0xff51afd7ed558ccdULL;
-  x ^= x >> 33;
-  x *= 0xc4ceb9fe1a85ec53ULL;
-  x ^= x >> 33;
-  return x;
-}
+inline std::uint64_t mix(std::uint64_t x) { return mix64(x); }
 
 // An open-addressing set of packed keys (linear probing) that remembers its keys in insertion order; reused from
 // scan to scan (clear() resets only the slots it used).
@@ -86,6 +81,50 @@ void run_on_threads(int n, Fn&& fn) {
   for (auto& h : helpers) h.join();
 }
 
+// = tree.updateNode(key, occupied, /*lazy_eval=*/true) in one descent: OctoMap's first searches the leaf (the early
+// abort when it is clamped already) and then descends again (updateNodeRecurs); here the same checks and the same
+// node creation / expansion, on the way down once.
+void update_leaf(octomap::OcTree& tree, const octomap::OcTreeKey& key, bool occupied) {
+  octomap::OcTreeNode* node = tree.getRoot();
+  if (!node || tree.isChangeDetectionEnabled()) {  // OctoMap's own: it creates the root / records changes
+    tree.updateNode(key, occupied, true);
+    return;
+  }
+  const float update = occupied ? tree.getProbHitLog() : tree.getProbMissLog();
+  auto clamped = [&](const octomap::OcTreeNode* n) {
+    return (update >= 0 && n->getLogOdds() >= tree.getClampingThresMaxLog()) ||
+           (update <= 0 && n->getLogOdds() <= tree.getClampingThresMinLog());
+  };
+  const int depth = static_cast<int>(tree.getTreeDepth());
+  int d = 0;
+  for (; d < depth; ++d) {  // down the nodes that exist (search())
+    const unsigned pos = octomap::computeChildIdx(key, depth - 1 - d);
+    if (!tree.nodeChildExists(node, pos)) break;
+    node = tree.getNodeChild(node, pos);
+  }
+  if (d == depth) {  // the leaf exists
+    if (!clamped(node)) tree.updateNodeLogOdds(node, update);
+    return;
+  }
+  if (!tree.nodeHasChildren(node) && clamped(node)) return;  // a pruned leaf search() returns, clamped already
+  bool just_created = false;                                 // updateNodeRecurs' node_just_created of `node`
+  for (; d < depth; ++d) {
+    const unsigned pos = octomap::computeChildIdx(key, depth - 1 - d);
+    bool created = false;
+    if (!tree.nodeChildExists(node, pos)) {
+      if (!tree.nodeHasChildren(node) && !just_created) {
+        tree.expandNode(node);  // a pruned node
+      } else {
+        tree.createNodeChild(node, pos);
+        created = true;
+      }
+    }
+    just_created = created;
+    node = tree.getNodeChild(node, pos);
+  }
+  tree.updateNodeLogOdds(node, update);
+}
+
 }  // namespace
 
 struct ScanInserter::Shards {
@@ -108,17 +147,10 @@ ScanInserter::ScanInserter(int threads)
 
 ScanInserter::~ScanInserter() = default;
 
-void ScanInserter::insert(octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& points_map,
-                          const Eigen::Vector3d& origin_map, double max_range_m) {
+void ScanInserter::cells(const octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& points_map,
+                         const Eigen::Vector3d& origin_map, double max_range_m, Cells& out) {
   const octomap::point3d origin(static_cast<float>(origin_map.x()), static_cast<float>(origin_map.y()),
                                 static_cast<float>(origin_map.z()));
-  if (tree.bbxSet()) {  // OctoMap's bounding-box variant: not reproduced here, OctoMap does it
-    octomap::Pointcloud pc;
-    pc.reserve(points_map.size());
-    for (const auto& p : points_map) pc.push_back(p.x(), p.y(), p.z());
-    tree.insertPointCloud(pc, origin, max_range_m, true, true);
-    return;
-  }
   Shards& sh = *shards_;
   const int n = threads_;
   const auto un = static_cast<std::size_t>(n);
@@ -190,11 +222,33 @@ void ScanInserter::insert(octomap::OcTree& tree, const std::vector<Eigen::Vector
     dedup(sh.free_cast, sh.free_set, s, &sh.occupied_set[static_cast<std::size_t>(s)]);
   });
 
-  // 4. The leaves, on this thread: each cell once (the order does not matter, see the header; this one is fixed).
-  for (const FlatKeySet& set : sh.free_set)
-    for (const std::uint64_t k : set.keys()) tree.updateNode(unpack(k), false, true);
+  // 4. The cells, shard after shard.
+  out.free.clear();
+  out.occupied.clear();
+  for (const FlatKeySet& set : sh.free_set) out.free.insert(out.free.end(), set.keys().begin(), set.keys().end());
   for (const FlatKeySet& set : sh.occupied_set)
-    for (const std::uint64_t k : set.keys()) tree.updateNode(unpack(k), true, true);
+    out.occupied.insert(out.occupied.end(), set.keys().begin(), set.keys().end());
+}
+
+void ScanInserter::insert(octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& points_map,
+                          const Eigen::Vector3d& origin_map, double max_range_m) {
+  if (tree.bbxSet()) {  // OctoMap's bounding-box variant: not reproduced here, OctoMap does it
+    octomap::Pointcloud pc;
+    pc.reserve(points_map.size());
+    for (const auto& p : points_map) pc.push_back(p.x(), p.y(), p.z());
+    const octomap::point3d origin(static_cast<float>(origin_map.x()), static_cast<float>(origin_map.y()),
+                                  static_cast<float>(origin_map.z()));
+    tree.insertPointCloud(pc, origin, max_range_m, true, true);
+    return;
+  }
+  cells(tree, points_map, origin_map, max_range_m, scratch_);
+  apply(tree, scratch_);
+}
+
+void ScanInserter::apply(octomap::OcTree& tree, const Cells& cells) {
+  // Each cell once (the order does not matter, see the header; this one is fixed).
+  for (const std::uint64_t k : cells.free) update_leaf(tree, unpack(k), false);
+  for (const std::uint64_t k : cells.occupied) update_leaf(tree, unpack(k), true);
 }
 
 void ScanInserter::finish(octomap::OcTree& tree) {

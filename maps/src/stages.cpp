@@ -26,6 +26,74 @@ double wrap_pi(double a) {
 
 }  // namespace
 
+SerialLane::SerialLane(bool threaded, std::size_t max_waiting) : max_waiting_(std::max<std::size_t>(1, max_waiting)) {
+  if (threaded) thread_ = std::thread([this] { run(); });
+}
+
+SerialLane::~SerialLane() { finish(); }
+
+void SerialLane::post(std::uint64_t order, std::function<void()> task) {
+  if (!thread_.joinable()) {  // no thread: at once
+    if (failure_.error) return;
+    try {
+      task();
+    } catch (...) {
+      failure_ = {order, std::current_exception()};
+    }
+    return;
+  }
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [&] { return waiting_.size() < max_waiting_ || failure_.error || closed_; });
+  if (failure_.error || closed_) return;
+  waiting_.emplace_back(order, std::move(task));
+  changed_.notify_all();
+}
+
+void SerialLane::run() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    changed_.wait(lock, [&] { return !waiting_.empty() || closed_; });
+    if (waiting_.empty()) return;
+    auto [order, task] = std::move(waiting_.front());
+    waiting_.pop_front();
+    changed_.notify_all();
+    if (failure_.error) continue;  // dropped
+    lock.unlock();
+    std::exception_ptr error;
+    try {
+      task();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    task = nullptr;  // its captures released on this thread, outside the lock
+    lock.lock();
+    if (error) {
+      failure_ = {order, error};
+      changed_.notify_all();
+    }
+  }
+}
+
+void SerialLane::finish() {
+  if (!thread_.joinable()) return;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    closed_ = true;
+  }
+  changed_.notify_all();
+  thread_.join();
+}
+
+bool SerialLane::failed() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return static_cast<bool>(failure_.error);
+}
+
+SerialLane::Failure SerialLane::failure() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return failure_;
+}
+
 FramePoses::Result FramePoses::of(const Run& run) {
   Result r;
   for (std::size_t i = 0; i < run.scans.size(); ++i) {
@@ -60,6 +128,7 @@ MapBuilder::MapBuilder(const Config& cfg, const Store* previous, StageClock& clo
       clock_(clock),
       grid_(std::make_unique<VoxelGrid>(cfg.map.voxel_m)),
       tree_(std::make_unique<octomap::OcTree>(cfg.octomap.resolution_m)),
+      key_tree_(std::make_unique<octomap::OcTree>(cfg.octomap.resolution_m)),
       inserter_(std::make_unique<ScanInserter>(cfg.threads)) {
   if (previous && !previous->map_cloud_path().empty()) {
     ScopedTimer t{clock_, "carry_previous"};
@@ -82,13 +151,19 @@ bool MapBuilder::on_stride(std::size_t in_span_index) const {
 
 void MapBuilder::add_frame(const std::vector<Eigen::Vector3f>& points_map) {
   ScopedTimer t{clock_, "map_accumulate"};
-  for (const auto& p : points_map) grid_->add(p);
+  grid_->add(points_map);
 }
 
-void MapBuilder::add_keyframe(const std::vector<Eigen::Vector3f>& points_map, const Eigen::Vector3d& o) {
+void MapBuilder::keyframe_cells(const std::vector<Eigen::Vector3f>& points_map, const Eigen::Vector3d& o,
+                                ScanInserter::Cells& out) {
+  ScopedTimer t{clock_, "octomap_rays"};
+  // with add_keyframe_cells(): = tree_->insertPointCloud(points, o, max_range_m, lazy_eval = true, discretize = true)
+  inserter_->cells(*key_tree_, points_map, o, cfg_.octomap.max_range_m, out);
+}
+
+void MapBuilder::add_keyframe_cells(const ScanInserter::Cells& cells) {
   ScopedTimer t{clock_, "octomap_insert"};
-  // = tree_->insertPointCloud(points, o, max_range_m, lazy_eval = true, discretize = false), rays on threads
-  inserter_->insert(*tree_, points_map, o, cfg_.octomap.max_range_m);
+  ScanInserter::apply(*tree_, cells);
 }
 
 std::vector<Eigen::Vector3f> MapBuilder::map_cloud() const { return grid_->centroids(VoxelOrder::kZyx); }

@@ -3,9 +3,15 @@
 // result, in pipeline order. build.cpp strings them together; store_writer.hpp writes and publishes.
 #include <Eigen/Geometry>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
+#include <exception>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -23,6 +29,8 @@ class OcTree;
 namespace radiomap::maps::detail {
 
 /// Seconds per stage, in the order the stages first ran (BuildResult::stage_seconds, the manifest's "timing").
+/// add() may be called from several threads (the LiDAR stages' lanes): a stage's seconds are then its own busy
+/// time, and stages that ran side by side add up to more than the wall time.
 class StageClock {
  public:
   explicit StageClock(std::vector<std::pair<std::string, double>>& out) : out_(out) {}
@@ -33,6 +41,7 @@ class StageClock {
     last_ = now;
   }
   void add(const std::string& stage, double seconds) {
+    const std::lock_guard<std::mutex> lock(mutex_);
     for (auto& [name, s] : out_)
       if (name == stage) {
         s += seconds;
@@ -45,6 +54,7 @@ class StageClock {
  private:
   std::vector<std::pair<std::string, double>>& out_;
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+  std::mutex mutex_;
 };
 
 struct ScopedTimer {
@@ -52,6 +62,40 @@ struct ScopedTimer {
   std::string stage;
   std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
   ~ScopedTimer() { clock.add(stage, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()); }
+};
+
+// ---- The LiDAR stages' threads ----------------------------------------------------------------------------------
+
+/// Tasks run one after another in the order they were posted: on a thread of the lane's own (`threaded`; post()
+/// waits while `max_waiting` tasks wait) or at once on the caller's. So a stage fed in frame order sees the frames
+/// in that order whatever the thread count, and its result is the same. A task that throws stops the lane: its
+/// exception is kept with the order key it was posted with (the caller reports the failure a one-thread run would
+/// meet first), later tasks are dropped.
+class SerialLane {
+ public:
+  SerialLane(bool threaded, std::size_t max_waiting);
+  ~SerialLane();  ///< finish()
+  SerialLane(const SerialLane&) = delete;
+  SerialLane& operator=(const SerialLane&) = delete;
+  void post(std::uint64_t order, std::function<void()> task);
+  /// Waits until every task posted ran or was dropped; joins the thread.
+  void finish();
+  bool failed() const;
+  struct Failure {
+    std::uint64_t order = 0;
+    std::exception_ptr error;  ///< nullptr: no task failed
+  };
+  Failure failure() const;  ///< after finish()
+
+ private:
+  void run();
+  std::size_t max_waiting_;
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<std::pair<std::uint64_t, std::function<void()>>> waiting_;
+  bool closed_ = false;
+  Failure failure_;
+  std::thread thread_;
 };
 
 // ---- Stage 1: frame poses --------------------------------------------------------------------------------------
@@ -110,8 +154,12 @@ class MapBuilder {
   bool on_stride(std::size_t in_span_index) const;
   /// A frame's points in the map frame into the voxel grid ("map_accumulate").
   void add_frame(const std::vector<Eigen::Vector3f>& points_map);
-  /// A keyframe's points into the OctoMap, rays from `origin_map` ("octomap_insert").
-  void add_keyframe(const std::vector<Eigen::Vector3f>& points_map, const Eigen::Vector3d& origin_map);
+  /// The OctoMap cells of a keyframe's points, rays from `origin_map` ("octomap_rays"). Reads no OctoMap node, so it
+  /// may run beside add_keyframe_cells() (one call at a time).
+  void keyframe_cells(const std::vector<Eigen::Vector3f>& points_map, const Eigen::Vector3d& origin_map,
+                      ScanInserter::Cells& out);
+  /// Those cells into the OctoMap ("octomap_insert"), keyframe after keyframe.
+  void add_keyframe_cells(const ScanInserter::Cells& cells);
   /// The map cloud (written by the caller), then the pruned OctoMap written to `octomap_path`.
   std::vector<Eigen::Vector3f> map_cloud() const;
   std::size_t write_octomap(const std::string& octomap_path);
@@ -121,6 +169,7 @@ class MapBuilder {
   StageClock& clock_;
   std::unique_ptr<VoxelGrid> grid_;
   std::unique_ptr<octomap::OcTree> tree_;
+  std::unique_ptr<octomap::OcTree> key_tree_;  ///< empty, tree_'s resolution: the keys of the rays
   std::unique_ptr<ScanInserter> inserter_;
 };
 

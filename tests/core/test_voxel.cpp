@@ -59,6 +59,44 @@ TEST(VoxelGrid, MatchesBruteForceInBothOrdersAndSurvivesExtentsPclRejects) {
   for (std::size_t i = 0; i < zyx.size(); ++i) ASSERT_EQ(zyx[i], expect[i].second) << i;
 }
 
+TEST(VoxelGrid, AddingAVectorEqualsAddingItsPointsOneByOneAndStopsAtABadPoint) {
+  // Scan-like input (runs in one voxel, jumps, revisits) in batches, against brute force over all points in order;
+  // enough voxels that the table grows several times inside one batch.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<float> u(-30.0f, 30.0f), step(-0.03f, 0.03f);
+  std::vector<Eigen::Vector3f> all;
+  VoxelGrid batched(0.1), single(0.1);
+  for (int batch = 0; batch < 6; ++batch) {
+    std::vector<Eigen::Vector3f> pts;
+    Eigen::Vector3f p(u(rng), u(rng), u(rng) * 0.1f);
+    for (int i = 0; i < 20000; ++i) {
+      p += Eigen::Vector3f(step(rng), step(rng), step(rng));
+      if (i % 37 == 0) p = Eigen::Vector3f(u(rng), u(rng), u(rng) * 0.1f);
+      pts.push_back(p);
+    }
+    batched.add(pts);
+    for (const auto& q : pts) single.add(q);
+    all.insert(all.end(), pts.begin(), pts.end());
+  }
+  const auto ref = brute_force(all, 0.1);
+  ASSERT_EQ(batched.voxels(), ref.size());
+  const auto b = batched.centroids(VoxelOrder::kXyz), s = single.centroids(VoxelOrder::kXyz);
+  ASSERT_EQ(b.size(), ref.size());
+  std::size_t i = 0;
+  for (const auto& [k, e] : ref) {
+    ASSERT_EQ(b[i], (e.first / e.second).cast<float>()) << i;
+    ASSERT_EQ(s[i], b[i]) << i;
+    ++i;
+  }
+  EXPECT_EQ(batched.centroids(VoxelOrder::kZyx), single.centroids(VoxelOrder::kZyx));
+  // A NaN in the middle of a batch: the points before it are in, then the error.
+  VoxelGrid grid(1.0);
+  const std::vector<Eigen::Vector3f> bad = {
+      {0.5f, 0.5f, 0.5f}, {3.5f, 0.5f, 0.5f}, {std::numeric_limits<float>::quiet_NaN(), 0, 0}, {7.5f, 0, 0}};
+  EXPECT_THROW(grid.add(bad), UsageError);
+  EXPECT_EQ(grid.voxels(), 2u);
+}
+
 TEST(VoxelDownsample, IsTheCentroidPerVoxelSortedByKeyAndSkipsNonFinitePoints) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const std::vector<Eigen::Vector3f> pts = {

@@ -224,6 +224,67 @@ TEST(Store, DeterministicBytes) {
   EXPECT_TRUE(json::parse(sa.manifest_json()).contains("timing"));
 }
 
+TEST(Store, SameBytesOnOneTwoAndThreeThreads) {
+  // The LiDAR stages side by side (2, 3 threads) against one after another (1): every layer and the manifest but
+  // its timing identical. 300 frames: the lanes' queues fill and wait many times.
+  const fs::path d = fresh("threads");
+  const auto s = fixture::write_survey((d / "survey").string(), 300);
+  std::vector<std::string> stores;
+  for (const int threads : {1, 2, 3}) {
+    maps::BuildRequest r = request(s, (d / ("t" + std::to_string(threads))).string());
+    r.threads = threads;
+    maps::build_store(r);
+    stores.push_back(r.out_dir);
+  }
+  const maps::Store one = maps::Store::open(stores[0]);
+  ASSERT_GT(one.keyframes().size(), 10u);
+  for (std::size_t k = 1; k < stores.size(); ++k) {
+    const maps::Store other = maps::Store::open(stores[k]);
+    ASSERT_EQ(one.layers().size(), other.layers().size());
+    for (std::size_t i = 0; i < one.layers().size(); ++i) {
+      EXPECT_EQ(one.layers()[i].file, other.layers()[i].file);
+      EXPECT_TRUE(io::read_file(stores[0] + "/" + one.layers()[i].file) ==
+                  io::read_file(stores[k] + "/" + other.layers()[i].file))
+          << one.layers()[i].name << ", " << stores[k];
+    }
+    json ma = json::parse(one.manifest_json()), mb = json::parse(other.manifest_json());
+    EXPECT_EQ(ma["timing"]["session_0"].size(), mb["timing"]["session_0"].size());
+    ma.erase("timing");
+    mb.erase("timing");
+    EXPECT_EQ(ma.dump(), mb.dump()) << stores[k];
+  }
+}
+
+TEST(Store, OnEveryThreadCountTheFirstBadFrameIsTheOneNamed) {
+  // Frame 5 has a point the map's voxel keys cannot hold (failing in the map stage), frame 8 is truncated (failing
+  // when read, which the reading thread, a few frames ahead, may meet before the map stage reaches frame 5): one
+  // after another the build names frame 5, and so it must side by side; nothing is published.
+  const fs::path d = fresh("first_bad");
+  const auto s = fixture::write_survey((d / "survey").string(), 60);
+  LidarScan far = io::read_pcd(s.scans + "/000005.pcd");
+  far.points.back() = Eigen::Vector3f(1e9f, 0.0f, 0.0f);
+  io::write_pcd_binary(s.scans + "/000005.pcd", far);
+  const std::string cut = s.scans + "/000008.pcd", bytes = io::read_file(cut);
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  auto expect_named = [&](int threads, const std::string& name, const std::string& needle) {
+    maps::BuildRequest r = request(s, (d / name).string());
+    r.threads = threads;
+    try {
+      maps::build_store(r);
+      ADD_FAILURE() << threads << " threads: built";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << threads << ": " << e.what();
+    }
+    EXPECT_FALSE(fs::exists(r.out_dir)) << threads;
+    EXPECT_TRUE(leftovers(d).empty()) << threads;
+  };
+  for (const int threads : {1, 2, 3}) expect_named(threads, "t" + std::to_string(threads), "000005.pcd");
+  // Without frame 5's point: the truncated frame 8 is named.
+  far.points.pop_back();
+  io::write_pcd_binary(s.scans + "/000005.pcd", far);
+  for (const int threads : {1, 2}) expect_named(threads, "u" + std::to_string(threads), "000008.pcd");
+}
+
 TEST(Store, VerifyNamesTheLayerWithAFlippedByte) {
   const fs::path dir = fresh("flip") / "store";
   fs::copy(built_store(), dir, fs::copy_options::recursive);

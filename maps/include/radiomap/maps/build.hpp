@@ -93,8 +93,9 @@ struct BuildRequest {
   std::string append_to;  ///< "" = fresh build; else the store to extend (out_dir may equal it)
   BuildConfig config;     ///< ignored for --append: the store's own parameters are used
   ProgressFn progress;    ///< progress of the long stages (may be empty)
-  int threads = 0;        ///< worker threads of the OctoMap ray casting (0 = the machine's); the store's bytes do
-                          ///< not depend on it (not a parameter, not in the manifest)
+  int threads = 0;        ///< threads of the LiDAR stages (0 = the machine's; 1: one after another; more: reading,
+                          ///< the map cloud and the keyframes side by side); the store's bytes do not depend on
+                          ///< it (not a parameter, not in the manifest)
   LockOptions lock;       ///< waiting for another writer of out_dir (store_lock.hpp): by default as long as it takes
 };
 

@@ -39,9 +39,21 @@ class ScanInserter {
   ScanInserter& operator=(const ScanInserter&) = delete;
 
   /// Inserts `points_map` (map frame, [m]) seen from `origin_map` into `tree`; max_range_m < 0: no limit.
-  /// The tree's inner nodes are stale until finish().
+  /// The tree's inner nodes are stale until finish(). = cells() then apply() (or, for a tree with a bounding box
+  /// set, OctoMap's own insertPointCloud).
   void insert(octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& points_map, const Eigen::Vector3d& origin_map,
               double max_range_m);
+
+  /// The cells one scan updates, each once, as 48-bit packed keys (16 bits per axis, x lowest): the free ones,
+  /// then the occupied ones. Reads only `tree`'s resolution (no node; no bounding box): `tree` may be an empty tree
+  /// of the same resolution while another thread updates the real one. Not thread-safe per ScanInserter.
+  struct Cells {
+    std::vector<std::uint64_t> free, occupied;
+  };
+  void cells(const octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& points_map,
+             const Eigen::Vector3d& origin_map, double max_range_m, Cells& out);
+  /// Updates `tree`'s leaves by `cells` (as insert() does, lazily); scans applied in the order they were seen.
+  static void apply(octomap::OcTree& tree, const Cells& cells);
   /// After the last insert(): refreshes the inner nodes (updateInnerOccupancy) and prunes the tree.
   static void finish(octomap::OcTree& tree);
 
@@ -52,6 +64,7 @@ class ScanInserter {
  private:
   int threads_;
   std::unique_ptr<Shards> shards_;
+  Cells scratch_;
 };
 
 }  // namespace radiomap::maps

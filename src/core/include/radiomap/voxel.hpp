@@ -11,7 +11,6 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 namespace radiomap {
@@ -60,12 +59,20 @@ enum class VoxelOrder {
 
 /// Accumulating voxel grid: add points one by one (scan after scan), then one centroid per occupied voxel. Memory
 /// grows with the voxels, not the points. Not thread-safe (one writer).
+///
+/// The cells live in an open-addressing table (linear probing, at most half full) of key -> cell index, the cells
+/// in a vector; the last cell looked up is remembered, so a scan's runs of neighbouring points in one voxel cost
+/// one key computation each; add(points) looks cells up a few points ahead of summing them (prefetched). A voxel's sums
+/// are added in the order its points came, whatever the table does, so the centroids are the same bytes as summing each
+/// voxel's points in order (tests/core/test_voxel.cpp).
 class VoxelGrid {
  public:
   /// Throws UsageError unless leaf_m > 0 and finite.
   explicit VoxelGrid(double leaf_m);
-  /// Adds a point [m]. Throws UsageError when it is not finite or outside the key range.
+  /// Adds a point [m]. Throws UsageError when it is not finite or outside the key range (nothing added).
   void add(const Eigen::Vector3f& p);
+  /// add() of each point in order; on a bad point the ones before it are added, then UsageError.
+  void add(const std::vector<Eigen::Vector3f>& points);
   std::size_t voxels() const { return cells_.size(); }
   /// The centroid (mean in double, returned as float) of each occupied voxel, in the given order: the same bytes
   /// for the same inserted sequence.
@@ -76,8 +83,20 @@ class VoxelGrid {
     double x = 0, y = 0, z = 0;
     std::uint32_t n = 0;
   };
+  struct Slot {
+    std::int64_t key = -1;  ///< -1: empty (pack() keys are >= 0)
+    std::uint32_t cell = 0;
+  };
+  std::uint32_t cell_index(std::int64_t key);  ///< the voxel's cell, created when new
+  void grow();
   VoxelKeyer keyer_;
-  std::unordered_map<std::int64_t, Cell> cells_;
+  std::vector<Slot> slots_;         ///< size a power of two
+  std::vector<Cell> cells_;         ///< in the order their voxels were first seen
+  std::vector<std::int64_t> keys_;  ///< keys_[i]: cells_[i]'s key
+  std::int64_t last_key_ = -1;      ///< the last key looked up, and its cell
+  std::uint32_t last_cell_ = 0;
+  std::vector<std::int64_t> batch_keys_;  ///< add(points)'s scratch
+  std::vector<std::uint32_t> batch_cells_;
 };
 
 /// One centroid per occupied voxel of side leaf_m, sorted by key (x, y, z). Non-finite points are skipped.
