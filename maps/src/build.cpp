@@ -266,7 +266,9 @@ BuildResult build_store(const BuildRequest& req) {
   // 0. Read and check every input before writing anything.
   clock.reset();
   report_progress(req.progress, "read inputs", 0, 0);
-  const SessionInputs inputs = read_inputs(req.input, cfg, req.progress);
+  const int threads =
+      req.threads > 0 ? req.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const SessionInputs inputs = read_inputs(req.input, cfg, req.progress, threads);
   clock.lap("read_inputs");
   const std::optional<LidarModel> model = lidar_model_of(req.input, inputs, previous);
   result.runs = inputs.runs.size();
@@ -295,8 +297,6 @@ BuildResult build_store(const BuildRequest& req) {
   const bool any_lidar = inputs.has_lidar || (previous && !previous->keyframes().empty());
   std::optional<MapBuilder> map;
   // More than one thread: the LiDAR stages side by side (run_lidar_frames), the OctoMap's rays on one of them.
-  const int threads =
-      req.threads > 0 ? req.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const bool pipelined = threads > 1;
   if (any_lidar) map.emplace(MapBuilder::Config{cfg.map, cfg.octomap, pipelined ? 1 : threads}, previous, clock);
   fs::create_directories(writer.path("keyframes"));

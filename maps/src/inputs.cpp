@@ -2,7 +2,10 @@
 #include "inputs.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
 #include <filesystem>
+#include <thread>
 
 #include "radiomap/error.hpp"
 #include "radiomap/interpolate.hpp"
@@ -85,9 +88,45 @@ Trajectory read_trajectory(const SurveyInput& in, std::vector<InputRecord>& reco
   return t;
 }
 
+struct FileHash {
+  std::string sha256;
+  std::uint64_t bytes = 0;
+};
+
+/// SHA-256 of every file, `threads` files at a time (the calling thread reports the progress); a failure is the
+/// first failing file's, as hashing them one after another would meet it.
+std::vector<FileHash> hash_files(const std::vector<io::ScanFile>& files, int threads, const ProgressFn& progress) {
+  std::vector<FileHash> out(files.size());
+  std::vector<std::exception_ptr> errors(files.size());
+  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<bool> failed{false};
+  auto work = [&](bool reports) {
+    while (!failed) {
+      const std::size_t i = next++;
+      if (i >= files.size()) break;
+      try {
+        out[i].sha256 = sha256_file(files[i].path, &out[i].bytes);
+      } catch (...) {
+        errors[i] = std::current_exception();
+        failed = true;
+      }
+      const std::size_t d = ++done;
+      if (reports) report_progress(progress, "hash scans", d, files.size());
+    }
+  };
+  std::vector<std::thread> helpers;
+  for (int t = 1; t < threads; ++t) helpers.emplace_back(work, false);
+  work(true);
+  for (auto& h : helpers) h.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  report_progress(progress, "hash scans", files.size(), files.size());
+  return out;
+}
+
 }  // namespace
 
-SessionInputs read_inputs(const SurveyInput& in, const BuildConfig& cfg, const ProgressFn& progress) {
+SessionInputs read_inputs(const SurveyInput& in, const BuildConfig& cfg, const ProgressFn& progress, int threads) {
   SessionInputs s;
   if (in.wifi.empty() && in.scans_dir.empty()) throw UsageError("nothing to build: give --scans and/or --wifi");
   std::vector<WifiFormat> formats;
@@ -154,14 +193,12 @@ SessionInputs read_inputs(const SurveyInput& in, const BuildConfig& cfg, const P
     InputRecord r;
     r.role = "scans";
     r.path = in.scans_dir;
+    const std::vector<FileHash> hashes = hash_files(dir.files, threads, progress);
     std::string listing;
     for (std::size_t i = 0; i < dir.files.size(); ++i) {
-      report_progress(progress, "hash scans", i, dir.files.size());
-      std::uint64_t b = 0;
-      listing += fs::path(dir.files[i].path).filename().string() + " " + sha256_file(dir.files[i].path, &b) + "\n";
-      r.bytes += b;
+      listing += fs::path(dir.files[i].path).filename().string() + " " + hashes[i].sha256 + "\n";
+      r.bytes += hashes[i].bytes;
     }
-    report_progress(progress, "hash scans", dir.files.size(), dir.files.size());
     r.sha256 = sha256_bytes(listing);
     r.files = dir.files.size();
     s.records.push_back(r);

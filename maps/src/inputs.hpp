@@ -46,8 +46,9 @@ struct SessionInputs {
 
 /// Reads and checks every input of a session: the trajectory (TUM, KITTI or ILC, detected by content unless
 /// given), the scans directory (listed and hashed, not read), the Wi-Fi logs (ESP32, WiGLE or ILC, detected by
-/// content). Throws InputError naming the file and line, UsageError for an impossible request.
-SessionInputs read_inputs(const SurveyInput& in, const BuildConfig& cfg, const ProgressFn& progress);
+/// content). The scans are hashed `threads` at a time (the records do not depend on it). Throws InputError naming
+/// the file and line, UsageError for an impossible request.
+SessionInputs read_inputs(const SurveyInput& in, const BuildConfig& cfg, const ProgressFn& progress, int threads);
 
 /// The LiDAR model of a run.json next to (or above) the scans directory, if there is one.
 std::optional<LidarModel> model_from_run_json(const std::string& scans_dir);

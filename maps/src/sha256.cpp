@@ -42,13 +42,14 @@ std::string sha256_file(const std::string& path, std::uint64_t* bytes) {
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!f) throw InputError(path, "cannot open for reading");
   Ctx ctx;
-  std::vector<unsigned char> buf(1 << 20);
+  constexpr std::size_t kBuffer = 1 << 18;
+  const std::unique_ptr<unsigned char[]> buf(new unsigned char[kBuffer]);  // not zeroed: read into at once
   std::uint64_t total = 0;
   while (true) {
-    const std::size_t n = std::fread(buf.data(), 1, buf.size(), f.get());
-    if (n > 0) ctx.update(buf.data(), n);
+    const std::size_t n = std::fread(buf.get(), 1, kBuffer, f.get());
+    if (n > 0) ctx.update(buf.get(), n);
     total += n;
-    if (n < buf.size()) {
+    if (n < kBuffer) {
       if (std::ferror(f.get())) throw InputError(path, "read error");
       break;
     }

@@ -22,12 +22,6 @@ namespace {
 
 void quiet_pcl() { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }
 
-const pcl::PCLPointField* find_field(const pcl::PCLPointCloud2& c, const std::string& name) {
-  for (const auto& f : c.fields)
-    if (f.name == name) return &f;
-  return nullptr;
-}
-
 double read_value(const std::uint8_t* p, std::uint8_t datatype) {
   switch (datatype) {
     case pcl::PCLPointField::INT8: {
@@ -85,35 +79,60 @@ double read_value(const std::uint8_t* p, std::uint8_t datatype) {
   }
 }
 
-LidarScan from_cloud2(const pcl::PCLPointCloud2& c, const std::string& path, const CloudReadOptions& options,
-                      CloudReadStats* stats) {
-  const auto* fx = find_field(c, "x");
-  const auto* fy = find_field(c, "y");
-  const auto* fz = find_field(c, "z");
+/// A field of a cloud's points: where it lies in a point and its PCL datatype.
+struct Field {
+  std::string name;
+  std::uint32_t offset = 0;
+  std::uint8_t datatype = 0;
+};
+
+const Field* find_field(const std::vector<Field>& fields, const std::string& name) {
+  for (const auto& f : fields)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+/// The scan in `n` points of `point_step` bytes at `data` (the caller checked that they are there).
+LidarScan from_body(const std::vector<Field>& fields, const std::uint8_t* data, std::size_t n, std::uint64_t point_step,
+                    const std::string& path, const CloudReadOptions& options, CloudReadStats* stats) {
+  const Field* fx = find_field(fields, "x");
+  const Field* fy = find_field(fields, "y");
+  const Field* fz = find_field(fields, "z");
   if (!fx || !fy || !fz) throw InputError(path, "field 'x', 'y' or 'z' missing from the cloud");
-  const auto* fi = find_field(c, "intensity");
-  const auto* fr = find_field(c, "ring");
-  for (const auto* f : {fx, fy, fz, fi, fr})
-    if (f && static_cast<std::uint64_t>(f->offset) + pcl::getFieldSize(f->datatype) > c.point_step)
+  const Field* fi = find_field(fields, "intensity");
+  const Field* fr = find_field(fields, "ring");
+  for (const Field* f : {fx, fy, fz, fi, fr})
+    if (f && static_cast<std::uint64_t>(f->offset) + pcl::getFieldSize(f->datatype) > point_step)
       throw InputError(path, 0, f->name, "lies outside the point (offset " + std::to_string(f->offset) + ")");
   if ((fx->datatype != pcl::PCLPointField::FLOAT32 && fx->datatype != pcl::PCLPointField::FLOAT64) ||
       (fy->datatype != pcl::PCLPointField::FLOAT32 && fy->datatype != pcl::PCLPointField::FLOAT64) ||
       (fz->datatype != pcl::PCLPointField::FLOAT32 && fz->datatype != pcl::PCLPointField::FLOAT64))
     throw InputError(path, 0, "x y z", "must be float32 or float64 (TYPE F, SIZE 4 or 8)");
-  const std::size_t n = static_cast<std::size_t>(c.width) * c.height;
-  if (c.data.size() < n * c.point_step)
-    throw InputError(path, "data holds " + std::to_string(c.data.size()) + " bytes, header announces " +
-                               std::to_string(n * c.point_step) + ": truncated file");
   LidarScan scan;
   scan.points.reserve(n);
   if (fi) scan.intensity.reserve(n);
   if (fr) scan.ring.reserve(n);
   std::size_t dropped = 0;
+  // float32 x y z (every scan radiomap writes): read as floats; anything else through read_value (the same values:
+  // a float converts to double and back exactly).
+  const bool xyz_f32 = fx->datatype == pcl::PCLPointField::FLOAT32 && fy->datatype == pcl::PCLPointField::FLOAT32 &&
+                       fz->datatype == pcl::PCLPointField::FLOAT32;
   for (std::size_t i = 0; i < n; ++i) {
-    const std::uint8_t* p = c.data.data() + i * c.point_step;
-    const double x = read_value(p + fx->offset, fx->datatype);
-    const double y = read_value(p + fy->offset, fy->datatype);
-    const double z = read_value(p + fz->offset, fz->datatype);
+    const std::uint8_t* p = data + i * point_step;
+    double x, y, z;
+    if (xyz_f32) {
+      float v[3];
+      std::memcpy(&v[0], p + fx->offset, 4);
+      std::memcpy(&v[1], p + fy->offset, 4);
+      std::memcpy(&v[2], p + fz->offset, 4);
+      x = v[0];
+      y = v[1];
+      z = v[2];
+    } else {
+      x = read_value(p + fx->offset, fx->datatype);
+      y = read_value(p + fy->offset, fy->datatype);
+      z = read_value(p + fz->offset, fz->datatype);
+    }
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
       ++dropped;
       continue;
@@ -135,6 +154,42 @@ LidarScan from_cloud2(const pcl::PCLPointCloud2& c, const std::string& path, con
   return scan;
 }
 
+LidarScan from_cloud2(const pcl::PCLPointCloud2& c, const std::string& path, const CloudReadOptions& options,
+                      CloudReadStats* stats) {
+  std::vector<Field> fields;
+  for (const auto& f : c.fields) fields.push_back({f.name, f.offset, f.datatype});
+  const std::size_t n = static_cast<std::size_t>(c.width) * c.height;
+  if (c.data.size() < n * c.point_step)
+    throw InputError(path, "data holds " + std::to_string(c.data.size()) + " bytes, header announces " +
+                               std::to_string(n * c.point_step) + ": truncated file");
+  return from_body(fields, c.data.data(), n, c.point_step, path, options, stats);
+}
+
+/// The fields of a checked PCD header as PCL lays them out (each after the previous, SIZE x COUNT bytes).
+std::vector<Field> fields_of(const PcdLayout& L) {
+  std::vector<Field> out;
+  std::uint32_t offset = 0;
+  for (std::size_t i = 0; i < L.fields.size(); ++i) {
+    const char t = L.types[i];
+    const std::uint32_t z = L.sizes[i];
+    std::uint8_t dt = 0;
+    if (t == 'F') dt = z == 4 ? pcl::PCLPointField::FLOAT32 : pcl::PCLPointField::FLOAT64;
+    if (t == 'I')
+      dt = z == 1   ? pcl::PCLPointField::INT8
+           : z == 2 ? pcl::PCLPointField::INT16
+           : z == 4 ? pcl::PCLPointField::INT32
+                    : pcl::PCLPointField::INT64;
+    if (t == 'U')
+      dt = z == 1   ? pcl::PCLPointField::UINT8
+           : z == 2 ? pcl::PCLPointField::UINT16
+           : z == 4 ? pcl::PCLPointField::UINT32
+                    : pcl::PCLPointField::UINT64;
+    out.push_back({L.fields[i], offset, dt});
+    offset += z * L.counts[i];
+  }
+  return out;
+}
+
 }  // namespace
 
 LidarScan read_pcd(const std::string& path, const CloudReadOptions& options, CloudReadStats* stats) {
@@ -144,7 +199,10 @@ LidarScan read_pcd(const std::string& path, const CloudReadOptions& options, Clo
     throw InputError(
         path, std::filesystem::is_directory(path, ec) ? "is a directory, not a PCD file" : "cannot open for reading");
   // Our strict check first: the header against the file's size and body, before PCL allocates what it announces.
-  const PcdLayout layout = check_pcd_file(path);
+  // A binary body is read here from the same bytes (PCL's readBodyBinary copies them as they are); PCL still reads
+  // the header (it must read it as the check did) and reads the ASCII and compressed bodies.
+  const std::string bytes = read_file(path);
+  const PcdLayout layout = check_pcd_bytes(bytes, path);
   pcl::PCDReader reader;
   pcl::PCLPointCloud2 header;
   Eigen::Vector4f origin;
@@ -167,6 +225,9 @@ LidarScan read_pcd(const std::string& path, const CloudReadOptions& options, Clo
     throw InputError(path, "PCL reads this header as " + std::to_string(pcl_points) + " points of " +
                                std::to_string(header.point_step) + " bytes, not as written (" +
                                std::to_string(layout.points) + " of " + std::to_string(layout.point_step) + ")");
+  if (layout.data == PcdLayout::Data::kBinary)
+    return from_body(fields_of(layout), reinterpret_cast<const std::uint8_t*>(bytes.data()) + layout.data_offset,
+                     static_cast<std::size_t>(layout.points), layout.point_step, path, options, stats);
   pcl::PCLPointCloud2 cloud;
   if (pcl_points == 0) {
     cloud = header;  // PCL's reader crashes on a binary body of 0 points: do not call it

@@ -7,9 +7,11 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "common/pcl_cloud.hpp"
@@ -127,6 +129,91 @@ TEST(PcdReader, EveryLayoutPclWritesReadsBackEqual) {
   ASSERT_EQ(r.points.size(), 6u);
   EXPECT_EQ(r.points[5], Eigen::Vector3f(5, -5, 0.5f));
   EXPECT_EQ(r.ring[5], 5);
+}
+
+TEST(PcdReader, BinaryBodiesReadAsPclReadsThem) {
+  // Binary bodies are read by radiomap itself, not PCL's reader: the points, intensities and rings must be the
+  // values PCL reads from the same file (PCLPointCloud2 by its own field offsets), non-finite points dropped.
+  // Layouts: PCL's writer (x y z intensity ring, with NaN points); 8-byte x y z after a 3-value field, ring I 4,
+  // intensity U 1.
+  auto pcl_value = [](const pcl::PCLPointCloud2& c, std::size_t i, const std::string& name) {
+    for (const auto& f : c.fields)
+      if (f.name == name) {
+        const std::uint8_t* p = c.data.data() + i * c.point_step + f.offset;
+        switch (f.datatype) {
+          case pcl::PCLPointField::FLOAT32: {
+            float v;
+            std::memcpy(&v, p, 4);
+            return static_cast<double>(v);
+          }
+          case pcl::PCLPointField::FLOAT64: {
+            double v;
+            std::memcpy(&v, p, 8);
+            return v;
+          }
+          case pcl::PCLPointField::INT32: {
+            std::int32_t v;
+            std::memcpy(&v, p, 4);
+            return static_cast<double>(v);
+          }
+          case pcl::PCLPointField::UINT16: {
+            std::uint16_t v;
+            std::memcpy(&v, p, 2);
+            return static_cast<double>(v);
+          }
+          case pcl::PCLPointField::UINT8:
+            return static_cast<double>(*p);
+          default:
+            ADD_FAILURE() << name << ": datatype " << int(f.datatype);
+        }
+      }
+    ADD_FAILURE() << name << " missing";
+    return 0.0;
+  };
+  auto compare = [&](const std::string& path, std::size_t expect_points) {
+    pcl::PCDReader reader;
+    pcl::PCLPointCloud2 c;
+    ASSERT_EQ(reader.read(path, c), 0) << path;
+    io::CloudReadStats stats;
+    const LidarScan r = io::read_pcd(path, {}, &stats);
+    ASSERT_EQ(stats.points_in_file, std::size_t{c.width} * c.height) << path;
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < std::size_t{c.width} * c.height; ++i) {
+      const double x = pcl_value(c, i, "x"), y = pcl_value(c, i, "y"), z = pcl_value(c, i, "z");
+      if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;
+      ASSERT_LT(k, r.points.size()) << path;
+      EXPECT_EQ(r.points[k], Eigen::Vector3f(float(x), float(y), float(z))) << path << " point " << i;
+      EXPECT_EQ(r.intensity[k], float(pcl_value(c, i, "intensity"))) << path << " point " << i;
+      EXPECT_EQ(r.ring[k], static_cast<std::uint16_t>(pcl_value(c, i, "ring"))) << path << " point " << i;
+      ++k;
+    }
+    EXPECT_EQ(k, r.points.size()) << path;
+    EXPECT_EQ(k, expect_points) << path;
+  };
+  LidarScan s = sample_scan(3000, true, true);
+  for (std::size_t i = 5; i < s.points.size(); i += 211) s.points[i].y() = std::numeric_limits<float>::quiet_NaN();
+  const std::string pcl_bin = (dir() / "pcl_bin.pcd").string();
+  pcl::PCDWriter w;
+  ASSERT_EQ(w.writeBinary(pcl_bin, to_cloud2(s), Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity()), 0);
+  compare(pcl_bin, 3000 - 15);
+  // Hand-made: normal (F 4 x 3), x y z (F 8), ring (I 4), intensity (U 1): 3 x 4 + 24 + 4 + 1 = 41 bytes a point.
+  const std::size_t n = 500;
+  std::string body(n * 41, '\0');
+  for (std::size_t i = 0; i < n; ++i) {
+    char* p = &body[i * 41];
+    const float normal[3] = {1.0f, 2.0f, 3.0f};
+    const double xyz[3] = {0.1 * double(i), -1e-3 * double(i), i % 9 == 0 ? std::nan("") : 0.7};
+    const std::int32_t ring = static_cast<std::int32_t>(i % 64);
+    const std::uint8_t intensity = static_cast<std::uint8_t>(i % 251);
+    std::memcpy(p, normal, 12);
+    std::memcpy(p + 12, xyz, 24);
+    std::memcpy(p + 36, &ring, 4);
+    std::memcpy(p + 40, &intensity, 1);
+  }
+  const std::string made = write("made_bin.pcd", header("normal x y z ring intensity", "4 8 8 8 4 1", "F F F F I U",
+                                                        "3 1 1 1 1 1", std::to_string(n), std::to_string(n), "binary") +
+                                                     body);
+  compare(made, n - (n + 8) / 9);
 }
 
 TEST(PcdReader, HeadersThatLieAreRefusedByNameBeforeAllocating) {

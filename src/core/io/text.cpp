@@ -1,8 +1,14 @@
 #include "radiomap/io/text.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -66,11 +72,27 @@ void check_not_directory(const std::string& path) {
 
 std::string read_file(const std::string& path) {
   check_not_directory(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open for reading");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  // One read() of the size fstat() gives where the kernel allows (no stream buffer, no copy).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError(path, "cannot open for reading");
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw InputError(path, std::string("cannot read: ") + std::strerror(errno));
+  std::string out(static_cast<std::size_t>(std::max<off_t>(st.st_size, 0)), '\0');
+  std::size_t done = 0;
+  for (;;) {
+    if (done == out.size()) out.resize(done + 65536);  // grew since fstat (or a file that reports size 0)
+    const ssize_t n = ::read(fd, out.data() + done, out.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw InputError(path, std::string("cannot read: ") + std::strerror(errno));
+    if (n == 0) break;
+    done += static_cast<std::size_t>(n);
+  }
+  out.resize(done);
+  return out;
 }
 
 std::vector<std::string> read_lines(const std::string& path) {
