@@ -106,6 +106,34 @@ struct LidarLayers {
   std::size_t keyframes_added = 0;
 };
 
+/// One keyframe's work on the keyframe lane (run_lidar_frames): its cloud file, its descriptor, its OctoMap rays,
+/// whose cells then go to the OctoMap lane. Holds by value all but what outlives the lanes.
+struct KeyframeWork {
+  MapBuilder* map;
+  StageClock* clock;
+  LidarLayers* out;
+  SerialLane* octomap_lane;
+  const DescriptorStage* descriptors;
+  std::uint64_t octomap_order;  ///< the order key of its OctoMap task
+  std::shared_ptr<const LidarScan> scan;
+  std::shared_ptr<const std::vector<Eigen::Vector3f>> points_map;
+  std::string cloud_path;
+  Eigen::Vector3d origin_map;
+  void operator()() const {
+    {
+      ScopedTimer t{*clock, "keyframe_clouds"};
+      io::write_pcd_binary(cloud_path, *scan);
+    }
+    if (descriptors) {
+      ScopedTimer t{*clock, "descriptors"};
+      out->descriptors.push_back(descriptors->extract(*scan));
+    }
+    auto cells = std::make_shared<ScanInserter::Cells>();
+    map->keyframe_cells(*points_map, origin_map, *cells);
+    octomap_lane->post(octomap_order, [m = map, cells] { m->add_keyframe_cells(*cells); });
+  }
+};
+
 /// Stages 1-4 over one run's LiDAR frames, streamed: frame poses, keyframe selection, map accumulation, keyframe
 /// cloud, descriptor, OctoMap insertion. Only frames that are keyframes or on the map stride are read.
 ///
@@ -171,20 +199,8 @@ void run_lidar_frames(const Run& run, const BuildConfig& cfg, std::uint32_t sess
     kf.T_map_robot = f.T_map_robot;
     kf.session = session;
     kf.cloud_file = numbered("keyframes/%06lu.pcd", kf.id);
-    keyframe_lane.post(4 * k + 2, [&, scan, points_map, file = writer.path(kf.cloud_file),
-                                   origin = Eigen::Vector3d(f.T_map_robot.translation())] {
-      {
-        ScopedTimer t{clock, "keyframe_clouds"};
-        io::write_pcd_binary(file, *scan);
-      }
-      if (descriptors) {
-        ScopedTimer t{clock, "descriptors"};
-        out.descriptors.push_back(descriptors->extract(*scan));
-      }
-      auto cells = std::make_shared<ScanInserter::Cells>();
-      map.keyframe_cells(*points_map, origin, *cells);
-      octomap_lane.post(4 * k + 3, [&map, cells] { map.add_keyframe_cells(*cells); });
-    });
+    keyframe_lane.post(4 * k + 2, KeyframeWork{&map, &clock, &out, &octomap_lane, descriptors, 4 * k + 3, scan,
+                                               points_map, writer.path(kf.cloud_file), f.T_map_robot.translation()});
     out.keyframes.push_back(std::move(kf));
     ++out.keyframes_added;
   }
