@@ -1,9 +1,10 @@
 // ScanInserter against OctoMap's own insertion (the reference): the same simulated scans inserted with
 // OcTree::insertPointCloud(cloud, origin, max_range, lazy_eval = false, discretize = true) + prune() and with
-// ScanInserter on 1, 2 and 3 threads + finish() must give the same leaves (key, depth, log-odds) and the same
-// writeBinary bytes. Real-size scans of the example sites (the simulator's VLP-16 Hi-Res in the corridors, OS1-32
-// in the mine, whose tunnels have returns far beyond the 30 m range limit), onto an empty tree and onto a tree read
-// back from a previous build's binary file (pruned nodes that the new scans expand).
+// ScanInserter on 1, 2 and 3 threads + finish() (and its cells cast on an empty tree of the same resolution, then
+// applied, as the build's lanes do) must give the same leaves (key, depth, log-odds) and the same writeBinary bytes.
+// Real-size scans of the example sites (the simulator's VLP-16 Hi-Res in the corridors, OS1-32 in the mine, whose
+// tunnels have returns far beyond the 30 m range limit), onto an empty tree and onto a tree read back from a previous
+// build's binary file (pruned nodes that the new scans expand).
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
@@ -61,6 +62,18 @@ void insert_ours(octomap::OcTree& tree, const std::vector<Frame>& frames, double
   maps::ScanInserter::finish(tree);
 }
 
+// As the build does it: the cells cast on an empty tree of the same resolution, then applied to the real one.
+void insert_ours_split(octomap::OcTree& tree, const std::vector<Frame>& frames, double max_range) {
+  maps::ScanInserter inserter(1);
+  const octomap::OcTree key_tree(tree.getResolution());
+  maps::ScanInserter::Cells cells;
+  for (const Frame& f : frames) {
+    inserter.cells(key_tree, f.points_map, f.origin, max_range, cells);
+    maps::ScanInserter::apply(tree, cells);
+  }
+  maps::ScanInserter::finish(tree);
+}
+
 using Leaf = std::tuple<double, double, double, unsigned, float>;  // centre, depth, log-odds
 std::vector<Leaf> leaves(const octomap::OcTree& tree) {
   std::vector<Leaf> out;
@@ -90,10 +103,13 @@ void expect_same_as_octomap(const std::vector<Frame>& frames, double max_range, 
   ASSERT_GT(ref_leaves.size(), 1000u);
   const std::size_t ref_nodes = reference->size();
   const std::string ref_bytes = binary(*reference);
-  for (int threads : {1, 2, 3}) {
+  for (int threads : {1, 2, 3, 0}) {  // 0: cells() on an empty tree, then apply()
     SCOPED_TRACE("threads " + std::to_string(threads));
     auto ours = fresh();
-    insert_ours(*ours, frames, max_range, threads);
+    if (threads > 0)
+      insert_ours(*ours, frames, max_range, threads);
+    else
+      insert_ours_split(*ours, frames, max_range);
     EXPECT_EQ(ours->size(), ref_nodes);
     const std::vector<Leaf> our_leaves = leaves(*ours);
     ASSERT_EQ(our_leaves.size(), ref_leaves.size());
