@@ -115,7 +115,8 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
                   "The profile check searches positions this far around each candidate [m]")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
-  sub->add_option("--profile-check-step", cfg.profile_check.search_step_m, "... on a grid of this step [m]")
+  sub->add_option("--profile-check-step", cfg.profile_check.search_step_m,
+                  "The grid step of the positions the profile check searches [m]")
       ->check(CLI::Range(0.05, 100.0))
       ->capture_default_str();
   sub->add_flag("--no-noise-test", sw.no_noise_test, "Never discard the LiDAR candidates");
