@@ -39,7 +39,7 @@ ProfileCheckResult profile_check(const std::vector<Eigen::Vector3f>& points_robo
     return res;
   }
   const int A = cfg.azimuths;
-  const double el_max = cfg.max_elevation_deg * kPi / 180.0;
+  const double el_max = deg_to_rad(cfg.max_elevation_deg);
   std::vector<double> sum(static_cast<std::size_t>(A), 0.0), cnt(static_cast<std::size_t>(A), 0.0);
   for (const auto& p : points_robot) {
     if (!p.allFinite()) continue;

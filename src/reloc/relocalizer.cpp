@@ -431,14 +431,16 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
     const bool verified = r.verification.attempted && !r.verification.entries.empty();
     r.anchor_keyframe = verified ? r.verification.entries.front().anchor_keyframe : m.anchor_of(best, before);
     r.yaw_prior_rad = m.extractor->yaw_between(m.map.descriptors[r.anchor_keyframe], r.descriptor);
-    r.T_map_robot_guess = verified ? r.verification.entries.front().match.T_map_robot
-                                   : m.map.keyframe_poses[r.anchor_keyframe] *
-                                         Eigen::AngleAxisd(r.yaw_prior_rad, Eigen::Vector3d::UnitZ());
-    if (!verified && r.profile_check.attempted) {  // the check's pose: its position and heading
+    if (verified) {
+      r.T_map_robot_guess = r.verification.entries.front().match.T_map_robot;
+    } else if (r.profile_check.attempted) {  // the check's pose: its position and heading
       r.T_map_robot_guess = Eigen::Isometry3d::Identity();
       r.T_map_robot_guess.translation() = r.profile_check.entries.front().position;
       r.T_map_robot_guess.linear() =
           Eigen::AngleAxisd(r.profile_check.entries.front().yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    } else {
+      r.T_map_robot_guess =
+          m.map.keyframe_poses[r.anchor_keyframe] * Eigen::AngleAxisd(r.yaw_prior_rad, Eigen::Vector3d::UnitZ());
     }
     // A stamped map: the target is the map before the query's stamp (all of it without a bound).
     RegistrationTarget prefix;

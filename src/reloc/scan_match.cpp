@@ -96,6 +96,30 @@ struct ScanMatcher::Impl {
     return w;
   }
 
+  /// Calls f(point) for every map point of the slice |z - cz| <= band_m observed before `before_stamp`, in the
+  /// tiles that cover [x0, x1] x [y0, y1] (tile by tile, x then y; each tile's run by height). The tiles' points are
+  /// sorted by z: the slice is the run of each tile whose |z - cz| <= band_m (the same test as a scan of every point,
+  /// which |z - cz|'s monotony on each side of cz makes a contiguous run).
+  template <class F>
+  void for_each_slice_point(double x0, double x1, double y0, double y1, double cz, double before_stamp, F&& f) const {
+    const auto t0x = static_cast<std::int64_t>(std::floor(x0 / kTile)),
+               t1x = static_cast<std::int64_t>(std::floor(x1 / kTile));
+    const auto t0y = static_cast<std::int64_t>(std::floor(y0 / kTile)),
+               t1y = static_cast<std::int64_t>(std::floor(y1 / kTile));
+    auto below = [&](const MapPoint& m) { return m.p.z() < cz && std::abs(m.p.z() - cz) > cfg.band_m; };
+    auto not_above = [&](const MapPoint& m) { return !(m.p.z() > cz && std::abs(m.p.z() - cz) > cfg.band_m); };
+    for (std::int64_t tx = t0x; tx <= t1x; ++tx)
+      for (std::int64_t ty = t0y; ty <= t1y; ++ty) {
+        const auto it = tiles.find(tile_key(tx, ty));
+        if (it == tiles.end()) continue;
+        const std::vector<MapPoint>& tile = it->second;
+        const auto lo = std::partition_point(tile.begin(), tile.end(), below);
+        const auto hi = std::partition_point(lo, tile.end(), not_above);
+        for (auto m = lo; m != hi; ++m)
+          if (m->stamp < before_stamp) f(m->p);
+      }
+  }
+
   /// The seed's slice of the map as a likelihood field centred on (cx, cy), from the map points observed before
   /// `before_stamp`, into `f` (its buffers reused).
   void build_field(double cx, double cy, double cz, double before_stamp, Field& f) const {
@@ -109,37 +133,19 @@ struct ScanMatcher::Impl {
     f.cnt.assign(n, 0);
     const double ox = cx - (f.half + 0.5) * res, oy = cy - (f.half + 0.5) * res;
     const double ex = ox + f.size * res, ey = oy + f.size * res;
-    const auto t0x = static_cast<std::int64_t>(std::floor(ox / kTile)),
-               t1x = static_cast<std::int64_t>(std::floor(ex / kTile));
-    const auto t0y = static_cast<std::int64_t>(std::floor(oy / kTile)),
-               t1y = static_cast<std::int64_t>(std::floor(ey / kTile));
-    // The tiles' points are sorted by z: the slice is the run of each tile whose |z - cz| <= band_m (the same
-    // test as a scan of every point, which |z - cz|'s monotony on each side of cz makes a contiguous run).
-    auto below = [&](const MapPoint& m) { return m.p.z() < cz && std::abs(m.p.z() - cz) > cfg.band_m; };
-    auto not_above = [&](const MapPoint& m) { return !(m.p.z() > cz && std::abs(m.p.z() - cz) > cfg.band_m); };
     f.sx.assign(n, 0.0);
     f.sy.assign(n, 0.0);
-    for (std::int64_t tx = t0x; tx <= t1x; ++tx)
-      for (std::int64_t ty = t0y; ty <= t1y; ++ty) {
-        const auto it = tiles.find(tile_key(tx, ty));
-        if (it == tiles.end()) continue;
-        const std::vector<MapPoint>& tile = it->second;
-        const auto lo = std::partition_point(tile.begin(), tile.end(), below);
-        const auto hi = std::partition_point(lo, tile.end(), not_above);
-        for (auto m = lo; m != hi; ++m) {
-          const Eigen::Vector3f& p = m->p;
-          if (!(m->stamp < before_stamp)) continue;
-          // The cell relative to the seed's (not to the grid's corner, which moves with the margin levels and
-          // coarse_cells need): a point on a cell border falls on the same side whatever the search's parameters.
-          const int ix = f.half + static_cast<int>(std::floor((p.x() - cx) / res + 0.5));
-          const int iy = f.half + static_cast<int>(std::floor((p.y() - cy) / res + 0.5));
-          if (ix < 0 || iy < 0 || ix >= f.size || iy >= f.size) continue;
-          const std::size_t i = static_cast<std::size_t>(iy) * f.size + ix;
-          f.sx[i] += p.x() - ox;  // in double: the order of a cell's points (by height) barely shows in its float mean
-          f.sy[i] += p.y() - oy;
-          if (f.cnt[i]++ == 0) ++f.occupied;
-        }
-      }
+    for_each_slice_point(ox, ex, oy, ey, cz, before_stamp, [&](const Eigen::Vector3f& p) {
+      // The cell relative to the seed's (not to the grid's corner, which moves with the margin levels and
+      // coarse_cells need): a point on a cell border falls on the same side whatever the search's parameters.
+      const int ix = f.half + static_cast<int>(std::floor((p.x() - cx) / res + 0.5));
+      const int iy = f.half + static_cast<int>(std::floor((p.y() - cy) / res + 0.5));
+      if (ix < 0 || iy < 0 || ix >= f.size || iy >= f.size) return;
+      const std::size_t i = static_cast<std::size_t>(iy) * f.size + ix;
+      f.sx[i] += p.x() - ox;  // in double: the order of a cell's points (by height) barely shows in its float mean
+      f.sy[i] += p.y() - oy;
+      if (f.cnt[i]++ == 0) ++f.occupied;
+    });
     f.pyramid.resize(static_cast<std::size_t>(cfg.levels) + 1);
     likelihood_field(f.cnt, f.size, kernel, f.pyramid[0]);
     // pyramid[h](x, y) = max of pyramid[h - 1] over the b x b offsets (i s, j s), s = b^(h - 1), b = coarse_cells:
@@ -291,20 +297,10 @@ std::vector<std::vector<float>> ScanMatcher::horizontal_profiles(const std::vect
     return true;
   };
   std::vector<std::uint8_t> occ(static_cast<std::size_t>(nx * ny), 0);
-  auto below = [&](const MapPoint& m) { return m.p.z() < cz && std::abs(m.p.z() - cz) > cfg.band_m; };
-  auto not_above = [&](const MapPoint& m) { return !(m.p.z() > cz && std::abs(m.p.z() - cz) > cfg.band_m); };
-  for (auto tx = static_cast<std::int64_t>(std::floor(x0 / kTile));
-       tx <= static_cast<std::int64_t>(std::floor(x1 / kTile)); ++tx)
-    for (auto ty = static_cast<std::int64_t>(std::floor(y0 / kTile));
-         ty <= static_cast<std::int64_t>(std::floor(y1 / kTile)); ++ty) {
-      const auto it = impl_->tiles.find(tile_key(tx, ty));
-      if (it == impl_->tiles.end()) continue;
-      const auto lo = std::partition_point(it->second.begin(), it->second.end(), below);
-      const auto hi = std::partition_point(lo, it->second.end(), not_above);
-      std::size_t i = 0;
-      for (auto m = lo; m != hi; ++m)
-        if (m->stamp < before_stamp && index(m->p.x(), m->p.y(), i)) occ[i] = 1;
-    }
+  std::size_t cell = 0;
+  impl_->for_each_slice_point(x0, x1, y0, y1, cz, before_stamp, [&](const Eigen::Vector3f& p) {
+    if (index(p.x(), p.y(), cell)) occ[cell] = 1;
+  });
   // Rays sampled every quarter cell (a surface's cells, 8-connected, are not crossed between samples but at a
   // corner).
   std::vector<double> dx(static_cast<std::size_t>(azimuths)), dy(static_cast<std::size_t>(azimuths));
