@@ -32,6 +32,24 @@ void BM_Descriptor(benchmark::State& state, LidarModel model) {
 BENCHMARK_CAPTURE(BM_Descriptor, vlp16_1800cols, LidarModel::vlp16_hires())->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Descriptor, os1_32_1024cols, LidarModel::os1_32())->Unit(benchmark::kMicrosecond);
 
+// The fourier descriptor's second stage: compare() of one query against 80 keyframes (one query's re-ranking), on
+// the profiles of scans cast 1 m apart in the synthetic scene.
+void BM_FourierRerank80(benchmark::State& state) {
+  const LidarModel model = LidarModel::vlp16_hires();
+  const test::Scene scene;
+  const auto ex = make_extractor("fourier", model);
+  std::vector<Descriptor> refs;
+  for (int i = 0; i < 80; ++i)
+    refs.push_back(ex->extract(test::cast_scan(scene, model, -10.0 + 0.3 * i, 0.5, 0.1 * i)));
+  const Descriptor q = ex->extract(test::cast_scan(scene, model, 1.0, 0.5, 0.3));
+  for (auto _ : state) {
+    double sum = 0.0;
+    for (const auto& r : refs) sum += ex->rerank_distance(r, q);
+    benchmark::DoNotOptimize(sum);
+  }
+}
+BENCHMARK(BM_FourierRerank80)->Unit(benchmark::kMicrosecond);
+
 // A radio map of n fingerprints, one per 4 m^2 on a square site, APs on a 25 m grid; each fingerprint hears the
 // 9 APs of its 3x3 grid neighbourhood (log-distance path loss + 4 dB noise).
 struct Radio {

@@ -6,7 +6,11 @@
 //   peer_descriptor
 //
 //   peer_descriptor MAP_RUN QUERY_RUN MODEL [--map-stride N] [--stride N] [--rounds R] [--extractors a,b,...]
-//                   [--radius M] [--json FILE]
+//                   [--radius M] [--json FILE] [--fourier-params JSON] [--dump DIR]
+//
+// --fourier-params: the fourier extractor's parameters (e.g. '{"candidates":0}': one stage). --dump DIR appends, per
+// scan (the map run's, then the query run's), the true position to DIR/pos.f64 (3 doubles) and each radiomap
+// extractor's q, w and code to DIR/NAME_{q,w,code}.f32 (raw little-endian), for prototyping a second stage.
 //
 // MAP_RUN and QUERY_RUN are run directories (the simulator's layout, eval::load_queries): one scan per Wi-Fi
 // scan, with its ground-truth pose. MODEL is the LiDAR model (vlp16-hires, os1-32, ...).
@@ -23,6 +27,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -55,14 +60,15 @@ int main(int argc, char** argv) {
   if (argc < 4) {
     std::fprintf(stderr,
                  "usage: %s MAP_RUN QUERY_RUN MODEL [--map-stride N] [--stride N] [--rounds R] "
-                 "[--extractors fourier,scancontext,histogram] [--radius M] [--json FILE]\n",
+                 "[--extractors fourier,scancontext,histogram] [--radius M] [--json FILE] [--fourier-params JSON] "
+                 "[--dump DIR]\n",
                  argv[0]);
     return 2;
   }
   const std::string map_run = argv[1], query_run = argv[2], model_name = argv[3];
   int map_stride = 1, stride = 1, rounds = 5;
   double radius = 3.0;
-  std::string json_out;
+  std::string json_out, dump_dir, fourier_params;
   std::vector<std::string> names = {"fourier", "scancontext", "histogram"};
   for (int i = 4; i < argc; ++i) {
     const std::string a = argv[i];
@@ -79,6 +85,10 @@ int main(int argc, char** argv) {
       radius = std::stod(next());
     else if (a == "--json")
       json_out = next();
+    else if (a == "--dump")
+      dump_dir = next();
+    else if (a == "--fourier-params")
+      fourier_params = next();
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
@@ -114,7 +124,9 @@ int main(int argc, char** argv) {
     std::vector<Eigen::MatrixXd> sc, ringkey;  // peer, round 0
   };
   std::vector<Method> methods;
-  for (const auto& n : names) methods.push_back({"radiomap " + n, make_extractor(n, model), {}, {}, {}, {}});
+  for (const auto& n : names)
+    methods.push_back(
+        {"radiomap " + n, make_extractor(n, model, n == "fourier" ? fourier_params : ""), {}, {}, {}, {}});
   methods.push_back({"Scan Context (irapkaist, C++ module)", nullptr, {}, {}, {}, {}});
   SCManager sc;
 
@@ -144,6 +156,29 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "round %d/%d\n", round + 1, rounds);
   }
 
+  if (!dump_dir.empty()) {
+    auto wr = [&](const std::string& f, const void* p, std::size_t n) {
+      const std::string path = dump_dir + "/" + f;
+      FILE* fp = std::fopen(path.c_str(), "ab");
+      const bool ok = fp != nullptr && std::fwrite(p, 1, n, fp) == n;
+      if (fp == nullptr || std::fclose(fp) != 0 || !ok) {
+        std::fprintf(stderr, "peer_descriptor: cannot append to %s\n", path.c_str());
+        std::exit(3);
+      }
+    };
+    for (const auto* x : all) {
+      const Eigen::Vector3d t = x->T_map_robot_gt.translation();
+      wr("pos.f64", t.data(), sizeof(double) * 3);
+    }
+    for (const Method& m : methods)
+      if (m.ex) {
+        for (const auto& d : m.desc) {
+          wr(m.ex->name() + "_q.f32", d.q.data(), sizeof(float) * 64);
+          wr(m.ex->name() + "_w.f32", d.w.data(), sizeof(float) * 64);
+          if (!d.code.empty()) wr(m.ex->name() + "_code.f32", d.code.data(), sizeof(float) * d.code.size());
+        }
+      }
+  }
   // Accuracy.
   auto correct = [&](std::size_t q, std::size_t d) {
     return (qs[q].T_map_robot_gt.translation() - db[d].T_map_robot_gt.translation()).head<2>().norm() <= radius;
@@ -166,7 +201,19 @@ int main(int argc, char** argv) {
       for (std::size_t d = 0; d < db.size(); ++d) q.push_back(m.desc[d].q);
       const reloc::PlaceIndex index(q);
       for (std::size_t i = 0; i < qs.size(); ++i) {
-        const auto knn = index.knn(m.desc[db.size() + i].q, 5);
+        // A two-stage extractor: the tree's first rerank_candidates() re-ranked by compare(), as the relocalizer.
+        const Descriptor& qd = m.desc[db.size() + i];
+        const std::size_t rk = m.ex->rerank_candidates();
+        auto knn = index.knn(qd.q, std::max<std::size_t>(5, rk));
+        if (rk > 0) {
+          std::vector<std::pair<double, std::size_t>> ranked;
+          for (std::size_t c = 0; c < std::min(rk, knn.size()); ++c)
+            ranked.push_back({m.ex->rerank_distance(m.desc[knn[c].index], qd), knn[c].index});
+          std::stable_sort(ranked.begin(), ranked.end(),
+                           [](const auto& a, const auto& b) { return a.first < b.first; });
+          for (std::size_t c = 0; c < ranked.size(); ++c) knn[c].index = ranked[c].second;
+        }
+        knn.resize(std::min<std::size_t>(5, knn.size()));
         top1 += !knn.empty() && correct(i, knn[0].index);
         bool any = false;
         for (const auto& c : knn) any = any || correct(i, c.index);

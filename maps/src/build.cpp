@@ -370,6 +370,13 @@ BuildResult build_store(const BuildRequest& req) {
                        std::to_string(keyframes.size()) + " keyframes");
     write_descriptors_npy(writer.path("descriptors.npy"), lidar.descriptors);
     writer.add_layer("descriptors", "descriptors.npy");
+    // A two-stage extractor's second-stage data (fourier's sector profile, Scan Context's matrix), so that a query
+    // does not extract every keyframe cloud again; written only when every keyframe has a code of one length (a
+    // store extended from one without codes has none, and its binding extracts them: eval/store_binding.hpp).
+    if (all_codes(lidar.descriptors)) {
+      write_descriptor_codes_npy(writer.path("descriptor_codes.npy"), lidar.descriptors);
+      writer.add_layer("descriptor_codes", "descriptor_codes.npy");
+    }
     result.descriptors_written = true;
     result.extractor_name = extractor_name;
   }

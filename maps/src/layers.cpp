@@ -185,9 +185,12 @@ std::vector<ApInfo> read_aps_csv(const std::string& path) {
   return out;
 }
 
-void write_descriptors_npy(const std::string& path, const std::vector<Descriptor>& descriptors) {
-  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(descriptors.size()) +
-                       ", " + std::to_string(2 * kDescriptorDim) + "), }";
+namespace {
+
+/// A NumPy .npy v1.0 '<f4' C-order (rows, cols) array: the header padded with spaces and '\n' to a multiple of 64.
+std::string npy_header(std::size_t rows, std::size_t cols) {
+  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(rows) + ", " +
+                       std::to_string(cols) + "), }";
   // Magic (6) + version (2) + header length (2) + header, padded with spaces and '\n' to a multiple of 64.
   const std::size_t total = 10 + header.size() + 1;
   header.append((64 - total % 64) % 64, ' ');
@@ -196,15 +199,11 @@ void write_descriptors_npy(const std::string& path, const std::vector<Descriptor
   const auto hl = static_cast<std::uint16_t>(header.size());
   s += static_cast<char>(hl & 0xff);
   s += static_cast<char>(hl >> 8);
-  s += header;
-  for (const auto& d : descriptors) {
-    s.append(reinterpret_cast<const char*>(d.q.data()), sizeof(float) * kDescriptorDim);
-    s.append(reinterpret_cast<const char*>(d.w.data()), sizeof(float) * kDescriptorDim);
-  }
-  write_text_file(path, s);
+  return s + header;
 }
 
-std::vector<Descriptor> read_descriptors_npy(const std::string& path) {
+/// Reads a '<f4' C-order 2-D .npy into `out` (rows x cols, row-major); `expect_cols` 0 = any. Throws InputError.
+std::size_t read_npy_f4(const std::string& path, std::size_t expect_cols, std::size_t& cols, std::vector<float>& out) {
   const std::string s = io::read_file(path);
   if (s.size() < 10 || s.compare(0, 8, std::string("\x93NUMPY\x01\x00", 8)) != 0)
     throw InputError(path, "not a NumPy .npy v1.0 file");
@@ -216,20 +215,70 @@ std::vector<Descriptor> read_descriptors_npy(const std::string& path) {
     throw InputError(path, "expected a little-endian float32 C-order array");
   const std::size_t sp = header.find("'shape': (");
   if (sp == std::string::npos) throw InputError(path, "no shape in the .npy header");
-  std::size_t rows = 0, cols = 0;
-  if (std::sscanf(header.c_str() + sp, "'shape': (%zu, %zu)", &rows, &cols) != 2 || cols != 2 * kDescriptorDim)
-    throw InputError(path, "shape must be (n, " + std::to_string(2 * kDescriptorDim) + ")");
+  std::size_t rows = 0;
+  cols = 0;
+  if (std::sscanf(header.c_str() + sp, "'shape': (%zu, %zu)", &rows, &cols) != 2 ||
+      (expect_cols != 0 && cols != expect_cols) || cols == 0)
+    throw InputError(path, expect_cols != 0 ? "shape must be (n, " + std::to_string(expect_cols) + ")"
+                                            : std::string("shape must be (n, m) with m > 0"));
   const std::size_t need = 10 + hl + rows * cols * sizeof(float);
   if (s.size() != need)
     throw InputError(path, "size " + std::to_string(s.size()) + " bytes, expected " + std::to_string(need));
+  out.resize(rows * cols);
+  std::memcpy(out.data(), s.data() + 10 + hl, rows * cols * sizeof(float));
+  return rows;
+}
+
+}  // namespace
+
+void write_descriptors_npy(const std::string& path, const std::vector<Descriptor>& descriptors) {
+  std::string s = npy_header(descriptors.size(), 2 * kDescriptorDim);
+  for (const auto& d : descriptors) {
+    s.append(reinterpret_cast<const char*>(d.q.data()), sizeof(float) * kDescriptorDim);
+    s.append(reinterpret_cast<const char*>(d.w.data()), sizeof(float) * kDescriptorDim);
+  }
+  write_text_file(path, s);
+}
+
+std::vector<Descriptor> read_descriptors_npy(const std::string& path) {
+  std::size_t cols = 0;
+  std::vector<float> v;
+  const std::size_t rows = read_npy_f4(path, 2 * kDescriptorDim, cols, v);
   std::vector<Descriptor> out(rows);
-  const char* p = s.data() + 10 + hl;
   for (std::size_t i = 0; i < rows; ++i) {
-    std::memcpy(out[i].q.data(), p, sizeof(float) * kDescriptorDim);
-    std::memcpy(out[i].w.data(), p + sizeof(float) * kDescriptorDim, sizeof(float) * kDescriptorDim);
-    p += sizeof(float) * cols;
+    std::memcpy(out[i].q.data(), &v[i * cols], sizeof(float) * kDescriptorDim);
+    std::memcpy(out[i].w.data(), &v[i * cols + kDescriptorDim], sizeof(float) * kDescriptorDim);
     if (!out[i].q.allFinite() || !out[i].w.allFinite())
       throw InputError(path, "descriptor " + std::to_string(i) + " has a non-finite value");
+  }
+  return out;
+}
+
+bool all_codes(const std::vector<Descriptor>& descriptors) {
+  if (descriptors.empty() || descriptors.front().code.empty()) return false;
+  for (const auto& d : descriptors)
+    if (d.code.size() != descriptors.front().code.size()) return false;
+  return true;
+}
+
+void write_descriptor_codes_npy(const std::string& path, const std::vector<Descriptor>& descriptors) {
+  if (!all_codes(descriptors)) throw UsageError("internal: descriptor codes missing or of different lengths");
+  const std::size_t cols = descriptors.front().code.size();
+  std::string s = npy_header(descriptors.size(), cols);
+  for (const auto& d : descriptors) s.append(reinterpret_cast<const char*>(d.code.data()), sizeof(float) * cols);
+  write_text_file(path, s);
+}
+
+std::vector<std::vector<float>> read_descriptor_codes_npy(const std::string& path) {
+  std::size_t cols = 0;
+  std::vector<float> v;
+  const std::size_t rows = read_npy_f4(path, 0, cols, v);
+  std::vector<std::vector<float>> out(rows);
+  for (std::size_t i = 0; i < rows; ++i) {
+    const float* p = &v[i * cols];
+    for (std::size_t k = 0; k < cols; ++k)
+      if (!std::isfinite(p[k])) throw InputError(path, "code " + std::to_string(i) + " has a non-finite value");
+    out[i].assign(p, p + cols);
   }
   return out;
 }

@@ -26,6 +26,14 @@ std::vector<ApInfo> read_aps_csv(const std::string& path);
 void write_descriptors_npy(const std::string& path, const std::vector<Descriptor>& descriptors);
 std::vector<Descriptor> read_descriptors_npy(const std::string& path);
 
+/// Whether every descriptor has a code (a two-stage extractor's second-stage data) of one non-zero length.
+bool all_codes(const std::vector<Descriptor>& descriptors);
+/// NumPy .npy v1.0, '<f4', shape (n, m): row i = descriptor i's code (the optional `descriptor_codes` layer).
+/// Throws UsageError unless all_codes(descriptors).
+void write_descriptor_codes_npy(const std::string& path, const std::vector<Descriptor>& descriptors);
+/// The codes, one row per keyframe (checked finite). Throws InputError naming the file.
+std::vector<std::vector<float>> read_descriptor_codes_npy(const std::string& path);
+
 /// Writes `text` to `path` (binary). Throws IoError.
 void write_text_file(const std::string& path, const std::string& text);
 

@@ -81,8 +81,8 @@ bool is_numbered(const std::string& s, const std::string& prefix, std::size_t di
 }
 
 bool valid_layer_name(const std::string& n) {
-  static const std::set<std::string> fixed = {"keyframes", "descriptors",  "map_cloud",
-                                              "octomap",   "fingerprints", "aps"};
+  static const std::set<std::string> fixed = {"keyframes",    "descriptors", "descriptor_codes", "map_cloud", "octomap",
+                                              "fingerprints", "aps"};
   if (fixed.count(n)) return true;
   if (is_numbered(n, "keyframe_cloud/", 6)) return true;
   return n.size() == std::string("trajectory/s00_r00").size() && n.rfind("trajectory/s", 0) == 0 && n[14] == '_' &&

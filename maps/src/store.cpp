@@ -95,6 +95,13 @@ Store Store::open(const std::string& dir) {
     if (m.descriptors.size() != m.keyframes.size())
       throw InputError(path_of(*l), std::to_string(m.descriptors.size()) + " descriptors for " +
                                         std::to_string(m.keyframes.size()) + " keyframes");
+    if (const auto* c = find_layer(m.layers, "descriptor_codes")) {
+      auto codes = detail::read_descriptor_codes_npy(path_of(*c));
+      if (codes.size() != m.descriptors.size())
+        throw InputError(path_of(*c), std::to_string(codes.size()) + " codes for " +
+                                          std::to_string(m.descriptors.size()) + " descriptors");
+      for (std::size_t i = 0; i < codes.size(); ++i) m.descriptors[i].code = std::move(codes[i]);
+    }
   }
   for (const auto& k : m.keyframes)
     if (!find_layer(m.layers, "keyframe_cloud/" + fs::path(k.cloud_file).stem().string()))

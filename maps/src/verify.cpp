@@ -42,6 +42,8 @@ void load_layer(const LayerInfo& l, const std::string& path, detail::LayerConten
     }
   } else if (l.name == "descriptors") {
     detail::read_descriptors_npy(path);
+  } else if (l.name == "descriptor_codes") {
+    detail::read_descriptor_codes_npy(path);  // its row count is checked against the descriptors when the store opens
   } else if (l.name == "fingerprints") {
     for (const auto& f : detail::read_fingerprints_csv(path)) {
       ++c.fingerprints;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -150,6 +151,12 @@ class FourierExtractor final : public DescriptorExtractor {
                        std::to_string(bands_) + " bands (got " + std::to_string(cfg.sectors) + ")");
     if (!(cfg.magnitude_power > 0.0 && cfg.magnitude_power <= 2.0))
       throw UsageError("fourier extractor: magnitude_power must be in (0, 2]");
+    if (cfg.candidates < 0 || cfg.candidates > 1000)
+      throw UsageError("fourier extractor: candidates must be in [0, 1000] (got " + std::to_string(cfg.candidates) +
+                       ")");
+    if (!(cfg.profile_power > 0.0 && cfg.profile_power <= 4.0))
+      throw UsageError("fourier extractor: profile_power must be in (0, 4]");
+    if (!(cfg.q_power >= 0.0 && cfg.q_power <= 4.0)) throw UsageError("fourier extractor: q_power must be in [0, 4]");
     const int cols = model.azimuth_bins;
     col_sector_.resize(static_cast<std::size_t>(cols));
     for (int c = 0; c < cols; ++c)
@@ -174,6 +181,11 @@ class FourierExtractor final : public DescriptorExtractor {
     j["magnitude_power"] = cfg_.magnitude_power;
     j["max_pool"] = cfg_.max_pool;
     j["log_range"] = cfg_.log_range;
+    j["candidates"] = cfg_.candidates;  // always: an absent key reads back as the default (two-stage)
+    if (cfg_.candidates > 0) {
+      j["profile_power"] = cfg_.profile_power;
+      j["q_power"] = cfg_.q_power;
+    }
     return j.dump();
   }
   RangeImage project(const LidarScan& scan) const override { return project_to_range_image(scan, model_); }
@@ -209,7 +221,62 @@ class FourierExtractor final : public DescriptorExtractor {
     }
     normalize(d.q);
     d.w = profile_(image);
+    if (cfg_.candidates > 0) {  // the second stage's profile: per sector the max cell over the bands, ^ profile_power
+      d.code.assign(static_cast<std::size_t>(S), 0.0f);
+      for (int b = 0; b < bands_; ++b)
+        for (int s = 0; s < S; ++s)
+          d.code[static_cast<std::size_t>(s)] =
+              std::max(d.code[static_cast<std::size_t>(s)], cell[static_cast<std::size_t>(b) * S + s]);
+      if (cfg_.profile_power != 1.0)
+        for (float& v : d.code) v = v > 0.0f ? static_cast<float>(std::pow(v, cfg_.profile_power)) : 0.0f;
+    }
     return d;
+  }
+
+  std::size_t rerank_candidates() const override { return static_cast<std::size_t>(cfg_.candidates); }
+
+  DescriptorComparison compare(const Descriptor& reference, const Descriptor& query) const override {
+    return {rerank_distance(reference, query), yaw_between(reference, query)};
+  }
+
+  double rerank_distance(const Descriptor& reference, const Descriptor& query) const override {
+    const double dq = (reference.q - query.q).norm();
+    if (cfg_.candidates <= 0) return dq;
+    const std::size_t S = static_cast<std::size_t>(cfg_.sectors);
+    if (reference.code.size() != S || query.code.size() != S)
+      throw UsageError("fourier: a two-stage comparison needs both descriptors' " + std::to_string(S) +
+                       "-sector profiles (code of " +
+                       std::to_string(std::min(reference.code.size(), query.code.size())) + " values)");
+    // The reference's profile written twice in a row, so that a shift is a contiguous offset (no modulo); the
+    // sectors each scan saw as bytes (1 = seen), the reference's twice as well.
+    std::vector<float> ref2(2 * S);
+    std::vector<std::uint8_t> seen_ref2(2 * S), seen_query(S);
+    for (std::size_t j = 0; j < S; ++j) {
+      ref2[j] = ref2[j + S] = reference.code[j];
+      seen_ref2[j] = seen_ref2[j + S] = reference.code[j] > 0.0f;
+      seen_query[j] = query.code[j] > 0.0f;
+    }
+    const float* c = query.code.data();
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t shift = 0; shift < S; ++shift) {
+      const float* a = &ref2[shift];
+      const std::uint8_t* sa = &seen_ref2[shift];
+      // Empty sectors are 0: a sector seen by one scan only costs its whole value (a partial field of view turned
+      // away from the other's is no match), one seen by neither costs nothing and is not counted.
+      // Eight partial sums in a fixed order (vectorisable, and the same result on every run).
+      float part[8] = {};
+      std::size_t j = 0;
+      for (; j + 8 <= S; j += 8)
+        for (std::size_t l = 0; l < 8; ++l) part[l] += std::fabs(a[j + l] - c[j + l]);
+      for (; j < S; ++j) part[0] += std::fabs(a[j] - c[j]);
+      unsigned seen = 0;
+      for (std::size_t k = 0; k < S; ++k) seen += sa[k] | seen_query[k];
+      const float sum = ((part[0] + part[1]) + (part[2] + part[3])) + ((part[4] + part[5]) + (part[6] + part[7]));
+      if (seen > 0) best = std::min(best, static_cast<double>(sum) / seen);
+    }
+    // Two empty profiles: no evidence, ranked after every comparable candidate.
+    if (!std::isfinite(best)) return std::numeric_limits<double>::max();
+    return cfg_.q_power == 0.0 ? best : best * std::pow(dq, cfg_.q_power);
   }
 
   double yaw_between(const Descriptor& reference, const Descriptor& query) const override {
@@ -587,13 +654,18 @@ std::unique_ptr<DescriptorExtractor> make_extractor(const std::string& name, con
                                                     const std::string& params_json) {
   using namespace reloc;
   if (name == "fourier") {
-    const Params j(name, params_json, {"bands", "sectors", "magnitude_power", "max_pool", "log_range"});
+    const Params j(
+        name, params_json,
+        {"bands", "sectors", "magnitude_power", "max_pool", "log_range", "candidates", "profile_power", "q_power"});
     FourierConfig cfg;
     cfg.bands = j.get("bands", cfg.bands);
     cfg.sectors = j.get("sectors", cfg.sectors);
     cfg.magnitude_power = j.get("magnitude_power", cfg.magnitude_power);
     cfg.max_pool = j.get("max_pool", cfg.max_pool);
     cfg.log_range = j.get("log_range", cfg.log_range);
+    cfg.candidates = j.get("candidates", cfg.candidates);
+    cfg.profile_power = j.get("profile_power", cfg.profile_power);
+    cfg.q_power = j.get("q_power", cfg.q_power);
     return make_fourier_extractor(model, cfg);
   }
   if (name == "scancontext") {

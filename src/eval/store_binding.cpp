@@ -32,6 +32,8 @@ reloc::MapData map_data_from_store(const maps::Store& store, const std::string& 
     m.map_cloud = store.load_map_cloud();
   }
   if (m.extractor_name.empty()) m.extractor_name = "fourier";
+  const auto stored =
+      m.descriptors.empty() ? nullptr : make_extractor(m.extractor_name, m.lidar_model, m.extractor_params_json);
   bool recompute = false;
   if (!extractor_name.empty()) {
     m.extractor_name = extractor_name;
@@ -40,9 +42,14 @@ reloc::MapData map_data_from_store(const maps::Store& store, const std::string& 
   }
   if (!recompute && m.descriptors.empty()) return m;
   const auto ex = make_extractor(m.extractor_name, m.lidar_model, m.extractor_params_json);
-  // A two-stage extractor's full codes (Scan Context's matrices) are not in the descriptors layer: the keyframe
-  // clouds are the scans the build extracted from, so extracting again gives the build's descriptors with them.
-  if (ex->rerank_candidates() > 0) recompute = true;
+  // The store's own extractor named again (same name, same parameters): its descriptors are the ones it would make.
+  if (recompute && stored && ex->name() == stored->name() && ex->params_json() == stored->params_json())
+    recompute = false;
+  // A two-stage extractor's codes (fourier's profiles, Scan Context's matrices) come from the descriptor_codes layer;
+  // a store without it (built before the layer existed, or extended from such a store) has the keyframe clouds,
+  // the scans the build extracted from, so extracting them again gives the build's descriptors with their codes.
+  if (ex->rerank_candidates() > 0)
+    for (const auto& d : m.descriptors) recompute = recompute || d.code.empty();
   if (recompute) {
     m.extractor_params_json = ex->params_json();
     for (std::size_t i = 0; i < m.descriptors.size(); ++i) m.descriptors[i] = ex->extract(store.load_keyframe_cloud(i));

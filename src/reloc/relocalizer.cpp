@@ -384,12 +384,13 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
   r.time_ms.descriptor = ms_since(t0);
   t0 = Clock::now();
   {
-    // A two-stage extractor (Scan Context): the tree's first rerank_candidates() re-ranked by compare().
+    // A two-stage extractor (fourier by default, Scan Context): the tree's first rerank_candidates() re-ranked by
+    // compare()'s distance.
     const std::size_t rk = m.extractor->rerank_candidates();
     std::vector<PlaceMatch> pms = m.lidar_knn(r.descriptor.q, std::max(cfg.report_k, rk), before);
     std::vector<double> dist(pms.size());
     for (std::size_t i = 0; i < pms.size(); ++i)
-      dist[i] = i < rk ? m.extractor->compare(m.map.descriptors[pms[i].index], r.descriptor).distance
+      dist[i] = i < rk ? m.extractor->rerank_distance(m.map.descriptors[pms[i].index], r.descriptor)
                        : static_cast<double>(pms[i].distance);
     std::vector<std::size_t> order(pms.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "radiomap/angles.hpp"
@@ -181,6 +182,100 @@ TEST(ScanContext, RingKeyIsTheOccupiedFractionOfEachRing) {
   EXPECT_EQ(occupied, 15);
 }
 
+// The two-stage fourier: its code is, per sector, (the max range of the sector's pixels) ^ profile_power (0 =
+// empty), taken here from the range image directly; compare() = the definition in extractors.hpp, written out in
+// double: the minimum over the circular shifts of the mean over the sectors valid in either of |a - b| (a sector
+// valid in one only: its value).
+double profile_distance(const std::vector<float>& a, const std::vector<float>& b) {
+  const int S = static_cast<int>(a.size());
+  double best = 1e300;
+  for (int n = 0; n < S; ++n) {
+    double sum = 0.0;
+    int seen = 0;
+    for (int j = 0; j < S; ++j) {
+      const double x = a[static_cast<std::size_t>((j + n) % S)], y = b[static_cast<std::size_t>(j)];
+      if (x > 0 || y > 0) {
+        sum += x > 0 && y > 0 ? std::abs(x - y) : std::max(x, y);  // a sector one scan saw: its whole value
+        ++seen;
+      }
+    }
+    if (seen > 0) best = std::min(best, sum / seen);
+  }
+  return best;
+}
+
+TEST(Fourier, TwoStageCodeIsTheSectorProfileOfTheRangeImage) {
+  for (const LidarModel& model : {LidarModel::vlp16_hires(), LidarModel::os1_32(), LidarModel::planar(180, 180, 80)})
+    for (const double power : {1.0, 2.0}) {
+      const auto ex =
+          make_extractor("fourier", model, R"({"candidates": 40, "profile_power": )" + std::to_string(power) + "}");
+      ASSERT_EQ(ex->rerank_candidates(), 40u);
+      const test::Scene scene;
+      const RangeImage im = ex->project(test::cast_scan(scene, model, 1.3, 0.4, 0.7));
+      const Descriptor d = ex->extract(im);
+      ASSERT_EQ(d.code.size(), 128u) << model.name;
+      std::vector<double> want(128, 0.0);
+      for (int r = 0; r < im.rows; ++r)
+        for (int c = 0; c < im.cols; ++c)
+          if (!im.empty_at(r, c)) {
+            double& v = want[static_cast<std::size_t>(static_cast<long long>(c) * 128 / im.cols)];
+            v = std::max(v, std::pow(static_cast<double>(im.at(r, c)), power));
+          }
+      int valid = 0;
+      for (int s = 0; s < 128; ++s) {
+        EXPECT_NEAR(d.code[static_cast<std::size_t>(s)], want[static_cast<std::size_t>(s)],
+                    1e-6 * want[static_cast<std::size_t>(s)])
+            << model.name << " " << s;
+        valid += want[static_cast<std::size_t>(s)] > 0;
+      }
+      EXPECT_GT(valid, 32) << model.name;  // the scene fills the sectors (else the comparison above proves little)
+      // The one-stage extractor has no code; q and w are the same either way.
+      const Descriptor one = make_extractor("fourier", model, R"({"candidates": 0})")->extract(im);
+      EXPECT_TRUE(one.code.empty());
+      EXPECT_EQ(one.q, d.q);
+      EXPECT_EQ(one.w, d.w);
+    }
+}
+
+TEST(Fourier, TwoStageDistanceMatchesItsDefinition) {
+  const LidarModel model = LidarModel::vlp16_hires();
+  for (const double qp : {0.0, 0.25, 1.0}) {
+    const auto ex = make_extractor("fourier", model, R"({"candidates": 20, "q_power": )" + std::to_string(qp) + "}");
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(0.0f, 4.0f);
+    for (int trial = 0; trial < 20; ++trial) {
+      Descriptor a, b;
+      a.code.resize(128);
+      b.code.resize(128);
+      for (auto& v : a.code) v = u(rng) < 1.0f ? 0.0f : u(rng) * u(rng);
+      for (auto& v : b.code) v = u(rng) < 1.0f ? 0.0f : u(rng) * u(rng);
+      for (int i = 0; i < 64; ++i) {
+        a.q[i] = u(rng);
+        b.q[i] = u(rng);
+      }
+      const double want = profile_distance(a.code, b.code) * std::pow((a.q - b.q).cast<double>().norm(), qp);
+      EXPECT_NEAR(ex->compare(a, b).distance, want, 1e-5 * want) << trial;
+      EXPECT_GT(ex->compare(a, b).distance, 0.0);
+      // The reference turned by k sectors: profile distance 0, so compare() 0 whatever q says.
+      const int k = (13 * trial + 5) % 128;
+      Descriptor turned = b;
+      for (int j = 0; j < 128; ++j)
+        turned.code[static_cast<std::size_t>(j)] = a.code[static_cast<std::size_t>((j + k) % 128)];
+      EXPECT_EQ(profile_distance(a.code, turned.code), 0.0);
+      EXPECT_EQ(ex->compare(a, turned).distance, 0.0);
+    }
+    // Two empty profiles: ranked last. Against a full profile of 1: every sector costs 1.
+    Descriptor e1, e2;
+    e1.code.assign(128, 0.0f);
+    EXPECT_EQ(ex->compare(e1, e1).distance, std::numeric_limits<double>::max());
+    e2 = e1;
+    e2.code.assign(128, 1.0f);
+    EXPECT_NEAR(ex->compare(e1, e2).distance, std::pow((e1.q - e2.q).cast<double>().norm(), qp), 1e-12);
+    Descriptor no_code;
+    EXPECT_THROW(ex->compare(no_code, no_code), UsageError);
+  }
+}
+
 TEST(Extractor, ParamsRoundTripAndErrors) {
   const LidarModel model = LidarModel::vlp16_hires();
   for (const auto& name : {"fourier", "scancontext", "histogram"}) {
@@ -189,6 +284,15 @@ TEST(Extractor, ParamsRoundTripAndErrors) {
     EXPECT_EQ(a->params_json(), b->params_json());
     EXPECT_EQ(a->name(), name);
   }
+  const auto two = make_extractor("fourier", model, R"({"candidates": 7, "profile_power": 1.5, "q_power": 0})");
+  EXPECT_EQ(make_extractor("fourier", model, two->params_json())->params_json(), two->params_json());
+  EXPECT_EQ(make_extractor("fourier", model, two->params_json())->rerank_candidates(), 7u);
+  const auto one = make_extractor("fourier", model, R"({"candidates": 0})");
+  EXPECT_EQ(make_extractor("fourier", model, one->params_json())->rerank_candidates(), 0u);  // stays one-stage
+  EXPECT_EQ(make_extractor("fourier", model)->rerank_candidates(), 80u);                     // the default
+  EXPECT_THROW(make_extractor("fourier", model, R"({"candidates": -1})"), UsageError);
+  EXPECT_THROW(make_extractor("fourier", model, R"({"profile_power": 0})"), UsageError);
+  EXPECT_THROW(make_extractor("fourier", model, R"({"q_power": -0.1})"), UsageError);
   EXPECT_THROW(make_extractor("nope", model), UsageError);
   EXPECT_THROW(make_extractor("fourier", model, "{\"bands\": 3}"), UsageError);
   EXPECT_THROW(make_extractor("fourier", model, "{\"typo\": 1}"), UsageError);

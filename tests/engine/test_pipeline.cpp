@@ -358,11 +358,19 @@ TEST(Relocalizer, AnswersFromTheMapAsItWasBeforeAStamp) {
   QueryOptions opt;
   opt.map_before_stamp = 20.0;  // keyframes 0..19
   const QueryResult r = engine.query(s, radio(7.0, 2.5), opt);
+  // The reference: the tree's order over those 20 alone, its head (the default two-stage fourier: its first 80,
+  // here all 20) re-ranked by compare().
   std::vector<DescriptorVector> allowed;
   for (std::size_t i = 0; i < 20; ++i) allowed.push_back(w.map.descriptors[i].q);
-  const auto ref = brute_force_knn(allowed, r.descriptor.q, 8);
+  const auto ex = make_extractor(w.map.extractor_name, w.model, w.map.extractor_params_json);
+  ASSERT_GE(ex->rerank_candidates(), 20u);
+  const auto tree = brute_force_knn(allowed, r.descriptor.q, 20);
+  std::vector<std::pair<double, std::size_t>> ref;
+  for (const auto& t : tree) ref.push_back({ex->compare(w.map.descriptors[t.index], r.descriptor).distance, t.index});
+  std::stable_sort(ref.begin(), ref.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  ref.resize(8);
   ASSERT_EQ(r.lidar.size(), ref.size());
-  for (std::size_t k = 0; k < ref.size(); ++k) EXPECT_EQ(r.lidar[k].keyframe, ref[k].index) << k;
+  for (std::size_t k = 0; k < ref.size(); ++k) EXPECT_EQ(r.lidar[k].keyframe, ref[k].second) << k;
   ASSERT_FALSE(r.wifi.empty());
   for (const auto& c : r.wifi) EXPECT_LT(c.fingerprint, 20u);
   for (const auto& c : r.selection.candidates)  // keyframes 0..19 lie at x <= -1 m
@@ -570,46 +578,52 @@ TEST(Relocalizer, AnswersLidarOnlyAndWifiOnlyQueries) {
     EXPECT_EQ(f.selection.candidates[k].wifi_id, f.wifi[k].fingerprint) << k;
 }
 
-// Scan Context's two stages: K_l's head is the ring-key tree's 10 nearest (brute force over every keyframe's q)
-// ordered by the column-shift distance (compare(), tested against the paper's formula in test_descriptors).
-TEST(Relocalizer, ReRanksTheRingKeyCandidatesByTheColumnShiftDistance) {
-  World w;
-  const auto ex = make_extractor("scancontext", w.model);
-  w.map.extractor_name = "scancontext";
-  w.map.extractor_params_json = ex->params_json();
-  for (std::size_t i = 0; i < w.map.keyframe_poses.size(); ++i) {
-    const Eigen::Isometry3d& T = w.map.keyframe_poses[i];
-    const double yaw = std::atan2(T.linear()(1, 0), T.linear()(0, 0));
-    w.map.descriptors[i] =
-        ex->extract(test::cast_scan(w.scene, w.model, T.translation().x(), T.translation().y(), yaw));
-  }
-  RelocConfig cfg;
-  cfg.run_registration = false;
-  cfg.run_verification = false;
-  const Relocalizer engine(w.map, cfg);
-  int reordered = 0;
-  for (const auto& [x, y, yaw] : std::vector<std::tuple<double, double, double>>{
-           {-7.2, -1.7, 2.0}, {0.7, 2.3, -1.0}, {5.1, 5.8, 0.3}, {11.2, -1.8, -2.8}}) {
-    const LidarScan s = test::cast_scan(w.scene, w.model, x, y, yaw, 0.2 * kPi / 180);
-    const Descriptor dq = ex->extract(s);
-    std::vector<std::pair<float, std::size_t>> tree;
-    for (std::size_t i = 0; i < w.map.descriptors.size(); ++i)
-      tree.push_back({(w.map.descriptors[i].q - dq.q).norm(), i});
-    std::sort(tree.begin(), tree.end());
-    std::vector<std::pair<double, std::size_t>> want;
-    for (std::size_t i = 0; i < 10; ++i)
-      want.push_back({ex->compare(w.map.descriptors[tree[i].second], dq).distance, tree[i].second});
-    std::stable_sort(want.begin(), want.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    const QueryResult r = engine.query(s, radio(x, y));
-    ASSERT_GE(r.lidar.size(), 10u);
-    for (std::size_t i = 0; i < 10; ++i) {
-      EXPECT_EQ(r.lidar[i].keyframe, want[i].second) << "rank " << i;
-      EXPECT_NEAR(r.lidar[i].distance, want[i].first, 1e-9) << "rank " << i;
-      reordered += want[i].second != tree[i].second;
+// A two-stage extractor: K_l's head is the tree's 10 nearest by q (brute force over every keyframe's q) ordered
+// by compare() (Scan Context's column-shift distance, tested against the paper's formula in test_descriptors;
+// fourier's sector-profile distance, against its definition there).
+TEST(Relocalizer, ReRanksTheTreeCandidatesByTheSecondStage) {
+  for (const auto& [name, params] :
+       std::vector<std::pair<std::string, std::string>>{{"scancontext", ""}, {"fourier", R"({"candidates": 10})"}}) {
+    SCOPED_TRACE(name);
+    World w;
+    const auto ex = make_extractor(name, w.model, params);
+    ASSERT_EQ(ex->rerank_candidates(), 10u);
+    w.map.extractor_name = name;
+    w.map.extractor_params_json = ex->params_json();
+    for (std::size_t i = 0; i < w.map.keyframe_poses.size(); ++i) {
+      const Eigen::Isometry3d& T = w.map.keyframe_poses[i];
+      const double yaw = std::atan2(T.linear()(1, 0), T.linear()(0, 0));
+      w.map.descriptors[i] =
+          ex->extract(test::cast_scan(w.scene, w.model, T.translation().x(), T.translation().y(), yaw));
     }
-    EXPECT_EQ(r.lidar[10].keyframe, tree[10].second);  // beyond the re-ranked head: the tree's order
+    RelocConfig cfg;
+    cfg.run_registration = false;
+    cfg.run_verification = false;
+    const Relocalizer engine(w.map, cfg);
+    int reordered = 0;
+    for (const auto& [x, y, yaw] : std::vector<std::tuple<double, double, double>>{
+             {-7.2, -1.7, 2.0}, {0.7, 2.3, -1.0}, {5.1, 5.8, 0.3}, {11.2, -1.8, -2.8}}) {
+      const LidarScan s = test::cast_scan(w.scene, w.model, x, y, yaw, 0.2 * kPi / 180);
+      const Descriptor dq = ex->extract(s);
+      std::vector<std::pair<float, std::size_t>> tree;
+      for (std::size_t i = 0; i < w.map.descriptors.size(); ++i)
+        tree.push_back({(w.map.descriptors[i].q - dq.q).norm(), i});
+      std::sort(tree.begin(), tree.end());
+      std::vector<std::pair<double, std::size_t>> want;
+      for (std::size_t i = 0; i < 10; ++i)
+        want.push_back({ex->compare(w.map.descriptors[tree[i].second], dq).distance, tree[i].second});
+      std::stable_sort(want.begin(), want.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      const QueryResult r = engine.query(s, radio(x, y));
+      ASSERT_GE(r.lidar.size(), 10u);
+      for (std::size_t i = 0; i < 10; ++i) {
+        EXPECT_EQ(r.lidar[i].keyframe, want[i].second) << "rank " << i;
+        EXPECT_NEAR(r.lidar[i].distance, want[i].first, 1e-9) << "rank " << i;
+        reordered += want[i].second != tree[i].second;
+      }
+      EXPECT_EQ(r.lidar[10].keyframe, tree[10].second);  // beyond the re-ranked head: the tree's order
+    }
+    EXPECT_GT(reordered, 0);  // the second stage changed something (else this test could not tell)
   }
-  EXPECT_GT(reordered, 0);  // the second stage changed something (else this test could not tell)
 }
 
 // --horizontal: a candidate 1 m off horizontally and 5 m off vertically is correct only on the horizontal distance.

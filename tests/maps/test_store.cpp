@@ -21,6 +21,7 @@
 #include "radiomap/angles.hpp"
 #include "radiomap/descriptor.hpp"
 #include "radiomap/error.hpp"
+#include "radiomap/eval/store_binding.hpp"
 
 #include "common/test_util.hpp"
 #include "radiomap/interpolate.hpp"
@@ -171,6 +172,65 @@ TEST(Store, LayersRoundTripAgainstReferences) {
     const Descriptor d = ex->extract(store.load_keyframe_cloud(k));
     EXPECT_EQ(d.q, store.descriptors()[k].q);
     EXPECT_EQ(d.w, store.descriptors()[k].w);
+  }
+}
+
+// A two-stage extractor's codes (the default fourier): the descriptor_codes layer holds, per keyframe, the code
+// make_extractor(name, model, params) makes from the keyframe cloud; verify checks it; --append keeps the first
+// session's codes and adds the new keyframes'; a one-stage store has no such layer, and binding it to the
+// two-stage extractor extracts the codes from its keyframe clouds.
+TEST(Store, TwoStageCodesRoundTripAndSurviveAppend) {
+  auto check = [](const maps::Store& store) {
+    ASSERT_NE(store.manifest_json().find("\"descriptor_codes\""), std::string::npos);
+    const auto ex = make_extractor(store.extractor_name(), store.lidar_model(), store.extractor_params_json());
+    ASSERT_EQ(ex->rerank_candidates(), 80u);
+    ASSERT_EQ(store.descriptors().size(), store.keyframes().size());
+    for (std::size_t k = 0; k < store.keyframes().size(); ++k) {
+      const Descriptor want = ex->extract(store.load_keyframe_cloud(k));
+      ASSERT_EQ(want.code.size(), 128u);
+      EXPECT_EQ(store.descriptors()[k].code, want.code) << k;
+      EXPECT_EQ(store.descriptors()[k].q, want.q) << k;
+    }
+  };
+  check(maps::Store::open(built_store()));
+  const fs::path d = fresh("codes");
+  const std::string out = (d / "store").string();
+  ASSERT_EQ(run("build --quiet --trajectory " + survey().trajectory + " --scans " + survey().scans + " --wifi " +
+                survey().wifi + " --out " + out)
+                .code,
+            0);
+  EXPECT_TRUE(maps::verify_store(out).ok);
+  const maps::Store v1 = maps::Store::open(out);
+  check(v1);
+  // The layer as NumPy reads it: the same header as descriptors.npy, shape (keyframes, 128).
+  const std::string bytes = io::read_file((fs::path(out) / "descriptor_codes.npy").string());
+  EXPECT_NE(bytes.find("'shape': (" + std::to_string(v1.keyframes().size()) + ", 128)"), std::string::npos);
+  const auto b = fixture::write_survey((d / "b").string(), 30, 500.0, 30.0, 0, 0x100);
+  const CmdResult r = run("build --quiet --append " + out + " --trajectory " + b.trajectory + " --scans " + b.scans +
+                          " --wifi " + b.wifi);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const maps::Store v2 = maps::Store::open(out);
+  ASSERT_GT(v2.keyframes().size(), v1.keyframes().size());
+  check(v2);
+  EXPECT_TRUE(maps::verify_store(out).ok);
+  const reloc::MapData own = eval::map_data_from_store(v2);
+  ASSERT_EQ(own.descriptors.size(), v2.descriptors().size());
+  for (std::size_t k = 0; k < own.descriptors.size(); ++k) EXPECT_EQ(own.descriptors[k].code, v2.descriptors()[k].code);
+  // One stage: no layer, no codes; bound to the default two-stage extractor, the codes of its keyframe clouds.
+  const std::string one_dir = (d / "one").string();
+  maps::BuildRequest req = request(survey(), one_dir);
+  req.config.descriptors.params_json = R"({"candidates": 0})";
+  maps::build_store(req);
+  const maps::Store one = maps::Store::open(one_dir);
+  EXPECT_EQ(one.manifest_json().find("descriptor_codes"), std::string::npos);
+  for (const auto& desc : one.descriptors()) EXPECT_TRUE(desc.code.empty());
+  EXPECT_TRUE(eval::map_data_from_store(one).descriptors.front().code.empty());
+  const reloc::MapData bound = eval::map_data_from_store(one, "fourier", "");
+  const auto ex = make_extractor("fourier", one.lidar_model());
+  ASSERT_EQ(bound.descriptors.size(), one.keyframes().size());
+  for (std::size_t k = 0; k < bound.descriptors.size(); ++k) {
+    EXPECT_EQ(bound.descriptors[k].code, ex->extract(one.load_keyframe_cloud(k)).code) << k;
+    EXPECT_EQ(bound.descriptors[k].code.size(), 128u);
   }
 }
 

@@ -69,6 +69,11 @@ class DescriptorExtractor {
   virtual DescriptorComparison compare(const Descriptor& reference, const Descriptor& query) const {
     return {static_cast<double>((reference.q - query.q).norm()), yaw_between(reference, query)};
   }
+  /// compare()'s distance alone, what the re-ranking needs (an extractor whose yaw costs more than its distance, as
+  /// fourier's from w, overrides it to skip the yaw).
+  virtual double rerank_distance(const Descriptor& reference, const Descriptor& query) const {
+    return compare(reference, query).distance;
+  }
 };
 
 /// Creates an extractor by name for a sensor model; `params_json` may be "" (defaults) or the object returned by

@@ -30,12 +30,20 @@ RangeImage project_to_range_image(const LidarScan& scan, const LidarModel& model
 /// unit L2 norm. w = the per-column profile (mean log(1 + range) over all rows) pooled to 64 bins of increasing azimuth
 /// over 360 deg, 0 where a bin has no return, scaled to unit L2 norm. yaw_between() = yaw_from_masked_profiles(w_ref,
 /// w_query).
+/// Two-stage retrieval (`candidates` > 0, the default): Descriptor::code = the sector profile, per sector the max
+/// cell over the bands raised to `profile_power` (0 = empty), and compare() = P * ||q_ref - q_query|| ^ `q_power`,
+/// where P = the minimum over the `sectors` circular shifts of the mean over the sectors seen by either scan of
+/// |p_ref - p_query| (empty = 0: a sector one scan saw costs its whole value). The relocalizer re-ranks the k-d
+/// tree's first `candidates` by it; its yaw is yaw_between()'s (w), so the verification's heading prior is as before.
 struct FourierConfig {
   int bands = 8;                 ///< elevation bands (1, 2, 4, 8, 16, 32 or 64; clamped to the model's rings)
   int sectors = 128;             ///< azimuth sectors for q (>= 2 * 64 / bands, power of two not required)
   double magnitude_power = 1.0;  ///< exponent on |X_k| (0.5 = square root tames the DC term) [-]
   bool max_pool = true;          ///< q cells: the max (default: keeps the far end of a corridor) or the mean
   bool log_range = false;        ///< q cells pool log(1 + range) (true) or the range in metres (false, default)
+  int candidates = 80;           ///< two-stage: the k-d tree's first N re-ranked by compare() (0: one stage)
+  double profile_power = 2.0;    ///< the second stage's profile: (max range over the bands [m]) ^ this [-]
+  double q_power = 0.25;         ///< compare() = profile distance x ||q_ref - q_query|| ^ this (0: the profile only)
 };
 std::unique_ptr<DescriptorExtractor> make_fourier_extractor(const LidarModel& model, const FourierConfig& cfg = {});
 
