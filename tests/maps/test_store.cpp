@@ -10,8 +10,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -232,6 +234,45 @@ TEST(Store, TwoStageCodesRoundTripAndSurviveAppend) {
     EXPECT_EQ(bound.descriptors[k].code, ex->extract(one.load_keyframe_cloud(k)).code) << k;
     EXPECT_EQ(bound.descriptors[k].code.size(), 128u);
   }
+}
+
+// Bad descriptor_codes.npy (the reader's own checks, not the checksum's): the open names the file and the problem,
+// and nothing is changed on disk.
+TEST(Store, BadDescriptorCodesAreNamedWhenTheStoreOpens) {
+  const fs::path dir = fresh("bad_codes") / "store";
+  fs::copy(built_store(), dir, fs::copy_options::recursive);
+  const fs::path codes = dir / "descriptor_codes.npy";
+  const std::string good = io::read_file(codes.string());
+  const std::size_t n = maps::Store::open(dir.string()).keyframes().size();
+  const std::string shape = "'shape': (" + std::to_string(n) + ", 128)";
+  ASSERT_NE(good.find(shape), std::string::npos);
+  auto expect_error = [&](const std::string& bytes, const std::string& what) {
+    { std::ofstream(codes, std::ios::binary) << bytes; }
+    try {
+      (void)maps::Store::open(dir.string());
+      ADD_FAILURE() << "opened with " << what;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("descriptor_codes.npy"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(io::read_file(codes.string()), bytes);  // the open reads, it never repairs or rewrites
+  };
+  // One row fewer than there are keyframes (the header's shape and the body agree with each other).
+  std::string fewer = good;
+  const std::string shape_fewer = "'shape': (" + std::to_string(n - 1) + ", 128)";
+  fewer.replace(fewer.find(shape), shape.size(), shape_fewer + std::string(shape.size() - shape_fewer.size(), ' '));
+  fewer.resize(fewer.size() - 128 * sizeof(float));
+  expect_error(fewer, std::to_string(n - 1) + " codes for " + std::to_string(n) + " descriptors");
+  // A NaN in row 1.
+  std::string nan = good;
+  const float q = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(&nan[good.size() - (n - 1) * 128 * sizeof(float)], &q, sizeof q);
+  expect_error(nan, "code 1 has a non-finite value");
+  // The body cut short, and not an .npy at all.
+  expect_error(good.substr(0, good.size() - 4), "expected");
+  expect_error("not numpy", "not a NumPy .npy v1.0 file");
+  { std::ofstream(codes, std::ios::binary) << good; }
+  EXPECT_NO_THROW((void)maps::Store::open(dir.string()));
 }
 
 TEST(Store, OctoMapRayCastsFreeSpace) {
