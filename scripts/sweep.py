@@ -56,14 +56,15 @@ def within(candidates, radius):
 def run_figures(clean, noise):
     """The figures of one site x seed: per mode top-1 recall [0, 1] and mean error [m], the median query time,
     and how the fused misses of the clean evaluation happened."""
-    out = {"modes": {}, "queries": clean["num_queries"], "median_query_ms": clean["timing_ms"]["median"]}
+    out = {"modes": {}, "queries": clean["num_queries"], "median_query_ms": clean["timing_ms"]["median"],
+           "off_map": clean.get("off_map_queries", 0)}
     for key, _, which, mode in MODES:
         ev = clean if which == "clean" else noise
         if ev is None:
             continue
         m = ev["modes"][mode]
-        out["modes"][key] = {"top1": m["top1_recall"], "mean_error_m": m["mean_error_m"],
-                             "median_error_m": m["median_error_m"]}
+        out["modes"][key] = {"top1": m["top1_recall"], "top1_all": m.get("top1_recall_all", m["top1_recall"]),
+                             "mean_error_m": m["mean_error_m"], "median_error_m": m["median_error_m"]}
     radius = clean["config"]["correct_radius_m"]
     lk, wk = clean["config"].get("lidar_k", 10), clean["config"].get("wifi_k", 10)
     branches = {}
@@ -72,7 +73,7 @@ def run_figures(clean, noise):
     for q in clean["queries"]:
         f = q["fused"]
         branches[f["branch"]] = branches.get(f["branch"], 0) + 1
-        if f["correct"]:
+        if f["correct"] or not q.get("on_map", True):  # off the map: no right answer, not a miss (eval.hpp)
             continue
         misses["count"] += 1
         misses["branches"][f["branch"]] = misses["branches"].get(f["branch"], 0) + 1
@@ -107,13 +108,15 @@ def summarize(runs):
         entry = {"seeds": [r["seed"] for r in rs], "modes": {},
                  "queries": statistics.mean(r["figures"]["queries"] for r in rs),
                  "median_query_ms": statistics.median(r["figures"]["median_query_ms"] for r in rs),
-                 "branches": {}}
+                 "off_map": sum(r["figures"].get("off_map", 0) for r in rs), "branches": {}}
         for r in rs:
             for b, n in r["figures"]["branches"].items():
                 entry["branches"][b] = entry["branches"].get(b, 0) + n
         for m in modes:
             entry["modes"][m] = {
                 "top1": statistics.mean(r["figures"]["modes"][m]["top1"] for r in rs),
+                "top1_all": statistics.mean(r["figures"]["modes"][m].get("top1_all", r["figures"]["modes"][m]["top1"])
+                                            for r in rs),
                 "mean_error_m": statistics.mean(r["figures"]["modes"][m]["mean_error_m"] for r in rs),
                 "worst_seed_top1": min(r["figures"]["modes"][m]["top1"] for r in rs),
             }
@@ -123,6 +126,8 @@ def summarize(runs):
         worst = min(sites, key=lambda s: (per_site[s]["modes"][m]["top1"], s))
         overall[m] = {
             "top1": statistics.mean(r["figures"]["modes"][m]["top1"] for r in runs),
+            "top1_all": statistics.mean(r["figures"]["modes"][m].get("top1_all", r["figures"]["modes"][m]["top1"])
+                                        for r in runs),
             "mean_error_m": statistics.mean(r["figures"]["modes"][m]["mean_error_m"] for r in runs),
             "worst_site": worst,
             "worst_top1": per_site[worst]["modes"][m]["top1"],
@@ -142,7 +147,9 @@ def render_markdown(summary, runs, header_lines):
     o += header_lines
     o.append("")
     o.append("Top-1 recall / mean error of the rank-1 place, each site the mean over its seeds; `mean` is over all "
-             "sites x seeds, `worst` the site with the lowest mean top-1.")
+             "sites x seeds, `worst` the site with the lowest mean top-1. Recall is over the queries on the map (a map "
+             "place within the radius of the truth); the queries off the map are counted in the errors and in the "
+             "`over every query` row (radiomap eval's top1_recall_all), and listed per site below.")
     o.append("")
     o.append("| mode | " + " | ".join(sites) + " | mean | worst |")
     o.append("|---" * (len(sites) + 3) + "|")
@@ -157,15 +164,22 @@ def render_markdown(summary, runs, header_lines):
             d = ps[s]["modes"]
             cells.append("%+.1f" % (100.0 * (d["fused"]["top1"] - max(d["lidar"]["top1"], d["wifi"]["top1"]))))
         o.append("| fused - best single row (points) | " + " | ".join(cells) + " | | |")
+    if "fused" in modes and any(ps[s]["off_map"] for s in sites):
+        cells = [pct(ps[s]["modes"]["fused"]["top1_all"]) for s in sites]
+        worst = min(sites, key=lambda s: (ps[s]["modes"]["fused"]["top1_all"], s))
+        cells.append("**%s**" % pct(ov["fused"]["top1_all"]))
+        cells.append("%s (%s)" % (pct(ps[worst]["modes"]["fused"]["top1_all"]), worst))
+        o.append("| fused, over every query (off the map = a miss) | " + " | ".join(cells) + " |")
     o.append("")
-    o.append("| site | seeds | queries (mean) | median query | fused top-1, worst seed | branches (clean, all seeds) |")
-    o.append("|---|---|---|---|---|---|")
+    o.append("| site | seeds | queries (mean) | off the map (all seeds) | median query | fused top-1, worst seed | "
+             "branches (clean, all seeds) |")
+    o.append("|---|---|---|---|---|---|---|")
     for s in sites:
         e = ps[s]
         worst = pct(e["modes"]["fused"]["worst_seed_top1"]) if "fused" in e["modes"] else "-"
         br = ", ".join("%s %d" % (b, n) for b, n in sorted(e["branches"].items()))
-        o.append("| %s | %s | %.0f | %.1f ms | %s | %s |" % (s, ",".join(str(x) for x in e["seeds"]), e["queries"],
-                                                           e["median_query_ms"], worst, br))
+        o.append("| %s | %s | %.0f | %d | %.1f ms | %s | %s |" % (
+            s, ",".join(str(x) for x in e["seeds"]), e["queries"], e["off_map"], e["median_query_ms"], worst, br))
     o.append("")
     o.append("Per site and seed, top-1 recall:")
     o.append("")
@@ -175,10 +189,11 @@ def render_markdown(summary, runs, header_lines):
         o.append("| %s | %d | %s |" % (r["site"], r["seed"],
                                        " | ".join(pct(r["figures"]["modes"][m]["top1"]) for m in modes)))
     o.append("")
-    o.append("Fused misses of the clean evaluation: the branch taken, whether a right place (within the radius) "
-             "was among the LiDAR candidates (K_l), the Wi-Fi candidates (K_w) or the selection (K_f), and the stage "
-             "that lost it (retrieval: in neither the first lidar_k nor the first wifi_k; selection: left out of K_f; "
-             "verification: in K_f, scan-matched and outscored; not verified: in K_f beyond the verified ones):")
+    o.append("Fused misses of the clean evaluation (queries on the map): the branch taken, whether a right place "
+             "(within the radius) was among the LiDAR candidates (K_l), the Wi-Fi candidates (K_w) or the selection "
+             "(K_f), and the stage that lost it (retrieval: in neither the first lidar_k nor the first wifi_k; "
+             "selection: left out of K_f; verification: in K_f, scan-matched and outscored; not verified: in K_f "
+             "beyond the verified ones):")
     o.append("")
     o.append("| site | seed | queries | misses | branches of the misses | right place in K_l / K_w / K_f | lost at: "
              "retrieval / selection / verification / not verified |")

@@ -11,9 +11,12 @@
 namespace radiomap::cli {
 
 void register_eval(CLI::App& app, Registry& reg) {
-  auto* sub = app.add_subcommand("eval",
-                                 "Run every query of a traversal with ground truth against a store: recall@N and "
-                                 "per-rank errors for LiDAR, Wi-Fi and fused (Table I), registration error, times.");
+  auto* sub = app.add_subcommand(
+      "eval",
+      "Run every query of a traversal with ground truth against a store: recall@N and "
+      "per-rank errors for LiDAR, Wi-Fi and fused (Table I), registration error, times. Recall counts the "
+      "queries that have a map place within the radius of their truth; those off the map "
+      "are counted and left out of it (the errors include them).");
   struct Opts {
     std::string store, queries, out;
     WifiOptions wifi;

@@ -98,7 +98,7 @@ Section relocalization_section(const eval::EvalDocument& eval, const std::vector
   t1.header = {"Method", "Top-1 recall", "Mean error [m]", "Std error [m]", "Median error [m]"};
   t1.numeric = {false, true, true, true, true};
   Table tn;
-  tn.caption = "Recall@N: fraction of queries with a correct candidate among the first N";
+  tn.caption = "Recall@N: fraction of the queries on the map with a correct candidate among the first N";
   tn.header = {"Method"};
   tn.numeric = {false};
   for (int n : cfg.recall_ranks) {
@@ -130,6 +130,14 @@ Section relocalization_section(const eval::EvalDocument& eval, const std::vector
   s.blocks.push_back(Block::table_of(std::move(tn)));
 
   std::vector<std::pair<std::string, std::string>> kv;
+  if (eval.off_map_queries && *eval.off_map_queries > 0) {
+    std::string v = std::to_string(*eval.off_map_queries) + " of " + std::to_string(queries.size()) +
+                    " (no map place within the correct radius of the truth: left out of recall, in the errors)";
+    const auto it = modes.find("fused");
+    if (it != modes.end() && it->second.top1_recall_all && !std::isnan(*it->second.top1_recall_all))
+      v += "; fused top-1 over every query " + percent(*it->second.top1_recall_all);
+    kv.push_back({"Queries off the map", v});
+  }
   if (eval.registration) {
     const eval::RegistrationSummaryRecord& reg = *eval.registration;
     auto stat = [&](const std::optional<eval::StatRecord>& o, const char* key, const char* unit, int prec) {

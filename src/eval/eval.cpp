@@ -31,6 +31,21 @@ double normal(std::mt19937_64& rng) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
 }
 
+/// [m] the nearest keyframe or fingerprint observed before `before` (+inf: none). A keyframe without a stamp (an
+/// unstamped map) is always observed.
+double nearest_place_m(const reloc::MapData& map, const Eigen::Vector3d& p, double before, bool horizontal) {
+  double best = std::numeric_limits<double>::infinity();
+  auto consider = [&](const Eigen::Vector3d& x) {
+    best = std::min(best, horizontal ? (x - p).head<2>().norm() : (x - p).norm());
+  };
+  const bool stamped = map.keyframe_stamps.size() == map.keyframe_poses.size();
+  for (std::size_t k = 0; k < map.keyframe_poses.size(); ++k)
+    if (!stamped || map.keyframe_stamps[k] < before) consider(map.keyframe_poses[k].translation());
+  for (const auto& f : map.fingerprints)
+    if (f.stamp < before) consider(f.position_map);
+  return best;
+}
+
 /// eval.json writes 0 for the median of an empty sample (a stage that never ran).
 double median_of(const std::vector<double>& v) { return median(v, 0.0); }
 
@@ -58,6 +73,8 @@ ModeStats mode_stats(const std::vector<EvalQuery>& queries, const std::string& m
   const std::size_t R = static_cast<std::size_t>(max_rank);
   s.recall_at.assign(R, 0.0);
   std::vector<std::vector<double>> err(R);
+  std::size_t on_map = 0;
+  double top1_all = 0.0;
   for (const auto& q : queries) {
     const auto p = positions(q, mode);
     const Eigen::Vector3d gt = q.T_map_robot_gt.translation();
@@ -67,10 +84,13 @@ ModeStats mode_stats(const std::vector<EvalQuery>& queries, const std::string& m
       err[i].push_back(e);
       if (e <= radius && first_correct == R) first_correct = i;
     }
+    if (first_correct == 0) top1_all += 1.0;
+    if (!q.on_map) continue;  // no right answer: left out of recall (eval.hpp)
+    ++on_map;
     for (std::size_t n = first_correct; n < R; ++n) s.recall_at[n] += 1.0;
   }
-  const double nq = static_cast<double>(std::max<std::size_t>(1, queries.size()));
-  for (auto& v : s.recall_at) v /= nq;
+  for (auto& v : s.recall_at) v /= static_cast<double>(std::max<std::size_t>(1, on_map));
+  s.top1_recall_all = top1_all / static_cast<double>(std::max<std::size_t>(1, queries.size()));
   for (std::size_t i = 0; i < R; ++i) {
     ModeStats::RankError re;
     re.rank = static_cast<int>(i + 1);
@@ -105,6 +125,17 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
+/// "LiDAR x %, Wi-Fi y %, fused z %": each reported mode's top-1 over every query, those off the map missed.
+std::string top1_all_line(const EvalResult& r) {
+  std::string o;
+  for (const auto& [key, label] : {std::pair{"lidar", "LiDAR"}, {"wifi", "Wi-Fi"}, {"fused", "fused"}}) {
+    const auto it = r.modes.find(key);
+    if (it == r.modes.end()) continue;
+    o += (o.empty() ? "" : ", ") + std::string(label) + " " + fmt("%.1f %%", 100 * it->second.top1_recall_all);
+  }
+  return o;
+}
+
 }  // namespace
 
 double yaw_deg(const Eigen::Isometry3d& T) { return rad_to_deg(yaw_of(T)); }
@@ -119,6 +150,8 @@ double yaw_error_deg(const Eigen::Isometry3d& T_gt, const Eigen::Isometry3d& T_e
 void summarize(EvalResult& r) {
   const EvalConfig& cfg = r.config;
   r.num_queries = r.queries.size();
+  r.off_map_queries = 0;
+  for (const auto& q : r.queries) r.off_map_queries += q.on_map ? 0 : 1;
   r.modes.clear();
   std::vector<const char*> modes;
   if (r.kind == RunKind::kLidarWifi) modes = {"lidar", "wifi", "fused", "fused_no_noise_test", "fused_selection_only"};
@@ -181,6 +214,7 @@ EvalResult evaluate_queries(const reloc::Relocalizer& engine, const std::vector<
   const LidarModel& model = engine.map().lidar_model;
   const double max_r = model.max_range_m, min_r = model.min_range_m;
   const double sigma = std::sqrt(cfg.lidar_noise_var);
+  const reloc::MapData& map = engine.map();
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const EvalInput& in = inputs[i];
     EvalQuery q;
@@ -188,6 +222,8 @@ EvalResult evaluate_queries(const reloc::Relocalizer& engine, const std::vector<
     q.stamp = in.stamp;
     q.scan_file = in.scan_file;
     q.T_map_robot_gt = in.T_map_robot_gt;
+    q.nearest_place_m = nearest_place_m(map, in.T_map_robot_gt.translation(), in.map_before_stamp, cfg.horizontal);
+    q.on_map = q.nearest_place_m <= cfg.correct_radius_m;
     // One draw per query, in order, whatever the fraction: the degraded set is a prefix-stable function of seed.
     const double u = static_cast<double>(rng() >> 11) / 9007199254740992.0;
     reloc::QueryOptions opt;
@@ -270,6 +306,10 @@ std::string eval_table_markdown(const EvalResult& r) {
   }
   o << "\n" << r.num_queries << " queries";
   if (r.kind != RunKind::kLidarWifi) o << " (" << run_kind_name(r.kind) << "-only run)";
+  if (r.off_map_queries > 0)
+    o << ", " << r.off_map_queries << " of them off the map (no map place within "
+      << fmt("%.1f", r.config.correct_radius_m) << " m of the truth: left out of recall, counted in the errors; top-1 "
+      << "over every query: " << top1_all_line(r) << ")";
   if (!r.protocol.name.empty())
     o << ", protocol " << r.protocol.name << " (each against the map before its last "
       << r.protocol.exclude_recent_frames << " frames)";
@@ -301,7 +341,8 @@ EvalTrajectories eval_trajectories(const EvalResult& r) {
 
 std::string eval_queries_csv(const EvalResult& r) {
   std::ostringstream o;
-  o << "index,stamp_s,branch,has_pose,correct,error_m,registration_error_m,yaw_error_deg,time_ms,degraded,scan_file\n";
+  o << "index,stamp_s,branch,has_pose,correct,error_m,registration_error_m,yaw_error_deg,time_ms,degraded,on_map,"
+       "scan_file\n";
   for (const auto& q : r.queries) {
     const Eigen::Vector3d gt = q.T_map_robot_gt.translation();
     const bool has_candidate = !q.result.selection.candidates.empty();
@@ -314,7 +355,8 @@ std::string eval_queries_csv(const EvalResult& r) {
         << fmt("%.4f", yaw_error_deg(q.T_map_robot_gt, q.result.registration.T_map_robot));
     else
       o << ',';
-    o << ',' << fmt("%.3f", q.result.time_ms.total) << ',' << (q.degraded ? 1 : 0) << ',' << q.scan_file << '\n';
+    o << ',' << fmt("%.3f", q.result.time_ms.total) << ',' << (q.degraded ? 1 : 0) << ',' << (q.on_map ? 1 : 0) << ','
+      << q.scan_file << '\n';
   }
   return o.str();
 }

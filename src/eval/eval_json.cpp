@@ -161,6 +161,8 @@ void fields(Io& io, QueryRecord& q) {
   io("time_ms", q.time_ms);
   io("stage_time_ms", q.stage_time_ms);
   io("degraded", q.degraded);
+  io("nearest_place_m", q.nearest_place_m);
+  io("on_map", q.on_map);
   io("map_before_stamp", q.map_before_stamp);
 }
 template <class Io>
@@ -177,6 +179,7 @@ void fields(Io& io, ModeRecord& m) {
   io("recall_at", m.recall_at);
   io("rank_error", m.rank_error);
   io("top1_recall", m.top1_recall);
+  io("top1_recall_all", m.top1_recall_all);
   io("mean_error_m", m.mean_error_m);
   io("std_error_m", m.std_error_m);
   io("median_error_m", m.median_error_m);
@@ -268,6 +271,7 @@ void fields(Io& io, EvalDocument& d) {
   io("store", d.store);
   io("queries_dir", d.queries_dir);
   io("num_queries", d.num_queries);
+  io("off_map_queries", d.off_map_queries);
   io("config", d.config);
   io("modes", d.modes);
   io("registration", d.registration);
@@ -560,6 +564,7 @@ EvalDocument to_document(const EvalResult& r) {
   d.store = r.store;
   d.queries_dir = r.queries_dir;
   d.num_queries = r.num_queries;
+  d.off_map_queries = r.off_map_queries;
   const EvalConfig& c = r.config;
   EvalConfigRecord& k = d.config.emplace();
   k.correct_radius_m = c.correct_radius_m;
@@ -626,6 +631,7 @@ EvalDocument to_document(const EvalResult& r) {
     auto& re = m.rank_error.emplace();
     for (const auto& e : s.rank_error) re.push_back({e.rank, e.mean, e.std, e.min, e.max, e.count});
     m.top1_recall = s.top1_recall;
+    m.top1_recall_all = s.top1_recall_all;
     m.mean_error_m = s.mean_error_m;
     m.std_error_m = s.std_error_m;
     m.median_error_m = s.median_error_m;
@@ -641,6 +647,8 @@ EvalDocument to_document(const EvalResult& r) {
     const QueryTruth gt{q.index, q.stamp, q.scan_file, q.T_map_robot_gt, c.correct_radius_m, c.horizontal};
     QueryRecord rec = to_record(q.result, &gt);
     rec.degraded = q.degraded;
+    if (std::isfinite(q.nearest_place_m)) rec.nearest_place_m = q.nearest_place_m;
+    rec.on_map = q.on_map;
     if (q.result.map_before_stamp < std::numeric_limits<double>::infinity())
       rec.map_before_stamp = q.result.map_before_stamp;
     qs.push_back(std::move(rec));

@@ -71,6 +71,13 @@ struct World {
     model.azimuth_bins = 900;
     map = survey_map(scene, model, 3);
   }
+  /// Keyframe i and fingerprint i observed at stamp i [s] (a stamped map, for the self-query protocols).
+  void stamp_in_survey_order() {
+    for (std::size_t i = 0; i < map.keyframe_poses.size(); ++i) {
+      map.keyframe_stamps.push_back(static_cast<double>(i));
+      map.fingerprints[i].stamp = static_cast<double>(i);
+    }
+  }
 };
 
 TEST(Relocalizer, FindsKnownPosesOfARayCastScene) {
@@ -249,15 +256,17 @@ TEST(Relocalizer, RejectsMisalignedMapData) {
   EXPECT_THROW({ const Relocalizer e(w.map, RelocConfig{}); }, UsageError);
 }
 
-TEST(Eval, RecallAndRankErrorsMatchAHandComputation) {
-  // Three queries at the origin. LiDAR candidates at distances: q0 {1, 10}, q1 {10, 2}, q2 {10, 20}.
+// Queries at the origin with LiDAR candidates at the distances `d` [m] (query i, rank j), correct within 3 m; the
+// queries numbered in `off_map` have no map place near them.
+EvalResult hand_made_evaluation(const std::vector<std::vector<double>>& d, int max_rank,
+                                const std::vector<std::size_t>& off_map = {}) {
   EvalResult r;
-  r.config.max_rank = 3;
+  r.config.max_rank = max_rank;
   r.config.correct_radius_m = 3.0;
-  const double d[3][2] = {{1, 10}, {10, 2}, {10, 20}};
-  for (const auto& row : d) {
+  for (std::size_t i = 0; i < d.size(); ++i) {
     EvalQuery q;
-    for (double e : row) {
+    q.on_map = std::find(off_map.begin(), off_map.end(), i) == off_map.end();
+    for (double e : d[i]) {
       LidarCandidate c;
       c.position_map = Eigen::Vector3d(e, 0, 0);
       q.result.lidar.push_back(c);
@@ -265,6 +274,12 @@ TEST(Eval, RecallAndRankErrorsMatchAHandComputation) {
     r.queries.push_back(q);
   }
   summarize(r);
+  return r;
+}
+
+TEST(Eval, RecallAndRankErrorsMatchAHandComputation) {
+  // Three queries at the origin. LiDAR candidates at distances: q0 {1, 10}, q1 {10, 2}, q2 {10, 20}.
+  const EvalResult r = hand_made_evaluation({{1, 10}, {10, 2}, {10, 20}}, 3);
   const ModeStats& s = r.modes.at("lidar");
   ASSERT_EQ(s.recall_at.size(), 3u);
   EXPECT_DOUBLE_EQ(s.recall_at[0], 1.0 / 3);
@@ -278,6 +293,64 @@ TEST(Eval, RecallAndRankErrorsMatchAHandComputation) {
   EXPECT_DOUBLE_EQ(s.rank_error[1].mean, 32.0 / 3);
   EXPECT_EQ(s.rank_error[2].count, 0u);
   EXPECT_DOUBLE_EQ(r.modes.at("wifi").top1_recall, 0.0);
+}
+
+// Recall is over the queries that have a right answer: a query off the map (no map place within the radius) is left
+// out of recall@N and counted as a miss in top1_recall_all; the errors are over every query. Hand-computed: LiDAR
+// candidates at q0 {1, 10}, q1 {10, 2}, q2 {10, 20}, and q3 {1} off the map (right by chance, as a verified pose
+// moved towards an unmapped place can be).
+TEST(Eval, RecallLeavesOutTheQueriesOffTheMap) {
+  const EvalResult r = hand_made_evaluation({{1, 10}, {10, 2}, {10, 20}, {1}}, 2, {3});
+  const ModeStats& s = r.modes.at("lidar");
+  EXPECT_EQ(r.off_map_queries, 1u);
+  EXPECT_DOUBLE_EQ(s.recall_at[0], 1.0 / 3);
+  EXPECT_DOUBLE_EQ(s.recall_at[1], 2.0 / 3);
+  EXPECT_DOUBLE_EQ(s.top1_recall, 1.0 / 3);
+  EXPECT_DOUBLE_EQ(s.top1_recall_all, 2.0 / 4);
+  EXPECT_DOUBLE_EQ(s.mean_error_m, (1.0 + 10 + 10 + 1) / 4);  // the errors: every query
+  EXPECT_EQ(s.rank_error[0].count, 4u);
+  EXPECT_NE(eval_table_markdown(r).find("1 of them off the map"), std::string::npos) << eval_table_markdown(r);
+}
+
+// Whether a query is on the map is measured against the map the query is answered with: the nearest keyframe or
+// fingerprint (before its map_before_stamp) to the ground truth, against the analytic distance on the survey grid.
+TEST(Eval, AQueryFarFromEveryMapPlaceIsOffTheMap) {
+  World w;
+  w.stamp_in_survey_order();
+  EvalConfig cfg;
+  cfg.reloc.run_registration = false;
+  const Relocalizer engine(w.map, cfg.reloc);
+  std::vector<EvalInput> in;
+  // The same scan, from (0, 1); its ground truth at (0, 1), at (0, 30) (24 m beyond the grid's last row), and at
+  // (0, 1) against the map before stamp 3 (the grid's first column only: x = -10, y = -2, 2, 6).
+  for (const auto& [y_gt, before] :
+       std::vector<std::pair<double, double>>{{1.0, std::numeric_limits<double>::infinity()},
+                                              {30.0, std::numeric_limits<double>::infinity()},
+                                              {1.0, 3.0}}) {
+    EvalInput e;
+    e.index = in.size();
+    e.scan = test::cast_scan(w.scene, w.model, 0.0, 1.0, 0.0);
+    e.wifi = radio(0.0, 1.0);
+    e.T_map_robot_gt = pose(0.0, y_gt, 0.0);
+    e.map_before_stamp = before;
+    in.push_back(e);
+  }
+  const EvalResult r = evaluate_queries(engine, in, cfg);
+  ASSERT_EQ(r.queries.size(), 3u);
+  EXPECT_NEAR(r.queries[0].nearest_place_m, std::hypot(0.5, 1.0), 1e-9);  // x = 0.5 on the 1.5 m grid, y = 2
+  EXPECT_TRUE(r.queries[0].on_map);
+  EXPECT_NEAR(r.queries[1].nearest_place_m, std::hypot(0.5, 24.0), 1e-9);
+  EXPECT_FALSE(r.queries[1].on_map);
+  EXPECT_NEAR(r.queries[2].nearest_place_m, std::hypot(10.0, 1.0), 1e-9);
+  EXPECT_FALSE(r.queries[2].on_map);
+  EXPECT_EQ(r.off_map_queries, 2u);
+  const auto j = nlohmann::json::parse(eval_to_json(r));
+  EXPECT_EQ(j["off_map_queries"], 2);
+  EXPECT_EQ(j["queries"][1]["on_map"], false);
+  EXPECT_NEAR(j["queries"][1]["nearest_place_m"].get<double>(), std::hypot(0.5, 24.0), 1e-9);
+  // Recall over the one query on the map: the first query, whose scan is its own ground truth's.
+  EXPECT_DOUBLE_EQ(r.modes.at("lidar").top1_recall, 1.0);
+  EXPECT_DOUBLE_EQ(r.modes.at("lidar").top1_recall_all, 1.0 / 3);
 }
 
 TEST(Eval, EvaluatesPlainQueriesAndWritesTheDocuments) {
@@ -346,10 +419,7 @@ TEST(Eval, EvaluatesPlainQueriesAndWritesTheDocuments) {
 // candidates only fingerprints recorded before it; a map cloud without stamps is not verified against.
 TEST(Relocalizer, AnswersFromTheMapAsItWasBeforeAStamp) {
   World w;
-  for (std::size_t i = 0; i < w.map.keyframe_poses.size(); ++i) {
-    w.map.keyframe_stamps.push_back(static_cast<double>(i));
-    w.map.fingerprints[i].stamp = static_cast<double>(i);
-  }
+  w.stamp_in_survey_order();
   RelocConfig cfg;
   cfg.report_k = 8;
   cfg.run_registration = false;

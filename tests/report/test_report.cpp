@@ -316,6 +316,21 @@ TEST(ReportDocument, EvalSectionFollowsTableOneAndNamesMissingFields) {
   EXPECT_EQ(wrong->rows[0][0], "3");
   EXPECT_EQ(wrong->rows[0][2], "42.50");
   EXPECT_NE(wrong->caption.find("1 of 5"), std::string::npos);
+  // Queries off the map (eval.hpp) are named with the top-1 over every query, and only when there are some.
+  auto off_map_line = [&](const report::Document& d) {
+    for (const auto& b : d.sections.back().blocks)
+      for (const auto& kv : b.items)
+        if (kv.first == "Queries off the map") return kv.second;
+    return std::string();
+  };
+  EXPECT_EQ(off_map_line(doc), "");
+  json off = make_eval();
+  off["off_map_queries"] = 1;
+  off["modes"]["fused"]["top1_recall_all"] = 0.8;
+  const eval::EvalDocument off_doc = eval::read_eval_json(off, "eval.json");
+  EXPECT_EQ(off_map_line(report::build_report_document(f.survey, f.aps, &off_doc, f.figs, report::ReportConfig{})),
+            "1 of 5 (no map place within the correct radius of the truth: left out of recall, in the errors); fused "
+            "top-1 over every query 80.0 %");
 
   json bad = make_eval();
   bad["modes"]["fused"].erase("mean_error_m");

@@ -261,7 +261,7 @@ TEST(BagRoundTrip, EvalTumFilesEqualEvalJsonAndTheImportedRunEvaluatesAlike) {
   std::getline(csv, header);
   EXPECT_EQ(header,
             "index,stamp_s,branch,has_pose,correct,error_m,registration_error_m,yaw_error_deg,time_ms,degraded,"
-            "scan_file");
+            "on_map,scan_file");
   std::size_t rows = 0;
   for (std::string line; std::getline(csv, line); ++rows) {
     std::vector<std::string> c;
@@ -279,6 +279,7 @@ TEST(BagRoundTrip, EvalTumFilesEqualEvalJsonAndTheImportedRunEvaluatesAlike) {
       EXPECT_NEAR(std::stod(c[6]), q["registration"]["translation_error_m"].get<double>(), 1e-6);
     }
     EXPECT_NEAR(std::stod(c[8]), q["time_ms"].get<double>(), 1e-3);
+    EXPECT_EQ(c[10] == "1", q["on_map"].get<bool>());
   }
   EXPECT_EQ(rows, qs.size());
 

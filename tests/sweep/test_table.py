@@ -99,13 +99,34 @@ class TableReader(unittest.TestCase):
         self.assertIn("| fused | 75.0 % / 4.50 m | 50.0 % / 3.00 m | **66.7 %** / 4.00 m | 50.0 % / 3.00 m (b) |", md)
         # fused - best single row: a 75.0 - 87.5 = -12.5, b 50 - 50 = 0.
         self.assertIn("| fused - best single row (points) | -12.5 | +0.0 | | |", md)
-        self.assertIn("| a | 1,2 | 3 | 40.0 ms | 50.0 % | fused 3, lidar_only 1, union_fallback 1, wifi_only 1 |", md)
+        self.assertIn("| a | 1,2 | 3 | 0 | 40.0 ms | 50.0 % | fused 3, lidar_only 1, union_fallback 1, wifi_only 1 |",
+                      md)
+        self.assertNotIn("over every query (off the map", md)  # no query off the map: no such row
         self.assertIn("| a | 1 | 4 | 2 | lidar_only 1, union_fallback 1 | 1 / 1 / 1 | 0 / 1 / 1 / 0 |", md)
         # Right place in K_f but beyond the verified candidates: not verified.
         f = sweep.run_figures(evaluation([0, 0, 0, 0, 0], [1, 1, 1, 1, 1], 5.0,
                                          [query(False, "lidar_only", [9.0, 1.0], [9.0], [9.0, 1.0], verified=(0,))]),
                               None)
         self.assertEqual(f["misses"]["lost_at"], {"retrieval": 0, "selection": 0, "verification": 0, "not_verified": 1})
+
+    def test_a_query_off_the_map_is_no_miss_and_is_counted(self):
+        # Two queries, the second off the map (no map place within the radius): recall 1 / 1 on the map, 1 / 2 over
+        # every query; the off-map one is not listed among the misses.
+        off = query(False, "lidar_only", [40.0], [35.0], [40.0], verified=(0,))
+        off["on_map"] = False
+        ev = evaluation([1.0, 1.0, 1.0, 1.0, 1.0], [1, 1, 1, 1, 1], 5.0,
+                        [query(True, "fused", [0.5], [1.0], [0.4]), off])
+        ev["off_map_queries"] = 1
+        for m in ev["modes"].values():
+            m["top1_recall_all"] = 0.5
+        runs = [{"site": "d", "seed": 1, "figures": sweep.run_figures(ev, None)}]
+        self.assertEqual(runs[0]["figures"]["misses"]["count"], 0)
+        s = sweep.summarize(runs)
+        self.assertEqual(s["per_site"]["d"]["off_map"], 1)
+        self.assertAlmostEqual(s["overall"]["fused"]["top1_all"], 0.5)
+        md = sweep.render_markdown(s, runs, ["# t"])
+        self.assertIn("| fused, over every query (off the map = a miss) | 50.0 % | **50.0 %** | 50.0 % (d) |", md)
+        self.assertIn("| d | 1 | 2 | 1 | 5.0 ms |", md)
 
     def test_without_the_noise_runs_the_noise_modes_are_left_out(self):
         qa = [query(True, "fused", [0.5], [1.0], [0.4])]

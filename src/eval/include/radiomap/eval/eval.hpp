@@ -10,7 +10,15 @@
 /// per query in order): Gaussian noise of variance lidar_noise_var is added to every valid pixel of its range
 /// image normalised to [0, 1] by the sensor's max range (clipped to [min_range, max_range]); the registration
 /// then uses the noisy image's points.
+///
+/// Queries off the map: recall is a retrieval figure, defined over the queries that have a right answer. A query
+/// whose ground truth has no map place (keyframe or fingerprint, observed before its map_before_stamp) within
+/// correct_radius_m is "off the map" (a traversal that leaves the surveyed part: no engine can be right there):
+/// recall@N leaves it out, as the self-revisit protocol of the real logs (queries.hpp) and the place-recognition
+/// benchmarks do, and reports how many (off_map_queries); top1_recall_all counts it as a miss. The error
+/// statistics are over every query.
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -43,16 +51,17 @@ struct EvalConfig {
 /// always the whole engine's answer; a LiDAR-only run has no "wifi" mode, a Wi-Fi-only run only "wifi" and
 /// "fused".
 struct ModeStats {
-  std::vector<double> recall_at;  ///< [max_rank] index 0 = N = 1: fraction of queries with a correct candidate
-                                  ///< among their first N
+  std::vector<double> recall_at;  ///< [max_rank] index 0 = N = 1: fraction of the queries on the map (EvalQuery::
+                                  ///< on_map) with a correct candidate among their first N
   struct RankError {
     int rank = 1;
     double mean = 0, std = 0, min = 0, max = 0;  ///< [m] over the queries that have a candidate at this rank
     std::size_t count = 0;
   };
   std::vector<RankError> rank_error;  ///< [max_rank]
-  double top1_recall = 0;
-  double mean_error_m = 0, std_error_m = 0, median_error_m = 0;  ///< of the rank-1 candidate
+  double top1_recall = 0;             ///< recall_at[0]
+  double top1_recall_all = 0;         ///< rank 1 correct over every query, those off the map counted as misses
+  double mean_error_m = 0, std_error_m = 0, median_error_m = 0;  ///< of the rank-1 candidate, every query
 };
 
 /// One evaluated query: its ground truth and the engine's full answer.
@@ -62,6 +71,10 @@ struct EvalQuery {
   std::string scan_file;
   Eigen::Isometry3d T_map_robot_gt = Eigen::Isometry3d::Identity();
   bool degraded = false;  ///< noise was added to this query's range image
+  /// [m] distance (horizontal when EvalConfig::horizontal) from the ground truth to the nearest map place the
+  /// query could be answered with: a keyframe or fingerprint observed before its map_before_stamp (+inf: none)
+  double nearest_place_m = std::numeric_limits<double>::infinity();
+  bool on_map = true;  ///< nearest_place_m <= correct_radius_m: the query has a right answer (recall counts it)
   reloc::QueryResult result;
   reloc::SelectionResult without_noise_test;  ///< the selection + verification had the noise test been off
   reloc::SelectionResult selection_only;      ///< the selection without the verification (the paper's rule)
@@ -74,6 +87,7 @@ struct EvalResult {
   RunKind kind = RunKind::kLidarWifi;  ///< what the query run held (queries.hpp)
   QueryProtocol protocol;              ///< its self-query protocol (name "" when none)
   std::size_t num_queries = 0;
+  std::size_t off_map_queries = 0;  ///< queries with no map place within correct_radius_m (left out of recall)
   std::map<std::string, ModeStats> modes;
   struct Stat {
     double mean = 0, median = 0, max = 0;

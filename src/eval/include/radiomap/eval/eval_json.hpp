@@ -149,7 +149,9 @@ struct QueryRecord {
   std::optional<double> time_ms;                   ///< [ms] timing: not deterministic
   StageTimesRecord stage_time_ms;                  ///< [ms] timing
   std::optional<bool> degraded;                    ///< noise was added (evaluated queries only)
-  std::optional<double> map_before_stamp;          ///< [s] a self-query protocol's bound (written when finite)
+  std::optional<double> nearest_place_m;   ///< [m] ground truth to the nearest map place (evaluated; null: none)
+  std::optional<bool> on_map;              ///< a map place within correct_radius_m: recall counts it (evaluated)
+  std::optional<double> map_before_stamp;  ///< [s] a self-query protocol's bound (written when finite)
 };
 
 struct RankErrorRecord {
@@ -161,7 +163,8 @@ struct RankErrorRecord {
 struct ModeRecord {
   std::optional<std::vector<double>> recall_at;  ///< recall@N, N = 1..; NaN for null
   std::optional<std::vector<RankErrorRecord>> rank_error;
-  std::optional<double> top1_recall;
+  std::optional<double> top1_recall;      ///< over the queries on the map (eval.hpp)
+  std::optional<double> top1_recall_all;  ///< over every query, those off the map counted as misses
   std::optional<double> mean_error_m, std_error_m, median_error_m;  ///< [m] of the rank-1 candidate
 };
 
@@ -226,6 +229,7 @@ struct EvalConfigRecord {
 struct EvalDocument {
   std::optional<std::string> store, queries_dir;
   std::optional<std::size_t> num_queries;
+  std::optional<std::size_t> off_map_queries;  ///< no map place within correct_radius_m: left out of recall
   std::optional<EvalConfigRecord> config;
   /// "lidar", "wifi", "fused", "fused_no_noise_test", "fused_selection_only" (those the document has).
   std::optional<std::map<std::string, ModeRecord>> modes;
