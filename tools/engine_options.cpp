@@ -105,8 +105,13 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
       ->check(CLI::Range(0, 6))
       ->capture_default_str();
   sub->add_flag("--no-profile-check", sw.no_profile_check,
-                "Where the LiDAR is noisy and the radio weak, keep the ranked union's order instead of checking its "
-                "first candidates against the noisy scan's wall distances");
+                "Where the LiDAR is noisy and the radio weak (or scattered), keep the candidates' order instead of "
+                "checking the first of them against the noisy scan's wall distances");
+  sub->add_option("--profile-check-spread", cfg.profile_check_spread_m,
+                  "Also check a noisy scan whose radio is not weak but whose Wi-Fi candidates spread wider than this "
+                  "[m] (0 = only where the radio is weak)")
+      ->check(CLI::Range(0.0, 10000.0))
+      ->capture_default_str();
   sub->add_option("--profile-check-k", cfg.profile_check.k,
                   "Candidates the profile check re-orders (the first of the ranked union)")
       ->check(CLI::Range(1, 1000))

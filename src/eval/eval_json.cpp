@@ -225,6 +225,7 @@ void fields(Io& io, EvalConfigRecord::ProfileCheck& p) {
   io("range_m", p.range_m);
   io("search_radius_m", p.search_radius_m);
   io("search_step_m", p.search_step_m);
+  io("spread_m", p.spread_m);
 }
 template <class Io>
 void fields(Io& io, EvalConfigRecord& c) {
@@ -623,7 +624,8 @@ EvalDocument to_document(const EvalResult& r) {
   k.run_profile_check = c.reloc.run_profile_check;
   const auto& pc = c.reloc.profile_check;
   k.profile_check = EvalConfigRecord::ProfileCheck{
-      pc.k, pc.max_elevation_deg, pc.range_m, pc.search_radius_m, pc.search_step_m, pc.azimuths};
+      pc.k,        pc.max_elevation_deg,          pc.range_m, pc.search_radius_m, pc.search_step_m,
+      pc.azimuths, c.reloc.profile_check_spread_m};
   auto& modes = d.modes.emplace();
   for (const auto& [name, s] : r.modes) {
     ModeRecord& m = modes[name];

@@ -149,6 +149,17 @@ struct Relocalizer::Impl {
     return c.lidar_rank >= 0 ? c.lidar_id : nearest_keyframe(c.position_map, before);
   }
 
+  /// Whether a query's scan is checked by its range profile: a noisy scan whose radio is weak or scattered
+  /// (RelocConfig::profile_check_spread_m).
+  bool wants_profile_check(const QueryResult& r, bool noisy, bool weak) const {
+    if (!noisy) return false;
+    if (weak) return true;
+    if (!(cfg.profile_check_spread_m > 0) || r.wifi.empty()) return false;
+    std::vector<PlaceCandidate> w;
+    for (const auto& c : r.wifi) w.push_back({c.fingerprint, c.position_map, c.score});
+    return wifi_spread_m(w, cfg.selection.agree_spread_k) > cfg.profile_check_spread_m;
+  }
+
   /// The profile check of a noisy scan (RelocConfig::run_profile_check): K_f's first profile_check.k re-ordered by
   /// it, each moved to its best position; the rest of K_f keeps its order behind them.
   ProfileCheckResult check_profile(SelectionResult& sel, const QueryResult& r, const RangeImage& image) const {
@@ -421,7 +432,7 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
   // Verification of the first candidates by scan matching against the map.
   t0 = Clock::now();
   r.verification = m.verify(r.selection, r, image, noisy);
-  if (noisy && weak) r.profile_check = m.check_profile(r.selection, r, image);
+  if (m.wants_profile_check(r, noisy, weak)) r.profile_check = m.check_profile(r.selection, r, image);
   r.time_ms.verification = ms_since(t0);
 
   // (D) yaw prior from w, GICP around the best candidate (from its verified pose when there is one).
@@ -520,7 +531,7 @@ SelectionResult Relocalizer::reselect(const QueryResult& r, const RangeImage& im
                                       bool wifi_weak) const {
   SelectionResult s = impl_->select(r, lidar_noisy, wifi_weak);
   if (r.has_lidar) impl_->verify(s, r, image, lidar_noisy);
-  if (r.has_lidar && lidar_noisy && wifi_weak) impl_->check_profile(s, r, image);
+  if (r.has_lidar && impl_->wants_profile_check(r, lidar_noisy, wifi_weak)) impl_->check_profile(s, r, image);
   return s;
 }
 

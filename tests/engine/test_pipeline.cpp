@@ -178,16 +178,23 @@ TEST(Relocalizer, DoesNotVerifyWithANoisyScan) {
 
 // A noisy scan with a weak radio (two APs heard): both lists are flagged, and the profile check re-orders the ranked
 // union's first candidates by the scan's wall distances; off, the union's order stands.
-TEST(Relocalizer, ChecksTheProfileOfANoisyScanWhereTheRadioIsWeak) {
-  const World w;
-  RelocConfig cfg;
-  cfg.run_registration = false;
-  const double x = 1.25, y = 2.6, yaw = -0.4;
+// The range image of a scan from (x, y, yaw) with the noise protocol's Gaussian (variance 0.015 of the normalised
+// range, clamped to the sensor's range; fixed seed).
+RangeImage noisy_image(const World& w, double x, double y, double yaw) {
   RangeImage img = make_extractor("fourier", w.model)->project(test::cast_scan(w.scene, w.model, x, y, yaw));
   std::mt19937 rng(3);
   std::normal_distribution<double> n(0.0, std::sqrt(0.015) * w.model.max_range_m);
   for (float& v : img.range)
     if (v >= 0) v = static_cast<float>(std::clamp(v + n(rng), w.model.min_range_m, w.model.max_range_m));
+  return img;
+}
+
+TEST(Relocalizer, ChecksTheProfileOfANoisyScanWhereTheRadioIsWeak) {
+  const World w;
+  RelocConfig cfg;
+  cfg.run_registration = false;
+  const double x = 1.25, y = 2.6, yaw = -0.4;
+  const RangeImage img = noisy_image(w, x, y, yaw);
   WifiScan two = radio(x, y);
   two.readings.resize(2);
   const Relocalizer engine(w.map, cfg);
@@ -224,6 +231,41 @@ TEST(Relocalizer, ChecksTheProfileOfANoisyScanWhereTheRadioIsWeak) {
   EXPECT_NEAR(q.profile_check->entries.front().yaw_deg, rad_to_deg(r.profile_check.entries.front().yaw_rad), 1e-9);
   EXPECT_EQ(write_query_json(q), text);
   EXPECT_FALSE(read_query_json(query_to_json(off), "off.json").profile_check->attempted);
+}
+
+// Where the radio is not weak but scattered (its Wi-Fi candidates further apart than profile_check_spread_m), a noisy
+// scan is checked too. Reference: the spread computed here from the query's K_w (the median distance of candidates
+// 2..5 from the first); a threshold just below it checks, just above it or 0 does not.
+TEST(Relocalizer, ChecksTheProfileOfANoisyScanWhereTheRadioIsScattered) {
+  const World w;
+  const double x = 1.25, y = 2.6, yaw = -0.4;
+  const RangeImage img = noisy_image(w, x, y, yaw);
+  RelocConfig cfg;
+  cfg.run_registration = false;
+  cfg.profile_check_spread_m = 0.0;
+  const QueryResult plain = Relocalizer(w.map, cfg).query(img, range_image_points(img, w.model), radio(x, y));
+  ASSERT_TRUE(plain.noise.noisy);
+  ASSERT_FALSE(plain.weak.weak);
+  EXPECT_FALSE(plain.profile_check.attempted);
+  ASSERT_GE(plain.wifi.size(), 5u);
+  std::vector<double> d;
+  for (std::size_t i = 1; i < 5; ++i) d.push_back((plain.wifi[i].position_map - plain.wifi[0].position_map).norm());
+  std::sort(d.begin(), d.end());
+  const double spread = 0.5 * (d[1] + d[2]);
+  ASSERT_GT(spread, 0.1);
+  for (const double t : {spread - 0.01, spread + 0.01}) {
+    cfg.profile_check_spread_m = t;
+    const Relocalizer engine(w.map, cfg);
+    const QueryResult r = engine.query(img, range_image_points(img, w.model), radio(x, y));
+    EXPECT_EQ(r.profile_check.attempted, t < spread) << t << " against " << spread;
+    // The "no noise test" re-run keeps the scan (not noisy): never checked; reselect with the flags checks alike.
+    EXPECT_FALSE(engine.reselect(r, img, false, false).candidates.empty());
+    if (t < spread) {
+      EXPECT_EQ(r.selection.candidates.front().position_map, r.profile_check.entries.front().position);
+      EXPECT_EQ(engine.reselect(r, img, true, false).candidates.front().position_map,
+                r.selection.candidates.front().position_map);
+    }
+  }
 }
 
 TEST(VerticalSurfacePoints, DropsTheFloorAndCeilingAndKeepsTheWalls) {

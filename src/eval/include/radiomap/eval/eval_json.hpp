@@ -221,6 +221,7 @@ struct EvalConfigRecord {
     std::optional<std::size_t> k;
     std::optional<double> max_elevation_deg, range_m, search_radius_m, search_step_m;
     std::optional<int> azimuths;
+    std::optional<double> spread_m;  ///< RelocConfig::profile_check_spread_m (absent in documents before it)
   };
   std::optional<ProfileCheck> profile_check;
 };

@@ -124,9 +124,16 @@ struct RelocConfig {
   /// the map slice's wall distances, and moves each to its best position (its noise sigma: the noise test's
   /// variance x noise.max_range_m). Neither modality is trusted alone there; the radio's candidates spread over
   /// the places one AP cannot tell apart, and the check tells them apart by their walls. Measured on every example
-  /// site x 3 seeds (docs/evaluation.md, "A noisy scan's range profile"); where the radio is not weak it is not
-  /// run: there its candidates are right more often than the check.
+  /// site x 3 seeds (docs/evaluation.md, "A noisy scan's range profile"); where the radio is neither weak nor
+  /// scattered (profile_check_spread_m) it is not run: there its candidates are right more often than the check.
   bool run_profile_check = true;
+  /// [m] the profile check also runs on a noisy scan whose radio is not weak but cannot place it: its Wi-Fi
+  /// candidates spread (wifi_spread_m over selection.agree_spread_k) wider than this, so K_w holds places this far
+  /// apart that the radio does not tell apart (0 = only where the radio is weak). The default is the agreement
+  /// radius's ceiling (selection.agree_radius_max_m), the spread beyond which the selection too stops following the
+  /// radio; chosen against 3, 7, 10 and 20 m on every example site x 3 seeds (docs/evaluation.md, "A scattered
+  /// radio's noisy scans").
+  double profile_check_spread_m = 5.0;
   ProfileCheckConfig profile_check;
   RegistrationConfig registration;  ///< max_move_m / max_turn_deg apply only from a verified pose
   bool run_registration = true;     ///< false: the pose is the candidate keyframe's pose with the yaw prior
