@@ -104,6 +104,10 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
                   "the same, only the work differs)")
       ->check(CLI::Range(0, 6))
       ->capture_default_str();
+  sub->add_option("--verify-threads", cfg.verification.threads,
+                  "Threads the verification's seeds are scan-matched on (the answers do not depend on it)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   sub->add_flag("--no-profile-check", sw.no_profile_check,
                 "Where the LiDAR is noisy and the radio weak (or scattered), keep the candidates' order instead of "
                 "checking the first of them against the noisy scan's wall distances");

@@ -15,5 +15,5 @@ add_library(radiomap_reloc
 )
 add_library(radiomap::reloc ALIAS radiomap_reloc)
 target_include_directories(radiomap_reloc PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(radiomap_reloc PUBLIC radiomap::core radiomap::descriptors)
+target_link_libraries(radiomap_reloc PUBLIC radiomap::core radiomap::descriptors PRIVATE Threads::Threads)
 radiomap_set_warnings(radiomap_reloc)

@@ -6,7 +6,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <limits>
+#include <thread>
 #include <tuple>
 #include <unordered_map>
 
@@ -186,11 +188,11 @@ ScanMatcher::ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const S
       !(cfg.search_radius_m >= 0) || !(cfg.yaw_step_deg > 0) || !(cfg.yaw_window_deg >= 0) || cfg.coarse_cells < 1 ||
       cfg.coarse_cells > 16 || cfg.levels < 0 || cfg.levels > 6 || cfg.max_points < 1 || !(cfg.fov_deg > 0) ||
       cfg.fov_deg > 360.0 || !(cfg.other_headings_weight >= 0 && cfg.other_headings_weight <= 1) ||
-      !(cfg.other_headings_step_deg > 0))
+      !(cfg.other_headings_step_deg > 0) || cfg.threads < 1)
     throw UsageError(
         "ScanMatchConfig: resolution_m, sigma_m, band_m, yaw_step_deg, other_headings_step_deg > 0; max_range_m > "
-        "min_range_m; search_radius_m, yaw_window_deg >= 0; coarse_cells in [1, 16]; levels in [0, 6]; max_points >= "
-        "1; fov_deg in (0, 360]; other_headings_weight in [0, 1] required");
+        "min_range_m; search_radius_m, yaw_window_deg >= 0; coarse_cells in [1, 16]; levels in [0, 6]; max_points, "
+        "threads >= 1; fov_deg in (0, 360]; other_headings_weight in [0, 1] required");
   if (!point_stamps.empty() && point_stamps.size() != map_points.size())
     throw UsageError("ScanMatcher: " + std::to_string(point_stamps.size()) + " stamps for " +
                      std::to_string(map_points.size()) + " map points");
@@ -445,9 +447,9 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
   const int n_other = others ? static_cast<int>(std::ceil(360.0 / cfg.other_headings_step_deg - 1e-9)) : 0;
   const double prior_half = n_side * cfg.yaw_step_deg + 0.5 * cfg.other_headings_step_deg;  // [deg]
   const int headings = prior_headings + (others ? 1 : 0);
-  thread_local Field f;  // reused buffers (see Field)
-
-  for (const ScanMatchSeed& seed : seeds) {
+  // One seed's search (every seed is independent of the others: the seeds may run on several threads, each with
+  // its own field buffers, and give the same answers in the same order).
+  auto match_seed = [&](const ScanMatchSeed& seed, Field& f, std::size_t& poses_scored) {
     const Eigen::Vector3d t0 = seed.T_map_robot.translation();
     const double yaw0 = yaw_of(seed.T_map_robot);
     impl_->build_field(t0.x(), t0.y(), t0.z(), seed.map_before_stamp, f);
@@ -564,7 +566,7 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
             for (int k = 0; k < row_nodes; ++k) {
               const int tx = -radius_cells + k * wtop;
               if (!in_disc(tx, ty, wtop)) continue;
-              ++r.poses_scored;
+              ++poses_scored;
               nodes.push_back({row_bounds[static_cast<std::size_t>(k)], top, static_cast<int>(yi), tx, ty});
             }
           }
@@ -591,7 +593,7 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
                 for (int aa = 0; aa < bf; ++aa) {
                   const int tx = nd.tx + aa, ty = nd.ty + bb;
                   if (!in_disc(tx, ty, 1)) continue;
-                  ++r.poses_scored;
+                  ++poses_scored;
                   consider(row_bounds[static_cast<std::size_t>(aa)], nd.yaw, tx, ty);
                 }
               }
@@ -603,7 +605,7 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
               for (int aa = 0; aa < bf; ++aa) {
                 const int tx = nd.tx + aa * w, ty = nd.ty + bb * w;
                 if (!in_disc(tx, ty, w)) continue;
-                ++r.poses_scored;
+                ++poses_scored;
                 kids.push_back({row_bounds[static_cast<std::size_t>(aa)], nd.level - 1, nd.yaw, tx, ty});
               }
             }
@@ -638,8 +640,28 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
       T.translation() = Eigen::Vector3d(t0.x() + b.tx * res, t0.y() + b.ty * res, t0.z());
     }
     sm.T_map_robot = T;
-    r.seeds.push_back(sm);
-  }
+    return sm;
+  };
+
+  r.seeds.resize(seeds.size());
+  const std::size_t n_threads = std::max<std::size_t>(1, std::min<std::size_t>(cfg.threads, seeds.size()));
+  std::vector<std::size_t> poses(n_threads, 0);
+  std::vector<std::exception_ptr> errors(n_threads);
+  auto work = [&](std::size_t t) {
+    try {
+      thread_local Field f;  // reused buffers (see Field), one per thread
+      for (std::size_t i = t; i < seeds.size(); i += n_threads) r.seeds[i] = match_seed(seeds[i], f, poses[t]);
+    } catch (...) {
+      errors[t] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> helpers;
+  for (std::size_t t = 1; t < n_threads; ++t) helpers.emplace_back(work, t);
+  work(0);
+  for (auto& h : helpers) h.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  for (const std::size_t n : poses) r.poses_scored += n;
   return r;
 }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 #include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
@@ -274,8 +275,46 @@ TEST(ScanMatcher, SaysWhyWhenTheSliceHasTooFewPoints) {
   EXPECT_TRUE(r.seeds.empty());
 }
 
+// The seeds run on several threads (ScanMatchConfig::threads) and give what one thread gives, seed for seed and in
+// order (the reference: threads = 1, the sequential search), with the same work counted.
+TEST(ScanMatcher, SeveralThreadsGiveTheAnswersOfOne) {
+  const test::Scene scene;
+  const auto cloud = survey(scene);
+  ScanMatchConfig one;
+  one.threads = 1;
+  one.other_headings_weight = 0.9;
+  one.other_headings_step_deg = 2.0;
+  const LidarScan scan = test::cast_scan(scene, model(), 2.2, 4.1, -0.8, 0.1 * kDeg);
+  std::vector<ScanMatchSeed> seeds;
+  for (int i = 0; i < 7; ++i) seeds.push_back({pose(-8.0 + 2.5 * i, i % 2 ? 3.5 : -1.5, -0.8 + 0.7 * i)});
+  seeds.push_back({pose(2.0, 4.0, -0.8)});
+  const ScanMatchResult ref = ScanMatcher(cloud, one).match(scan.points, seeds);
+  ASSERT_TRUE(ref.attempted);
+  for (const std::size_t threads : {2u, 3u, 16u}) {
+    ScanMatchConfig cfg = one;
+    cfg.threads = threads;
+    const ScanMatchResult r = ScanMatcher(cloud, cfg).match(scan.points, seeds);
+    ASSERT_EQ(r.seeds.size(), ref.seeds.size());
+    EXPECT_EQ(r.poses_scored, ref.poses_scored) << threads;
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
+      EXPECT_EQ(r.seeds[i].score, ref.seeds[i].score) << threads << " threads, seed " << i;
+      EXPECT_EQ(r.seeds[i].scan_score, ref.seeds[i].scan_score);
+      EXPECT_EQ(r.seeds[i].map_cells, ref.seeds[i].map_cells);
+      EXPECT_EQ(r.seeds[i].other_heading, ref.seeds[i].other_heading);
+      EXPECT_TRUE(r.seeds[i].T_map_robot.isApprox(ref.seeds[i].T_map_robot, 0.0)) << threads << " threads, seed " << i;
+    }
+  }
+  // Not a trivial comparison: the seeds found different poses with different scores.
+  std::set<double> scores;
+  for (const auto& m : ref.seeds) scores.insert(m.score);
+  EXPECT_GE(scores.size(), 6u);
+}
+
 TEST(ScanMatcher, RejectsAnInvalidConfig) {
   ScanMatchConfig cfg;
+  cfg.threads = 0;
+  EXPECT_THROW(ScanMatcher({}, cfg), UsageError);
+  cfg = ScanMatchConfig{};
   cfg.resolution_m = 0.0;
   EXPECT_THROW(ScanMatcher({}, cfg), UsageError);
   cfg = ScanMatchConfig{};

@@ -76,6 +76,9 @@ struct ScanMatchConfig {
   /// [deg] the sensor's horizontal field of view, centred on the robot's +x, in (0, 360]: the map score ray-casts
   /// only the azimuths within it (the Relocalizer passes its LiDAR model's)
   double fov_deg = 360.0;
+  /// [-] threads the seeds of one match() are searched on (each seed independently: the answers do not depend on
+  /// it), >= 1; the machines radiomap runs on have two cores or more
+  std::size_t threads = 2;
 };
 
 /// Where to search: a candidate's map position and a heading hypothesis for the robot.
