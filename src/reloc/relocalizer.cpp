@@ -137,11 +137,19 @@ struct Relocalizer::Impl {
     return best;
   }
 
-  SelectionResult select(const QueryResult& r, bool noisy, bool weak) const {
-    std::vector<PlaceCandidate> l, w;
-    for (const auto& c : r.lidar) l.push_back({c.keyframe, c.position_map, -c.distance});
+  /// A query's Wi-Fi candidates as the selection's places.
+  static std::vector<PlaceCandidate> wifi_places(const QueryResult& r) {
+    std::vector<PlaceCandidate> w;
     for (const auto& c : r.wifi) w.push_back({c.fingerprint, c.position_map, c.score});
-    return select_candidates(l, w, noisy, weak, cfg.selection);
+    return w;
+  }
+  /// [m] how far apart the places are that the query's radio does not tell apart (wifi_spread_m).
+  double wifi_spread(const QueryResult& r) const { return wifi_spread_m(wifi_places(r), cfg.selection.agree_spread_k); }
+
+  SelectionResult select(const QueryResult& r, bool noisy, bool weak) const {
+    std::vector<PlaceCandidate> l;
+    for (const auto& c : r.lidar) l.push_back({c.keyframe, c.position_map, -c.distance});
+    return select_candidates(l, wifi_places(r), noisy, weak, cfg.selection);
   }
 
   /// The keyframe whose w gives a candidate's heading prior: its own for a LiDAR candidate, else the nearest.
@@ -154,10 +162,7 @@ struct Relocalizer::Impl {
   bool wants_profile_check(const QueryResult& r, bool noisy, bool weak) const {
     if (!noisy) return false;
     if (weak) return true;
-    if (!(cfg.profile_check_spread_m > 0) || r.wifi.empty()) return false;
-    std::vector<PlaceCandidate> w;
-    for (const auto& c : r.wifi) w.push_back({c.fingerprint, c.position_map, c.score});
-    return wifi_spread_m(w, cfg.selection.agree_spread_k) > cfg.profile_check_spread_m;
+    return cfg.profile_check_spread_m > 0 && !r.wifi.empty() && wifi_spread(r) > cfg.profile_check_spread_m;
   }
 
   /// The profile check of a noisy scan (RelocConfig::run_profile_check): K_f's first profile_check.k re-ordered by
@@ -271,12 +276,9 @@ struct Relocalizer::Impl {
     }
     v.attempted = true;
     // The Wi-Fi support of each matched place, relative to the best one's.
-    std::vector<PlaceCandidate> w;
-    for (const auto& c : r.wifi) w.push_back({c.fingerprint, c.position_map, c.score});
     // The kernel is as wide as the places the radio cannot tell apart: the Wi-Fi candidates' spread, with the
     // agreement radius's floor and no ceiling (sparse radio: a flat support that changes no order).
-    const double sigma = std::max(cfg.selection.agree_radius_min_m,
-                                  cfg.verify_wifi_sigma_factor * wifi_spread_m(w, cfg.selection.agree_spread_k));
+    const double sigma = std::max(cfg.selection.agree_radius_min_m, cfg.verify_wifi_sigma_factor * wifi_spread(r));
     double s_max = 0.0;
     for (std::size_t i = 0; i < entries.size(); ++i) {
       entries[i].match = m.seeds[i];
