@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <exception>
 #include <limits>
+#include <system_error>
 #include <thread>
 #include <tuple>
 #include <unordered_map>
@@ -656,8 +657,13 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
     }
   };
   std::vector<std::thread> helpers;
-  for (std::size_t t = 1; t < n_threads; ++t) helpers.emplace_back(work, t);
+  std::size_t started = 1;
+  try {
+    for (; started < n_threads; ++started) helpers.emplace_back(work, started);
+  } catch (const std::system_error&) {  // no thread to spare: this one searches the seeds of those not started
+  }
   work(0);
+  for (std::size_t t = started; t < n_threads; ++t) work(t);
   for (auto& h : helpers) h.join();
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
