@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <memory>
 #include <random>
@@ -191,6 +192,52 @@ void BM_WholeQuery(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(engine.query(scan, wifi));
 }
 BENCHMARK(BM_WholeQuery)->ArgName("verification")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
+
+// The verification's local radio term for one query: local_radio_disagreement_db() at 16 matched places (K_f's
+// first 10 and the extra seeds), through the engine's FingerprintGrid (grid:1) or a pass over every fingerprint
+// (grid:0), against a map of N fingerprints spread over a site scaled to keep one fingerprint
+// per 20 m^2 (a scan every 3 m along aisles 6 m apart), 5 of 13 APs heard each; the query hears 4.
+void BM_LocalRadio(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const bool use_grid = state.range(1) != 0;
+  const double side = std::sqrt(20.0 * static_cast<double>(n));
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> pos(0.0, side), rssi(-95.0, -35.0);
+  std::uniform_int_distribution<int> ap(0, 12);
+  std::vector<Fingerprint> fps(n);
+  for (auto& f : fps) {
+    f.position_map = {pos(rng), pos(rng), 0.0};
+    for (int k = 0; k < 5; ++k) {
+      ApReading a;
+      a.mac = static_cast<Mac>(ap(rng));
+      a.rssi_dbm = static_cast<int>(rssi(rng));
+      f.readings.push_back(a);
+    }
+  }
+  WifiScan scan;
+  for (int k = 0; k < 4; ++k) {
+    ApReading a;
+    a.mac = static_cast<Mac>(k * 3);
+    a.rssi_dbm = static_cast<int>(rssi(rng));
+    scan.readings.push_back(a);
+  }
+  std::vector<Eigen::Vector3d> places;
+  for (int i = 0; i < 16; ++i) places.emplace_back(pos(rng), pos(rng), 0.0);
+  const reloc::FingerprintGrid grid(fps, 3.0);
+  const double inf = std::numeric_limits<double>::infinity();
+  std::size_t with = 0;
+  for (auto _ : state) {
+    with = 0;
+    for (const auto& p : places)
+      with += reloc::local_radio_disagreement_db(scan, fps, p, 3.0, 25.0, inf, use_grid ? &grid : nullptr).has_value();
+    benchmark::DoNotOptimize(with);
+  }
+  state.counters["places_with_radio"] = static_cast<double>(with);
+}
+BENCHMARK(BM_LocalRadio)
+    ->ArgNames({"fingerprints", "grid"})
+    ->ArgsProduct({{1000, 10000, 100000, 1000000}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -143,7 +143,9 @@ def check_engine(data):
             if top > 0 and "wifi_floor" in v and abs(v["wifi_floor"] - floor) > 1e-9:
                 bad += 1
                 print("%s seed %s query %d: floor %.3f, engine %.3f" % (site, seed, q["index"], floor, v["wifi_floor"]))
-            val = lambda x: x["score"] * (floor + (1 - floor) * x["wifi_support"] / top) if top > 0 else x["score"]
+            # x the local radio's factor (the map's fingerprints at the matched place against the query's scan)
+            val = lambda x: (x["score"] * (floor + (1 - floor) * x["wifi_support"] / top) if top > 0 else
+                             x["score"]) * x.get("local_radio_factor", 1.0)
             best = max(range(len(ents)), key=lambda i: (val(ents[i]) - 1e-12 * i))
             if best != 0 and val(ents[best]) > val(ents[0]) + 1e-9:
                 bad += 1

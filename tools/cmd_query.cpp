@@ -22,6 +22,14 @@
 namespace radiomap::cli {
 namespace {
 
+/// "map radio 3.0 dB off (x0.95)", or "no map radio near" where the term had nothing to compare.
+std::string local_radio_text(const reloc::VerificationResult::Entry& e) {
+  if (!e.local_radio_db) return "no map radio near";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "map radio %.1f dB off (x%.2f)", *e.local_radio_db, e.local_radio_factor);
+  return buf;
+}
+
 /// Appends "stamp x y z qx qy qz qw" (io::write_tum's format) with one write(2) on an O_APPEND descriptor, so that
 /// concurrent queries appending to one file never interleave inside a line.
 void append_tum_line(const std::string& path, double stamp, const Eigen::Isometry3d& T) {
@@ -131,13 +139,14 @@ void register_query(CLI::App& app, Registry& reg) {
       std::printf("\n");
       for (const auto& e : r.verification.entries)
         std::printf(
-            "  selection #%zu (%.2f, %.2f) -> (%.2f, %.2f): score %.3f = scan %.3f x map %.3f%s, Wi-Fi support %.2f\n",
+            "  selection #%zu (%.2f, %.2f) -> (%.2f, %.2f): score %.3f = scan %.3f x map %.3f%s, Wi-Fi support "
+            "%.2f, %s\n",
             e.selection_rank + 1, e.seed_position.x(), e.seed_position.y(), e.match.T_map_robot.translation().x(),
             e.match.T_map_robot.translation().y(), e.match.score, e.match.scan_score, e.match.map_score,
             e.match.flipped         ? ", heading flipped"
             : e.match.other_heading ? ", another heading"
                                     : "",
-            e.wifi_support);
+            e.wifi_support, local_radio_text(e).c_str());
     } else {
       std::printf("verification: not done (%s)\n", r.verification.reason.c_str());
     }

@@ -56,6 +56,23 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
                   "weighs otherwise in that order (1 = the same, 0 = not at all)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  sub->add_option("--verify-local-radio-floor", cfg.verify_local_radio_floor,
+                  "Verified candidates' order also x (F + (1 - F) exp(-max(0, D - D_min - tolerance) / scale)), D "
+                  "how far the map's own fingerprints at the matched place read from the query's scan [dB]; 1 = off")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  sub->add_option("--verify-local-radio-radius", cfg.verify_local_radio_radius_m,
+                  "[m] Map fingerprints this close to a matched place are its own radio (0 = off)")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  sub->add_option("--verify-local-radio-scale", cfg.verify_local_radio_scale_db,
+                  "[dB] Scale of that disagreement in the order's factor")
+      ->check(CLI::Range(0.01, 1000.0))
+      ->capture_default_str();
+  sub->add_option("--verify-local-radio-tolerance", cfg.verify_local_radio_tolerance_db,
+                  "[dB] A disagreement within this of the best place's is not counted (a scanner's noise)")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
   sub->add_option("--verify-wifi-sigma", cfg.verify_wifi_sigma_factor,
                   "Width of the Wi-Fi support kernel, in spreads of the Wi-Fi candidates")
       ->check(CLI::Range(0.0, 1000.0))

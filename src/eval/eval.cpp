@@ -255,7 +255,7 @@ EvalResult evaluate_queries(const reloc::Relocalizer& engine, const std::vector<
     }
     const bool weak = engine.config().use_weak_test && q.result.weak.weak;
     const bool noisy = engine.config().use_noise_test && q.result.noise.noisy;
-    q.without_noise_test = engine.reselect(q.result, img, false, weak);
+    q.without_noise_test = engine.reselect(q.result, img, in.wifi, false, weak);
     q.selection_only = engine.reselect(q.result, noisy, weak);
     r.queries.push_back(std::move(q));
     report_progress(progress, "eval", i + 1, inputs.size());

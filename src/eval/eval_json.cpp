@@ -76,6 +76,8 @@ void fields(Io& io, VerificationEntryRecord& e) {
   io("error_m", e.error_m);
   io("extra", e.extra);
   io("wifi_support", e.wifi_support);
+  io("local_radio_db", e.local_radio_db);
+  io("local_radio_factor", e.local_radio_factor);
 }
 template <class Io>
 void fields(Io& io, VerificationRecord& v) {
@@ -85,6 +87,7 @@ void fields(Io& io, VerificationRecord& v) {
   io("poses_scored", v.poses_scored);
   io("entries", v.entries);
   io("wifi_support_max", v.wifi_support_max);
+  io("local_radio_db_min", v.local_radio_db_min);
   io("wifi_floor", v.wifi_floor);
 }
 template <class Io>
@@ -104,6 +107,7 @@ void fields(Io& io, ProfileCheckRecord& p) {
   io("returns", p.returns);
   io("bins", p.bins);
   io("poses_scored", p.poses_scored);
+  io("chi2_per_bin", p.chi2_per_bin);
   io("entries", p.entries);
 }
 template <class Io>
@@ -257,6 +261,11 @@ void fields(Io& io, EvalConfigRecord& c) {
   io("verify_wifi_floor", c.verify_wifi_floor);
   io("verify_wifi_sigma", c.verify_wifi_sigma);
   io("verify_wifi_weak_weight", c.verify_wifi_weak_weight);
+  io("verify_local_radio_floor", c.verify_local_radio_floor);
+  io("verify_local_radio_radius_m", c.verify_local_radio_radius_m);
+  io("verify_local_radio_scale_db", c.verify_local_radio_scale_db);
+  io("verify_local_radio_tolerance_db", c.verify_local_radio_tolerance_db);
+  io("verify_local_radio_cap_db", c.verify_local_radio_cap_db);
   io("planar_yaw_window_deg", c.planar_yaw_window_deg);
   io("planar_yaw_step_deg", c.planar_yaw_step_deg);
   io("horizontal", c.horizontal);
@@ -490,6 +499,7 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
   q.verification.poses_scored = r.verification.poses_scored;
   if (r.verification.attempted) {
     q.verification.wifi_support_max = r.verification.wifi_support_max;
+    q.verification.local_radio_db_min = r.verification.local_radio_db_min;
     q.verification.wifi_floor = r.verification.wifi_floor;
   }
   for (const auto& e : r.verification.entries) {
@@ -510,6 +520,8 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
     x.error_m = err(sm.T_map_robot.translation());
     x.extra = e.extra;
     x.wifi_support = e.wifi_support;
+    x.local_radio_db = e.local_radio_db;
+    x.local_radio_factor = e.local_radio_factor;
     q.verification.entries.push_back(x);
   }
   if (r.profile_check.attempted || !r.profile_check.reason.empty()) {
@@ -520,6 +532,7 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
     pc.returns = r.profile_check.returns;
     pc.bins = r.profile_check.bins;
     pc.poses_scored = r.profile_check.poses_scored;
+    if (r.profile_check.attempted) pc.chi2_per_bin = r.profile_check.chi2_per_bin;
     for (const auto& e : r.profile_check.entries)
       pc.entries.push_back(
           {e.input_rank, e.seed_position, e.position, rad_to_deg(e.yaw_rad), e.log_likelihood, err(e.position)});
@@ -596,6 +609,11 @@ EvalDocument to_document(const EvalResult& r) {
   k.verify_wifi_floor = c.reloc.verify_wifi_floor;
   k.verify_wifi_sigma = c.reloc.verify_wifi_sigma_factor;
   k.verify_wifi_weak_weight = c.reloc.verify_wifi_weak_weight;
+  k.verify_local_radio_floor = c.reloc.verify_local_radio_floor;
+  k.verify_local_radio_radius_m = c.reloc.verify_local_radio_radius_m;
+  k.verify_local_radio_scale_db = c.reloc.verify_local_radio_scale_db;
+  k.verify_local_radio_tolerance_db = c.reloc.verify_local_radio_tolerance_db;
+  k.verify_local_radio_cap_db = c.reloc.verify_local_radio_cap_db;
   k.planar_yaw_window_deg = c.reloc.planar_yaw_window_deg;
   k.planar_yaw_step_deg = c.reloc.planar_yaw_step_deg;
   if (c.horizontal) k.horizontal = true;

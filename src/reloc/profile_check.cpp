@@ -105,6 +105,7 @@ ProfileCheckResult profile_check(const std::vector<Eigen::Vector3f>& points_robo
     }
   }
   const double best = *std::min_element(cost.begin(), cost.end());
+  res.chi2_per_bin = best / (static_cast<double>(bins.size()) * sigma_m * sigma_m);
   for (std::size_t i = 0; i < positions.size(); ++i)
     entries[i].log_likelihood = -0.5 * (cost[i] - best) / (sigma_m * sigma_m);
   std::stable_sort(entries.begin(), entries.end(),

@@ -76,6 +76,7 @@ struct Relocalizer::Impl {
                                          ///< stamped: then built per query from the map before its stamp)
   std::vector<double> reg_stamps;        ///< stamped maps: the registration target's stamps (increasing)
   WifiWeakConfig weak_for_map;           ///< cfg.weak as this map's fingerprints allow (weak_test_for_map)
+  std::unique_ptr<FingerprintGrid> fingerprint_grid;  ///< the local radio's neighbourhoods (null when it is off)
 
   bool keyframe_allowed(std::size_t i, double before) const {
     return !(before < kInf) || map.keyframe_stamps[i] < before;
@@ -205,7 +206,8 @@ struct Relocalizer::Impl {
   /// position and drops one that lands within two field cells of a better one. The other candidates of `sel` keep their
   /// order behind them. `r` gives the query's descriptor, its K_l and K_w and its stamp bound (not its selection: `sel`
   /// may be r.selection).
-  VerificationResult verify(SelectionResult& sel, const QueryResult& r, const RangeImage& image, bool noisy) const {
+  VerificationResult verify(SelectionResult& sel, const QueryResult& r, const RangeImage& image, const WifiScan& scan,
+                            bool noisy) const {
     const double before = r.map_before_stamp;
     VerificationResult v;
     if (!cfg.run_verification) {
@@ -288,13 +290,32 @@ struct Relocalizer::Impl {
       s_max = std::max(s_max, entries[i].wifi_support);
     }
     v.wifi_support_max = s_max;
+    // The map's own radio at each matched place, against the query's scan.
+    const double g = std::clamp(cfg.verify_local_radio_floor, 0.0, 1.0);
+    if (g < 1.0 && cfg.verify_local_radio_radius_m > 0 && !scan.readings.empty()) {
+      std::optional<double> d_min;
+      for (auto& e : entries) {
+        e.local_radio_db = local_radio_disagreement_db(scan, map.fingerprints, e.match.T_map_robot.translation(),
+                                                       cfg.verify_local_radio_radius_m, cfg.verify_local_radio_cap_db,
+                                                       before, fingerprint_grid.get());
+        if (e.local_radio_db && (!d_min || *e.local_radio_db < *d_min)) d_min = e.local_radio_db;
+      }
+      v.local_radio_db_min = d_min;
+      for (auto& e : entries)
+        if (e.local_radio_db)
+          e.local_radio_factor =
+              g +
+              (1.0 - g) * std::exp(-std::max(0.0, *e.local_radio_db - *d_min - cfg.verify_local_radio_tolerance_db) /
+                                   cfg.verify_local_radio_scale_db);
+    }
     double floor = std::clamp(cfg.verify_wifi_floor, 0.0, 1.0);
     if (sel.branch == Branch::kLidarOnly)
       floor = 1.0 - (1.0 - floor) * std::clamp(cfg.verify_wifi_weak_weight, 0.0, 1.0);
     v.wifi_floor = s_max > 0 ? floor : 1.0;
     for (auto& e : entries)
-      e.ordered_by =
-          floor < 1.0 && s_max > 0 ? e.match.score * (floor + (1.0 - floor) * e.wifi_support / s_max) : e.match.score;
+      e.ordered_by = (floor < 1.0 && s_max > 0 ? e.match.score * (floor + (1.0 - floor) * e.wifi_support / s_max)
+                                               : e.match.score) *
+                     e.local_radio_factor;
     std::stable_sort(entries.begin(), entries.end(),
                      [](const auto& a, const auto& b) { return a.ordered_by > b.ordered_by; });
     const double merge2 = std::pow(2.0 * matcher->config().resolution_m, 2);
@@ -335,6 +356,9 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   estimate_wifi_position({}, {}, cfg.wifi.scorer, cfg.wifi_position);  // refuses an invalid configuration now
   impl_->weak_for_map = weak_test_for_map(impl_->cfg.weak, map.fingerprints);
   impl_->map = std::move(map);
+  if (impl_->cfg.verify_local_radio_floor < 1.0 && impl_->cfg.verify_local_radio_radius_m > 0)
+    impl_->fingerprint_grid =
+        std::make_unique<FingerprintGrid>(impl_->map.fingerprints, impl_->cfg.verify_local_radio_radius_m);
   if (impl_->cfg.run_verification && !impl_->map.map_cloud.empty()) {
     ScanMatchConfig vc = impl_->cfg.verification;  // the map score sees what the map's sensor sees
     vc.fov_deg = std::clamp(std::min(vc.fov_deg, impl_->map.lidar_model.azimuth_fov_deg), 1.0, 360.0);
@@ -433,7 +457,7 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
 
   // Verification of the first candidates by scan matching against the map.
   t0 = Clock::now();
-  r.verification = m.verify(r.selection, r, image, noisy);
+  r.verification = m.verify(r.selection, r, image, wifi, noisy);
   if (m.wants_profile_check(r, noisy, weak)) r.profile_check = m.check_profile(r.selection, r, image);
   r.time_ms.verification = ms_since(t0);
 
@@ -529,10 +553,10 @@ SelectionResult Relocalizer::reselect(const QueryResult& r, bool lidar_noisy, bo
   return impl_->select(r, lidar_noisy, wifi_weak);
 }
 
-SelectionResult Relocalizer::reselect(const QueryResult& r, const RangeImage& image, bool lidar_noisy,
-                                      bool wifi_weak) const {
+SelectionResult Relocalizer::reselect(const QueryResult& r, const RangeImage& image, const WifiScan& wifi,
+                                      bool lidar_noisy, bool wifi_weak) const {
   SelectionResult s = impl_->select(r, lidar_noisy, wifi_weak);
-  if (r.has_lidar) impl_->verify(s, r, image, lidar_noisy);
+  if (r.has_lidar) impl_->verify(s, r, image, wifi, lidar_noisy);
   if (r.has_lidar && impl_->wants_profile_check(r, lidar_noisy, wifi_weak)) impl_->check_profile(s, r, image);
   return s;
 }
@@ -546,6 +570,70 @@ double wifi_support(const Eigen::Vector3d& p, const std::vector<WifiCandidate>& 
     den += wj;
   }
   return den > 0 ? num / den : 0.0;
+}
+
+FingerprintGrid::FingerprintGrid(const std::vector<Fingerprint>& fingerprints, double cell_m) : cell_m_(cell_m) {
+  if (!(cell_m > 0)) throw UsageError("FingerprintGrid: the cell must be positive");
+  xy_.reserve(fingerprints.size());
+  for (std::size_t i = 0; i < fingerprints.size(); ++i) {
+    const Eigen::Vector2d q = fingerprints[i].position_map.head<2>();
+    xy_.push_back(q);
+    cells_[key(static_cast<std::int64_t>(std::floor(q.x() / cell_m_)),
+               static_cast<std::int64_t>(std::floor(q.y() / cell_m_)))]
+        .push_back(i);
+  }
+}
+
+std::int64_t FingerprintGrid::key(std::int64_t ix, std::int64_t iy) const {
+  return ix * 4294967311LL + iy;  // a prime past 2^32: distinct for |ix|, |iy| < 2^31
+}
+
+std::vector<std::size_t> FingerprintGrid::within(const Eigen::Vector3d& p, double radius_m) const {
+  std::vector<std::size_t> out;
+  if (!(radius_m >= 0) || !p.allFinite()) return out;
+  const Eigen::Vector2d c = p.head<2>();
+  const auto lo = [&](double v) { return static_cast<std::int64_t>(std::floor((v - radius_m) / cell_m_)); };
+  const auto hi = [&](double v) { return static_cast<std::int64_t>(std::floor((v + radius_m) / cell_m_)); };
+  for (std::int64_t ix = lo(c.x()); ix <= hi(c.x()); ++ix)
+    for (std::int64_t iy = lo(c.y()); iy <= hi(c.y()); ++iy) {
+      const auto it = cells_.find(key(ix, iy));
+      if (it == cells_.end()) continue;
+      for (const std::size_t i : it->second)
+        if ((xy_[i] - c).squaredNorm() <= radius_m * radius_m) out.push_back(i);
+    }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::optional<double> local_radio_disagreement_db(const WifiScan& scan, const std::vector<Fingerprint>& fingerprints,
+                                                  const Eigen::Vector3d& p, double radius_m, double cap_db,
+                                                  double before, const FingerprintGrid* grid) {
+  if (!(radius_m > 0) || !(cap_db > 0))
+    throw UsageError("local_radio_disagreement_db: radius and cap must be positive");
+  if (scan.readings.empty()) return std::nullopt;
+  std::vector<double> best(scan.readings.size(), cap_db);
+  bool any = false;
+  const double r2 = radius_m * radius_m;
+  std::vector<std::size_t> near;
+  if (grid) {
+    near = grid->within(p, radius_m);
+  } else {
+    near.resize(fingerprints.size());
+    for (std::size_t i = 0; i < near.size(); ++i) near[i] = i;
+  }
+  for (const std::size_t j : near) {
+    const Fingerprint& f = fingerprints[j];
+    if (!(f.stamp < before) || (f.position_map - p).head<2>().squaredNorm() > r2) continue;
+    any = true;
+    for (std::size_t i = 0; i < scan.readings.size(); ++i)
+      for (const ApReading& a : f.readings)
+        if (a.mac == scan.readings[i].mac)
+          best[i] = std::min(best[i], static_cast<double>(std::abs(a.rssi_dbm - scan.readings[i].rssi_dbm)));
+  }
+  if (!any) return std::nullopt;
+  double sum = 0.0;
+  for (const double b : best) sum += b;
+  return sum / static_cast<double>(best.size());
 }
 
 namespace {

@@ -259,10 +259,10 @@ TEST(Relocalizer, ChecksTheProfileOfANoisyScanWhereTheRadioIsScattered) {
     const QueryResult r = engine.query(img, range_image_points(img, w.model), radio(x, y));
     EXPECT_EQ(r.profile_check.attempted, t < spread) << t << " against " << spread;
     // The "no noise test" re-run keeps the scan (not noisy): never checked; reselect with the flags checks alike.
-    EXPECT_FALSE(engine.reselect(r, img, false, false).candidates.empty());
+    EXPECT_FALSE(engine.reselect(r, img, radio(x, y), false, false).candidates.empty());
     if (t < spread) {
       EXPECT_EQ(r.selection.candidates.front().position_map, r.profile_check.entries.front().position);
-      EXPECT_EQ(engine.reselect(r, img, true, false).candidates.front().position_map,
+      EXPECT_EQ(engine.reselect(r, img, radio(x, y), true, false).candidates.front().position_map,
                 r.selection.candidates.front().position_map);
     }
   }
@@ -599,6 +599,7 @@ TEST(Relocalizer, WifiFloorOrdersTheVerifiedCandidatesBySupportWeightedScore) {
       cfg.verify_extra_k = 3;
       cfg.verify_wifi_floor = floor;
       cfg.verify_wifi_weak_weight = 0.3;
+      cfg.verify_local_radio_floor = 1.0;  // the support alone (the local radio's factor: its own test)
       const Relocalizer engine(w.map, cfg);
       const double x = 1.25, y = 2.6;
       WifiScan scan = radio(x + 3.0, y);
@@ -627,6 +628,148 @@ TEST(Relocalizer, WifiFloorOrdersTheVerifiedCandidatesBySupportWeightedScore) {
         if (i > 0) {
           EXPECT_GE(r.verification.entries[i - 1].ordered_by, e.ordered_by) << floor << " weak " << weak;
         }
+      }
+    }
+  }
+}
+
+// local_radio_disagreement_db against values computed by hand: a scan of two APs, three fingerprints.
+TEST(LocalRadio, IsTheMeanCappedDisagreementOfTheNearbyFingerprints) {
+  const auto reading = [](Mac mac, int rssi) {
+    ApReading a;
+    a.mac = mac;
+    a.rssi_dbm = rssi;
+    return a;
+  };
+  WifiScan scan;
+  scan.readings = {reading(1, -60), reading(2, -70)};
+  std::vector<Fingerprint> f(3);
+  f[0].position_map = {0, 0, 0};
+  f[0].stamp = 1;
+  f[0].readings = {reading(1, -62)};
+  f[1].position_map = {1, 0, 4};  // 4 m higher: the horizontal distance counts
+  f[1].stamp = 5;
+  f[1].readings = {reading(1, -50), reading(2, -80)};
+  f[2].position_map = {10, 0, 0};
+  f[2].stamp = 2;
+  f[2].readings = {reading(2, -70)};
+  const Eigen::Vector3d p(0, 0, 0);
+  // AP 1: min(2, 10) = 2 dB; AP 2: 10 dB (f[2] is 10 m away) -> 6 dB.
+  EXPECT_NEAR(*local_radio_disagreement_db(scan, f, p, 2.0, 25.0), 6.0, 1e-12);
+  EXPECT_NEAR(*local_radio_disagreement_db(scan, f, p, 2.0, 5.0), 3.5, 1e-12);  // each AP at most the cap
+  // Before stamp 3, f[1] is not yet observed: AP 2 was heard by none of the fingerprints there -> the cap.
+  EXPECT_NEAR(*local_radio_disagreement_db(scan, f, p, 2.0, 25.0, 3.0), (2.0 + 25.0) / 2.0, 1e-12);
+  // Within 11 m, f[2] reads AP 2 exactly.
+  EXPECT_NEAR(*local_radio_disagreement_db(scan, f, p, 11.0, 25.0), 1.0, 1e-12);
+  EXPECT_FALSE(local_radio_disagreement_db(scan, f, Eigen::Vector3d(5, 0, 0), 2.0, 25.0));  // no fingerprint near
+  EXPECT_FALSE(local_radio_disagreement_db(WifiScan{}, f, p, 2.0, 25.0));                   // nothing heard
+  EXPECT_THROW(local_radio_disagreement_db(scan, f, p, 0.0, 25.0), UsageError);
+  EXPECT_THROW(local_radio_disagreement_db(scan, f, p, 2.0, 0.0), UsageError);
+}
+
+// FingerprintGrid::within against the brute-force distance test, on random fingerprints (negative coordinates and
+// cell boundaries included) and radii smaller than, equal to and larger than a cell; the local radio through the
+// grid equals the pass over every fingerprint.
+TEST(LocalRadio, TheGridFindsExactlyTheFingerprintsWithinTheRadius) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-40.0, 40.0), rssi(-95.0, -35.0);
+  std::uniform_int_distribution<int> ap(0, 7);
+  std::vector<Fingerprint> f(600);
+  for (auto& x : f) {
+    x.position_map = {u(rng), u(rng), u(rng) / 10.0};
+    x.stamp = u(rng);
+    for (int k = 0; k < 3; ++k) {
+      ApReading a;
+      a.mac = static_cast<Mac>(ap(rng));
+      a.rssi_dbm = static_cast<int>(rssi(rng));
+      x.readings.push_back(a);
+    }
+  }
+  f[0].position_map = {6.0, -3.0, 0.0};  // on cell corners
+  f[1].position_map = {9.0, 3.0, 0.0};
+  WifiScan scan;
+  for (int k = 0; k < 4; ++k) {
+    ApReading a;
+    a.mac = static_cast<Mac>(2 * k);
+    a.rssi_dbm = -40 - 10 * k;
+    scan.readings.push_back(a);
+  }
+  const FingerprintGrid grid(f, 3.0);
+  std::size_t found = 0;
+  for (int t = 0; t < 300; ++t) {
+    const Eigen::Vector3d p = t == 0 ? Eigen::Vector3d(6.0, 0.0, 0.0) : Eigen::Vector3d(u(rng), u(rng), 0.0);
+    for (const double r : {1.0, 3.0, 3.0001, 7.5}) {
+      std::vector<std::size_t> want;
+      for (std::size_t i = 0; i < f.size(); ++i)
+        if ((f[i].position_map - p).head<2>().squaredNorm() <= r * r) want.push_back(i);
+      EXPECT_EQ(grid.within(p, r), want) << p.transpose() << " r " << r;
+      found += want.size();
+      const double before = u(rng);
+      const auto a = local_radio_disagreement_db(scan, f, p, r, 25.0, before);
+      const auto b = local_radio_disagreement_db(scan, f, p, r, 25.0, before, &grid);
+      ASSERT_EQ(a.has_value(), b.has_value());
+      if (a) {
+        EXPECT_EQ(*a, *b);
+      }
+    }
+  }
+  EXPECT_GT(found, 1000u);  // the neighbourhoods were not all empty
+  EXPECT_THROW(FingerprintGrid(f, 0.0), UsageError);
+}
+
+// verify_local_radio_*: each verified entry's disagreement is local_radio_disagreement_db() of its matched place,
+// its factor floor + (1 - floor) exp(-max(0, D - D_min - tolerance) / scale), and the order is by score x the
+// support's term x that factor (tolerance 0 and the default 3 dB). The query's scan is the radio 3 m east of it, so the
+// map's fingerprints at the places matched disagree by different amounts. floor 1 (or radius 0) turns it off: every
+// factor 1, no disagreement recorded.
+TEST(Relocalizer, LocalRadioFactorOrdersTheVerifiedCandidates) {
+  const World w;
+  for (const double floor : {0.0, 0.5, 1.0}) {
+    for (const double radius : {3.0, 0.0}) {
+      for (const double tolerance : {0.0, 3.0}) {
+        RelocConfig cfg;
+        cfg.run_registration = false;
+        cfg.verify_extra_k = 3;
+        cfg.verify_local_radio_tolerance_db = tolerance;
+        cfg.verify_local_radio_floor = floor;
+        cfg.verify_local_radio_radius_m = radius;
+        const Relocalizer engine(w.map, cfg);
+        const double x = 1.25, y = 2.6;
+        const WifiScan scan = radio(x + 3.0, y);
+        const QueryResult r = engine.query(test::cast_scan(w.scene, w.model, x, y, -0.4), scan);
+        ASSERT_TRUE(r.verification.attempted) << r.verification.reason;
+        ASSERT_GE(r.verification.entries.size(), 2u);
+        const bool on = floor < 1.0 && radius > 0;
+        ASSERT_EQ(r.verification.local_radio_db_min.has_value(), on);
+        const double f = r.verification.wifi_floor, s_max = r.verification.wifi_support_max;
+        bool some_below_one = false;
+        for (std::size_t i = 0; i < r.verification.entries.size(); ++i) {
+          const auto& e = r.verification.entries[i];
+          double factor = 1.0;
+          if (on) {
+            const auto d = local_radio_disagreement_db(scan, w.map.fingerprints, e.match.T_map_robot.translation(),
+                                                       radius, cfg.verify_local_radio_cap_db);
+            ASSERT_EQ(e.local_radio_db.has_value(), d.has_value());
+            if (d) {
+              EXPECT_NEAR(*e.local_radio_db, *d, 1e-12);
+              EXPECT_GE(*d, *r.verification.local_radio_db_min);
+              const double over = std::max(0.0, *d - *r.verification.local_radio_db_min - tolerance);
+              factor = floor + (1 - floor) * std::exp(-over / cfg.verify_local_radio_scale_db);
+            }
+          } else {
+            EXPECT_FALSE(e.local_radio_db.has_value());
+          }
+          EXPECT_NEAR(e.local_radio_factor, factor, 1e-12);
+          some_below_one = some_below_one || factor < 1.0 - 1e-9;
+          const double support = f < 1 && s_max > 0 ? f + (1 - f) * e.wifi_support / s_max : 1.0;
+          EXPECT_NEAR(e.ordered_by, e.match.score * support * factor, 1e-12) << floor << " " << radius;
+          if (i > 0) {
+            EXPECT_GE(r.verification.entries[i - 1].ordered_by, e.ordered_by);
+          }
+        }
+        // The places matched read the radio differently (0.5 dB apart here): with the term on and no tolerance,
+        // some factor is below 1; within the 3 dB tolerance, none is.
+        EXPECT_EQ(some_below_one, on && tolerance == 0.0) << floor << " " << radius << " " << tolerance;
       }
     }
   }

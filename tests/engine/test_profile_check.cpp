@@ -149,6 +149,24 @@ TEST(ProfileCheck, FindsThePlaceAndHeadingOfAScanUnderTwelveMetresOfNoise) {
     EXPECT_EQ(again.entries.front().position, r.entries.front().position);
     EXPECT_EQ(again.entries.front().yaw_rad, r.entries.front().yaw_rad);
   }
+  // chi2_per_bin: about 1 where the scan is the map's scene under the model's noise (the best pose's cost per bin
+  // over sigma^2, each bin's mean of n returns off by sigma / sqrt(n)); well above 1 where the scan's room is not the
+  // map's (its walls 1.5 m further out on every side, the pillars gone).
+  {
+    const auto pts = noisy_points(scene, 1.25, 2.6, -0.4, sigma, 11);
+    const ProfileCheckResult r =
+        profile_check(pts, sigma, m.min_range_m, m.max_range_m, {{1.25, 2.6, 0}}, matcher, cfg);
+    ASSERT_TRUE(r.attempted);
+    EXPECT_GT(r.chi2_per_bin, 0.6);
+    EXPECT_LT(r.chi2_per_bin, 1.6);
+    test::Scene other = scene;
+    other.xmin -= 1.5, other.xmax += 1.5, other.ymin -= 1.5, other.ymax += 1.5;
+    other.pillars.clear();
+    const ProfileCheckResult off = profile_check(noisy_points(other, 1.25, 2.6, -0.4, sigma, 11), sigma, m.min_range_m,
+                                                 m.max_range_m, {{1.25, 2.6, 0}}, matcher, cfg);
+    ASSERT_TRUE(off.attempted);
+    EXPECT_GT(off.chi2_per_bin, 2.0 * r.chi2_per_bin) << r.chi2_per_bin;
+  }
   // No noise level, no candidate, no return near the horizon: not attempted, and why.
   const auto pts = noisy_points(scene, 1.0, 1.0, 0.0, sigma, 1);
   EXPECT_FALSE(profile_check(pts, 0.0, m.min_range_m, m.max_range_m, {{0, 0, 0}}, matcher, cfg).attempted);

@@ -67,9 +67,11 @@ struct VerificationEntryRecord {
   bool other_heading =
       false;  ///< the matched yaw is one of the other headings (ScanMatchConfig::other_headings_weight)
   std::size_t map_cells = 0;
-  std::optional<double> error_m;       ///< [m]
-  std::optional<bool> extra;           ///< a seed beyond K_f's first verify_k (RelocConfig::verify_extra_k)
-  std::optional<double> wifi_support;  ///< [0, 1] the Wi-Fi support of the matched position (relocalizer.hpp)
+  std::optional<double> error_m;             ///< [m]
+  std::optional<bool> extra;                 ///< a seed beyond K_f's first verify_k (RelocConfig::verify_extra_k)
+  std::optional<double> wifi_support;        ///< [0, 1] the Wi-Fi support of the matched position (relocalizer.hpp)
+  std::optional<double> local_radio_db;      ///< [dB] the map's radio there against the query's (relocalizer.hpp)
+  std::optional<double> local_radio_factor;  ///< [-] the order's factor from it (1 without it)
 };
 
 struct VerificationRecord {
@@ -77,8 +79,9 @@ struct VerificationRecord {
   std::string reason;
   std::size_t query_points = 0, poses_scored = 0;
   std::vector<VerificationEntryRecord> entries;
-  std::optional<double> wifi_support_max;  ///< the highest Wi-Fi support over every matched seed (relocalizer.hpp)
-  std::optional<double> wifi_floor;        ///< [-] the order's floor actually applied (VerificationResult::wifi_floor)
+  std::optional<double> wifi_support_max;    ///< the highest Wi-Fi support over every matched seed (relocalizer.hpp)
+  std::optional<double> local_radio_db_min;  ///< [dB] the lowest local radio disagreement over them (relocalizer.hpp)
+  std::optional<double> wifi_floor;  ///< [-] the order's floor actually applied (VerificationResult::wifi_floor)
 };
 
 /// The profile check of a noisy scan with a weak radio (profile_check.hpp); written only for the queries it ran on.
@@ -93,6 +96,7 @@ struct ProfileCheckRecord {
   std::string reason;
   double sigma_m = 0.0;  ///< [m] the noise model's standard deviation
   std::size_t returns = 0, bins = 0, poses_scored = 0;
+  std::optional<double> chi2_per_bin;  ///< [-] the best pose's cost per bin over sigma_m^2 (ProfileCheckResult)
   std::vector<ProfileCheckEntryRecord> entries;
 };
 
@@ -202,8 +206,11 @@ struct EvalConfigRecord {
   std::optional<double> verify_wifi_floor;  ///< [-] RelocConfig::verify_wifi_floor (1 = by scan-match score alone)
   std::optional<double> verify_wifi_sigma;  ///< [-] RelocConfig::verify_wifi_sigma_factor
   std::optional<double> verify_wifi_weak_weight;  ///< [-] RelocConfig::verify_wifi_weak_weight
-  std::optional<double> planar_yaw_window_deg;    ///< [deg] RelocConfig::planar_yaw_window_deg
-  std::optional<double> planar_yaw_step_deg;      ///< [deg] RelocConfig::planar_yaw_step_deg
+  /// RelocConfig::verify_local_radio_floor [-], _radius_m [m], _scale_db, _tolerance_db, _cap_db [dB]
+  std::optional<double> verify_local_radio_floor, verify_local_radio_radius_m, verify_local_radio_scale_db,
+      verify_local_radio_tolerance_db, verify_local_radio_cap_db;
+  std::optional<double> planar_yaw_window_deg;  ///< [deg] RelocConfig::planar_yaw_window_deg
+  std::optional<double> planar_yaw_step_deg;    ///< [deg] RelocConfig::planar_yaw_step_deg
   /// Written only when they differ from the defaults (so an evaluation of a paired run reads as before):
   std::optional<bool> horizontal;            ///< errors are horizontal distances (written when true)
   std::optional<std::string> queries_kind;   ///< "lidar" or "wifi" (written when not "lidar+wifi", queries.hpp)

@@ -53,6 +53,9 @@ struct ProfileCheckResult {
   std::size_t returns = 0;  ///< query returns within the elevation band
   std::size_t bins = 0;     ///< azimuth bins with at least one of them
   std::size_t poses_scored = 0;
+  /// [-] the best pose's cost over bins x sigma_m^2: about 1 where the slice model explains the scan, more where the
+  /// site departs from it (glass, clutter off the slice); scales the log-likelihoods' trust
+  double chi2_per_bin = 0;
   struct Entry {
     std::size_t input_rank = 0;                               ///< the candidate's index in the input positions
     Eigen::Vector3d seed_position = Eigen::Vector3d::Zero();  ///< [m] the candidate as given

@@ -14,16 +14,19 @@
 ///                    seeds (the first verify_extra_k of K_w and of K_l away from those) moved by correlative scan
 ///                    matching of the range image's vertical-surface points against the map around each
 ///                    (scan_match.hpp) and ordered by score x their Wi-Fi support (verify_wifi_floor;
-///                    verify_wifi_weak_weight where the radio is weak); skipped
+///                    verify_wifi_weak_weight where the radio is weak) x the agreement of the map's own
+///                    fingerprints there with the query's scan (verify_local_radio_*); skipped
 ///                    when the LiDAR is noisy
 ///     T_map_robot  = GICP(scan, map, from the verified pose of K_f[0])    (D)
 ///
 /// A Relocalizer is immutable after construction; query() is thread-safe.
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "radiomap/descriptor.hpp"
@@ -102,6 +105,23 @@ struct RelocConfig {
   /// match that is clearly better (tunnels: 0.85 against 0.58); 1 = the radio weighs the same weak or not,
   /// 0 = a weak radio does not order the verified candidates.
   double verify_wifi_weak_weight = 0.5;
+  /// [-] in [0, 1]: the map's own radio at each matched place. Each verified candidate's order value is also
+  /// multiplied by floor + (1 - floor) exp(-max(0, D - D_min - tolerance) / scale) (verify_local_radio_tolerance_db,
+  /// _scale_db), D its
+  /// local_radio_disagreement_db() (the fingerprints within verify_local_radio_radius_m of the matched position,
+  /// observed before the query's stamp bound) and D_min the lowest D over the matched seeds; a place with no
+  /// fingerprint within the radius keeps 1 (the map has no radio there). The support above asks where the radio's
+  /// own candidates lie; this asks whether the map heard, at the matched place itself, what the query hears. Rack
+  /// aisles 5.6 m apart match within 1-3 % of each other and read their ceiling AP 38 dB apart, while a one-AP scan's
+  /// candidates spread over every aisle that reads it alike. A floor near 1 only breaks near-ties: a clearly better
+  /// scan match still wins where the radio is fickle (an AP missed by a scan, a mine drift whose readings change
+  /// within metres). 1 (or radius 0) = off.
+  double verify_local_radio_floor = 0.9;
+  double verify_local_radio_radius_m = 3.0;   ///< [m] the fingerprints that are a matched place's own radio
+  double verify_local_radio_scale_db = 12.0;  ///< [dB] the disagreement's scale (RSSI shadowing and noise)
+  /// [dB] a disagreement within this of the best is no evidence (a scanner's reading-to-reading noise, 2-4 dB)
+  double verify_local_radio_tolerance_db = 3.0;
+  double verify_local_radio_cap_db = 25.0;  ///< [dB] one AP counts at most this (one the place never heard: this)
   /// [deg] the verification's yaw window (each side of the descriptor's heading) for a single-ring (2-D) scanner,
   /// in place of verification.yaw_window_deg; 180 = every heading (0 = verification's). A 2-D scan's descriptor
   /// compares one row of ranges, and its heading is no prior: of the verified seeds within 2 m of the truth, 40-63 %
@@ -118,7 +138,8 @@ struct RelocConfig {
   // verify_k_lidar_only, verify_extra_k, verify_wifi_floor and verify_wifi_sigma_factor were chosen together on
   // every example site x 3 seeds and the real 2-D logs (docs/evaluation.md, "The verification's seeds and order"),
   // verify_k_no_radio on the same after the matcher's speed-up ("The verification's depth, radius and range"),
-  // verify_wifi_weak_weight on the same ("A weak radio's support").
+  // verify_wifi_weak_weight on the same ("A weak radio's support"), verify_local_radio_* on the same ("The map's radio
+  // at each matched place").
   /// Where the LiDAR is flagged noisy and the radio weak (the union_fallback branch of both flags), the profile check
   /// (profile_check.hpp) re-orders K_f's first profile_check.k by the noisy scan's near-horizontal ranges against
   /// the map slice's wall distances, and moves each to its best position (its noise sigma: the noise test's
@@ -196,13 +217,21 @@ struct VerificationResult {
     bool extra = false;       ///< a seed beyond K_f's first verify_k (RelocConfig::verify_extra_k); selection_rank
                               ///< is then its place in the list of seeds
     double wifi_support = 0;  ///< [0, 1] wifi_support() of the matched position (0 without Wi-Fi candidates)
-    double ordered_by = 0;    ///< the value the verified order sorts by (the score, or weighted by wifi_support)
+    /// [dB] local_radio_disagreement_db() of the matched position; none where the map has no fingerprint near it,
+    /// the query no reading, or the term is off
+    std::optional<double> local_radio_db;
+    double local_radio_factor = 1;  ///< [-] the order's factor from local_radio_db (RelocConfig::verify_local_radio_*)
+    double ordered_by =
+        0;  ///< the value the verified order sorts by: the score x the support's and local radio's factors
   };
   std::vector<Entry> entries;   ///< in the verified order (best score first); duplicates merged away
   double wifi_support_max = 0;  ///< the highest wifi_support over every matched seed (duplicates included)
   /// [-] the floor F of the order actually applied (verify_wifi_floor, or raised by verify_wifi_weak_weight where the
   /// radio was judged weak); 1 when no support ordered the candidates
   double wifi_floor = 1;
+  /// [dB] the lowest local_radio_db over every matched seed (duplicates included): D_min of the local radio's factor;
+  /// none where no seed had one
+  std::optional<double> local_radio_db_min;
 };
 
 struct QueryResult {
@@ -258,7 +287,8 @@ class Relocalizer {
   SelectionResult reselect(const QueryResult& r, bool lidar_noisy, bool wifi_weak) const;
   /// Re-runs the selection of `r` with other switches, and the verification on the query's range `image` unless
   /// `lidar_noisy` (then the profile check where `wifi_weak` too); used by the evaluation for the "no noise test" row.
-  SelectionResult reselect(const QueryResult& r, const RangeImage& image, bool lidar_noisy, bool wifi_weak) const;
+  SelectionResult reselect(const QueryResult& r, const RangeImage& image, const WifiScan& wifi, bool lidar_noisy,
+                           bool wifi_weak) const;
 
   const MapData& map() const;
   const RelocConfig& config() const;
@@ -273,6 +303,35 @@ class Relocalizer {
 /// candidates f_j (horizontal distance), w_j = 1 / (j + 1): 1 when all of them are at p, 0 far from all (or
 /// without candidates). Independent of the scorer's scale. Throws UsageError for sigma_m <= 0.
 double wifi_support(const Eigen::Vector3d& p, const std::vector<WifiCandidate>& wifi, std::size_t k, double sigma_m);
+
+/// The map's fingerprints bucketed by a square grid of their horizontal positions: the neighbourhoods of
+/// local_radio_disagreement_db() in time independent of the map's size (one pass over every fingerprint costs
+/// 2.3 ms per query at 100 000 of them; BENCHMARKS.md). Holds indices only: the vector it was built from must
+/// outlive it unchanged.
+class FingerprintGrid {
+ public:
+  /// Throws UsageError for cell_m <= 0.
+  FingerprintGrid(const std::vector<Fingerprint>& fingerprints, double cell_m);
+  /// The indices of the fingerprints within radius_m of p (horizontal distance), increasing.
+  std::vector<std::size_t> within(const Eigen::Vector3d& p, double radius_m) const;
+
+ private:
+  double cell_m_;
+  std::vector<Eigen::Vector2d> xy_;
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> cells_;
+  std::int64_t key(std::int64_t ix, std::int64_t iy) const;
+};
+
+/// [dB] How far the map's radio at p is from a scan: the mean, over the scan's readings, of the smallest |RSSI
+/// difference| to the same MAC in a fingerprint within radius_m of p (horizontal) observed before `before`, each at
+/// most cap_db (a MAC none of those fingerprints heard counts cap_db). 0 when the map heard every AP there as the
+/// query does. None when no such fingerprint lies within radius_m or the scan has no reading. With `grid` (built
+/// from `fingerprints`) only its neighbourhood is visited; the value is the same. Throws UsageError for
+/// radius_m <= 0 or cap_db <= 0.
+std::optional<double> local_radio_disagreement_db(const WifiScan& scan, const std::vector<Fingerprint>& fingerprints,
+                                                  const Eigen::Vector3d& p, double radius_m, double cap_db,
+                                                  double before = std::numeric_limits<double>::infinity(),
+                                                  const FingerprintGrid* grid = nullptr);
 
 /// The points of a range image on surfaces steeper than 30 deg: a pixel is dropped as floor or ceiling when it and
 /// its neighbour in the ring above or below (same column) differ less in height than tan(30 deg) times their
