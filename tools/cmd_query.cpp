@@ -136,6 +136,8 @@ void register_query(CLI::App& app, Registry& reg) {
         std::printf(", ordered by score x (%.2f + %.2f x Wi-Fi support)%s", r.verification.wifi_floor,
                     1.0 - r.verification.wifi_floor,
                     r.selection.branch == reloc::Branch::kLidarOnly ? " (weak radio)" : "");
+      if (r.verification.local_radio_db_min)
+        std::printf("%s x the map radio's factor", r.verification.wifi_floor < 1.0 ? "" : ", ordered by score");
       std::printf("\n");
       for (const auto& e : r.verification.entries)
         std::printf(
