@@ -166,3 +166,23 @@ TEST(ExampleSites, AtriumBeamsMeetTheGlassFacadeThenTheStreet) {
   EXPECT_NEAR(mullion->range_m, 4.16, 1e-9);
   EXPECT_EQ(c.geometry().materials[static_cast<std::size_t>(mullion->material)].name, "metal");
 }
+
+// The held-out site (examples/holdout: never used to choose a default) is what issue 11 describes: identical
+// drywall corridors 30 m apart with doors every 6 m on both sides. Across the corridor h0 (y = 0, 2.2 m wide): a
+// door's recess 0.15 m deep at its centre (doors 1 m wide from x = 3 + 6 k), the bare wall between doors; 8 APs
+// at 10 dBm.
+TEST(ExampleSites, HeldOutGridHasIdenticalCorridorsWithDoorsEverySixMetres) {
+  const Site s = load_site(std::string(RADIOMAP_SOURCE_DIR) + "/examples/holdout/grid.json");
+  ASSERT_GE(s.runs.size(), 2u);
+  EXPECT_EQ(s.access_points.size(), 8u);
+  for (const auto& ap : s.access_points) EXPECT_EQ(ap.tx_power_dbm, 10.0);
+  const RayCaster c(build_geometry(s));
+  for (const double x : {9.5, 15.5, 21.5, 69.5}) {
+    const auto door = horizontal(c, x, 0.0, 1.0, 90);
+    ASSERT_TRUE(door) << x;
+    EXPECT_NEAR(door->range_m, 1.1 + 0.15, 1e-9) << x;
+    const auto wall = horizontal(c, x + 3.0, 0.0, 1.0, -90);
+    ASSERT_TRUE(wall) << x;
+    EXPECT_NEAR(wall->range_m, 1.1, 1e-9) << x;
+  }
+}
