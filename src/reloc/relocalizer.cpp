@@ -348,6 +348,12 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   if (!map.map_cloud_stamps.empty() && map.map_cloud_stamps.size() != map.map_cloud.size())
     throw UsageError("Relocalizer: " + std::to_string(map.map_cloud_stamps.size()) + " map cloud stamps for " +
                      std::to_string(map.map_cloud.size()) + " points");
+  if (cfg.verify_local_radio_floor < 1.0 && cfg.verify_local_radio_radius_m > 0 &&
+      (!(cfg.verify_local_radio_scale_db > 0) || !(cfg.verify_local_radio_cap_db > 0) ||
+       !(cfg.verify_local_radio_tolerance_db >= 0)))
+    throw UsageError(
+        "RelocConfig: verify_local_radio_scale_db and verify_local_radio_cap_db must be > 0, "
+        "verify_local_radio_tolerance_db >= 0 (or the term off: verify_local_radio_floor 1 or radius 0)");
   impl_->cfg = cfg;
   if (!(impl_->cfg.noise.max_range_m > 0)) impl_->cfg.noise.max_range_m = map.lidar_model.max_range_m;
   impl_->extractor = make_extractor(map.extractor_name, map.lidar_model, map.extractor_params_json);

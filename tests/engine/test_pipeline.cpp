@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -296,6 +297,23 @@ TEST(Relocalizer, RejectsMisalignedMapData) {
   World w;
   w.map.descriptors.pop_back();
   EXPECT_THROW({ const Relocalizer e(w.map, RelocConfig{}); }, UsageError);
+}
+
+// The local radio term's scale, cap and tolerance are refused when they would make its factor NaN or its
+// disagreement throw mid-query; with the term off they are not read.
+TEST(Relocalizer, RejectsALocalRadioTermThatCannotBeComputed) {
+  const World w;
+  for (const auto& set : std::vector<std::function<void(RelocConfig&)>>{
+           [](RelocConfig& c) { c.verify_local_radio_scale_db = 0.0; },
+           [](RelocConfig& c) { c.verify_local_radio_cap_db = -1.0; },
+           [](RelocConfig& c) { c.verify_local_radio_tolerance_db = -0.5; },
+           [](RelocConfig& c) { c.verify_local_radio_scale_db = std::nan(""); }}) {
+    RelocConfig cfg;
+    set(cfg);
+    EXPECT_THROW({ const Relocalizer e(w.map, cfg); }, UsageError);
+    cfg.verify_local_radio_floor = 1.0;
+    EXPECT_NO_THROW({ const Relocalizer e(w.map, cfg); });
+  }
 }
 
 // Queries at the origin with LiDAR candidates at the distances `d` [m] (query i, rank j), correct within 3 m; the
