@@ -584,6 +584,7 @@ FingerprintGrid::FingerprintGrid(const std::vector<Fingerprint>& fingerprints, d
   for (std::size_t i = 0; i < fingerprints.size(); ++i) {
     const Eigen::Vector2d q = fingerprints[i].position_map.head<2>();
     xy_.push_back(q);
+    if (!q.allFinite()) continue;  // within nothing, as the plain distance test finds it
     cells_[key(static_cast<std::int64_t>(std::floor(q.x() / cell_m_)),
                static_cast<std::int64_t>(std::floor(q.y() / cell_m_)))]
         .push_back(i);
@@ -629,7 +630,7 @@ std::optional<double> local_radio_disagreement_db(const WifiScan& scan, const st
   }
   for (const std::size_t j : near) {
     const Fingerprint& f = fingerprints[j];
-    if (!(f.stamp < before) || (f.position_map - p).head<2>().squaredNorm() > r2) continue;
+    if (!(f.stamp < before) || !((f.position_map - p).head<2>().squaredNorm() <= r2)) continue;
     any = true;
     for (std::size_t i = 0; i < scan.readings.size(); ++i)
       for (const ApReading& a : f.readings)

@@ -685,9 +685,9 @@ TEST(LocalRadio, IsTheMeanCappedDisagreementOfTheNearbyFingerprints) {
   EXPECT_THROW(local_radio_disagreement_db(scan, f, p, 2.0, 0.0), UsageError);
 }
 
-// FingerprintGrid::within against the brute-force distance test, on random fingerprints (negative coordinates and
-// cell boundaries included) and radii smaller than, equal to and larger than a cell; the local radio through the
-// grid equals the pass over every fingerprint.
+// FingerprintGrid::within against the brute-force distance test, on random fingerprints (negative coordinates, one
+// without a position and cell boundaries included) and radii smaller than, equal to and larger than a cell; the local
+// radio through the grid equals the pass over every fingerprint.
 TEST(LocalRadio, TheGridFindsExactlyTheFingerprintsWithinTheRadius) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-40.0, 40.0), rssi(-95.0, -35.0);
@@ -705,6 +705,7 @@ TEST(LocalRadio, TheGridFindsExactlyTheFingerprintsWithinTheRadius) {
   }
   f[0].position_map = {6.0, -3.0, 0.0};  // on cell corners
   f[1].position_map = {9.0, 3.0, 0.0};
+  f[2].position_map = Eigen::Vector3d::Constant(std::nan(""));  // near nothing, either way
   WifiScan scan;
   for (int k = 0; k < 4; ++k) {
     ApReading a;
