@@ -621,21 +621,18 @@ std::optional<double> local_radio_disagreement_db(const WifiScan& scan, const st
   std::vector<double> best(scan.readings.size(), cap_db);
   bool any = false;
   const double r2 = radius_m * radius_m;
-  std::vector<std::size_t> near;
-  if (grid) {
-    near = grid->within(p, radius_m);
-  } else {
-    near.resize(fingerprints.size());
-    for (std::size_t i = 0; i < near.size(); ++i) near[i] = i;
-  }
-  for (const std::size_t j : near) {
-    const Fingerprint& f = fingerprints[j];
-    if (!(f.stamp < before) || !((f.position_map - p).head<2>().squaredNorm() <= r2)) continue;
+  const auto visit = [&](const Fingerprint& f) {
+    if (!(f.stamp < before) || !((f.position_map - p).head<2>().squaredNorm() <= r2)) return;
     any = true;
     for (std::size_t i = 0; i < scan.readings.size(); ++i)
       for (const ApReading& a : f.readings)
         if (a.mac == scan.readings[i].mac)
           best[i] = std::min(best[i], static_cast<double>(std::abs(a.rssi_dbm - scan.readings[i].rssi_dbm)));
+  };
+  if (grid) {
+    for (const std::size_t j : grid->within(p, radius_m)) visit(fingerprints[j]);
+  } else {
+    for (const Fingerprint& f : fingerprints) visit(f);
   }
   if (!any) return std::nullopt;
   double sum = 0.0;

@@ -306,7 +306,7 @@ double wifi_support(const Eigen::Vector3d& p, const std::vector<WifiCandidate>& 
 
 /// The map's fingerprints bucketed by a square grid of their horizontal positions: the neighbourhoods of
 /// local_radio_disagreement_db() in time independent of the map's size (one pass over every fingerprint costs
-/// 2.3 ms per query at 100 000 of them; BENCHMARKS.md). Holds indices only: the vector it was built from must
+/// 1.7 ms per query at 100 000 of them; BENCHMARKS.md). Holds indices only: the vector it was built from must
 /// outlive it unchanged.
 class FingerprintGrid {
  public:
