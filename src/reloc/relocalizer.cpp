@@ -63,6 +63,11 @@ std::vector<DescriptorVector> q_vectors(const std::vector<Descriptor>& d) {
   return q;
 }
 
+/// Whether the verification weighs the map's radio at each matched place (RelocConfig::verify_local_radio_*).
+bool local_radio_on(const RelocConfig& c) {
+  return c.verify_local_radio_floor < 1.0 && c.verify_local_radio_radius_m > 0;
+}
+
 }  // namespace
 
 struct Relocalizer::Impl {
@@ -292,7 +297,7 @@ struct Relocalizer::Impl {
     v.wifi_support_max = s_max;
     // The map's own radio at each matched place, against the query's scan.
     const double g = std::clamp(cfg.verify_local_radio_floor, 0.0, 1.0);
-    if (g < 1.0 && cfg.verify_local_radio_radius_m > 0 && !scan.readings.empty()) {
+    if (fingerprint_grid && !scan.readings.empty()) {  // the grid exists exactly when the term is on
       std::optional<double> d_min;
       for (auto& e : entries) {
         e.local_radio_db = local_radio_disagreement_db(scan, map.fingerprints, e.match.T_map_robot.translation(),
@@ -348,9 +353,8 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   if (!map.map_cloud_stamps.empty() && map.map_cloud_stamps.size() != map.map_cloud.size())
     throw UsageError("Relocalizer: " + std::to_string(map.map_cloud_stamps.size()) + " map cloud stamps for " +
                      std::to_string(map.map_cloud.size()) + " points");
-  if (cfg.verify_local_radio_floor < 1.0 && cfg.verify_local_radio_radius_m > 0 &&
-      (!(cfg.verify_local_radio_scale_db > 0) || !(cfg.verify_local_radio_cap_db > 0) ||
-       !(cfg.verify_local_radio_tolerance_db >= 0)))
+  if (local_radio_on(cfg) && (!(cfg.verify_local_radio_scale_db > 0) || !(cfg.verify_local_radio_cap_db > 0) ||
+                              !(cfg.verify_local_radio_tolerance_db >= 0)))
     throw UsageError(
         "RelocConfig: verify_local_radio_scale_db and verify_local_radio_cap_db must be > 0, "
         "verify_local_radio_tolerance_db >= 0 (or the term off: verify_local_radio_floor 1 or radius 0)");
@@ -362,7 +366,7 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   estimate_wifi_position({}, {}, cfg.wifi.scorer, cfg.wifi_position);  // refuses an invalid configuration now
   impl_->weak_for_map = weak_test_for_map(impl_->cfg.weak, map.fingerprints);
   impl_->map = std::move(map);
-  if (impl_->cfg.verify_local_radio_floor < 1.0 && impl_->cfg.verify_local_radio_radius_m > 0)
+  if (local_radio_on(impl_->cfg))
     impl_->fingerprint_grid =
         std::make_unique<FingerprintGrid>(impl_->map.fingerprints, impl_->cfg.verify_local_radio_radius_m);
   if (impl_->cfg.run_verification && !impl_->map.map_cloud.empty()) {
