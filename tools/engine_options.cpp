@@ -81,6 +81,15 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
                   "Scan matching searches this far around each verified candidate [m]")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
+  sub->add_option("--verify-displacement-weight", cfg.verification.displacement_weight_per_m,
+                  "Scan matching's score loses this much per metre its pose moves from the candidate it verifies: of "
+                  "two poses that match alike (doors one period apart), the nearer one wins (0 = none) [1/m]")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  sub->add_flag_callback(
+      "--verify-displacement-everywhere", [&cfg] { cfg.verify_displacement_prior_fused_only = false; },
+      "Apply --verify-displacement-weight in every branch, not only where the selection's LiDAR and Wi-Fi "
+      "candidates agree (the fused branch)");
   sub->add_option("--verify-max-range", cfg.verification.max_range_m,
                   "Scan matching uses the query points up to this horizontal range [m]")
       ->check(CLI::Range(1.0, 1000.0))

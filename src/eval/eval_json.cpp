@@ -220,6 +220,8 @@ void fields(Io& io, EvalConfigRecord::Verification& v) {
   io("other_headings_weight", v.other_headings_weight);
   io("other_headings_step_deg", v.other_headings_step_deg);
   io("levels", v.levels);
+  io("displacement_weight_per_m", v.displacement_weight_per_m);
+  io("displacement_prior_fused_only", v.displacement_prior_fused_only);
 }
 template <class Io>
 void fields(Io& io, EvalConfigRecord::ProfileCheck& p) {
@@ -635,6 +637,10 @@ EvalDocument to_document(const EvalResult& r) {
                                                   {},
                                                   {},
                                                   v.levels};
+  if (v.displacement_weight_per_m > 0) {
+    k.verification->displacement_weight_per_m = v.displacement_weight_per_m;
+    k.verification->displacement_prior_fused_only = c.reloc.verify_displacement_prior_fused_only;
+  }
   if (v.other_headings_weight > 0) {
     k.verification->other_headings_weight = v.other_headings_weight;
     k.verification->other_headings_step_deg = v.other_headings_step_deg;

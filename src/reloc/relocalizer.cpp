@@ -271,6 +271,7 @@ struct Relocalizer::Impl {
                                              Eigen::Vector3d::UnitZ());
       s.T_map_robot.translation() = Eigen::Vector3d(c.position_map.x(), c.position_map.y(), kf.translation().z());
       s.map_before_stamp = before;
+      s.displacement_prior = sel.branch == Branch::kFused || !cfg.verify_displacement_prior_fused_only;
       seeds.push_back(s);
       entries.push_back(e);
     }

@@ -189,11 +189,13 @@ ScanMatcher::ScanMatcher(const std::vector<Eigen::Vector3f>& map_points, const S
       !(cfg.search_radius_m >= 0) || !(cfg.yaw_step_deg > 0) || !(cfg.yaw_window_deg >= 0) || cfg.coarse_cells < 1 ||
       cfg.coarse_cells > 16 || cfg.levels < 0 || cfg.levels > 6 || cfg.max_points < 1 || !(cfg.fov_deg > 0) ||
       cfg.fov_deg > 360.0 || !(cfg.other_headings_weight >= 0 && cfg.other_headings_weight <= 1) ||
-      !(cfg.other_headings_step_deg > 0) || cfg.threads < 1)
+      !(cfg.other_headings_step_deg > 0) || cfg.threads < 1 ||
+      !(cfg.displacement_weight_per_m >= 0 && std::isfinite(cfg.displacement_weight_per_m)))
     throw UsageError(
         "ScanMatchConfig: resolution_m, sigma_m, band_m, yaw_step_deg, other_headings_step_deg > 0; max_range_m > "
-        "min_range_m; search_radius_m, yaw_window_deg >= 0; coarse_cells in [1, 16]; levels in [0, 6]; max_points, "
-        "threads >= 1; fov_deg in (0, 360]; other_headings_weight in [0, 1] required");
+        "min_range_m; search_radius_m, yaw_window_deg, displacement_weight_per_m (finite) >= 0; "
+        "coarse_cells in [1, 16]; levels in [0, 6]; max_points, threads >= 1; fov_deg in (0, 360]; "
+        "other_headings_weight in [0, 1] required");
   if (!point_stamps.empty() && point_stamps.size() != map_points.size())
     throw UsageError("ScanMatcher: " + std::to_string(point_stamps.size()) + " stamps for " +
                      std::to_string(map_points.size()) + " map points");
@@ -453,12 +455,16 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
   auto match_seed = [&](const ScanMatchSeed& seed, Field& f, std::size_t& poses_scored) {
     const Eigen::Vector3d t0 = seed.T_map_robot.translation();
     const double yaw0 = yaw_of(seed.T_map_robot);
+    const float penalty =  // [1/cell] the displacement prior
+        seed.displacement_prior ? static_cast<float>(cfg.displacement_weight_per_m * res) : 0.0f;
     impl_->build_field(t0.x(), t0.y(), t0.z(), seed.map_before_stamp, f);
     SeedMatch sm;
     sm.map_cells = f.occupied;
     const std::ptrdiff_t centre = static_cast<std::ptrdiff_t>(f.half) * f.size + f.half;
+    // The search maximises the scan score less the displacement prior (displacement_weight_per_m per metre from the
+    // seed); `obj` is that objective, `scan` the raw scan score of the pose it chose.
     struct Best {
-      double scan = -1.0, map = 0.0, score = -1.0, yaw = 0.0;
+      double obj = -1.0, scan = -1.0, map = 0.0, score = -1.0, yaw = 0.0;
       int tx = 0, ty = 0;
       bool found = false;
     } best_h[3];
@@ -504,6 +510,13 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
           const int nx = std::clamp(0, tx, tx + w - 1), ny = std::clamp(0, ty, ty + w - 1);
           return nx * nx + ny * ny <= r2;
         };
+        // The displacement prior's least cost over a node (at its translation nearest the seed): subtracted from
+        // the node's bound, the bound still holds for the objective.
+        auto prior_cost = [&](int tx, int ty, int w) {
+          if (!(penalty > 0.0f)) return 0.0f;
+          const int nx = std::clamp(0, tx, tx + w - 1), ny = std::clamp(0, ty, ty + w - 1);
+          return penalty * std::sqrt(static_cast<float>(nx * nx + ny * ny));
+        };
         // The bounds of `count` nodes of one level and yaw in a row, at (tx0 + k * step, ty), k < count: each is the
         // mean of pyramid[level] under the points, summed in point order (the same floats as one node at a time),
         // four nodes at once (four independent sums: the loop is bound by the adds' latency otherwise). The nodes
@@ -546,11 +559,13 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
           // prunes more; nothing found = the prior wins).
           double need = 0.0;
           for (int k = 0; k < prior_headings; ++k) need = std::max(need, best_h[k].score);
-          b.scan = need / cfg.other_headings_weight;
+          b.obj = need / cfg.other_headings_weight;
         }
         auto consider = [&](float score, int yi, int tx, int ty) {
-          if (score > b.scan) {
+          const float obj = score - prior_cost(tx, ty, 1);
+          if (obj > b.obj) {
             b.found = true;
+            b.obj = obj;
             b.scan = score;
             b.yaw = yaws[static_cast<std::size_t>(yi)];
             b.tx = tx;
@@ -568,7 +583,8 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
               const int tx = -radius_cells + k * wtop;
               if (!in_disc(tx, ty, wtop)) continue;
               ++poses_scored;
-              nodes.push_back({row_bounds[static_cast<std::size_t>(k)], top, static_cast<int>(yi), tx, ty});
+              nodes.push_back({row_bounds[static_cast<std::size_t>(k)] - prior_cost(tx, ty, wtop), top,
+                               static_cast<int>(yi), tx, ty});
             }
           }
         std::sort(nodes.begin(), nodes.end(), by_bound);
@@ -577,16 +593,16 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
         const int bf = cfg.coarse_cells;
         std::vector<Node> stack, kids;
         for (const Node& root : nodes) {
-          if (root.bound <= b.scan) break;
+          if (root.bound <= b.obj) break;
           if (root.level == 0) {
-            consider(root.bound, root.yaw, root.tx, root.ty);
+            consider(root.bound + prior_cost(root.tx, root.ty, 1), root.yaw, root.tx, root.ty);
             continue;
           }
           stack.push_back(root);
           while (!stack.empty()) {
             const Node nd = stack.back();
             stack.pop_back();
-            if (nd.bound <= b.scan) continue;
+            if (nd.bound <= b.obj) continue;
             const int w = impl_->node_width(nd.level - 1);
             if (nd.level == 1) {
               for (int bb = 0; bb < bf; ++bb) {
@@ -607,14 +623,15 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
                 const int tx = nd.tx + aa * w, ty = nd.ty + bb * w;
                 if (!in_disc(tx, ty, w)) continue;
                 ++poses_scored;
-                kids.push_back({row_bounds[static_cast<std::size_t>(aa)], nd.level - 1, nd.yaw, tx, ty});
+                kids.push_back(
+                    {row_bounds[static_cast<std::size_t>(aa)] - prior_cost(tx, ty, w), nd.level - 1, nd.yaw, tx, ty});
               }
             }
             std::sort(kids.begin(), kids.end(), by_bound);
             for (auto it = kids.rbegin(); it != kids.rend(); ++it) stack.push_back(*it);  // the best is popped first
           }
         }
-        if (!b.found) b.scan = -1.0;
+        if (!b.found) b.scan = b.obj = -1.0;
         if (b.scan >= 0) {
           b.map = map_score(f, b.tx, b.ty, b.yaw);
           b.score = cfg.use_map_score ? b.scan * b.map : b.scan;

@@ -565,6 +565,45 @@ TEST(Relocalizer, ExtraSeedsVerifyAPlaceTheSelectionLeftOut) {
   EXPECT_GE(fixed, 1);  // the misleading Wi-Fi misplaced at least one query without the extra seeds
 }
 
+// The displacement prior (verification.displacement_weight_per_m) acts where the selection's LiDAR and Wi-Fi
+// candidates agreed (the fused branch) and, unless verify_displacement_prior_fused_only is off, nowhere else: a
+// query without Wi-Fi (the lidar_only branch) is verified as with no prior, to the bit. The reference: the same
+// engine without the prior; a strong prior (1 per m) holds each seed's pose nearer the seed than without it.
+TEST(Relocalizer, TheDisplacementPriorActsInTheFusedBranchOnly) {
+  const World w;
+  RelocConfig none;
+  none.run_registration = false;
+  none.verification.displacement_weight_per_m = 0.0;
+  RelocConfig strong = none;
+  strong.verification.displacement_weight_per_m = 1.0;
+  RelocConfig everywhere = strong;
+  everywhere.verify_displacement_prior_fused_only = false;
+  const Relocalizer a(w.map, none), b(w.map, strong), c(w.map, everywhere);
+  auto moved = [](const QueryResult& r) {  // [m] the verified poses' total distance from their seeds
+    double sum = 0.0;
+    for (const auto& e : r.verification.entries)
+      sum += (e.match.T_map_robot.translation() - e.seed_position).head<2>().norm();
+    return sum;
+  };
+  const LidarScan s = test::cast_scan(w.scene, w.model, 2.5, 5.0, 0.4);
+  const QueryResult la = a.query(s, WifiScan{}), lb = b.query(s, WifiScan{}), lc = c.query(s, WifiScan{});
+  ASSERT_EQ(lb.selection.branch, Branch::kLidarOnly);
+  ASSERT_TRUE(la.verification.attempted && lb.verification.attempted && lc.verification.attempted);
+  ASSERT_EQ(la.verification.entries.size(), lb.verification.entries.size());
+  for (std::size_t i = 0; i < la.verification.entries.size(); ++i) {
+    EXPECT_EQ(lb.verification.entries[i].match.score, la.verification.entries[i].match.score) << i;
+    EXPECT_TRUE(
+        lb.verification.entries[i].match.T_map_robot.isApprox(la.verification.entries[i].match.T_map_robot, 0.0));
+  }
+  EXPECT_GT(moved(la), 0.5);        // the seeds do move without the prior...
+  EXPECT_LT(moved(lc), moved(la));  // ...and less with it, where it applies
+  const QueryResult fa = a.query(s, radio(2.5, 5.0)), fb = b.query(s, radio(2.5, 5.0));
+  ASSERT_EQ(fb.selection.branch, Branch::kFused);
+  ASSERT_TRUE(fa.verification.attempted && fb.verification.attempted);
+  EXPECT_GT(moved(fa), 0.5);
+  EXPECT_LT(moved(fb), moved(fa));
+}
+
 // verify_k_no_radio: a query without Wi-Fi (K_f = K_l) verifies that many candidates, one with Wi-Fi verify_k.
 TEST(Relocalizer, VerifiesMoreCandidatesWhenOnlyTheLidarListIsLeft) {
   const World w;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "radiomap/angles.hpp"
@@ -101,28 +102,40 @@ TEST(ScanMatcher, EveryBranchAndBoundDepthAndWidthFindsTheExhaustiveSearchsBestS
   // four (the bounds are summed four nodes at a time, the rest one by one) prune differently, never the best.
   // The seed is 10.1 m from the scene's x walls, 50.5 cells: their points lie on cell borders, which fall on the
   // same side whatever the margin these parameters give the field (they once did not: width 5 scored 0.96, the
-  // exhaustive search 0.99, at the same pose).
+  // exhaustive search 0.99, at the same pose). With the displacement prior (weight > 0) the objective is the scan
+  // score less weight x the distance from the seed, and a node's bound less the prior at its translation nearest
+  // the seed still bounds it: every depth finds the exhaustive search's best pose of that objective.
   const test::Scene scene;
   const auto cloud = survey(scene);
-  ScanMatchConfig exhaustive;
-  exhaustive.levels = 0;
-  const ScanMatcher reference(cloud, exhaustive);
   const LidarScan scan = test::cast_scan(scene, model(), -3.1, 2.6, 0.7, 0.1 * kDeg);
   const std::vector<ScanMatchSeed> seeds{{pose(-1.9, 3.4, 0.7 - 1.5 * kDeg)}, {pose(6.0, -2.0, 2.0)}};
-  const ScanMatchResult rb = reference.match(scan.points, seeds);
-  ASSERT_TRUE(rb.attempted);
-  for (const auto& [levels, width] : std::vector<std::pair<int, int>>{{1, 3}, {1, 5}, {2, 3}, {2, 4}, {3, 4}}) {
-    ScanMatchConfig cfg;
-    cfg.levels = levels;
-    cfg.coarse_cells = width;
-    const ScanMatchResult ra = ScanMatcher(cloud, cfg).match(scan.points, seeds);
-    ASSERT_TRUE(ra.attempted);
-    for (std::size_t i = 0; i < seeds.size(); ++i) {
-      EXPECT_FLOAT_EQ(ra.seeds[i].scan_score, rb.seeds[i].scan_score)
-          << "levels " << levels << ", width " << width << ", seed " << i;
-      EXPECT_EQ(ra.seeds[i].flipped, rb.seeds[i].flipped);
+  for (const double weight : {0.0, 0.005, 0.05, 1.0}) {
+    ScanMatchConfig exhaustive;
+    exhaustive.levels = 0;
+    exhaustive.displacement_weight_per_m = weight;
+    const ScanMatchResult rb = ScanMatcher(cloud, exhaustive).match(scan.points, seeds);
+    ASSERT_TRUE(rb.attempted);
+    for (const auto& [levels, width] : std::vector<std::pair<int, int>>{{1, 3}, {1, 5}, {2, 3}, {2, 4}, {3, 4}}) {
+      ScanMatchConfig cfg = exhaustive;
+      cfg.levels = levels;
+      cfg.coarse_cells = width;
+      const ScanMatchResult ra = ScanMatcher(cloud, cfg).match(scan.points, seeds);
+      ASSERT_TRUE(ra.attempted);
+      for (std::size_t i = 0; i < seeds.size(); ++i) {
+        EXPECT_FLOAT_EQ(ra.seeds[i].scan_score, rb.seeds[i].scan_score)
+            << "weight " << weight << ", levels " << levels << ", width " << width << ", seed " << i;
+        EXPECT_EQ(ra.seeds[i].flipped, rb.seeds[i].flipped);
+        EXPECT_LT((ra.seeds[i].T_map_robot.translation() - rb.seeds[i].T_map_robot.translation()).norm(), 1e-9);
+      }
+      EXPECT_LT(ra.poses_scored, rb.poses_scored) << "levels " << levels << ", width " << width;
     }
-    EXPECT_LT(ra.poses_scored, rb.poses_scored) << "levels " << levels << ", width " << width;
+    // The true pose (-3.1, 2.6) is 1.4 m from the first seed: no prior or a weak one keeps it, a strong one (1 per
+    // m: more at the true pose than any scan score) pulls the answer towards the seed.
+    const double off = (rb.seeds[0].T_map_robot.translation() - Eigen::Vector3d(-3.1, 2.6, 0)).head<2>().norm();
+    if (weight < 0.1)
+      EXPECT_LT(off, 0.2) << weight;
+    else
+      EXPECT_GT(off, 0.3) << weight;
   }
 }
 
@@ -310,6 +323,62 @@ TEST(ScanMatcher, SeveralThreadsGiveTheAnswersOfOne) {
   EXPECT_GE(scores.size(), 6u);
 }
 
+/// Points of a corridor along x, |y| = 1.1 m, whose walls have 1 m doors every `period` m (door k spans
+/// [k period, k period + 1)), every 5 cm in x and z (|z| <= 0.3 m), for |x| <= half_length; in the frame of a robot at
+/// (x0, 0) heading +x, only the points within `range` when x0 is given (a scan), all of them otherwise (a map).
+std::vector<Eigen::Vector3f> door_corridor(double period, double half_length, double x0 = 0.0,
+                                           double range = std::numeric_limits<double>::infinity()) {
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = static_cast<int>(-20.0 * half_length); i <= static_cast<int>(20.0 * half_length); ++i) {
+    const double x = 0.05 * i;
+    const double phase = x - period * std::floor(x / period);
+    if (phase < 1.0 - 1e-9) continue;  // a door
+    for (const double y : {-1.1, 1.1})
+      for (int k = -6; k <= 6; ++k)
+        if (std::hypot(x - x0, y) <= range)
+          pts.emplace_back(static_cast<float>(x - x0), static_cast<float>(y), static_cast<float>(0.05 * k));
+  }
+  return pts;
+}
+
+// Doors every 6 m and nothing else: the scan matches one period on as well as at its own pose, and a 7 m search
+// around a seed spans both. The displacement prior makes the pose nearer the seed win; the score it reports is the
+// raw scan score (the same as the other pose's, which the search without the prior may return instead).
+TEST(ScanMatcher, TheDisplacementPriorPicksThePoseNearerTheSeedOfTwoThatMatchAlike) {
+  const double period = 6.0;
+  const std::vector<Eigen::Vector3f> map = door_corridor(period, 80.0);
+  const std::vector<Eigen::Vector3f> scan = door_corridor(period, 80.0, 0.0, 25.0);
+  ScanMatchConfig cfg;
+  cfg.search_radius_m = 7.0;
+  cfg.yaw_window_deg = 0.0;
+  cfg.both_headings = false;
+  ScanMatchConfig prior = cfg;
+  prior.displacement_weight_per_m = 0.01;
+  const ScanMatcher plain(map, cfg), with_prior(map, prior);
+  // Seeds 2.6 m and 3.4 m from the scan's pose (0, 0): the nearer of 0 and one period on is 0, then 6 m.
+  const std::vector<ScanMatchSeed> seeds{{pose(2.6, 0.4, 0.0)}, {pose(3.4, -0.4, 0.0)}, {pose(-2.4, 0.0, 0.0)}};
+  const std::vector<double> nearer{0.0, period, 0.0};
+  const ScanMatchResult a = plain.match(scan, seeds), b = with_prior.match(scan, seeds);
+  ASSERT_TRUE(a.attempted && b.attempted);
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    const Eigen::Vector3d tb = b.seeds[i].T_map_robot.translation(), ta = a.seeds[i].T_map_robot.translation();
+    EXPECT_NEAR(tb.x(), nearer[i], 0.11) << "seed " << i;
+    EXPECT_NEAR(tb.y(), 0.0, 0.11) << "seed " << i;
+    // Without the prior the pose is one of the periodic copies, and it matches as well.
+    EXPECT_NEAR(std::remainder(ta.x(), period), 0.0, 0.11) << "seed " << i;
+    EXPECT_GT(b.seeds[i].scan_score, 0.95);
+    EXPECT_NEAR(b.seeds[i].scan_score, a.seeds[i].scan_score, 0.01) << "seed " << i;
+  }
+  // A seed without the prior (ScanMatchSeed::displacement_prior false) is searched as with no weight at all.
+  std::vector<ScanMatchSeed> off = seeds;
+  for (auto& sd : off) sd.displacement_prior = false;
+  const ScanMatchResult c = with_prior.match(scan, off);
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    EXPECT_EQ(c.seeds[i].scan_score, a.seeds[i].scan_score) << "seed " << i;
+    EXPECT_TRUE(c.seeds[i].T_map_robot.isApprox(a.seeds[i].T_map_robot, 0.0)) << "seed " << i;
+  }
+}
+
 TEST(ScanMatcher, RejectsAnInvalidConfig) {
   ScanMatchConfig cfg;
   cfg.threads = 0;
@@ -328,6 +397,11 @@ TEST(ScanMatcher, RejectsAnInvalidConfig) {
   EXPECT_THROW(ScanMatcher({}, cfg), UsageError);
   cfg = ScanMatchConfig{};
   cfg.other_headings_step_deg = 0.0;
+  EXPECT_THROW(ScanMatcher({}, cfg), UsageError);
+  cfg = ScanMatchConfig{};
+  cfg.displacement_weight_per_m = -0.01;
+  EXPECT_THROW(ScanMatcher({}, cfg), UsageError);
+  cfg.displacement_weight_per_m = std::numeric_limits<double>::infinity();
   EXPECT_THROW(ScanMatcher({}, cfg), UsageError);
 }
 

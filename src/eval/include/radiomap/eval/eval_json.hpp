@@ -220,7 +220,9 @@ struct EvalConfigRecord {
     std::optional<double> resolution_m, sigma_m, band_m, max_range_m, search_radius_m, yaw_window_deg, yaw_step_deg;
     std::optional<bool> both_headings, use_map_score;
     std::optional<double> other_headings_weight, other_headings_step_deg;  ///< written when searched (weight > 0)
-    std::optional<int> levels;  ///< the branch and bound's levels (work, not answers)
+    std::optional<int> levels;                          ///< the branch and bound's levels (work, not answers)
+    std::optional<double> displacement_weight_per_m;    ///< the displacement prior [1/m] (written when > 0)
+    std::optional<bool> displacement_prior_fused_only;  ///< RelocConfig::verify_displacement_prior_fused_only (idem)
   };
   std::optional<Verification> verification;
   std::optional<bool> run_profile_check;  ///< absent in documents before the profile check

@@ -85,6 +85,12 @@ struct RelocConfig {
   /// deeper pays (the real 2-D logs: docs/evaluation.md); where the radio is present but weak, its support still
   /// orders the seeds and deeper lists only add look-alikes (0 = verify_k_lidar_only)
   std::size_t verify_k_no_radio = 20;
+  /// the verification's displacement prior (verification.displacement_weight_per_m) only in the fused branch, where
+  /// the selection put each seed where a LiDAR and a Wi-Fi candidate agree; false: in every branch. In the
+  /// lidar_only branch (radio weak or absent) the seeds are K_l's places alone, which a descriptor puts metres from
+  /// a look-alike place rather than at it: there the prior lost more queries than it gained (the warehouse 12 / 16,
+  /// the real 2-D logs 1.1 points mean; docs/evaluation.md, "A displacement prior")
+  bool verify_displacement_prior_fused_only = true;
   /// [-] also verified: the first verify_extra_k Wi-Fi candidates and the first verify_extra_k LiDAR candidates
   /// (taken w0, l0, w1, l1, ...), each unless within verify_extra_sep_m of a place already verified, so that a right
   /// place the selection left out or ranked beyond verify_k is still scan-matched (0 = K_f's first verify_k only)
@@ -180,6 +186,12 @@ struct RelocConfig {
     verification.other_headings_weight = 0.9;
     verification.other_headings_step_deg = 2.0;
     verification.levels = 2;
+    // A seed's scan match loses 0.015 per metre it moves: of two poses that match alike one door period or one rack
+    // aisle apart, the one the selection put the seed nearer wins (a 6 m slide costs 0.09; the right pose of a seed
+    // 2-3 m off still wins wherever the map is not periodic). Chosen on every example site x 3 seeds with 0.005,
+    // 0.01, 0.015, 0.02 (0.02 loses the corridors' seed 1 a query), then checked on the held-out grid
+    // (docs/evaluation.md, "A displacement prior").
+    verification.displacement_weight_per_m = 0.015;
   }
 };
 

@@ -57,10 +57,15 @@ struct ScanMatchConfig {
   double min_range_m = 0.5;      ///< [m] query points closer than this (the robot itself) are dropped
   double max_range_m = 25.0;     ///< [m] query points farther than this are dropped
   double search_radius_m = 6.0;  ///< [m] translations searched around each seed
-  double yaw_window_deg = 4.0;   ///< [deg] yaws searched on each side of a heading hypothesis (the w prior's
-                                 ///< error: median 0.15 deg, tail to 5-7 deg on the simulated sites)
-  double yaw_step_deg = 0.5;     ///< [deg]
-  bool both_headings = true;     ///< also search the prior + 180 deg (a corridor's w profile is near-symmetric)
+  /// [1/m] >= 0: the search maximises the scan score less this per metre of the pose's horizontal distance from its
+  /// seed, so that of two poses that match alike (a corridor's doors one period apart) the one nearer the seed
+  /// wins. The scores reported are the raw ones (0 = no prior). The other headings' search (other_headings_weight)
+  /// starts at the prior headings' best score / weight on this objective: a pose there pays its prior on top.
+  double displacement_weight_per_m = 0.0;
+  double yaw_window_deg = 4.0;  ///< [deg] yaws searched on each side of a heading hypothesis (the w prior's
+                                ///< error: median 0.15 deg, tail to 5-7 deg on the simulated sites)
+  double yaw_step_deg = 0.5;    ///< [deg]
+  bool both_headings = true;    ///< also search the prior + 180 deg (a corridor's w profile is near-symmetric)
   /// [-] in [0, 1]: also search every other heading (the circle's yaws other_headings_step_deg apart outside the
   /// windows above), its best pose's score weighted by this: a heading far from the descriptor's must match that
   /// much better to win (0 = not searched; 1 = the descriptor's heading is no prior)
@@ -86,6 +91,9 @@ struct ScanMatchSeed {
   Eigen::Isometry3d T_map_robot = Eigen::Isometry3d::Identity();  ///< centre (x, y, z) and prior yaw of the search
   /// [s] only the map points observed before this stamp are matched (needs a stamped map; +inf = all)
   double map_before_stamp = std::numeric_limits<double>::infinity();
+  /// false: this seed's search has no displacement prior (ScanMatchConfig::displacement_weight_per_m), for a seed
+  /// whose position says little about where the pose is within the window
+  bool displacement_prior = true;
 };
 
 /// The best pose found around one seed.
