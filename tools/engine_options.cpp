@@ -134,6 +134,11 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
                   "Threads the verification's seeds are scan-matched on (the answers do not depend on it)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
+  sub->add_option("--registration-threads", cfg.registration_threads,
+                  "Threads the registration runs on: 2 registers an ambiguous verification's runner-up beside the "
+                  "winner (the answers do not depend on it)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   sub->add_flag("--no-profile-check", sw.no_profile_check,
                 "Where the LiDAR is noisy and the radio weak (or scattered), keep the candidates' order instead of "
                 "checking the first of them against the noisy scan's wall distances");

@@ -7,7 +7,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <exception>
 #include <limits>
+#include <system_error>
+#include <thread>
 #include <tuple>
 
 #include "radiomap/error.hpp"
@@ -510,12 +513,41 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
     } else if (cfg.run_registration && target->size() > 0) {
       RegistrationConfig rc = cfg.registration;
       if (!verified) rc.max_move_m = rc.max_turn_deg = 0.0;  // an unverified guess may be metres off: not checked
-      r.registration = register_scan(scan_points, *target, r.T_map_robot_guess, rc);
       // An ambiguous verification: its runner-up registered as well as the winner means the answer is not known.
+      // The runner-up is registered only when the winner converged; with registration_threads >= 2 it is registered
+      // on a second thread beside the winner (and dropped if the winner did not converge): the same answers.
       const auto& ve = r.verification.entries;
-      if (verified && ve.size() >= 2 && cfg.ambiguity_margin > 0 &&
-          ve[0].match.score - ve[1].match.score < cfg.ambiguity_margin && r.registration.converged) {
-        r.runner_up_registration = register_scan(scan_points, *target, ve[1].match.T_map_robot, rc);
+      const bool ambiguous = verified && ve.size() >= 2 && cfg.ambiguity_margin > 0 &&
+                             ve[0].match.score - ve[1].match.score < cfg.ambiguity_margin;
+      RegistrationResult runner_up;
+      std::exception_ptr runner_up_error;
+      std::thread helper;
+      if (ambiguous && cfg.registration_threads >= 2) {
+        try {
+          helper = std::thread([&] {
+            try {
+              runner_up = register_scan(scan_points, *target, ve[1].match.T_map_robot, rc);
+            } catch (...) {
+              runner_up_error = std::current_exception();
+            }
+          });
+        } catch (const std::system_error&) {  // no thread to spare: registered after the winner below
+        }
+      }
+      const bool in_parallel = helper.joinable();
+      try {
+        r.registration = register_scan(scan_points, *target, r.T_map_robot_guess, rc);
+      } catch (...) {
+        if (helper.joinable()) helper.join();
+        throw;
+      }
+      if (helper.joinable()) helper.join();
+      if (ambiguous && r.registration.converged) {
+        if (!in_parallel)
+          runner_up = register_scan(scan_points, *target, ve[1].match.T_map_robot, rc);
+        else if (runner_up_error)
+          std::rethrow_exception(runner_up_error);
+        r.runner_up_registration = std::move(runner_up);
         const RegistrationResult& alt = r.runner_up_registration;
         if (alt.converged && alt.overlap >= r.registration.overlap && alt.fitness_m2 <= r.registration.fitness_m2) {
           char buf[256];

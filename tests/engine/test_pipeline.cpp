@@ -604,6 +604,34 @@ TEST(Relocalizer, TheDisplacementPriorActsInTheFusedBranchOnly) {
   EXPECT_LT(moved(fb), moved(fa));
 }
 
+// registration_threads: the runner-up of an ambiguous verification registered on a second thread beside the winner
+// gives what registering them one after the other gives (the reference: 1 thread), query for query. Every
+// verification with two entries is made ambiguous (margin 1), so the runner-up is registered wherever the winner
+// converged.
+TEST(Relocalizer, RegisteringTheRunnerUpOnASecondThreadGivesTheAnswersOfOne) {
+  const World w;
+  RelocConfig one;
+  one.ambiguity_margin = 1.0;
+  one.registration_threads = 1;
+  RelocConfig two = one;
+  two.registration_threads = 2;
+  const Relocalizer a(w.map, one), b(w.map, two);
+  int runner_ups = 0;
+  for (const auto& [x, y, yaw] : std::vector<std::tuple<double, double, double>>{
+           {2.5, 5.0, 0.4}, {-6.25, -1.4, 1.2}, {8.75, 5.35, 2.9}, {-0.25, -1.6, 0.3}, {4.0, -2.0, -1.0}}) {
+    const LidarScan s = test::cast_scan(w.scene, w.model, x, y, yaw);
+    const QueryResult ra = a.query(s, radio(x, y)), rb = b.query(s, radio(x, y));
+    EXPECT_EQ(rb.registration.converged, ra.registration.converged) << x << " " << y;
+    EXPECT_EQ(rb.registration.reason, ra.registration.reason);
+    EXPECT_TRUE(rb.registration.T_map_robot.isApprox(ra.registration.T_map_robot, 0.0));
+    EXPECT_EQ(rb.runner_up_registration.attempted, ra.runner_up_registration.attempted);
+    EXPECT_EQ(rb.runner_up_registration.fitness_m2, ra.runner_up_registration.fitness_m2);
+    EXPECT_TRUE(rb.runner_up_registration.T_map_robot.isApprox(ra.runner_up_registration.T_map_robot, 0.0));
+    runner_ups += ra.runner_up_registration.attempted;
+  }
+  EXPECT_GE(runner_ups, 2);  // not a trivial comparison: runner-ups were registered
+}
+
 // verify_k_no_radio: a query without Wi-Fi (K_f = K_l) verifies that many candidates, one with Wi-Fi verify_k.
 TEST(Relocalizer, VerifiesMoreCandidatesWhenOnlyTheLidarListIsLeft) {
   const World w;

@@ -168,6 +168,9 @@ struct RelocConfig {
   /// the Wi-Fi order put first may score below it), the runner-up is registered too; if it registers as well
   /// (fitness no worse), the answer is ambiguous: "not converged" (0 = never)
   double ambiguity_margin = 0.05;
+  /// [-] 2 or more registers an ambiguous verification's runner-up on a second thread beside the winner, so
+  /// that the two registrations cost one's time (the answers do not depend on it; 0 or 1 = one after the other)
+  std::size_t registration_threads = 2;
   RelocConfig() {
     noise.max_range_m = 0.0;
     // From a verified pose, GICP moving further than this is a slide along a corridor or a heading flip, not a
