@@ -520,13 +520,16 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
       const bool ambiguous = verified && ve.size() >= 2 && cfg.ambiguity_margin > 0 &&
                              ve[0].match.score - ve[1].match.score < cfg.ambiguity_margin;
       RegistrationResult runner_up;
+      const auto register_runner_up = [&] {
+        runner_up = register_scan(scan_points, *target, ve[1].match.T_map_robot, rc);
+      };
       std::exception_ptr runner_up_error;
       std::thread helper;
       if (ambiguous && cfg.registration_threads >= 2) {
         try {
           helper = std::thread([&] {
             try {
-              runner_up = register_scan(scan_points, *target, ve[1].match.T_map_robot, rc);
+              register_runner_up();
             } catch (...) {
               runner_up_error = std::current_exception();
             }
@@ -544,7 +547,7 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
       if (helper.joinable()) helper.join();
       if (ambiguous && r.registration.converged) {
         if (!in_parallel)
-          runner_up = register_scan(scan_points, *target, ve[1].match.T_map_robot, rc);
+          register_runner_up();
         else if (runner_up_error)
           std::rethrow_exception(runner_up_error);
         r.runner_up_registration = std::move(runner_up);

@@ -505,17 +505,18 @@ ScanMatchResult ScanMatcher::match(const std::vector<Eigen::Vector3f>& scan_robo
           float bound;
           int level, yaw, tx, ty;
         };
-        auto in_disc = [&](int tx, int ty, int w) {
-          if (tx > radius_cells || ty > radius_cells) return false;
+        // [cells^2] the squared distance from the seed of a node's translation nearest it
+        auto nearest2 = [](int tx, int ty, int w) {
           const int nx = std::clamp(0, tx, tx + w - 1), ny = std::clamp(0, ty, ty + w - 1);
-          return nx * nx + ny * ny <= r2;
+          return nx * nx + ny * ny;
+        };
+        auto in_disc = [&](int tx, int ty, int w) {
+          return tx <= radius_cells && ty <= radius_cells && nearest2(tx, ty, w) <= r2;
         };
         // The displacement prior's least cost over a node (at its translation nearest the seed): subtracted from
         // the node's bound, the bound still holds for the objective.
         auto prior_cost = [&](int tx, int ty, int w) {
-          if (!(penalty > 0.0f)) return 0.0f;
-          const int nx = std::clamp(0, tx, tx + w - 1), ny = std::clamp(0, ty, ty + w - 1);
-          return penalty * std::sqrt(static_cast<float>(nx * nx + ny * ny));
+          return penalty > 0.0f ? penalty * std::sqrt(static_cast<float>(nearest2(tx, ty, w))) : 0.0f;
         };
         // The bounds of `count` nodes of one level and yaw in a row, at (tx0 + k * step, ty), k < count: each is the
         // mean of pyramid[level] under the points, summed in point order (the same floats as one node at a time),
