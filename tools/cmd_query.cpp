@@ -141,9 +141,10 @@ void register_query(CLI::App& app, Registry& reg) {
       std::printf("\n");
       for (const auto& e : r.verification.entries)
         std::printf(
-            "  selection #%zu (%.2f, %.2f) -> (%.2f, %.2f): score %.3f = scan %.3f x map %.3f%s, Wi-Fi support "
+            "  %s #%zu (%.2f, %.2f) -> (%.2f, %.2f): score %.3f = scan %.3f x map %.3f%s, Wi-Fi support "
             "%.2f, %s\n",
-            e.selection_rank + 1, e.seed_position.x(), e.seed_position.y(), e.match.T_map_robot.translation().x(),
+            e.cover ? "map-covering seed" : (e.extra ? "extra seed" : "selection"), e.selection_rank + 1,
+            e.seed_position.x(), e.seed_position.y(), e.match.T_map_robot.translation().x(),
             e.match.T_map_robot.translation().y(), e.match.score, e.match.scan_score, e.match.map_score,
             e.match.flipped         ? ", heading flipped"
             : e.match.other_heading ? ", another heading"

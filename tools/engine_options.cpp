@@ -41,6 +41,21 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
          "Candidates verified when the query has no Wi-Fi at all (a LiDAR-only run); 0 = --verify-k-lidar-only")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
+  sub->add_option("--verify-cover-no-radio", cfg.verify_cover_no_radio_m,
+                  "[m] A query with no Wi-Fi at all is also verified around seeds covering the whole map: one per "
+                  "keyframe farther than this from every other seed (0 = off: the LiDAR candidates only); for a "
+                  "multi-ring (3-D) scanner")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  sub->add_option("--planar-cover-no-radio", cfg.planar_cover_no_radio_m,
+                  "[m] The same for a single-ring (2-D) scanner, whose descriptor often misses the place")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  sub->add_option("--verify-cover-max-seeds", cfg.verify_cover_max_seeds,
+                  "At most this many covering seeds per query, those whose keyframes' descriptors are nearest the "
+                  "query's (0 = no limit)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
   sub->add_option("--verify-extra-k", cfg.verify_extra_k,
                   "Also verify the first N Wi-Fi and the first N LiDAR candidates that are not near a verified one "
                   "(a right place the selection left out still gets scan-matched)")

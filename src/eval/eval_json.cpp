@@ -75,6 +75,7 @@ void fields(Io& io, VerificationEntryRecord& e) {
   io("map_cells", e.map_cells);
   io("error_m", e.error_m);
   io("extra", e.extra);
+  io("cover", e.cover);
   io("wifi_support", e.wifi_support);
   io("local_radio_db", e.local_radio_db);
   io("local_radio_factor", e.local_radio_factor);
@@ -260,6 +261,9 @@ void fields(Io& io, EvalConfigRecord& c) {
   io("verify_k_lidar_only", c.verify_k_lidar_only);
   io("verify_k_no_radio", c.verify_k_no_radio);
   io("verify_extra_k", c.verify_extra_k);
+  io("verify_cover_no_radio_m", c.verify_cover_no_radio_m);
+  io("planar_cover_no_radio_m", c.planar_cover_no_radio_m);
+  io("verify_cover_max_seeds", c.verify_cover_max_seeds);
   io("verify_wifi_floor", c.verify_wifi_floor);
   io("verify_wifi_sigma", c.verify_wifi_sigma);
   io("verify_wifi_weak_weight", c.verify_wifi_weak_weight);
@@ -521,6 +525,7 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
     x.map_cells = sm.map_cells;
     x.error_m = err(sm.T_map_robot.translation());
     x.extra = e.extra;
+    if (e.cover) x.cover = true;
     x.wifi_support = e.wifi_support;
     x.local_radio_db = e.local_radio_db;
     x.local_radio_factor = e.local_radio_factor;
@@ -608,6 +613,9 @@ EvalDocument to_document(const EvalResult& r) {
   k.verify_k_lidar_only = c.reloc.verify_k_lidar_only;
   k.verify_k_no_radio = c.reloc.verify_k_no_radio;
   k.verify_extra_k = c.reloc.verify_extra_k;
+  k.verify_cover_no_radio_m = c.reloc.verify_cover_no_radio_m;
+  k.planar_cover_no_radio_m = c.reloc.planar_cover_no_radio_m;
+  k.verify_cover_max_seeds = c.reloc.verify_cover_max_seeds;
   k.verify_wifi_floor = c.reloc.verify_wifi_floor;
   k.verify_wifi_sigma = c.reloc.verify_wifi_sigma_factor;
   k.verify_wifi_weak_weight = c.reloc.verify_wifi_weak_weight;

@@ -9,9 +9,11 @@
 #include <cstdio>
 #include <exception>
 #include <limits>
+#include <numeric>
 #include <system_error>
 #include <thread>
 #include <tuple>
+#include <unordered_map>
 
 #include "radiomap/error.hpp"
 #include "radiomap/reloc/extractors.hpp"
@@ -85,6 +87,10 @@ struct Relocalizer::Impl {
   std::vector<double> reg_stamps;        ///< stamped maps: the registration target's stamps (increasing)
   WifiWeakConfig weak_for_map;           ///< cfg.weak as this map's fingerprints allow (weak_test_for_map)
   std::unique_ptr<FingerprintGrid> fingerprint_grid;  ///< the local radio's neighbourhoods (null when it is off)
+  /// [m] the covering seeds' spacing: RelocConfig::verify_cover_no_radio_m, planar_cover_no_radio_m for a
+  /// single-ring scanner (0 = none)
+  double cover_spacing_m = 0.0;
+  std::vector<std::size_t> cover_keyframes;  ///< covering_keyframes() at that spacing (empty when it is 0)
 
   bool keyframe_allowed(std::size_t i, double before) const {
     return !(before < kInf) || map.keyframe_stamps[i] < before;
@@ -164,6 +170,28 @@ struct Relocalizer::Impl {
   /// The keyframe whose w gives a candidate's heading prior: its own for a LiDAR candidate, else the nearest.
   std::size_t anchor_of(const FusedCandidate& c, double before) const {
     return c.lidar_rank >= 0 ? c.lidar_id : nearest_keyframe(c.position_map, before);
+  }
+
+  /// A radio-free query's covering seeds (RelocConfig::verify_cover_no_radio_m, planar_cover_no_radio_m): the covering
+  /// keyframes observed before `before` and farther than the spacing from every seed of `pool`, nearest the query's
+  /// descriptor first (ties: covering order), at most verify_cover_max_seeds of them.
+  std::vector<std::size_t> cover_seeds(const std::vector<FusedCandidate>& pool, const Descriptor& q,
+                                       double before) const {
+    const double s2 = cover_spacing_m * cover_spacing_m;
+    std::vector<std::pair<float, std::size_t>> left;
+    for (std::size_t k : cover_keyframes) {
+      if (!keyframe_allowed(k, before)) continue;
+      const Eigen::Vector3d p = map.keyframe_poses[k].translation();
+      bool near = false;
+      for (const FusedCandidate& c : pool) near = near || (c.position_map - p).head<2>().squaredNorm() < s2;
+      if (!near) left.emplace_back((map.descriptors[k].q - q.q).squaredNorm(), k);
+    }
+    std::stable_sort(left.begin(), left.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    if (cfg.verify_cover_max_seeds > 0 && left.size() > cfg.verify_cover_max_seeds)
+      left.resize(cfg.verify_cover_max_seeds);
+    std::vector<std::size_t> out;
+    for (const auto& x : left) out.push_back(x.second);
+    return out;
   }
 
   /// Whether a query's scan is checked by its range profile: a noisy scan whose radio is weak or scattered
@@ -259,6 +287,16 @@ struct Relocalizer::Impl {
       if (j < r.wifi.size()) add_extra(r.wifi[j].position_map, true, j, r.wifi[j].fingerprint);
       if (j < r.lidar.size()) add_extra(r.lidar[j].position_map, false, j, r.lidar[j].keyframe);
     }
+    // A radio-free query: the seeds that cover the rest of the map, each anchored at its keyframe.
+    const std::size_t n_listed = pool.size();
+    std::vector<std::size_t> cover;
+    if (sel.branch == Branch::kLidarOnly && r.wifi.empty() && !cover_keyframes.empty())
+      cover = cover_seeds(pool, r.descriptor, before);
+    for (std::size_t k : cover) {
+      FusedCandidate c;
+      c.position_map = map.keyframe_poses[k].translation();
+      pool.push_back(c);
+    }
     std::vector<ScanMatchSeed> seeds;
     std::vector<VerificationResult::Entry> entries;
     for (std::size_t i = 0; i < pool.size(); ++i) {
@@ -266,7 +304,8 @@ struct Relocalizer::Impl {
       VerificationResult::Entry e;
       e.selection_rank = i;
       e.extra = i >= n;
-      e.anchor_keyframe = anchor_of(c, before);
+      e.cover = i >= n_listed;
+      e.anchor_keyframe = e.cover ? cover[i - n_listed] : anchor_of(c, before);
       e.seed_position = c.position_map;
       const Eigen::Isometry3d& kf = map.keyframe_poses[e.anchor_keyframe];
       ScanMatchSeed s;
@@ -362,6 +401,11 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
     throw UsageError(
         "RelocConfig: verify_local_radio_scale_db and verify_local_radio_cap_db must be > 0, "
         "verify_local_radio_tolerance_db >= 0 (or the term off: verify_local_radio_floor 1 or radius 0)");
+  for (const auto& [name, v] : {std::pair<const char*, double>{"verify_cover_no_radio_m", cfg.verify_cover_no_radio_m},
+                                {"planar_cover_no_radio_m", cfg.planar_cover_no_radio_m}})
+    if (!(v >= 0) || !std::isfinite(v))
+      throw UsageError(std::string("RelocConfig: ") + name + " must be a finite number >= 0 (0 = off), not " +
+                       std::to_string(v));
   impl_->cfg = cfg;
   if (!(impl_->cfg.noise.max_range_m > 0)) impl_->cfg.noise.max_range_m = map.lidar_model.max_range_m;
   impl_->extractor = make_extractor(map.extractor_name, map.lidar_model, map.extractor_params_json);
@@ -370,6 +414,11 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   estimate_wifi_position({}, {}, cfg.wifi.scorer, cfg.wifi_position);  // refuses an invalid configuration now
   impl_->weak_for_map = weak_test_for_map(impl_->cfg.weak, map.fingerprints);
   impl_->map = std::move(map);
+  impl_->cover_spacing_m =
+      impl_->map.lidar_model.rings == 1 ? impl_->cfg.planar_cover_no_radio_m : impl_->cfg.verify_cover_no_radio_m;
+  if (impl_->cover_spacing_m > 0)
+    impl_->cover_keyframes =
+        covering_keyframes(impl_->map.keyframe_poses, impl_->map.keyframe_stamps, impl_->cover_spacing_m);
   if (local_radio_on(impl_->cfg))
     impl_->fingerprint_grid =
         std::make_unique<FingerprintGrid>(impl_->map.fingerprints, impl_->cfg.verify_local_radio_radius_m);
@@ -729,6 +778,44 @@ std::vector<Eigen::Vector3f> range_image_points(const RangeImage& image, const L
   for (const auto& p : pixel_points(image, model))
     if (p.allFinite()) pts.push_back(p);
   return pts;
+}
+
+std::vector<std::size_t> covering_keyframes(const std::vector<Eigen::Isometry3d>& poses,
+                                            const std::vector<double>& stamps, double spacing_m) {
+  if (!(spacing_m > 0) || !std::isfinite(spacing_m))
+    throw UsageError("covering_keyframes: the spacing must be > 0 and finite, not " + std::to_string(spacing_m));
+  if (!stamps.empty() && stamps.size() != poses.size())
+    throw UsageError("covering_keyframes: " + std::to_string(stamps.size()) + " stamps for " +
+                     std::to_string(poses.size()) + " keyframes");
+  std::vector<std::size_t> order(poses.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  if (!stamps.empty())
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return stamps[a] < stamps[b]; });
+  // A grid of cells at least spacing_m wide: a keyframe within spacing_m of a taken one lies in its cell or a
+  // neighbour (a key shared by two cells only adds distance checks).
+  std::unordered_map<std::uint64_t, std::vector<std::size_t>> grid;
+  const auto key = [](std::int64_t cx, std::int64_t cy) {
+    return static_cast<std::uint64_t>(cx) * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint64_t>(cy);
+  };
+  const double cell = std::max(spacing_m, 1e-3), s2 = spacing_m * spacing_m;
+  std::vector<std::size_t> out;
+  for (std::size_t i : order) {
+    const Eigen::Vector3d p = poses[i].translation();
+    if (!p.allFinite() || std::abs(p.x()) > 1e9 || std::abs(p.y()) > 1e9) continue;
+    const auto cx = static_cast<std::int64_t>(std::floor(p.x() / cell));
+    const auto cy = static_cast<std::int64_t>(std::floor(p.y() / cell));
+    bool covered = false;
+    for (std::int64_t dx = -1; dx <= 1 && !covered; ++dx)
+      for (std::int64_t dy = -1; dy <= 1 && !covered; ++dy) {
+        const auto it = grid.find(key(cx + dx, cy + dy));
+        if (it == grid.end()) continue;
+        for (std::size_t j : it->second) covered = covered || (poses[j].translation() - p).head<2>().squaredNorm() < s2;
+      }
+    if (covered) continue;
+    grid[key(cx, cy)].push_back(i);
+    out.push_back(i);
+  }
+  return out;
 }
 
 }  // namespace radiomap::reloc

@@ -641,6 +641,7 @@ TEST(Relocalizer, VerifiesMoreCandidatesWhenOnlyTheLidarListIsLeft) {
   cfg.verify_k_lidar_only = 4;  // a weak radio's lidar_only branch (not this query: it has none)
   cfg.verify_k_no_radio = 6;
   cfg.verify_extra_k = 0;
+  cfg.verify_cover_no_radio_m = 0.0;       // no covering seeds: only K_f's
   cfg.verification.search_radius_m = 0.5;  // windows that do not overlap: no verified candidate is merged away
   const Relocalizer engine(w.map, cfg);
   const LidarScan s = test::cast_scan(w.scene, w.model, 2.5, 5.0, 0.4);
@@ -670,6 +671,109 @@ TEST(Relocalizer, VerifiesMoreCandidatesWhenOnlyTheLidarListIsLeft) {
   max_rank = 0;
   for (const auto& e : l0.verification.entries) max_rank = std::max(max_rank, e.selection_rank);
   EXPECT_EQ(max_rank, 3u);
+}
+
+// covering_keyframes() against a brute-force greedy pass in stamp order: the same keyframes; every pair taken at
+// least the spacing apart; every keyframe within the spacing of one taken with a stamp no later than its own (so the
+// part of the map before any stamp is covered by its own covering keyframes).
+TEST(Relocalizer, CoveringKeyframesCoverEveryKeyframeAndTheMapBeforeEachStamp) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> step(0.0, 0.8);
+  std::uniform_real_distribution<double> t(0.0, 100.0);
+  std::vector<Eigen::Isometry3d> poses;
+  std::vector<double> stamps;
+  double x = 0, y = 0;
+  for (int i = 0; i < 600; ++i) {
+    x += step(rng);
+    y += step(rng);
+    poses.push_back(pose(x, y, 0.0));
+    stamps.push_back(std::floor(t(rng)));  // equal stamps too: index order among them
+  }
+  const double spacing = 2.0;
+  const std::vector<std::size_t> got = covering_keyframes(poses, stamps, spacing);
+  std::vector<std::size_t> order(poses.size()), want;
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return stamps[a] < stamps[b]; });
+  auto dist = [&](std::size_t a, std::size_t b) {
+    return (poses[a].translation() - poses[b].translation()).head<2>().norm();
+  };
+  for (std::size_t i : order) {
+    bool covered = false;
+    for (std::size_t j : want) covered = covered || dist(i, j) < spacing;
+    if (!covered) want.push_back(i);
+  }
+  EXPECT_EQ(got, want);
+  EXPECT_GT(got.size(), 10u);
+  EXPECT_LT(got.size(), poses.size() / 2);
+  for (std::size_t a = 0; a < got.size(); ++a)
+    for (std::size_t b = a + 1; b < got.size(); ++b) EXPECT_GE(dist(got[a], got[b]), spacing);
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    bool covered = false;
+    for (std::size_t j : got) covered = covered || (dist(i, j) <= spacing && stamps[j] <= stamps[i]);
+    EXPECT_TRUE(covered) << i;
+  }
+  // Unstamped: index order.
+  const std::vector<std::size_t> by_index = covering_keyframes(poses, {}, spacing);
+  EXPECT_EQ(by_index.front(), 0u);
+  EXPECT_THROW(covering_keyframes(poses, stamps, 0.0), UsageError);
+  EXPECT_THROW(covering_keyframes(poses, {1.0}, spacing), UsageError);
+}
+
+// verify_cover_no_radio_m: a query without Wi-Fi whose descriptor cannot find its place (the keyframes within 2.5 m
+// of the truth given far-off q vectors, so that K_l's one verified seed, searched 1.5 m around, is elsewhere) is
+// found by the covering seeds; the reference is the true pose. Without them it is not; with Wi-Fi there are none.
+TEST(Relocalizer, CoveringSeedsFindARadioFreeQueryThatItsDescriptorMissed) {
+  const World w;
+  RelocConfig off;
+  off.run_registration = false;
+  off.verify_k_no_radio = 1;
+  off.verify_extra_k = 0;
+  off.verification.search_radius_m = 1.5;
+  off.verify_cover_no_radio_m = 0.0;
+  RelocConfig on = off;
+  on.verify_cover_no_radio_m = 1.0;  // every keyframe of the 1.5 m grid covers
+  RelocConfig capped = on;
+  capped.verify_cover_max_seeds = 3;
+  auto covers = [](const QueryResult& r) {
+    std::size_t n = 0;
+    for (const auto& e : r.verification.entries) n += e.cover && e.extra;
+    return n;
+  };
+  for (const auto& [x, y, yaw] :
+       std::vector<std::tuple<double, double, double>>{{-6.25, -1.6, 1.2}, {3.8, 5.7, 2.9}, {9.5, 2.3, 0.3}}) {
+    MapData map = w.map;
+    for (std::size_t i = 0; i < map.keyframe_poses.size(); ++i)
+      if ((map.keyframe_poses[i].translation() - Eigen::Vector3d(x, y, 0)).head<2>().norm() < 2.5)
+        map.descriptors[i].q.setConstant(1e3f);
+    const Relocalizer a(map, off), b(map, on), c(map, capped);
+    const LidarScan scan = test::cast_scan(w.scene, w.model, x, y, yaw, 0.2 * kPi / 180);
+    const QueryResult ra = a.query(scan, WifiScan{}), rb = b.query(scan, WifiScan{}), rc = c.query(scan, WifiScan{});
+    ASSERT_EQ(rb.selection.branch, Branch::kLidarOnly);
+    ASSERT_TRUE(ra.verification.attempted && rb.verification.attempted) << rb.verification.reason;
+    const Eigen::Vector3d truth(x, y, 0);
+    EXPECT_GT((ra.selection.candidates.front().position_map - truth).head<2>().norm(), 1.0) << x << " " << y;
+    EXPECT_LT((rb.selection.candidates.front().position_map - truth).head<2>().norm(), 0.3) << x << " " << y;
+    EXPECT_EQ(covers(ra), 0u);
+    EXPECT_GT(covers(rb), 3u);
+    EXPECT_LE(covers(rc), 3u);
+    EXPECT_GE(covers(rc), 1u);
+    // A query with Wi-Fi gets no covering seed.
+    EXPECT_EQ(covers(b.query(scan, radio(x, y))), 0u);
+  }
+  // The defaults: covering seeds for a single-ring scanner's radio-free query, none for a multi-ring scanner's.
+  const LidarModel planar = LidarModel::planar(360, 360, 40);
+  MapData pm = survey_map(w.scene, planar, 1);
+  pm.fingerprints.clear();
+  RelocConfig d;
+  d.run_registration = false;
+  EXPECT_GT(covers(Relocalizer(pm, d).query(test::cast_scan(w.scene, planar, 2.6, 3.3, -2.0), WifiScan{})), 0u);
+  EXPECT_EQ(covers(Relocalizer(w.map, d).query(test::cast_scan(w.scene, w.model, 2.6, 3.3, -2.0), WifiScan{})), 0u);
+  RelocConfig bad = on;
+  bad.verify_cover_no_radio_m = -1.0;
+  EXPECT_THROW(Relocalizer(w.map, bad), UsageError);
+  bad = on;
+  bad.planar_cover_no_radio_m = std::nan("");
+  EXPECT_THROW(Relocalizer(w.map, bad), UsageError);
 }
 
 // verify_wifi_floor: the verified order is by score x (floor + (1 - floor) support / best support), the support
@@ -878,6 +982,7 @@ TEST(Relocalizer, ASingleRingScannersVerificationSearchesEveryHeading) {
     cfg.run_registration = false;
     cfg.planar_yaw_window_deg = window;
     cfg.verification.other_headings_weight = others;
+    cfg.planar_cover_no_radio_m = 0.0;  // K_l's seeds alone: many covering seeds' heading priors would try more yaws
     const Relocalizer engine(map, cfg);
     for (const auto& [x, y, yaw] : queries) {
       const QueryResult r = engine.query(test::cast_scan(scene, planar, x, y, yaw, 0.3 * kPi / 180), WifiScan{});

@@ -67,8 +67,9 @@ struct VerificationEntryRecord {
   bool other_heading =
       false;  ///< the matched yaw is one of the other headings (ScanMatchConfig::other_headings_weight)
   std::size_t map_cells = 0;
-  std::optional<double> error_m;             ///< [m]
-  std::optional<bool> extra;                 ///< a seed beyond K_f's first verify_k (RelocConfig::verify_extra_k)
+  std::optional<double> error_m;  ///< [m]
+  std::optional<bool> extra;      ///< a seed beyond K_f's first verify_k (RelocConfig::verify_extra_k)
+  std::optional<bool> cover;      ///< a seed covering the map (RelocConfig::verify_cover_no_radio_m); written when true
   std::optional<double> wifi_support;        ///< [0, 1] the Wi-Fi support of the matched position (relocalizer.hpp)
   std::optional<double> local_radio_db;      ///< [dB] the map's radio there against the query's (relocalizer.hpp)
   std::optional<double> local_radio_factor;  ///< [-] the order's factor from it (1 without it)
@@ -203,6 +204,9 @@ struct EvalConfigRecord {
   std::optional<double> agree_radius_m, noise_variance_threshold;
   std::optional<bool> use_noise_test, use_weak_test, run_registration, run_verification;
   std::optional<std::size_t> verify_k, verify_k_lidar_only, verify_k_no_radio, verify_extra_k;
+  std::optional<double> verify_cover_no_radio_m;      ///< [m] RelocConfig::verify_cover_no_radio_m (0 = off)
+  std::optional<double> planar_cover_no_radio_m;      ///< [m] RelocConfig::planar_cover_no_radio_m (0 = off)
+  std::optional<std::size_t> verify_cover_max_seeds;  ///< [-] RelocConfig::verify_cover_max_seeds
   std::optional<double> verify_wifi_floor;  ///< [-] RelocConfig::verify_wifi_floor (1 = by scan-match score alone)
   std::optional<double> verify_wifi_sigma;  ///< [-] RelocConfig::verify_wifi_sigma_factor
   std::optional<double> verify_wifi_weak_weight;  ///< [-] RelocConfig::verify_wifi_weak_weight

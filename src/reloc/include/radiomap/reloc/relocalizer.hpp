@@ -85,6 +85,22 @@ struct RelocConfig {
   /// deeper pays (the real 2-D logs: docs/evaluation.md); where the radio is present but weak, its support still
   /// orders the seeds and deeper lists only add look-alikes (0 = verify_k_lidar_only)
   std::size_t verify_k_no_radio = 20;
+  /// [m] > 0: a query that carries no Wi-Fi at all is also verified around seeds that cover the map: one at each
+  /// covering keyframe (covering_keyframes() at this spacing, observed before the query's stamp bound) farther than
+  /// this from every seed already taken; every place within verification.search_radius_m - this of a keyframe then
+  /// lies in some seed's window, and the scan match searches the whole map. For a multi-ring (3-D) scanner, where
+  /// the descriptor's first verify_k_no_radio hold the right place (the mine without its radio: 2 queries gained, 2
+  /// lost of 177, at 16x the query's time), 0 = off; a single-ring scanner's is planar_cover_no_radio_m.
+  double verify_cover_no_radio_m = 0.0;
+  /// [m] verify_cover_no_radio_m for a single-ring (2-D) scanner. A 2-D scan's descriptor misses the right place
+  /// often (the intel log: no seed within 6 m of the truth in 178 of the 251 misses of K_l's first 20), and with no
+  /// radio nothing else can bring it; the scan match, over every heading, tells it apart once it is searched
+  /// (docs/evaluation.md, "Covering the map"). 0 = off.
+  double planar_cover_no_radio_m = 3.0;
+  /// [-] at most this many covering seeds per query: where more are left, those whose keyframes' descriptors are
+  /// nearest the query's (0 = no limit). A 2-D map of a few hundred metres of paths needs 30-400 at 3 m (intel 40,
+  /// freiburg-079 32, infinite-corridor 374), a kilometre of tunnels more, and each seed costs a search.
+  std::size_t verify_cover_max_seeds = 400;
   /// the verification's displacement prior (verification.displacement_weight_per_m) only in the fused branch, where
   /// the selection put each seed where a LiDAR and a Wi-Fi candidate agree; false: in every branch. In the
   /// lidar_only branch (radio weak or absent) the seeds are K_l's places alone, which a descriptor puts metres from
@@ -231,6 +247,7 @@ struct VerificationResult {
     SeedMatch match;                                          ///< the best pose in its window and its score
     bool extra = false;       ///< a seed beyond K_f's first verify_k (RelocConfig::verify_extra_k); selection_rank
                               ///< is then its place in the list of seeds
+    bool cover = false;       ///< also extra: a seed that covers the map (RelocConfig::verify_cover_no_radio_m)
     double wifi_support = 0;  ///< [0, 1] wifi_support() of the matched position (0 without Wi-Fi candidates)
     /// [dB] local_radio_disagreement_db() of the matched position; none where the map has no fingerprint near it,
     /// the query no reading, or the term is off
@@ -355,5 +372,14 @@ std::vector<Eigen::Vector3f> vertical_surface_points(const RangeImage& image, co
 
 /// Back-projects a range image to points (pixel centres; empty pixels skipped), the inverse of the projection.
 std::vector<Eigen::Vector3f> range_image_points(const RangeImage& image, const LidarModel& model);
+
+/// The keyframes that cover a map (RelocConfig::verify_cover_no_radio_m): taken in stamp order (index order where
+/// `stamps` is empty; equal stamps: index order), each one horizontally farther than `spacing_m` from every one
+/// taken before it. So every keyframe lies within spacing_m of a covering one observed no later than itself, and
+/// those observed before any stamp cover every keyframe observed before it. Keyframes whose position is not finite
+/// (or beyond 1e9 m) are left out. Throws UsageError for a spacing that is not > 0 and finite, or stamps that are
+/// neither empty nor one per pose.
+std::vector<std::size_t> covering_keyframes(const std::vector<Eigen::Isometry3d>& poses,
+                                            const std::vector<double>& stamps, double spacing_m);
 
 }  // namespace radiomap::reloc
