@@ -172,6 +172,13 @@ struct Relocalizer::Impl {
     return c.lidar_rank >= 0 ? c.lidar_id : nearest_keyframe(c.position_map, before);
   }
 
+  /// Whether a seed of `pool` lies horizontally within sqrt(r2) of p (the extra and the covering seeds' spacing).
+  static bool near_a_seed(const std::vector<FusedCandidate>& pool, const Eigen::Vector3d& p, double r2) {
+    for (const FusedCandidate& c : pool)
+      if ((c.position_map - p).head<2>().squaredNorm() < r2) return true;
+    return false;
+  }
+
   /// A radio-free query's covering seeds (RelocConfig::verify_cover_no_radio_m, planar_cover_no_radio_m): the covering
   /// keyframes observed before `before` and farther than the spacing from every seed of `pool`, nearest the query's
   /// descriptor first (ties: covering order), at most verify_cover_max_seeds of them.
@@ -181,10 +188,8 @@ struct Relocalizer::Impl {
     std::vector<std::pair<float, std::size_t>> left;
     for (std::size_t k : cover_keyframes) {
       if (!keyframe_allowed(k, before)) continue;
-      const Eigen::Vector3d p = map.keyframe_poses[k].translation();
-      bool near = false;
-      for (const FusedCandidate& c : pool) near = near || (c.position_map - p).head<2>().squaredNorm() < s2;
-      if (!near) left.emplace_back((map.descriptors[k].q - q.q).squaredNorm(), k);
+      if (!near_a_seed(pool, map.keyframe_poses[k].translation(), s2))
+        left.emplace_back((map.descriptors[k].q - q.q).squaredNorm(), k);
     }
     std::stable_sort(left.begin(), left.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     if (cfg.verify_cover_max_seeds > 0 && left.size() > cfg.verify_cover_max_seeds)
@@ -275,8 +280,7 @@ struct Relocalizer::Impl {
     const double sep2 = cfg.verify_extra_sep_m * cfg.verify_extra_sep_m;
     // Adds a seed at p (rank j of one modality, its id) unless a seed is already within verify_extra_sep_m.
     const auto add_extra = [&](const Eigen::Vector3d& p, bool wifi, std::size_t j, std::size_t id) {
-      for (const FusedCandidate& c : pool)
-        if ((c.position_map - p).head<2>().squaredNorm() < sep2) return;
+      if (near_a_seed(pool, p, sep2)) return;
       FusedCandidate c;
       c.position_map = p;
       (wifi ? c.wifi_rank : c.lidar_rank) = static_cast<long>(j);
@@ -414,8 +418,8 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   estimate_wifi_position({}, {}, cfg.wifi.scorer, cfg.wifi_position);  // refuses an invalid configuration now
   impl_->weak_for_map = weak_test_for_map(impl_->cfg.weak, map.fingerprints);
   impl_->map = std::move(map);
-  impl_->cover_spacing_m =
-      impl_->map.lidar_model.rings == 1 ? impl_->cfg.planar_cover_no_radio_m : impl_->cfg.verify_cover_no_radio_m;
+  const bool planar = impl_->map.lidar_model.rings == 1;  // a 2-D scanner: the planar_* settings
+  impl_->cover_spacing_m = planar ? impl_->cfg.planar_cover_no_radio_m : impl_->cfg.verify_cover_no_radio_m;
   if (impl_->cover_spacing_m > 0)
     impl_->cover_keyframes =
         covering_keyframes(impl_->map.keyframe_poses, impl_->map.keyframe_stamps, impl_->cover_spacing_m);
@@ -425,7 +429,7 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
   if (impl_->cfg.run_verification && !impl_->map.map_cloud.empty()) {
     ScanMatchConfig vc = impl_->cfg.verification;  // the map score sees what the map's sensor sees
     vc.fov_deg = std::clamp(std::min(vc.fov_deg, impl_->map.lidar_model.azimuth_fov_deg), 1.0, 360.0);
-    if (impl_->map.lidar_model.rings == 1) {  // a 2-D scanner: its descriptor's heading is no prior
+    if (planar) {  // a 2-D scanner: its descriptor's heading is no prior
       if (impl_->cfg.planar_yaw_window_deg > 0) vc.yaw_window_deg = impl_->cfg.planar_yaw_window_deg;
       if (impl_->cfg.planar_yaw_step_deg > 0) vc.yaw_step_deg = impl_->cfg.planar_yaw_step_deg;
       if (impl_->cfg.planar_levels > 0) vc.levels = impl_->cfg.planar_levels;
