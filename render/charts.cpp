@@ -124,12 +124,16 @@ ViewResult render_channel_chart(const SiteData& site, const std::string& png_pat
   const double ymax = std::max(2.0, std::ceil(peak * 1.25));
   const double ystep = ymax <= 10 ? 1 : (ymax <= 25 ? 5 : 10);
   const std::string title = (site.name.empty() ? std::string("site") : site.name) + ": Wi-Fi channel usage";
-  const std::string sub = std::to_string(channel_of.size()) + " APs heard" + (g5.empty() ? ", none on 5 GHz" : "") +
-                          (unknown ? "; " + std::to_string(unknown) + " on an unknown channel (not drawn)" : "");
+  // Channel 0: a transmitter without a Wi-Fi channel (a Bluetooth LE advertiser, or a log without channels).
+  const std::string sub =
+      unknown ? std::to_string(channel_of.size() - static_cast<std::size_t>(unknown)) + " Wi-Fi APs" +
+                    (g5.empty() ? ", none on 5 GHz" : "") + "; " + std::to_string(unknown) +
+                    " on channel 0 (Bluetooth LE or unknown), not drawn; shading: 22 MHz spans"
+              : std::to_string(channel_of.size()) + " APs heard" + (g5.empty() ? ", none on 5 GHz" : "") +
+                    "; shading: each AP's 22 MHz span (channels within 4 overlap)";
   // 2.4 GHz: each AP's 22 MHz span (its channel +-2, channels 5 MHz apart) shaded, then the bars.
   Chart a(0, 15, 0, ymax);
-  a.axes(title + ", 2.4 GHz", sub + "; shading: each AP's 22 MHz span (channels within 4 overlap)", "channel", "APs", 1,
-         ystep);
+  a.axes(title + ", 2.4 GHz", sub, "channel", "APs", 1, ystep);
   const cv::Scalar bar = detail::bgr(0, 114, 178), span = detail::bgr(86, 180, 233);
   for (const auto& [ch, n] : g24) {
     cv::Mat layer = a.image().clone();

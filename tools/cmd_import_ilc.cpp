@@ -22,11 +22,18 @@ void register_import_ilc(CLI::App& import, Registry& reg) {
   };
   auto a = std::make_shared<Opts>();
   a->o.max_age_s = maps::BuildConfig{}.radio.ilc_max_age_s;  // the same records build keeps from ILC files
+  a->o.ble_window_s = maps::BuildConfig{}.radio.ilc_ble_window_s;
   sub->add_option("FLOOR", a->floor, "The floor folder (holding paths/*.txt)")->required();
   sub->add_option("--out", a->out, "The folder to write (map/ and query/; must not exist unless --force)")->required();
   sub->add_option("--max-age", a->o.max_age_s,
                   "Drop records whose last_seen is older than their scan by more than this [s] (stale phone cache; "
                   "negative keeps all; the default is build's radio.ilc_max_age_s)")
+      ->capture_default_str();
+  sub->add_option("--ble-window", a->o.ble_window_s,
+                  "Add to each Wi-Fi scan the Bluetooth LE advertisers the phone heard this long before it [s] "
+                  "(TYPE_BLUE / TYPE_BEACON records, strongest reading per MAC, channel 0 in wifi.log); 0 = Wi-Fi "
+                  "only (the default is build's radio.ilc_ble_window_s)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--query-every", a->o.query_every, "Walk i is a query walk when i % N == 0")
       ->check(CLI::Range(2, 1000000))
@@ -38,8 +45,8 @@ void register_import_ilc(CLI::App& import, Registry& reg) {
     const io::IlcImportResult r = io::import_ilc_floor(a->floor, a->out, o);
     std::printf("imported %s (%zu walks) into %s\n", r.floor_dir.c_str(), r.walks, r.out_dir.c_str());
     for (const auto* run : {&r.map, &r.query})
-      std::printf("  %-5s %4zu walks, %6zu Wi-Fi scans, %8zu records, %6zu waypoints\n", run->name.c_str(), run->walks,
-                  run->scans, run->records, run->waypoints);
+      std::printf("  %-5s %4zu walks, %6zu Wi-Fi scans, %8zu records, %7zu BLE readings, %6zu waypoints\n",
+                  run->name.c_str(), run->walks, run->scans, run->records, run->ble_readings, run->waypoints);
     std::printf(
         "  dropped: %zu stale records (last_seen > %.3g s before the scan), %zu records on another band, "
         "%zu scans outside their walk's waypoints\n",

@@ -1,4 +1,5 @@
 // BuildConfig <-> JSON (the LiDAR model's JSON is core's: radiomap/lidar_model.hpp).
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "radiomap/io/json_reader.hpp"
@@ -30,10 +31,11 @@ BuildConfig BuildConfig::from_json(const std::string& json_text, const std::stri
   const json o = section("octomap", {"resolution_m", "max_range_m"});
   r.read_into(o, "resolution_m", "octomap", c.octomap.resolution_m);
   r.read_into(o, "max_range_m", "octomap", c.octomap.max_range_m);
-  const json rd = section("radio", {"ap_min_fingerprints", "ap_strongest_n", "ilc_max_age_s"});
+  const json rd = section("radio", {"ap_min_fingerprints", "ap_strongest_n", "ilc_max_age_s", "ilc_ble_window_s"});
   r.read_into(rd, "ap_min_fingerprints", "radio", c.radio.ap_min_fingerprints);
   r.read_into(rd, "ap_strongest_n", "radio", c.radio.ap_strongest_n);
   r.read_into(rd, "ilc_max_age_s", "radio", c.radio.ilc_max_age_s);
+  r.read_into(rd, "ilc_ble_window_s", "radio", c.radio.ilc_ble_window_s);
   const json d = section("descriptors", {"extractor", "params"});
   r.read_into(d, "extractor", "descriptors", c.descriptors.extractor);
   if (const json* p = io::JsonReader::optional(d, "params")) {
@@ -54,6 +56,8 @@ BuildConfig BuildConfig::from_json(const std::string& json_text, const std::stri
   require(c.octomap.max_range_m > 0, "octomap.max_range_m", "must be > 0");
   require(c.radio.ap_min_fingerprints >= 1, "radio.ap_min_fingerprints", "must be >= 1");
   require(c.radio.ap_strongest_n >= 1, "radio.ap_strongest_n", "must be >= 1");
+  require(std::isfinite(c.radio.ilc_ble_window_s) && c.radio.ilc_ble_window_s >= 0, "radio.ilc_ble_window_s",
+          "must be finite and >= 0");
   require(!c.descriptors.extractor.empty(), "descriptors.extractor", "must not be empty");
   return c;
 }
@@ -69,6 +73,7 @@ std::string BuildConfig::to_json() const {
   j["radio"]["ap_min_fingerprints"] = radio.ap_min_fingerprints;
   j["radio"]["ap_strongest_n"] = radio.ap_strongest_n;
   j["radio"]["ilc_max_age_s"] = radio.ilc_max_age_s;
+  j["radio"]["ilc_ble_window_s"] = radio.ilc_ble_window_s;
   j["descriptors"]["extractor"] = descriptors.extractor;
   j["descriptors"]["params"] =
       descriptors.params_json.empty() ? ojson::object() : ojson::parse(descriptors.params_json);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <thread>
@@ -133,6 +134,22 @@ SessionInputs read_inputs(const SurveyInput& in, const BuildConfig& cfg, const P
   for (const auto& w : in.wifi) formats.push_back(detect_wifi_format(w));
   const bool all_ilc = !formats.empty() &&
                        std::all_of(formats.begin(), formats.end(), [](WifiFormat f) { return f == WifiFormat::kIlc; });
+  // An ILC path file's Wi-Fi scans, its stale records dropped and its Bluetooth LE advertisers added
+  // (radio.ilc_ble_window_s), counted and noted.
+  auto read_ilc_radio = [&](const std::string& path) {
+    const double window = cfg.radio.ilc_ble_window_s;
+    io::IlcPath p = io::read_ilc_path(path, cfg.radio.ilc_max_age_s, window > 0);
+    s.stale_dropped += p.stale_dropped;
+    const std::size_t added = io::add_ble_readings(p.scans, p.ble, window);
+    if (added > 0) {
+      char within[64];
+      std::snprintf(within, sizeof within, "%g", window);
+      s.notes.push_back(path + ": " + std::to_string(added) +
+                        " Bluetooth LE readings added to its Wi-Fi scans (advertisers heard within " + within +
+                        " s before a scan)");
+    }
+    return p;
+  };
   auto read_wifi = [&](const std::string& path, WifiFormat f) {
     WifiInput wi;
     wi.path = path;
@@ -145,8 +162,7 @@ SessionInputs read_inputs(const SurveyInput& in, const BuildConfig& cfg, const P
         s.notes.push_back(path + ": " + std::to_string(ws.skipped_rows) + " of " + std::to_string(ws.rows) +
                           " rows skipped (another radio type than WIFI, or no MAC)");
     } else {
-      io::IlcPath p = io::read_ilc_path(path, cfg.radio.ilc_max_age_s);
-      s.stale_dropped += p.stale_dropped;
+      io::IlcPath p = read_ilc_radio(path);
       wi.scans = std::move(p.scans);
       if (wi.scans.empty()) throw InputError(path, "no TYPE_WIFI scan in the file");
     }
@@ -163,13 +179,12 @@ SessionInputs read_inputs(const SurveyInput& in, const BuildConfig& cfg, const P
     if (!in.scans_dir.empty()) throw UsageError("--scans needs a --trajectory");
     for (std::size_t i = 0; i < in.wifi.size(); ++i) {
       report_progress(progress, "read inputs", i, in.wifi.size());
-      const io::IlcPath p = io::read_ilc_path(in.wifi[i], cfg.radio.ilc_max_age_s);
+      const io::IlcPath p = read_ilc_radio(in.wifi[i]);
       Run run;
       run.trajectory = p.waypoints;
       run.trajectory_source = in.wifi[i];
       if (run.trajectory.empty()) throw InputError(in.wifi[i], "no TYPE_WAYPOINT line, and no --trajectory was given");
       check_trajectory(run.trajectory, in.wifi[i]);
-      s.stale_dropped += p.stale_dropped;
       WifiInput wi;
       wi.path = in.wifi[i];
       wi.scans = p.scans;

@@ -61,7 +61,9 @@ std::string wifi_bands(const std::vector<maps::ApInfo>& aps) {
     for (int c : b.first) ch += (ch.empty() ? "" : ", ") + std::to_string(c);
     out += (out.empty() ? "" : "; ") + name + " (channels " + ch + "; " + std::to_string(b.second) + " APs)";
   }
-  if (unknown) out += (out.empty() ? "" : "; ") + std::to_string(unknown) + " APs on an unknown channel";
+  if (unknown)
+    out += (out.empty() ? "" : "; ") + std::to_string(unknown) +
+           " transmitters on channel 0 (Bluetooth LE advertisers, or an unknown channel)";
   return out.empty() ? "n/a" : out;
 }
 

@@ -1,8 +1,9 @@
 // Real phone Wi-Fi (../shared/data/wifi-ilc-*) through the product's own path: import_ilc_floor (the README's
 // walk split) -> build_store from the map run -> the relocalizer over every scan of the query run, as
 // `radiomap import ilc` + `radiomap build` + `radiomap eval` do. The reference is the plain weighted k-NN baseline
-// of docs/evaluation.md (scorer "wknn", weighted 3-NN, every BSSID its own AP) on the same split: the default
-// Wi-Fi pipeline must be at least 25 % below its mean error (issue 11's Must show).
+// of docs/evaluation.md (scorer "wknn", weighted 3-NN, every BSSID its own AP) on the same split and the same import
+// (Bluetooth LE advertisers included, as the default imports them): the default Wi-Fi pipeline must be at least
+// 25 % below its mean error (issue 11's Must show).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -29,9 +30,10 @@ struct Floor {
   std::vector<eval::EvalInput> queries;
 };
 
-Floor import_and_build(const std::string& floor) {
-  const fs::path d = test_util::fresh_dir("wifi_real");
-  const auto imported = io::import_ilc_floor(floor, (d / "runs").string());
+Floor import_and_build(const std::string& floor, const io::IlcImportOptions& options = {}) {
+  const fs::path d = test_util::fresh_dir(
+      "wifi_real", fs::path(floor).filename().string() + "-" + std::to_string(options.ble_window_s));
+  const auto imported = io::import_ilc_floor(floor, (d / "runs").string(), options);
   maps::BuildRequest req;
   req.input.trajectory = (d / "runs/map/trajectory_gt.tum").string();
   req.input.wifi = {(d / "runs/map/wifi.log").string()};
@@ -63,7 +65,38 @@ double wifi_mean_error(const Floor& f, const reloc::RelocConfig& reloc) {
 }
 }  // namespace
 
-// The floors where the target is met today (docs/evaluation.md: on the site1 floors it is not).
+// The phone's Bluetooth LE advertisers (the import's default ble_window_s) lower the default Wi-Fi position's mean
+// error on every floor that recorded them, against the same floor imported Wi-Fi only (ble_window_s 0).
+class IlcBleFloor : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(IlcBleFloor, BluetoothAdvertisersLowerTheMeanError) {
+  const std::string floor = kShared + "/data/" + GetParam();
+  if (!fs::exists(floor + "/paths"))
+    GTEST_SKIP() << "shared data not present: " << floor << " (set RADIOMAP_SHARED_DIR)";
+  io::IlcImportOptions wifi_only;
+  wifi_only.ble_window_s = 0;
+  const Floor with = import_and_build(floor), without = import_and_build(floor, wifi_only);
+  ASSERT_EQ(with.queries.size(), without.queries.size());  // the same scans, more transmitters in them
+  const double ours = wifi_mean_error(with, reloc::RelocConfig{}), before = wifi_mean_error(without, {});
+  RecordProperty("with_ble_mean_m", std::to_string(ours));
+  RecordProperty("wifi_only_mean_m", std::to_string(before));
+  fs::remove_all(with.dir);
+  fs::remove_all(without.dir);
+  EXPECT_LT(ours, 0.98 * before) << GetParam() << ": with BLE " << ours << " m, Wi-Fi only " << before << " m";
+}
+
+INSTANTIATE_TEST_SUITE_P(RealData, IlcBleFloor,
+                         ::testing::Values("wifi-ilc-site1-f2", "wifi-ilc-site1-f4", "wifi-ilc-site2-b1",
+                                           "wifi-ilc-site2-f1"),
+                         [](const ::testing::TestParamInfo<const char*>& i) {
+                           std::string n = std::string(i.param).substr(9);
+                           for (char& c : n)
+                             if (c == '-') c = '_';
+                           return n;
+                         });
+
+// The floors where the target is met today against the baseline with the same Bluetooth readings (docs/evaluation.md:
+// on the site1 floors it is not; site1-f2 meets it against the Wi-Fi-only baseline only).
 class IlcFloor : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(IlcFloor, DefaultWifiIsAQuarterBelowWeightedKnn) {

@@ -218,6 +218,26 @@ TEST(Ilc, HandWrittenFile) {
   EXPECT_EQ(p.stale_dropped, 1u);
   EXPECT_DOUBLE_EQ(p.scans[1].stamp, 2.5);
   EXPECT_EQ(io::read_ilc_path((d / "walk.txt").string(), -1).scans[0].readings.size(), 3u);
+  EXPECT_TRUE(p.ble.empty());  // Bluetooth records are read on request only
+  const io::IlcPath b = io::read_ilc_path((d / "walk.txt").string(), 2.0, true);
+  ASSERT_EQ(b.ble.size(), 1u);  // the TYPE_BEACON line: MAC field 9, RSSI field 7
+  EXPECT_DOUBLE_EQ(b.ble[0].stamp, 2.0);
+  EXPECT_EQ(b.ble[0].mac, 0xaabbccddeeffULL);
+  EXPECT_EQ(b.ble[0].rssi_dbm, -70);
+  EXPECT_EQ(b.scans.size(), p.scans.size());
+  write_text(d / "blue.txt",
+             "500\tTYPE_WAYPOINT\t0\t0\n1000\tTYPE_BLUE\tw46\t02:00:00:00:00:0a\t-88\n900\tTYPE_BLUE\t\t02:00:00:00:00:"
+             "0b\t-91\n");
+  const io::IlcPath blue = io::read_ilc_path((d / "blue.txt").string(), 2.0, true);
+  ASSERT_EQ(blue.ble.size(), 2u);  // sorted by time
+  EXPECT_EQ(blue.ble[0].mac, 0x02000000000bULL);
+  EXPECT_EQ(blue.ble[1].name, "w46");
+  EXPECT_EQ(blue.ble[1].rssi_dbm, -88);
+  write_text(d / "badble.txt", "500\tTYPE_WAYPOINT\t0\t0\n1000\tTYPE_BLUE\tw46\t02:00:00:00:00:0a\t5\n");
+  EXPECT_NE(
+      error_of([&] { io::read_ilc_path((d / "badble.txt").string(), 2.0, true); }).find("badble.txt:2: field 'rssi'"),
+      std::string::npos);
+  EXPECT_NO_THROW(io::read_ilc_path((d / "badble.txt").string(), 2.0, false));
   write_text(d / "bad.txt", "1000\tTYPE_WIFI\tnet\tnot-a-mac\t-50\t2412\t1000\n");
   EXPECT_NE(error_of([&] { io::read_ilc_path((d / "bad.txt").string()); }).find("bad.txt:1: field 'bssid'"),
             std::string::npos);

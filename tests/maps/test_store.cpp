@@ -677,6 +677,40 @@ TEST(RealData, IlcWalksMakeAWifiOnlyStore) {
   EXPECT_EQ(run("verify " + out).code, 0);
 }
 
+TEST(Store, IlcFileBluetoothAdvertisersJoinItsFingerprints) {
+  // One walk: waypoints (0,0) at 1 s and (4,0) at 5 s, a Wi-Fi scan at 3 s, an advertiser at 2.5 s (within the
+  // default 10 s window) and one at 3.5 s (after the scan).
+  const fs::path d = fresh("ilcble");
+  std::ofstream(d / "walk.txt") << "1000\tTYPE_WAYPOINT\t0\t0\n5000\tTYPE_WAYPOINT\t4\t0\n"
+                                   "2500\tTYPE_BLUE\ttag\t02:00:00:00:00:0a\t-77\n"
+                                   "3500\tTYPE_BLUE\tlate\t02:00:00:00:00:0b\t-60\n"
+                                   "3000\tTYPE_WIFI\tnet\taa:bb:cc:00:00:01\t-50\t2412\t3000\n";
+  const CmdResult r = run("build --wifi " + (d / "walk.txt").string() + " --out " + (d / "on").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("1 Bluetooth LE readings added"), std::string::npos) << r.out;
+  const maps::Store on = maps::Store::open((d / "on").string());
+  ASSERT_EQ(on.fingerprints().size(), 1u);
+  const auto& rd = on.fingerprints()[0].readings;
+  ASSERT_EQ(rd.size(), 2u);
+  const auto tag = std::find_if(rd.begin(), rd.end(), [](const ApReading& a) { return a.mac == 0x02000000000aULL; });
+  ASSERT_NE(tag, rd.end());
+  EXPECT_EQ(tag->rssi_dbm, -77);
+  EXPECT_EQ(tag->channel, 0);
+  // radio.ilc_ble_window_s 0: Wi-Fi only; a negative window is refused, naming the field.
+  std::ofstream(d / "off.json") << "{\"radio\": {\"ilc_ble_window_s\": 0}}";
+  ASSERT_EQ(run("build --quiet --config " + (d / "off.json").string() + " --wifi " + (d / "walk.txt").string() +
+                " --out " + (d / "off").string())
+                .code,
+            0);
+  EXPECT_EQ(maps::Store::open((d / "off").string()).fingerprints().at(0).readings.size(), 1u);
+  std::ofstream(d / "neg.json") << "{\"radio\": {\"ilc_ble_window_s\": -1}}";
+  const CmdResult neg = run("build --quiet --config " + (d / "neg.json").string() + " --wifi " +
+                            (d / "walk.txt").string() + " --out " + (d / "neg").string());
+  EXPECT_NE(neg.code, 0);
+  EXPECT_NE(neg.out.find("radio.ilc_ble_window_s"), std::string::npos) << neg.out;
+  EXPECT_FALSE(fs::exists(d / "neg"));
+}
+
 // ---- derived data cached in the store (store_cache.hpp; the renderer's free-space grid) ----------------------
 
 namespace {

@@ -93,8 +93,10 @@ std::vector<WifiScan> read_esp32_log(const std::string& path) {
     if (rssi < -127 || rssi > 0) throw InputError(path, ln, "rssi_dbm", "out of range [-127, 0] (" + f[3] + ")");
     r.rssi_dbm = static_cast<int>(rssi);
     const long long ch = parse_int(f[4], path, ln, "channel");
-    if (!((ch >= 1 && ch <= 14) || (ch >= 32 && ch <= 177)))
-      throw InputError(path, ln, "channel", "not a 2.4 GHz channel 1-14 or a 5 GHz channel 32-177 (" + f[4] + ")");
+    if (!(ch == 0 || (ch >= 1 && ch <= 14) || (ch >= 32 && ch <= 177)))
+      throw InputError(
+          path, ln, "channel",
+          "not a 2.4 GHz channel 1-14, a 5 GHz channel 32-177 or 0 (a Bluetooth LE advertiser) (" + f[4] + ")");
     r.channel = static_cast<int>(ch);
     if (!unquote_ssid(f[5], r.ssid)) throw InputError(path, ln, "ssid", "not a quoted SSID (" + f[5] + ")");
     if (scan < current_scan) throw InputError(path, ln, "scan", "scan counter decreases (" + f[1] + ")");

@@ -1,6 +1,7 @@
 #include "radiomap/io/ilc.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "radiomap/error.hpp"
@@ -24,7 +25,7 @@ int band_of_frequency(int freq_mhz) {
   return 6;
 }
 
-IlcPath read_ilc_path(const std::string& path, double max_age_s) {
+IlcPath read_ilc_path(const std::string& path, double max_age_s, bool read_ble) {
   const auto lines = read_lines(path);
   IlcPath out;
   std::map<long long, std::vector<std::pair<double, double>>> waypoints;  // unix_ms -> positions (merged)
@@ -77,9 +78,29 @@ IlcPath read_ilc_path(const std::string& path, double max_age_s) {
         scan_freq[static_cast<std::size_t>(it - scan.readings.begin())] = static_cast<int>(freq);
         *it = std::move(r);
       }
+    } else if (read_ble && (f[1] == "TYPE_BLUE" || f[1] == "TYPE_BEACON")) {
+      const bool beacon = f[1] == "TYPE_BEACON";
+      const std::size_t need = beacon ? 9 : 5, mac_at = beacon ? 8 : 3, rssi_at = beacon ? 6 : 4;
+      if (f.size() < need)
+        throw InputError(path, ln, "",
+                         beacon ? "TYPE_BEACON needs 'unix_ms TYPE_BEACON uuid major minor tx_power rssi distance "
+                                  "mac', found " +
+                                      std::to_string(f.size()) + " fields"
+                                : "TYPE_BLUE needs 'unix_ms TYPE_BLUE name mac rssi', found " +
+                                      std::to_string(f.size()) + " fields");
+      BleRecord b;
+      b.stamp = static_cast<double>(parse_int(f[0], path, ln, "unix_ms")) / 1000.0;
+      if (!parse_mac(f[mac_at], b.mac)) throw InputError(path, ln, "mac", "not a MAC address ('" + f[mac_at] + "')");
+      const long long rssi = parse_int(f[rssi_at], path, ln, "rssi");
+      if (rssi < -127 || rssi > 0) throw InputError(path, ln, "rssi", "out of range [-127, 0] (" + f[rssi_at] + ")");
+      b.rssi_dbm = static_cast<int>(rssi);
+      if (!beacon) b.name = f[2];
+      out.ble.push_back(std::move(b));
     }
-    // Other record types (TYPE_BEACON, sensors) are not used.
+    // Other record types (sensors; Bluetooth unless read_ble) are not used.
   }
+  std::stable_sort(out.ble.begin(), out.ble.end(),
+                   [](const BleRecord& a, const BleRecord& b) { return a.stamp < b.stamp; });
   if (!any_record) throw InputError(path, "no TYPE_WAYPOINT or TYPE_WIFI record in the file");
   for (const auto& [t, pts] : waypoints) {
     StampedPose p;
@@ -98,6 +119,38 @@ IlcPath read_ilc_path(const std::string& path, double max_age_s) {
       out.freq_mhz.push_back(std::move(freqs[t]));
     }
   return out;
+}
+
+std::size_t add_ble_readings(std::vector<WifiScan>& scans, const std::vector<BleRecord>& ble, double window_s) {
+  if (!std::isfinite(window_s)) throw UsageError("add_ble_readings: window_s must be finite");
+  if (window_s <= 0) return 0;
+  for (std::size_t i = 1; i < ble.size(); ++i)
+    if (ble[i].stamp < ble[i - 1].stamp) throw UsageError("add_ble_readings: the records are not sorted by stamp");
+  std::size_t added = 0;
+  for (WifiScan& scan : scans) {
+    // (stamp - window_s, stamp]: the first record after the window's start up to the last one at the stamp.
+    const auto not_after = [](const BleRecord& b, double t) { return b.stamp <= t; };
+    const auto lo = std::lower_bound(ble.begin(), ble.end(), scan.stamp - window_s, not_after);
+    const auto hi = std::lower_bound(lo, ble.end(), scan.stamp, not_after);
+    std::map<Mac, const BleRecord*> strongest;
+    for (auto it = lo; it != hi; ++it) {
+      const BleRecord*& s = strongest[it->mac];
+      if (s == nullptr || it->rssi_dbm > s->rssi_dbm) s = &*it;
+    }
+    for (const auto& [mac, b] : strongest) {
+      const Mac m = mac;  // (a structured binding cannot be captured in C++17)
+      if (std::any_of(scan.readings.begin(), scan.readings.end(), [m](const ApReading& a) { return a.mac == m; }))
+        continue;
+      ApReading r;
+      r.mac = mac;
+      r.ssid = b->name;
+      r.rssi_dbm = b->rssi_dbm;
+      r.channel = 0;
+      scan.readings.push_back(std::move(r));
+      ++added;
+    }
+  }
+  return added;
 }
 
 }  // namespace radiomap::io

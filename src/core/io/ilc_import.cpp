@@ -27,6 +27,7 @@ struct Walk {
   std::vector<WifiScan> scans;  ///< kept scans, in time order
   Trajectory scan_poses;        ///< ground truth at each kept scan
   std::size_t records = 0, stale = 0, other_band = 0, outside = 0, empty = 0;
+  std::size_t ble_records = 0, ble_readings = 0;  ///< Bluetooth LE advertisements read, readings added to scans
 };
 
 /// The kept channel of a record, or 0 when its band is not one the ESP32 log holds.
@@ -37,11 +38,12 @@ int kept_channel(int freq_mhz) {
   return 0;
 }
 
-Walk read_walk(const fs::path& file, std::size_t index, double max_age_s) {
+Walk read_walk(const fs::path& file, std::size_t index, double max_age_s, double ble_window_s) {
   Walk w;
   w.index = index;
   w.file = file.string();
-  IlcPath p = read_ilc_path(w.file, max_age_s);
+  IlcPath p = read_ilc_path(w.file, max_age_s, ble_window_s > 0);
+  w.ble_records = p.ble.size();
   if (p.waypoints.empty()) throw InputError(w.file, "no TYPE_WAYPOINT line: the walk's scans cannot be placed");
   check_trajectory(p.waypoints, w.file);
   w.waypoints = std::move(p.waypoints);
@@ -67,12 +69,14 @@ Walk read_walk(const fs::path& file, std::size_t index, double max_age_s) {
       ++w.outside;
       continue;
     }
-    std::sort(scan.readings.begin(), scan.readings.end(),
-              [](const ApReading& a, const ApReading& b) { return a.mac < b.mac; });
     w.records += scan.readings.size();
     w.scans.push_back(std::move(scan));
     w.scan_poses.push_back({w.scans.back().stamp, *pose});
   }
+  w.ble_readings = add_ble_readings(w.scans, p.ble, ble_window_s);
+  for (WifiScan& scan : w.scans)
+    std::sort(scan.readings.begin(), scan.readings.end(),
+              [](const ApReading& a, const ApReading& b) { return a.mac < b.mac; });
   return w;
 }
 
@@ -100,6 +104,7 @@ IlcImportResult::Run write_run(const fs::path& dir, const std::string& name, std
     scan_poses.insert(scan_poses.end(), w->scan_poses.begin(), w->scan_poses.end());
     scans.insert(scans.end(), w->scans.begin(), w->scans.end());
     run.records += w->records;
+    run.ble_readings += w->ble_readings;
   }
   run.scans = scans.size();
   run.waypoints = trajectory.size();
@@ -122,6 +127,7 @@ IlcImportResult::Run write_run(const fs::path& dir, const std::string& name, std
                   " == 0, the others build the radio map";
   j["role"] = name == "map" ? "map" : "query";
   j["max_age_s"] = opt.max_age_s;
+  j["ble_window_s"] = opt.ble_window_s;
   auto& jw = j["walks"] = nlohmann::ordered_json::array();
   std::vector<const Walk*> by_index = walks;
   std::sort(by_index.begin(), by_index.end(), [](const Walk* a, const Walk* b) { return a->index < b->index; });
@@ -132,6 +138,8 @@ IlcImportResult::Run write_run(const fs::path& dir, const std::string& name, std
                   {"waypoints", w->waypoints.size()},
                   {"wifi_scans", w->scans.size()},
                   {"wifi_records", w->records},
+                  {"ble_records", w->ble_records},
+                  {"ble_readings", w->ble_readings},
                   {"records_stale_dropped", w->stale},
                   {"records_other_band_dropped", w->other_band},
                   {"scans_outside_waypoints", w->outside},
@@ -147,6 +155,7 @@ IlcImportResult::Run write_run(const fs::path& dir, const std::string& name, std
   j["frames"] = 0;
   j["wifi_scans"] = scans.size();
   j["wifi_records"] = run.records;
+  j["ble_readings"] = run.ble_readings;
   j["records_stale_dropped"] = stale;
   j["records_other_band_dropped"] = other;
   j["scans_outside_waypoints"] = outside;
@@ -162,6 +171,8 @@ IlcImportResult import_ilc_floor(const std::string& floor_dir, const std::string
                                  const IlcImportOptions& options) {
   if (options.query_every < 2) throw UsageError("import ilc: query_every must be >= 2");
   if (!std::isfinite(options.max_age_s)) throw UsageError("import ilc: max_age_s must be finite");
+  if (!(std::isfinite(options.ble_window_s) && options.ble_window_s >= 0))
+    throw UsageError("import ilc: ble_window_s must be finite and >= 0");
   IlcImportResult res;
   res.floor_dir = floor_dir;
   const fs::path paths = fs::path(floor_dir) / "paths";
@@ -184,7 +195,7 @@ IlcImportResult import_ilc_floor(const std::string& floor_dir, const std::string
   walks.reserve(files.size());
   for (std::size_t i = 0; i < files.size(); ++i) {
     report_progress(options.progress, "read walks", i, files.size());
-    walks.push_back(read_walk(files[i], i, options.max_age_s));
+    walks.push_back(read_walk(files[i], i, options.max_age_s, options.ble_window_s));
   }
   report_progress(options.progress, "read walks", files.size(), files.size());
   std::vector<const Walk*> map_walks, query_walks;

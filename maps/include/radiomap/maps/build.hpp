@@ -54,6 +54,9 @@ struct BuildConfig {
     int ap_min_fingerprints = 3;  ///< an AP heard in fewer fingerprints gets no position estimate
     int ap_strongest_n = 10;      ///< its position: RSSI-power-weighted centroid of its n strongest fingerprints
     double ilc_max_age_s = 2.0;   ///< [s] ILC readings older than this (phone cache) are dropped; < 0 keeps all
+    /// [s] an ILC file's Bluetooth LE advertisers heard within this before a Wi-Fi scan join it (io::add_ble_readings,
+    /// channel 0); 0 = Wi-Fi only. Chosen on the five ILC floors (docs/evaluation.md).
+    double ilc_ble_window_s = 10.0;
   } radio;
   struct Descriptors {
     std::string extractor = "fourier";  ///< make_extractor() name

@@ -271,7 +271,8 @@ ViewResult render_recall_chart(const std::string& eval_json, const std::string& 
 ViewResult render_error_chart(const std::string& eval_json, const std::string& png_path);
 /// Channel usage: how many APs the fingerprints hear on each channel, a 2.4 GHz panel (channels 1..14, each AP's
 /// 22 MHz span shaded behind the bars, so overlapping channels show) and a 5 GHz panel (the channels in use).
-/// The sidecar lists the counts per band and channel and the APs on an unknown channel. UsageError without APs.
+/// The sidecar lists the counts per band and channel and the transmitters on channel 0 (Bluetooth LE, unknown).
+/// UsageError without APs.
 ViewResult render_channel_chart(const SiteData& site, const std::string& png_path);
 /// The paper's Wi-Fi correlation matrix between a query scan and a map fingerprint:
 /// C_ij = log2(-S_t,i - S_k,j) where MAC_t,i == MAC_k,j, else 0 (both scans' APs ordered by RSSI, strongest

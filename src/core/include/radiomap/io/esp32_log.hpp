@@ -10,7 +10,9 @@
 /// - `t_s`: seconds on the survey clock when the record's channel was scanned (the scan is ~1445 ms long).
 /// - `scan`: the scan counter; consecutive records with the same counter form one scan (non-decreasing).
 /// - `mac`: BSSID, "aa:bb:cc:dd:ee:ff". `rssi_dbm`: integer dBm in [-127, 0]. `channel`: 1-14 (2.4 GHz, what the
-///   paper's ESP32 scans) or 32-177 (5 GHz: dual-band scanners, phone scans brought in by `radiomap import ilc`).
+///   paper's ESP32 scans), 32-177 (5 GHz: dual-band scanners, phone scans brought in by `radiomap import ilc`) or
+///   0: no Wi-Fi channel, a Bluetooth LE advertiser heard with the scan (its MAC; `radiomap import ilc` adds the
+///   phone's, and an ESP32 scans BLE too). The engine takes it as one more transmitter of the radio layer.
 /// - `ssid`: double-quoted; empty for a hidden network; '"' and '\' are escaped with '\', other bytes below
 ///   0x20 as \xHH.
 /// Lines starting with '#' and blank lines are skipped. A scan's stamp is the mean of its record times.

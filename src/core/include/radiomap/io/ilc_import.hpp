@@ -15,7 +15,10 @@
 ///   than the scan by more than max_age_s (stale phone cache entries) are dropped, as `radiomap build` drops them
 ///   when it reads ILC files (BuildConfig radio.ilc_max_age_s). Records on another band (6 GHz, an unknown
 ///   frequency) are dropped and counted. A scan left without a record, or outside its walk's waypoints (its
-///   position would be extrapolated), is dropped and counted.
+///   position would be extrapolated), is dropped and counted. With ble_window_s > 0 each kept scan also holds the
+///   Bluetooth LE advertisers its walk heard in the ble_window_s before it (TYPE_BLUE, TYPE_BEACON; strongest
+///   reading per MAC, channel 0: io::add_ble_readings), as `radiomap build` adds them when it reads ILC files
+///   (radio.ilc_ble_window_s).
 /// - `trajectory_gt.tum`: the walks' TYPE_WAYPOINT positions (the ground truth the surveyors marked; z = 0,
 ///   identity rotation), walk after walk in time order. Walks must not overlap in time (one trajectory per run).
 /// - `wifi_gt.tum`: the ground truth at each scan of wifi.log (the waypoints of its own walk interpolated at its
@@ -35,9 +38,10 @@
 namespace radiomap::io {
 
 struct IlcImportOptions {
-  double max_age_s = 2.0;  ///< [s] records whose last_seen is older than the scan by more: dropped; < 0 keeps all
-  int query_every = 3;     ///< walk i (sorted by file name) is a query walk when i % query_every == 0; >= 2
-  bool force = false;      ///< replace an existing output folder
+  double max_age_s = 2.0;      ///< [s] records whose last_seen is older than the scan by more: dropped; < 0 keeps all
+  double ble_window_s = 10.0;  ///< [s] BLE advertisers heard this long before a scan join it; 0 = Wi-Fi only
+  int query_every = 3;         ///< walk i (sorted by file name) is a query walk when i % query_every == 0; >= 2
+  bool force = false;          ///< replace an existing output folder
   ProgressFn progress;
 };
 
@@ -47,6 +51,7 @@ struct IlcImportResult {
   struct Run {
     std::string name;  ///< "map" or "query"
     std::size_t walks = 0, scans = 0, records = 0, waypoints = 0;
+    std::size_t ble_readings = 0;  ///< Bluetooth LE readings added to the scans (not in `records`)
   };
   Run map, query;
   std::size_t records_stale_dropped = 0;       ///< last_seen older than max_age_s
