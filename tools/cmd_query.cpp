@@ -51,9 +51,11 @@ void append_tum_line(const std::string& path, double stamp, const Eigen::Isometr
 }  // namespace
 
 void register_query(CLI::App& app, Registry& reg) {
-  auto* sub = app.add_subcommand("query",
-                                 "Relocalize one LiDAR scan + one Wi-Fi scan against a store: the pose, each "
-                                 "modality's candidates, the branch taken and why, the registration, stage times.");
+  auto* sub = app.add_subcommand(
+      "query",
+      "Relocalize one LiDAR scan + one Wi-Fi scan against a store: the pose, each modality's candidates, the branch "
+      "taken and why, the registration, stage times. Without --scan, a Wi-Fi-only query: the place where the radio "
+      "alone puts the scan (no heading, no pose), e.g. on a Wi-Fi-only store from 'radiomap import ilc'.");
   struct Opts {
     std::string store, scan, wifi, tum;
     double stamp = -1;
@@ -66,20 +68,23 @@ void register_query(CLI::App& app, Registry& reg) {
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("STORE", o->store, "Map store directory")->required();
-  sub->add_option("--scan", o->scan, "LiDAR scan (.pcd, .ply or KITTI .bin), sensor = robot frame")->required();
+  sub->add_option("--scan", o->scan,
+                  "LiDAR scan (.pcd, .ply or KITTI .bin), sensor = robot frame; without it the query is Wi-Fi only "
+                  "(a place from the radio alone: neither verified nor registered)");
   sub->add_option("--wifi", o->wifi, "Wi-Fi scan: an ESP32 log (radiomap-esp32-log v1)")->required();
   sub->add_option("--wifi-index", o->wifi_index, "Which scan of the log to use (0 = first)")->capture_default_str();
   add_wifi_options(sub, o->wifi_opts);
   sub->add_option("--top", o->top, "Candidates printed per modality (text output)")->capture_default_str();
   sub->add_option("--tum", o->tum,
                   "Append the pose as one TUM line 'stamp x y z qx qy qz qw' to this file (created with a header "
-                  "comment; nothing is appended when there is no pose)");
+                  "comment; nothing is appended when there is no pose, as for a Wi-Fi-only query)");
   sub->add_option("--stamp", o->stamp, "Stamp of the TUM line [s] (default: the Wi-Fi scan's stamp)");
   sub->add_flag("--json", o->json, "Print the result as JSON (one element of eval.json's \"queries\")");
   add_engine_options(sub, o->engine, o->cfg);
   reg.add(sub, [o]() {
     const maps::Store store = maps::Store::open(o->store);
-    const LidarScan scan = io::read_scan(o->scan);
+    const bool wifi_only = o->scan.empty();
+    const LidarScan scan = wifi_only ? LidarScan{} : io::read_scan(o->scan);
     const auto scans = io::read_esp32_log(o->wifi);
     if (o->wifi_index >= scans.size())
       throw UsageError("--wifi-index " + std::to_string(o->wifi_index) + ": the log has " +
@@ -88,13 +93,37 @@ void register_query(CLI::App& app, Registry& reg) {
     o->engine.apply(cfg);
     apply_wifi_options(o->wifi_opts, cfg);
     const reloc::Relocalizer engine(eval::map_data_from_store(store), cfg);
-    const reloc::QueryResult r = engine.query(scan, scans[o->wifi_index]);
+    const reloc::QueryResult r =
+        wifi_only ? engine.query_wifi(scans[o->wifi_index]) : engine.query(scan, scans[o->wifi_index]);
     if (!o->tum.empty() && r.has_pose) {
       const double t = o->stamp >= 0 ? o->stamp : scans[o->wifi_index].stamp;
       append_tum_line(o->tum, t, r.registration.T_map_robot);
     }
     if (o->json) {
       std::printf("%s\n", eval::query_to_json(r).c_str());
+      return kOk;
+    }
+    const std::size_t top = static_cast<std::size_t>(std::max(0, o->top));
+    if (!r.has_lidar) {
+      // A place, not a pose: the Wi-Fi position estimate (the Wi-Fi row's rank 1), then the radio's candidates.
+      if (!r.wifi_position.valid) {
+        std::printf("no place: no fingerprint of the map shares an AP with the scan\n");
+        return kOk;
+      }
+      const Eigen::Vector3d& p = r.wifi_position.position;
+      std::printf(
+          "place (Wi-Fi only, no heading): x %.3f y %.3f z %.3f (%s over %zu matches, the best weighing "
+          "%.0f %%)\n",
+          p.x(), p.y(), p.z(), reloc::to_string(cfg.wifi_position.method).c_str(), r.wifi_position.matches_used,
+          100.0 * r.wifi_position.best_weight_fraction);
+      std::printf("branch: %s (%s); Wi-Fi %s%s\n", reloc::branch_name(r.selection.branch), r.selection.reason.c_str(),
+                  r.weak.weak ? "weak: " : "ok", r.weak.reason.c_str());
+      for (std::size_t i = 0; i < r.wifi.size() && i < top; ++i)
+        std::printf("  wifi  #%zu fingerprint %zu at (%.2f, %.2f, %.2f) score %.4f (%d shared APs)\n", i + 1,
+                    r.wifi[i].fingerprint, r.wifi[i].position_map.x(), r.wifi[i].position_map.y(),
+                    r.wifi[i].position_map.z(), r.wifi[i].score, r.wifi[i].shared_aps);
+      std::printf("time [ms]: wifi search %.3f, selection %.3f, total %.2f\n", r.time_ms.wifi_search,
+                  r.time_ms.selection, r.time_ms.total);
       return kOk;
     }
     if (!r.has_pose) {
@@ -112,7 +141,6 @@ void register_query(CLI::App& app, Registry& reg) {
     std::printf("branch: %s (%s)\n", reloc::branch_name(r.selection.branch), r.selection.reason.c_str());
     std::printf("LiDAR noise variance %.3g (%s); Wi-Fi %s%s%s\n", r.noise.variance, r.noise.noisy ? "noisy" : "ok",
                 r.weak.weak ? "weak: " : "ok", r.weak.reason.c_str(), "");
-    const std::size_t top = static_cast<std::size_t>(std::max(0, o->top));
     for (std::size_t i = 0; i < r.lidar.size() && i < top; ++i)
       std::printf("  lidar #%zu keyframe %zu at (%.2f, %.2f, %.2f) distance %.4f\n", i + 1, r.lidar[i].keyframe,
                   r.lidar[i].position_map.x(), r.lidar[i].position_map.y(), r.lidar[i].position_map.z(),

@@ -59,6 +59,23 @@ TEST(ImportIlc, FloorToRunsThatBuildTakes) {
   EXPECT_NEAR((s.fingerprints()[0].position_map - Eigen::Vector3d(0, 2, 0)).norm(), 0.0, 1e-6);
   EXPECT_NEAR((s.fingerprints()[1].position_map - Eigen::Vector3d(5, 1, 0)).norm(), 0.0, 1e-6);
   EXPECT_EQ(s.fingerprints()[0].readings.size(), 2u);  // the 5 GHz reading travels through the log
+  // A Wi-Fi-only query of the store (no --scan): a scan hearing only the 5 GHz AP, which only b's fingerprint at
+  // (0, 2) heard, is placed there; no pose, so --tum appends nothing.
+  write_text(d / "q.log", "# radiomap-esp32-log v1\n5.0,0,aa:bb:cc:00:00:02,-62,36,\"five\"\n");
+  const auto q = run(
+      "query " + (d / "store").string() + " --wifi " + (d / "q.log").string() + " --tum " + (d / "q.tum").string(), d);
+  ASSERT_EQ(q.code, 0) << q.out;
+  EXPECT_NE(q.out.find("place (Wi-Fi only, no heading): x 0.000 y 2.000 z 0.000"), std::string::npos) << q.out;
+  EXPECT_NE(q.out.find("wifi  #1 fingerprint 0 at (0.00, 2.00, 0.00)"), std::string::npos) << q.out;
+  EXPECT_FALSE(fs::exists(d / "q.tum"));
+  const auto qj = run("query " + (d / "store").string() + " --wifi " + (d / "q.log").string() + " --json", d);
+  ASSERT_EQ(qj.code, 0) << qj.out;
+  EXPECT_NE(qj.out.find("\"wifi_only\""), std::string::npos) << qj.out;
+  // A scan that shares no AP with the map: no place.
+  write_text(d / "none.log", "# radiomap-esp32-log v1\n5.0,0,aa:bb:cc:00:00:09,-62,6,\"x\"\n");
+  const auto n = run("query " + (d / "store").string() + " --wifi " + (d / "none.log").string(), d);
+  ASSERT_EQ(n.code, 0) << n.out;
+  EXPECT_NE(n.out.find("no place"), std::string::npos) << n.out;
   // An existing output is refused without --force (exit 3), replaced with it.
   EXPECT_EQ(run("import ilc " + (d / "floor").string() + " --out " + (d / "runs").string(), d).code, 3);
   EXPECT_EQ(run("import ilc " + (d / "floor").string() + " --out " + (d / "runs").string() + " --force", d).code, 0);
