@@ -640,7 +640,15 @@ QueryResult Relocalizer::query_wifi(const WifiScan& wifi, const QueryOptions& op
   t0 = Clock::now();
   r.weak = m.weak_test(wifi, r);
   r.selection = m.select(r, false, cfg.use_weak_test && r.weak.weak);
-  if (!r.selection.candidates.empty()) r.selection.reason = "no LiDAR scan: Wi-Fi candidates only";
+  if (!r.selection.candidates.empty()) {
+    r.selection.reason = "no LiDAR scan: Wi-Fi candidates only";
+    // Nothing compares the radio's places with a scan's here, so the answer is the Wi-Fi position estimate (the
+    // Wi-Fi row's rank 1), not its best match's fingerprint; the other candidates stay at their fingerprints.
+    if (r.wifi_position.valid) {
+      r.selection.candidates.front().position_map = r.wifi_position.position;
+      r.selection.reason = "no LiDAR scan: the Wi-Fi position estimate, then the Wi-Fi candidates";
+    }
+  }
   r.time_ms.selection = ms_since(t0);
   r.verification.reason = "no LiDAR scan";
   r.registration.reason = "no LiDAR scan: the answer is a place, not a pose";

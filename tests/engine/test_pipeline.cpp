@@ -1022,6 +1022,11 @@ TEST(Relocalizer, AnswersLidarOnlyAndWifiOnlyQueries) {
   ASSERT_FALSE(f.selection.candidates.empty());
   for (std::size_t k = 0; k < std::min<std::size_t>(f.selection.candidates.size(), f.wifi.size()); ++k)
     EXPECT_EQ(f.selection.candidates[k].wifi_id, f.wifi[k].fingerprint) << k;
+  // The answer is the Wi-Fi position estimate; the other candidates stay at their fingerprints.
+  ASSERT_TRUE(f.wifi_position.valid);
+  EXPECT_EQ(f.selection.candidates[0].position_map, f.wifi_position.position);
+  ASSERT_GE(f.selection.candidates.size(), 2u);
+  EXPECT_EQ(f.selection.candidates[1].position_map, w.map.fingerprints[f.wifi[1].fingerprint].position_map);
 }
 
 // A two-stage extractor: K_l's head is the tree's 10 nearest by q (brute force over every keyframe's q) ordered

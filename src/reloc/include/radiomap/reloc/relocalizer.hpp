@@ -311,8 +311,10 @@ class Relocalizer {
   /// registration (robot frame).
   QueryResult query(const RangeImage& image, const std::vector<Eigen::Vector3f>& scan_points, const WifiScan& wifi,
                     const QueryOptions& options = {}) const;
-  /// A Wi-Fi-only query (no LiDAR scan): K_f = K_w ("wifi_only", reason "no LiDAR scan"), neither verified nor
-  /// registered (has_pose = false: the answer is a place, K_f[0]).
+  /// A Wi-Fi-only query (no LiDAR scan): K_f = K_w ("wifi_only", reason "no LiDAR scan ..."), neither verified nor
+  /// registered (has_pose = false: the answer is a place, K_f[0]). K_f[0] is placed at the Wi-Fi position estimate
+  /// (wifi_position, when valid; its wifi_id stays the best match's), the others at their fingerprints: with no
+  /// scan to compare places against, the estimate is the better answer (docs/evaluation.md, the ILC floors).
   QueryResult query_wifi(const WifiScan& wifi, const QueryOptions& options = {}) const;
   /// Re-runs only the selection of `r` with other switches, without the verification (the paper's rule; the
   /// evaluation's "selection only" row).
