@@ -287,6 +287,13 @@ Image render_3d(const SiteData& site_in, const View3DOptions& o, Camera3D* camer
       lo = std::min(lo, double(p.z()));
       hi = std::max(hi, double(p.z()));
     }
+    // No map cloud (a Wi-Fi-only store): the survey's heights set the bar.
+    if (site.map_cloud.empty())
+      for (const auto& p : site.trajectory) {
+        lo = std::min(lo, p.T_map_robot.translation().z());
+        hi = std::max(hi, p.T_map_robot.translation().z());
+      }
+    if (!(lo <= hi)) lo = hi = 0.0;
     if (!(hi > lo)) hi = lo + 1.0;
     // The bar's labels are 0.1 m apart: its range is rounded outwards to them (+ 0.0: never "-0.0").
     lo = std::floor(lo * 10.0) / 10.0 + 0.0;

@@ -96,9 +96,19 @@ SiteData site_from_store(const maps::Store& store, bool free_space, bool cloud, 
     site.free_space_cache = "off";
   }
   const bool compute = free_space && !cached;
+  // A store without a map (Wi-Fi only): the surveyed area around its fingerprints, no walls, no cloud to draw.
+  const bool survey = !has_octomap && !has_cloud && source == FreeSpaceSource::Auto;
   std::vector<Eigen::Vector3f> map_cloud;
-  if (cloud || (compute && !use_octomap) || (compute && cloud_obstacles)) map_cloud = store.load_map_cloud();
-  if (compute && use_octomap) {
+  if (!survey && (cloud || (compute && !use_octomap) || (compute && cloud_obstacles)))
+    map_cloud = store.load_map_cloud();
+  if (compute && survey) {
+    std::vector<Eigen::Vector3d> points;
+    for (const auto& f : site.fingerprints) points.push_back(f.position_map);
+    if (points.empty())
+      throw InputError(store.dir(), 0, "layers", "the store has no map and no fingerprint: nothing to draw on");
+    site.free_space = radio::free_space_from_survey(points, config);
+    site.free_space_cache = "off";
+  } else if (compute && use_octomap) {
     site.free_space = free_space_from_octomap(store.octomap_path(), site.trajectory, config);
     if (cloud_obstacles) {
       // The OctoMap clears glass (most beams pass through it); its few returns in the map cloud are walls.
@@ -108,7 +118,7 @@ SiteData site_from_store(const maps::Store& store, bool free_space, bool cloud, 
   } else if (compute) {
     site.free_space = free_space_from_cloud(map_cloud, site.trajectory, config);
   }
-  if (compute && config.reachable_only) keep_reachable_free_space(site.free_space, site.trajectory);
+  if (compute && config.reachable_only && !survey) keep_reachable_free_space(site.free_space, site.trajectory);
   if (compute && !key.empty()) {
     const std::string why =
         maps::write_store_cache(store, "free_space", key, radio::encode_free_space(site.free_space));

@@ -104,6 +104,34 @@ std::vector<std::uint8_t> band_occupancy(const GridGeometry& g, const std::vecto
 
 }  // namespace
 
+FreeSpaceGrid free_space_from_survey(const std::vector<Eigen::Vector3d>& points, const FreeSpaceConfig& config) {
+  if (points.empty()) throw UsageError("free space: a survey without a map needs at least one fingerprint");
+  if (!(config.survey_radius_m > 0)) throw UsageError("free space: survey_radius_m must be > 0");
+  const double r = config.survey_radius_m, grow = r + config.margin_m;
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& p : points) {
+    x0 = std::min(x0, p.x());
+    y0 = std::min(y0, p.y());
+    x1 = std::max(x1, p.x());
+    y1 = std::max(y1, p.y());
+  }
+  FreeSpaceGrid grid;
+  grid.geometry = bounds_geometry(x0 - grow, y0 - grow, x1 + grow, y1 + grow, config.resolution_m);
+  grid.cells.assign(grid.geometry.size(), CellState::Unknown);
+  grid.source = "survey";
+  const auto& g = grid.geometry;
+  const int reach = static_cast<int>(std::ceil(r / g.resolution)) + 1;
+  for (const auto& p : points) {
+    const int ci = g.col_of(p.x()), cj = g.row_of(p.y());
+    for (int j = std::max(0, cj - reach); j <= std::min(g.height - 1, cj + reach); ++j)
+      for (int i = std::max(0, ci - reach); i <= std::min(g.width - 1, ci + reach); ++i) {
+        const double dx = g.cell_x(i) - p.x(), dy = g.cell_y(j) - p.y();
+        if (dx * dx + dy * dy <= r * r) grid.cells[g.index(i, j)] = CellState::Free;
+      }
+  }
+  return grid;
+}
+
 FreeSpaceGrid free_space_from_cloud(const std::vector<Eigen::Vector3f>& map_cloud, const Trajectory& trajectory,
                                     const FreeSpaceConfig& config) {
   const SensorHeight height(trajectory);

@@ -5,9 +5,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "common/test_util.hpp"
@@ -71,6 +73,35 @@ TEST(ImportIlc, FloorToRunsThatBuildTakes) {
   const auto qj = run("query " + (d / "store").string() + " --wifi " + (d / "q.log").string() + " --json", d);
   ASSERT_EQ(qj.code, 0) << qj.out;
   EXPECT_NE(qj.out.find("\"wifi_only\""), std::string::npos) << qj.out;
+  // A Wi-Fi-only store renders its radio: the surveyed area is the union of the 3 m discs around its fingerprints
+  // (0.25 m cells: 3.3 % either way), two discs 5.10 m apart less their lens, with the heatmap, the gaps and the
+  // 3-D view.
+  const double rad = 3.0, dist = std::hypot(5.0, 1.0);
+  const double lens = 2 * rad * rad * std::acos(dist / (2 * rad)) - 0.5 * dist * std::sqrt(4 * rad * rad - dist * dist);
+  const double union_area = 2 * M_PI * rad * rad - lens;
+  for (const char* kind : {"heatmap", "gaps", "view3d"}) {
+    const fs::path png = d / (std::string(kind) + ".png");
+    const auto rr = run(std::string("render ") + kind + " " + (d / "store").string() + " --out " + png.string(), d);
+    ASSERT_EQ(rr.code, 0) << kind << ": " << rr.out;
+    const auto side = nlohmann::json::parse(io::read_file((d / (std::string(kind) + ".json")).string()));
+    if (std::string(kind) == "view3d") {
+      EXPECT_EQ(side.at("colour_bar").at("range"), nlohmann::json::array({0.0, 1.0}));  // z = 0: a finite bar
+      continue;
+    }
+    EXPECT_EQ(side.at("free_space").at("source"), "survey") << kind;
+    const double area = side.at("free_space").at("free_cells").get<double>() * 0.0625;
+    EXPECT_NEAR(area, union_area, 0.033 * union_area) << kind;
+  }
+  // The survey report and the CI gate with its overlays run on it too (they needed a map cloud before).
+  const auto rep = run("report --quiet " + (d / "store").string() + " --out " + (d / "report").string(), d);
+  ASSERT_EQ(rep.code, 0) << rep.out;
+  EXPECT_TRUE(fs::exists(d / "report/index.html"));
+  write_text(d / "t.json", "{\"max_mean_error_m\": {\"fused\": 100.0}}");
+  const auto chk = run("check --quiet " + (d / "store").string() + " --queries " + (d / "runs/query").string() +
+                           " --thresholds " + (d / "t.json").string() + " --out " + (d / "check").string(),
+                       d);
+  ASSERT_EQ(chk.code, 0) << chk.out;
+  EXPECT_TRUE(fs::exists(d / "check/artifacts/query_0000_worst.png")) << chk.out;  // right: 2.14 m off
   // A scan that shares no AP with the map: no place.
   write_text(d / "none.log", "# radiomap-esp32-log v1\n5.0,0,aa:bb:cc:00:00:09,-62,6,\"x\"\n");
   const auto n = run("query " + (d / "store").string() + " --wifi " + (d / "none.log").string(), d);

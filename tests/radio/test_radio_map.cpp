@@ -248,6 +248,34 @@ TEST(FreeSpace, FromCloudCarvesTheRoomInside) {
   EXPECT_FALSE(g.is_free(g.geometry.col_of(5), g.geometry.row_of(7.5)));  // behind the wall: not seen
 }
 
+TEST(FreeSpace, FromSurveyIsTheDiscsAroundTheFingerprints) {
+  // Two fingerprints 10 m apart and one between them: the free cells are exactly those whose centre lies within
+  // the radius of one of them (brute force over every cell), their area about the union of the discs.
+  const std::vector<Eigen::Vector3d> pts = {{0, 0, 0}, {10, 0, 0}, {5, 0.5, 0}};
+  FreeSpaceConfig cfg;
+  cfg.resolution_m = 0.1;
+  cfg.survey_radius_m = 2.0;
+  const auto g = radio::free_space_from_survey(pts, cfg);
+  EXPECT_EQ(g.source, "survey");
+  std::size_t expect = 0;
+  for (int j = 0; j < g.geometry.height; ++j)
+    for (int i = 0; i < g.geometry.width; ++i) {
+      bool in = false;
+      for (const auto& p : pts)
+        in = in || std::hypot(g.geometry.cell_x(i) - p.x(), g.geometry.cell_y(j) - p.y()) <= 2.0;
+      EXPECT_EQ(g.at(i, j), in ? CellState::Free : CellState::Unknown) << i << " " << j;
+      expect += in ? 1 : 0;
+    }
+  EXPECT_EQ(g.free_count(), expect);
+  EXPECT_NEAR(g.free_count() * 0.01, 3 * M_PI * 4.0, 0.03 * 3 * M_PI * 4.0);  // three disjoint discs
+  // The grid spans the discs and the margin.
+  EXPECT_LE(g.geometry.origin_x, -2.0 - cfg.margin_m + 1e-9);
+  EXPECT_GE(g.geometry.max_x(), 12.0 + cfg.margin_m - 1e-9);
+  EXPECT_THROW(radio::free_space_from_survey({}, cfg), UsageError);
+  cfg.survey_radius_m = 0;
+  EXPECT_THROW(radio::free_space_from_survey(pts, cfg), UsageError);
+}
+
 TEST(FreeSpace, FromOctomapTakesTheSensorBand) {
   octomap::OcTree tree(0.2);
   // Free box [0, 8] x [0, 4] at z in [0, 1]; occupied walls at x = 8.1 and x = -0.1; a free cell high up (z = 3)

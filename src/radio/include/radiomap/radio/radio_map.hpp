@@ -287,6 +287,9 @@ struct FreeSpaceConfig {
   bool cloud_obstacles = true;      ///< OctoMap source: in-band map-cloud returns are walls too (glass, see below)
   int cloud_obstacle_dilation = 0;  ///< [cells] growth of those returns (the OctoMap already has the walls)
   bool reachable_only = true;       ///< keep only the free space reachable from the trajectory (see below)
+  /// [m] a store without a map (Wi-Fi only): the surveyed area is the cells within this of a fingerprint
+  /// (free_space_from_survey); such a grid is never cached, so it is not part of a cache key
+  double survey_radius_m = 3.0;
 };
 
 /// Free space from a map cloud: cells holding a point in the sensor-height band (relative to the nearest
@@ -294,6 +297,12 @@ struct FreeSpaceConfig {
 /// hit an occupied cell or max_range_m. Throws UsageError when the trajectory is empty.
 FreeSpaceGrid free_space_from_cloud(const std::vector<Eigen::Vector3f>& map_cloud, const Trajectory& trajectory,
                                     const FreeSpaceConfig& config);
+
+/// Free space of a survey without a map (a Wi-Fi-only store: no OctoMap, no map cloud): the cells whose centre lies
+/// within survey_radius_m of a survey point (the fingerprints' positions) are free, every other cell is unknown; no
+/// wall is known, so none is occupied. Source "survey". The grid spans the points grown by survey_radius_m +
+/// margin_m. Throws UsageError when there is no point or survey_radius_m <= 0.
+FreeSpaceGrid free_space_from_survey(const std::vector<Eigen::Vector3d>& points, const FreeSpaceConfig& config);
 
 /// Free space from an OctoMap file (.bt): leaves in the sensor-height band (relative to the nearest trajectory
 /// pose's z) mark their footprint free or occupied (occupied wins). Throws InputError when the file is not an
