@@ -31,6 +31,10 @@ std::size_t export_wigle_csv(const Store& store, const std::string& path, const 
       w.longitude_deg = origin.longitude_deg + fp.position_map.x() / (kEarthRadiusM * std::cos(lat0)) * kDegPerRad;
       w.altitude_m = origin.altitude_m + fp.position_map.z();
       w.accuracy_m = 1.0;
+      if (r.channel == 0) {  // a Bluetooth LE advertiser (no Wi-Fi channel): WiGLE's BLE record
+        w.type = "BLE";
+        w.auth_mode = "Misc [LE]";
+      }
       rows.push_back(std::move(w));
     }
   io::publish_file(path, [&](const std::string& tmp) { io::write_wigle_csv(tmp, rows); });

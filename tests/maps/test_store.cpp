@@ -696,6 +696,20 @@ TEST(Store, IlcFileBluetoothAdvertisersJoinItsFingerprints) {
   ASSERT_NE(tag, rd.end());
   EXPECT_EQ(tag->rssi_dbm, -77);
   EXPECT_EQ(tag->channel, 0);
+  // Exported to WiGLE, the advertiser is a BLE row (WiGLE's own record type), the AP a WIFI row; the reader keeps
+  // the Wi-Fi row only.
+  ASSERT_EQ(maps::export_wigle_csv(on, (d / "w.csv").string()), 2u);
+  const auto wrows = io::read_wigle_rows((d / "w.csv").string());
+  ASSERT_EQ(wrows.size(), 2u);
+  const std::string csv = io::read_file((d / "w.csv").string());
+  EXPECT_NE(csv.find("02:00:00:00:00:0a,tag,Misc [LE],1970-01-01 00:00:03,0,-77,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",BLE\n"), std::string::npos) << csv;
+  EXPECT_EQ(std::count_if(wrows.begin(), wrows.end(), [](const io::WigleRow& w) { return w.type == "WIFI"; }), 1);
+  io::WigleStats ws;
+  const auto back = io::read_wigle_csv((d / "w.csv").string(), &ws);
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].readings.size(), 1u);
+  EXPECT_EQ(ws.skipped_rows, 1u);
   // radio.ilc_ble_window_s 0: Wi-Fi only; a negative window is refused, naming the field.
   std::ofstream(d / "off.json") << "{\"radio\": {\"ilc_ble_window_s\": 0}}";
   ASSERT_EQ(run("build --quiet --config " + (d / "off.json").string() + " --wifi " + (d / "walk.txt").string() +
