@@ -54,8 +54,10 @@ void register_query(CLI::App& app, Registry& reg) {
   auto* sub = app.add_subcommand(
       "query",
       "Relocalize one LiDAR scan + one Wi-Fi scan against a store: the pose, each modality's candidates, the branch "
-      "taken and why, the registration, stage times. Without --scan, a Wi-Fi-only query: the place where the radio "
-      "alone puts the scan (no heading, no pose), e.g. on a Wi-Fi-only store from 'radiomap import ilc'.");
+      "taken and why, the registration, stage times. Without --wifi, a LiDAR-only query (a robot without radio, e.g. "
+      "on a store of a real 2-D log from 'radiomap import lidar2d'); without --scan, a Wi-Fi-only query: the place "
+      "where the radio alone puts the scan (no heading, no pose), e.g. on a Wi-Fi-only store from 'radiomap import "
+      "ilc'.");
   struct Opts {
     std::string store, scan, wifi, tum;
     double stamp = -1;
@@ -71,21 +73,30 @@ void register_query(CLI::App& app, Registry& reg) {
   sub->add_option("--scan", o->scan,
                   "LiDAR scan (.pcd, .ply or KITTI .bin), sensor = robot frame; without it the query is Wi-Fi only "
                   "(a place from the radio alone: neither verified nor registered)");
-  sub->add_option("--wifi", o->wifi, "Wi-Fi scan: an ESP32 log (radiomap-esp32-log v1)")->required();
-  sub->add_option("--wifi-index", o->wifi_index, "Which scan of the log to use (0 = first)")->capture_default_str();
+  auto* wifi_opt = sub->add_option("--wifi", o->wifi,
+                                   "Wi-Fi scan: an ESP32 log (radiomap-esp32-log v1); without it the query is LiDAR "
+                                   "only (verified and registered as any other)");
+  sub->add_option("--wifi-index", o->wifi_index, "Which scan of the log to use (0 = first)")
+      ->capture_default_str()
+      ->needs(wifi_opt);
   add_wifi_options(sub, o->wifi_opts);
   sub->add_option("--top", o->top, "Candidates printed per modality (text output)")->capture_default_str();
   sub->add_option("--tum", o->tum,
                   "Append the pose as one TUM line 'stamp x y z qx qy qz qw' to this file (created with a header "
                   "comment; nothing is appended when there is no pose, as for a Wi-Fi-only query)");
-  sub->add_option("--stamp", o->stamp, "Stamp of the TUM line [s] (default: the Wi-Fi scan's stamp)");
+  sub->add_option("--stamp", o->stamp,
+                  "Stamp of the TUM line [s] (default: the Wi-Fi scan's stamp; a LiDAR-only query with --tum needs "
+                  "it)");
   sub->add_flag("--json", o->json, "Print the result as JSON (one element of eval.json's \"queries\")");
   add_engine_options(sub, o->engine, o->cfg);
   reg.add(sub, [o]() {
+    if (o->scan.empty() && o->wifi.empty()) throw UsageError("give --scan, --wifi or both: there is nothing to query");
+    const bool wifi_only = o->scan.empty(), lidar_only = o->wifi.empty();
+    if (lidar_only && !o->tum.empty() && o->stamp < 0)
+      throw UsageError("--tum without --wifi needs --stamp (the stamp of the TUM line comes from the Wi-Fi scan)");
     const maps::Store store = maps::Store::open(o->store);
-    const bool wifi_only = o->scan.empty();
     const LidarScan scan = wifi_only ? LidarScan{} : io::read_scan(o->scan);
-    const auto scans = io::read_esp32_log(o->wifi);
+    const auto scans = lidar_only ? std::vector<WifiScan>(1) : io::read_esp32_log(o->wifi);
     if (o->wifi_index >= scans.size())
       throw UsageError("--wifi-index " + std::to_string(o->wifi_index) + ": the log has " +
                        std::to_string(scans.size()) + " scans");
@@ -139,8 +150,12 @@ void register_query(CLI::App& app, Registry& reg) {
         r.registration.converged ? "converged" : "not converged", r.registration.fitness_m2, r.registration.overlap,
         r.registration.iterations, r.registration.reason.empty() ? "" : ": ", r.registration.reason.c_str());
     std::printf("branch: %s (%s)\n", reloc::branch_name(r.selection.branch), r.selection.reason.c_str());
-    std::printf("LiDAR noise variance %.3g (%s); Wi-Fi %s%s%s\n", r.noise.variance, r.noise.noisy ? "noisy" : "ok",
-                r.weak.weak ? "weak: " : "ok", r.weak.reason.c_str(), "");
+    if (lidar_only)
+      std::printf("LiDAR noise variance %.3g (%s); no Wi-Fi (a LiDAR-only query)\n", r.noise.variance,
+                  r.noise.noisy ? "noisy" : "ok");
+    else
+      std::printf("LiDAR noise variance %.3g (%s); Wi-Fi %s%s\n", r.noise.variance, r.noise.noisy ? "noisy" : "ok",
+                  r.weak.weak ? "weak: " : "ok", r.weak.reason.c_str());
     for (std::size_t i = 0; i < r.lidar.size() && i < top; ++i)
       std::printf("  lidar #%zu keyframe %zu at (%.2f, %.2f, %.2f) distance %.4f\n", i + 1, r.lidar[i].keyframe,
                   r.lidar[i].position_map.x(), r.lidar[i].position_map.y(), r.lidar[i].position_map.z(),

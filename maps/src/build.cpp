@@ -9,6 +9,7 @@
 #include "inputs.hpp"
 #include "layers.hpp"
 #include "manifest.hpp"
+#include "manifest_schema.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/io/cloud.hpp"
 #include "radiomap/io/text.hpp"
@@ -66,7 +67,10 @@ BuildPlan plan_build(const BuildRequest& req) {
   if (append) {
     p.previous = Store::open(req.append_to);
     p.previous_manifest = read_manifest(p.previous->manifest_json(), req.append_to + "/manifest.json");
-    p.config = BuildConfig::from_json(p.previous_manifest->parameters_json, req.append_to + "/manifest.json");
+    // A store written before a build-config key existed is extended as it was built (manifest_schema.hpp).
+    p.config = BuildConfig::from_json(
+        detail::with_later_parameters(nlohmann::json::parse(p.previous_manifest->parameters_json)).dump(),
+        req.append_to + "/manifest.json");
     p.session = static_cast<std::uint32_t>(p.previous_manifest->sessions_json.size());
     p.store_version = p.previous->store_version() + 1;
   }

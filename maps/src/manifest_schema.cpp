@@ -91,6 +91,13 @@ bool valid_layer_name(const std::string& n) {
 
 }  // namespace
 
+json with_later_parameters(json parameters) {
+  if (parameters.is_object() && parameters.contains("radio") && parameters["radio"].is_object() &&
+      !parameters["radio"].contains("ilc_ble_window_s"))
+    parameters["radio"]["ilc_ble_window_s"] = 0.0;
+  return parameters;
+}
+
 void check_manifest_schema(const json& m, const std::string& source) {
   const Schema s{source};
   s.object(m, "",
@@ -105,13 +112,14 @@ void check_manifest_schema(const json& m, const std::string& source) {
   // The parameters: the full build config, as written (its own strict reader, then every key present).
   s.object(m["parameters"], "parameters", {},
            {"keyframes", "map", "octomap", "radio", "descriptors", "skip_empty_scans", "skip_non_monotonic_stamps"});
-  const json full = json::parse(BuildConfig::from_json(m["parameters"].dump(), source).to_json());
+  const json params = with_later_parameters(m["parameters"]);
+  const json full = json::parse(BuildConfig::from_json(params.dump(), source).to_json());
   for (auto it = full.begin(); it != full.end(); ++it) {
     const std::string p = Schema::at("parameters", it.key());
-    if (!m["parameters"].contains(it.key())) s.fail(p, "missing (the manifest keeps the full build config)");
+    if (!params.contains(it.key())) s.fail(p, "missing (the manifest keeps the full build config)");
     if (it.value().is_object())
       for (auto jt = it.value().begin(); jt != it.value().end(); ++jt)
-        if (!m["parameters"][it.key()].contains(jt.key()))
+        if (!params[it.key()].contains(jt.key()))
           s.fail(Schema::at(p, jt.key()), "missing (the manifest keeps the full build config)");
   }
   if (!m["lidar_model"].is_null()) {

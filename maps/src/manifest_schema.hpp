@@ -16,6 +16,12 @@ namespace radiomap::maps::detail {
 /// problem), e.g. "manifest.json: field 'counts.map_points': expected an unsigned integer, found a string".
 void check_manifest_schema(const nlohmann::json& manifest, const std::string& source);
 
+/// A manifest's parameters with the build-config keys added since stores of this schema were first written filled
+/// in, each with the value that reproduces how a store written without it was built: radio.ilc_ble_window_s = 0
+/// (before 2026-12-25 an ILC file's Bluetooth LE records were not read). Keys present are kept as written; anything
+/// that is not an object with a "radio" object is returned as it is (the schema check then names the problem).
+nlohmann::json with_later_parameters(nlohmann::json parameters);
+
 /// What the layers hold, as their readers counted it (verify_store fills it while loading them).
 struct LayerContents {
   std::map<std::string, std::uint64_t> trajectory_poses;  ///< layer file -> poses

@@ -710,6 +710,26 @@ TEST(Store, IlcFileBluetoothAdvertisersJoinItsFingerprints) {
   ASSERT_EQ(back.size(), 1u);
   EXPECT_EQ(back[0].readings.size(), 1u);
   EXPECT_EQ(ws.skipped_rows, 1u);
+  // A store written before the key existed (its manifest without radio.ilc_ble_window_s) still opens and verifies,
+  // and an --append extends it as it was built: Wi-Fi only.
+  fs::copy(d / "on", d / "old", fs::copy_options::recursive);
+  {
+    json m = json::parse(io::read_file((d / "old/manifest.json").string()));
+    m["parameters"]["radio"].erase("ilc_ble_window_s");
+    std::ofstream(d / "old/manifest.json") << m.dump(2) << "\n";
+  }
+  EXPECT_EQ(maps::Store::open((d / "old").string()).fingerprints().size(), 1u);
+  EXPECT_EQ(run("verify " + (d / "old").string()).code, 0);
+  std::ofstream(d / "walk2.txt") << "9000\tTYPE_WAYPOINT\t0\t5\n12000\tTYPE_WAYPOINT\t4\t5\n"
+                                    "9500\tTYPE_BLUE\ttag\t02:00:00:00:00:0a\t-70\n"
+                                    "10000\tTYPE_WIFI\tnet\taa:bb:cc:00:00:01\t-55\t2412\t10000\n";
+  const CmdResult app = run("build --quiet --append " + (d / "old").string() + " --wifi " + (d / "walk2.txt").string() +
+                            " --out " + (d / "old2").string());
+  ASSERT_EQ(app.code, 0) << app.out;
+  const maps::Store old2 = maps::Store::open((d / "old2").string());
+  ASSERT_EQ(old2.fingerprints().size(), 2u);
+  EXPECT_EQ(old2.fingerprints()[1].readings.size(), 1u);  // no Bluetooth reading: the store did not read any
+  EXPECT_EQ(json::parse(old2.manifest_json())["parameters"]["radio"]["ilc_ble_window_s"], 0.0);
   // radio.ilc_ble_window_s 0: Wi-Fi only; a negative window is refused, naming the field.
   std::ofstream(d / "off.json") << "{\"radio\": {\"ilc_ble_window_s\": 0}}";
   ASSERT_EQ(run("build --quiet --config " + (d / "off.json").string() + " --wifi " + (d / "walk.txt").string() +

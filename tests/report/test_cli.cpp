@@ -160,6 +160,49 @@ TEST(EvalCli, RefusesABadVerificationOptionNamingItAndWritesNothing) {
 // without lidar/): the queries are every --stride-th LiDAR frame (their stamps those of lidar/times.txt), resp.
 // every Wi-Fi scan (their count that of wifi_gt.tum, one pose per scan); the modes reported are the run's.
 // `build --run` takes the same run directory as the explicit --trajectory/--scans/--wifi form.
+// `radiomap query` without --wifi: a LiDAR-only query. Frame 000040 of the map run (stamp 104.0 s) is placed at its
+// pose in the map, the run's trajectory_estimate.tum line at that stamp (the store was built from it).
+TEST(QueryCli, ALidarOnlyQueryFindsTheMapRunsOwnFrame) {
+  const fs::path& f = fixture();
+  const std::string store = (f / "map.store").string(), scan = (f / "survey/run0/lidar/000040.pcd").string();
+  std::vector<double> ref;
+  {
+    std::ifstream in(f / "survey/run0/trajectory_estimate.tum");
+    for (std::string l; std::getline(in, l);) {
+      if (l.empty() || l[0] == '#') continue;
+      std::istringstream ls(l);
+      std::vector<double> v(8);
+      for (double& x : v) ls >> x;
+      if (std::abs(v[0] - 104.0) < 1e-6) ref = v;
+    }
+  }
+  ASSERT_EQ(ref.size(), 8u) << "no pose at 104.0 s";
+  const fs::path out = f / "query_lidar_only.json", err = f / "query_lidar_only.err";
+  ASSERT_EQ(sh(kExe + " query " + store + " --scan " + scan + " --json > " + out.string() + " 2> " + err.string()), 0)
+      << read_bytes(err);
+  const json q = json::parse(read_bytes(out));
+  EXPECT_EQ(q["fused"]["branch"], "lidar_only");
+  EXPECT_TRUE(q["wifi_candidates"].empty());
+  ASSERT_FALSE(q["registration"]["T_map_robot"].is_null());
+  const auto& T = q["registration"]["T_map_robot"];
+  const double dx = T[3].get<double>() - ref[1], dy = T[7].get<double>() - ref[2];
+  EXPECT_LT(std::hypot(dx, dy), 0.3) << q["registration"].dump();
+  // Heading: the reference quaternion's yaw against the pose's.
+  const double qx = ref[4], qy = ref[5], qz = ref[6], qw = ref[7];
+  const double yaw_ref = std::atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz));
+  const double yaw = std::atan2(T[4].get<double>(), T[0].get<double>());
+  EXPECT_LT(std::abs(std::remainder(yaw - yaw_ref, 2 * M_PI)), 3.0 * M_PI / 180.0);
+  // --tum needs --stamp without a Wi-Fi scan; nothing at all to query is a usage error too.
+  const fs::path tum = f / "query_lidar_only.tum";
+  fs::remove(tum);
+  EXPECT_EQ(sh(kExe + " -q query " + store + " --scan " + scan + " --tum " + tum.string() + " > /dev/null 2>&1"), 2);
+  EXPECT_FALSE(fs::exists(tum));
+  EXPECT_EQ(sh(kExe + " -q query " + store + " --scan " + scan + " --tum " + tum.string() + " --stamp 104 > /dev/null"),
+            0);
+  EXPECT_TRUE(fs::exists(tum));
+  EXPECT_EQ(sh(kExe + " -q query " + store + " > /dev/null 2>&1"), 2);
+}
+
 TEST(EvalCli, EvaluatesLidarOnlyAndWifiOnlyRuns) {
   const fs::path& f = fixture();
   const fs::path lo = f / "run1_lidar_only", wo = f / "run1_wifi_only";
