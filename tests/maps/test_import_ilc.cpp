@@ -128,6 +128,17 @@ TEST(ImportIlc, BadInputExitsThreeAndWritesNothing) {
   EXPECT_EQ(
       run("import ilc " + (d / "floor").string() + " --out " + (d / "runs").string() + " --query-every 1", d).code,
       2);  // a usage error
+  // A malformed Bluetooth line: exit 3 naming it; with --ble-window 0 the line is not read and the import succeeds.
+  write_floor(d / "floor");
+  std::ofstream(d / "floor/paths/b.txt", std::ios::app) << "11500\tTYPE_BLUE\tx\t02:00:00:00:00:0a\tloud\n";
+  r = run("import ilc " + (d / "floor").string() + " --out " + (d / "runs").string(), d);
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("b.txt:5: field 'rssi'"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d / "runs"));
+  EXPECT_EQ(run("import ilc " + (d / "floor").string() + " --out " + (d / "runs").string() + " --ble-window 0", d).code,
+            0);
+  EXPECT_EQ(run("import ilc " + (d / "floor").string() + " --out " + (d / "r2").string() + " --ble-window -1", d).code,
+            2);
 }
 
 TEST(RealData, IlcFloorImportsIntoAStore) {
