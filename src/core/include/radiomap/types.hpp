@@ -44,7 +44,7 @@ struct ApReading {
   Mac mac = 0;
   std::string ssid;     ///< empty for a hidden network
   int rssi_dbm = -100;  ///< [dBm] integer, as the scanner reports it
-  int channel = 0;      ///< 2.4 GHz channel 1-13 (or 5 GHz channel number); 0 when unknown
+  int channel = 0;      ///< 2.4 GHz channel 1-14 or 5 GHz channel number; 0: unknown, or a Bluetooth LE advertiser
 };
 
 /// One Wi-Fi scan: every AP the scanner reported in one sweep over the channels.
