@@ -242,6 +242,20 @@ TEST(EvalCli, EvaluatesLidarOnlyAndWifiOnlyRuns) {
   EXPECT_EQ(ew["config"]["queries_kind"], "wifi");
   EXPECT_FALSE(ew["modes"].contains("lidar"));
   EXPECT_NEAR(ew["modes"]["wifi"]["top1_recall"].get<double>(), top1_recall(ew, "wifi"), 1e-9);
+  // --wifi-kernel-width reaches the engine (eval.json's config) and moves the kernel position; 0 is refused.
+  ASSERT_EQ(sh(kExe + " -q eval " + store + " --queries " + wo.string() + " --wifi-kernel-width 0.5 --out " +
+               (f / "ev_wifi_kw").string() + " > /dev/null"),
+            0);
+  const json ek = json::parse(read_bytes(f / "ev_wifi_kw/eval.json"));
+  EXPECT_DOUBLE_EQ(ek["config"]["wifi_kernel_width"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(ew["config"]["wifi_kernel_width"].get<double>(), 0.08);
+  std::size_t moved = 0;
+  for (std::size_t k = 0; k < ew["queries"].size(); ++k)
+    moved += ew["queries"][k]["wifi_position"] != ek["queries"][k]["wifi_position"] ? 1 : 0;
+  EXPECT_GT(moved, 0u);
+  EXPECT_EQ(sh(kExe + " -q eval " + store + " --queries " + wo.string() + " --wifi-kernel-width 0 --out " +
+               (f / "ev_wifi_kw0").string() + " > /dev/null 2>&1"),
+            2);
 
   // build --run: the same keyframes and fingerprints as the fixture's store built from the explicit inputs.
   const fs::path st2 = f / "map_run.store";
