@@ -106,8 +106,7 @@ SiteData site_from_store(const maps::Store& store, bool free_space, bool cloud, 
     for (const auto& f : site.fingerprints) points.push_back(f.position_map);
     if (points.empty())
       throw InputError(store.dir(), 0, "layers", "the store has no map and no fingerprint: nothing to draw on");
-    site.free_space = radio::free_space_from_survey(points, config);
-    site.free_space_cache = "off";
+    site.free_space = radio::free_space_from_survey(points, config);  // never cached (free_space_cache "off")
   } else if (compute && use_octomap) {
     site.free_space = free_space_from_octomap(store.octomap_path(), site.trajectory, config);
     if (cloud_obstacles) {

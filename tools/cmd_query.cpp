@@ -115,6 +115,12 @@ void register_query(CLI::App& app, Registry& reg) {
       return kOk;
     }
     const std::size_t top = static_cast<std::size_t>(std::max(0, o->top));
+    const auto print_wifi_candidates = [&r, top] {
+      for (std::size_t i = 0; i < r.wifi.size() && i < top; ++i)
+        std::printf("  wifi  #%zu fingerprint %zu at (%.2f, %.2f, %.2f) score %.4f (%d shared APs)\n", i + 1,
+                    r.wifi[i].fingerprint, r.wifi[i].position_map.x(), r.wifi[i].position_map.y(),
+                    r.wifi[i].position_map.z(), r.wifi[i].score, r.wifi[i].shared_aps);
+    };
     if (!r.has_lidar) {
       // A place, not a pose: the Wi-Fi position estimate (the Wi-Fi row's rank 1), then the radio's candidates.
       if (!r.wifi_position.valid) {
@@ -129,10 +135,7 @@ void register_query(CLI::App& app, Registry& reg) {
           100.0 * r.wifi_position.best_weight_fraction);
       std::printf("branch: %s (%s); Wi-Fi %s%s\n", reloc::branch_name(r.selection.branch), r.selection.reason.c_str(),
                   r.weak.weak ? "weak: " : "ok", r.weak.reason.c_str());
-      for (std::size_t i = 0; i < r.wifi.size() && i < top; ++i)
-        std::printf("  wifi  #%zu fingerprint %zu at (%.2f, %.2f, %.2f) score %.4f (%d shared APs)\n", i + 1,
-                    r.wifi[i].fingerprint, r.wifi[i].position_map.x(), r.wifi[i].position_map.y(),
-                    r.wifi[i].position_map.z(), r.wifi[i].score, r.wifi[i].shared_aps);
+      print_wifi_candidates();
       std::printf("time [ms]: wifi search %.3f, selection %.3f, total %.2f\n", r.time_ms.wifi_search,
                   r.time_ms.selection, r.time_ms.total);
       return kOk;
@@ -160,10 +163,7 @@ void register_query(CLI::App& app, Registry& reg) {
       std::printf("  lidar #%zu keyframe %zu at (%.2f, %.2f, %.2f) distance %.4f\n", i + 1, r.lidar[i].keyframe,
                   r.lidar[i].position_map.x(), r.lidar[i].position_map.y(), r.lidar[i].position_map.z(),
                   r.lidar[i].distance);
-    for (std::size_t i = 0; i < r.wifi.size() && i < top; ++i)
-      std::printf("  wifi  #%zu fingerprint %zu at (%.2f, %.2f, %.2f) score %.4f (%d shared APs)\n", i + 1,
-                  r.wifi[i].fingerprint, r.wifi[i].position_map.x(), r.wifi[i].position_map.y(),
-                  r.wifi[i].position_map.z(), r.wifi[i].score, r.wifi[i].shared_aps);
+    print_wifi_candidates();
     for (std::size_t i = 0; i < r.selection.candidates.size() && i < top; ++i) {
       const auto& c = r.selection.candidates[i];
       auto rank = [](long k) { return k < 0 ? std::string("-") : std::to_string(k + 1); };

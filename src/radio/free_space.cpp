@@ -3,6 +3,7 @@
 #include <nanoflann.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -51,6 +52,19 @@ class SensorHeight {
   std::vector<Eigen::Vector3d> pts_;
   std::unique_ptr<Tree> tree_;
 };
+
+/// The points' extent in xy: {x0, y0, x1, y1} (+-1e300 inverted when there is none).
+template <class Points>
+std::array<double, 4> xy_extent(const Points& points) {
+  std::array<double, 4> e{1e300, 1e300, -1e300, -1e300};
+  for (const auto& p : points) {
+    e[0] = std::min(e[0], p.x());
+    e[1] = std::min(e[1], p.y());
+    e[2] = std::max(e[2], p.x());
+    e[3] = std::max(e[3], p.y());
+  }
+  return e;
+}
 
 GridGeometry bounds_geometry(double x0, double y0, double x1, double y1, double res) {
   if (!(res > 0)) throw UsageError("free space: resolution_m must be > 0");
@@ -108,13 +122,7 @@ FreeSpaceGrid free_space_from_survey(const std::vector<Eigen::Vector3d>& points,
   if (points.empty()) throw UsageError("free space: a survey without a map needs at least one fingerprint");
   if (!(config.survey_radius_m > 0)) throw UsageError("free space: survey_radius_m must be > 0");
   const double r = config.survey_radius_m, grow = r + config.margin_m;
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (const auto& p : points) {
-    x0 = std::min(x0, p.x());
-    y0 = std::min(y0, p.y());
-    x1 = std::max(x1, p.x());
-    y1 = std::max(y1, p.y());
-  }
+  const auto [x0, y0, x1, y1] = xy_extent(points);
   FreeSpaceGrid grid;
   grid.geometry = bounds_geometry(x0 - grow, y0 - grow, x1 + grow, y1 + grow, config.resolution_m);
   grid.cells.assign(grid.geometry.size(), CellState::Unknown);
@@ -136,21 +144,9 @@ FreeSpaceGrid free_space_from_cloud(const std::vector<Eigen::Vector3f>& map_clou
                                     const FreeSpaceConfig& config) {
   const SensorHeight height(trajectory);
   // Extent: the trajectory grown by the carving range, clipped to the in-band cloud (grown by the margin).
-  double tx0 = 1e300, ty0 = 1e300, tx1 = -1e300, ty1 = -1e300;
-  for (const auto& p : height.points()) {
-    tx0 = std::min(tx0, p.x());
-    ty0 = std::min(ty0, p.y());
-    tx1 = std::max(tx1, p.x());
-    ty1 = std::max(ty1, p.y());
-  }
+  const auto [tx0, ty0, tx1, ty1] = xy_extent(height.points());
   const std::vector<Eigen::Vector2d> band = band_points(map_cloud, height, config);
-  double cx0 = 1e300, cy0 = 1e300, cx1 = -1e300, cy1 = -1e300;
-  for (const auto& p : band) {
-    cx0 = std::min(cx0, p.x());
-    cy0 = std::min(cy0, p.y());
-    cx1 = std::max(cx1, p.x());
-    cy1 = std::max(cy1, p.y());
-  }
+  const auto [cx0, cy0, cx1, cy1] = xy_extent(band);
   const double grow = config.max_range_m + config.margin_m;
   double x0 = tx0 - grow, y0 = ty0 - grow, x1 = tx1 + grow, y1 = ty1 + grow;
   if (!band.empty()) {
