@@ -11,6 +11,7 @@ void EngineSwitches::apply(reloc::RelocConfig& cfg) const {
   cfg.use_noise_test = !no_noise_test;
   cfg.use_weak_test = !no_weak_test;
   cfg.run_profile_check = !no_profile_check;
+  cfg.profile_check_wifi_candidates = !profile_check_selection;
 }
 
 void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& cfg) {
@@ -162,8 +163,16 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
                   "[m] (0 = only where the radio is weak)")
       ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
+  sub->add_flag("--profile-check-selection", sw.profile_check_selection,
+                "The profile check re-orders the selection's first candidates (K_f) instead of the radio's (K_w)");
+  sub->add_option("--profile-check-lidar-k", cfg.profile_check_lidar_k,
+                  "The profile check also checks the LiDAR's first this many candidates, each unless a radio "
+                  "candidate already lies within its search radius")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
   sub->add_option("--profile-check-k", cfg.profile_check.k,
-                  "Candidates the profile check re-orders (the first of the ranked union)")
+                  "Candidates the profile check re-orders (the radio's first, or the selection's with "
+                  "--profile-check-selection)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   sub->add_option("--profile-check-radius", cfg.profile_check.search_radius_m,
@@ -173,6 +182,16 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
   sub->add_option("--profile-check-step", cfg.profile_check.search_step_m,
                   "The grid step of the positions the profile check searches [m]")
       ->check(CLI::Range(0.05, 100.0))
+      ->capture_default_str();
+  sub->add_option("--profile-check-range", cfg.profile_check.range_m,
+                  "The profile check's map rays reach this far [m]; a ray with no wall within it reads this (0 = the "
+                  "LiDAR's max range)")
+      ->check(CLI::Range(0.0, 10000.0))
+      ->capture_default_str();
+  sub->add_option("--profile-check-off-horizon", cfg.profile_check.off_horizon_max_deg,
+                  "The profile check also reads the returns up to this far off the horizon [deg], each ring against "
+                  "the map's walls, floor and ceiling (at most the near-horizontal band's 5 deg: only that band)")
+      ->check(CLI::Range(0.0, 89.0))
       ->capture_default_str();
   sub->add_flag("--no-noise-test", sw.no_noise_test, "Never discard the LiDAR candidates");
   sub->add_flag("--no-weak-test", sw.no_weak_test, "Never discard the Wi-Fi candidates");

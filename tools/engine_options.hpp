@@ -15,7 +15,7 @@ namespace radiomap::cli {
 struct EngineSwitches {
   std::string scorer = "sorensen";
   bool no_registration = false, no_verification = false, no_map_score = false, no_noise_test = false,
-       no_weak_test = false, no_profile_check = false;
+       no_weak_test = false, no_profile_check = false, profile_check_selection = false;
   /// Writes the switches into `cfg`.
   void apply(reloc::RelocConfig& cfg) const;
 };

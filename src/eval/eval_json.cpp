@@ -233,6 +233,9 @@ void fields(Io& io, EvalConfigRecord::ProfileCheck& p) {
   io("search_radius_m", p.search_radius_m);
   io("search_step_m", p.search_step_m);
   io("spread_m", p.spread_m);
+  io("off_horizon_max_deg", p.off_horizon_max_deg);
+  io("candidates", p.candidates);
+  io("lidar_k", p.lidar_k);
 }
 template <class Io>
 void fields(Io& io, EvalConfigRecord& c) {
@@ -655,9 +658,17 @@ EvalDocument to_document(const EvalResult& r) {
   }
   k.run_profile_check = c.reloc.run_profile_check;
   const auto& pc = c.reloc.profile_check;
-  k.profile_check = EvalConfigRecord::ProfileCheck{
-      pc.k,        pc.max_elevation_deg,          pc.range_m, pc.search_radius_m, pc.search_step_m,
-      pc.azimuths, c.reloc.profile_check_spread_m};
+  k.profile_check =
+      EvalConfigRecord::ProfileCheck{pc.k,
+                                     pc.max_elevation_deg,
+                                     pc.range_m,
+                                     pc.search_radius_m,
+                                     pc.search_step_m,
+                                     pc.azimuths,
+                                     c.reloc.profile_check_spread_m,
+                                     pc.off_horizon_max_deg,
+                                     std::string(c.reloc.profile_check_wifi_candidates ? "wifi" : "selection"),
+                                     c.reloc.profile_check_lidar_k};
   auto& modes = d.modes.emplace();
   for (const auto& [name, s] : r.modes) {
     ModeRecord& m = modes[name];

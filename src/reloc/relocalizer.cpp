@@ -81,11 +81,12 @@ struct Relocalizer::Impl {
   std::unique_ptr<DescriptorExtractor> extractor;
   std::unique_ptr<PlaceIndex> places;
   std::unique_ptr<WifiIndex> wifi;
-  std::unique_ptr<ScanMatcher> matcher;  ///< null when the map has no cloud or verification is off
-  RegistrationTarget target;             ///< the GICP target, built once (empty when the map has no cloud or is
-                                         ///< stamped: then built per query from the map before its stamp)
-  std::vector<double> reg_stamps;        ///< stamped maps: the registration target's stamps (increasing)
-  WifiWeakConfig weak_for_map;           ///< cfg.weak as this map's fingerprints allow (weak_test_for_map)
+  std::unique_ptr<ScanMatcher> matcher;    ///< null when the map has no cloud or verification is off
+  std::unique_ptr<ColumnHeights> heights;  ///< the profile check's floor and ceiling (null: the check is off)
+  RegistrationTarget target;               ///< the GICP target, built once (empty when the map has no cloud or is
+                                           ///< stamped: then built per query from the map before its stamp)
+  std::vector<double> reg_stamps;          ///< stamped maps: the registration target's stamps (increasing)
+  WifiWeakConfig weak_for_map;             ///< cfg.weak as this map's fingerprints allow (weak_test_for_map)
   std::unique_ptr<FingerprintGrid> fingerprint_grid;  ///< the local radio's neighbourhoods (null when it is off)
   /// [m] the covering seeds' spacing: RelocConfig::verify_cover_no_radio_m, planar_cover_no_radio_m for a
   /// single-ring scanner (0 = none)
@@ -207,8 +208,8 @@ struct Relocalizer::Impl {
     return cfg.profile_check_spread_m > 0 && !r.wifi.empty() && wifi_spread(r) > cfg.profile_check_spread_m;
   }
 
-  /// The profile check of a noisy scan (RelocConfig::run_profile_check): K_f's first profile_check.k re-ordered by
-  /// it, each moved to its best position; the rest of K_f keeps its order behind them.
+  /// The profile check of a noisy scan (RelocConfig::run_profile_check): the radio's first profile_check.k (or K_f's)
+  /// re-ordered by it, each moved to its best position; the rest of K_f keeps its order behind them.
   ProfileCheckResult check_profile(SelectionResult& sel, const QueryResult& r, const RangeImage& image) const {
     ProfileCheckResult pc;
     if (!cfg.run_profile_check) {
@@ -223,20 +224,56 @@ struct Relocalizer::Impl {
       pc.reason = "the map cloud has no stamps: it cannot be checked as it was before the query";
       return pc;
     }
-    const std::size_t n = std::min(cfg.profile_check.k, sel.candidates.size());
+    // The candidates checked: the radio's first k (K_w), or K_f's where the query has no radio or
+    // profile_check_wifi_candidates is off. A noisy scan's own LiDAR candidates are mostly the noise's, and in the
+    // union K_f they take every other place of the first k.
+    std::vector<FusedCandidate> pool;
+    const bool from_wifi = cfg.profile_check_wifi_candidates && !r.wifi.empty();
+    if (from_wifi) {
+      for (std::size_t j = 0; j < r.wifi.size() && j < cfg.profile_check.k; ++j) {
+        FusedCandidate c;
+        c.position_map = r.wifi[j].position_map;
+        c.wifi_rank = static_cast<long>(j);
+        c.wifi_id = r.wifi[j].fingerprint;
+        pool.push_back(c);
+      }
+      // and the LiDAR's first profile_check_lidar_k, each unless a candidate already checks its place
+      const double sep2 = std::pow(cfg.profile_check.search_radius_m, 2);
+      for (std::size_t j = 0; j < r.lidar.size() && j < cfg.profile_check_lidar_k; ++j) {
+        if (near_a_seed(pool, r.lidar[j].position_map, sep2)) continue;
+        FusedCandidate c;
+        c.position_map = r.lidar[j].position_map;
+        c.lidar_rank = static_cast<long>(j);
+        c.lidar_id = r.lidar[j].keyframe;
+        pool.push_back(c);
+      }
+    } else {
+      pool.assign(sel.candidates.begin(), sel.candidates.begin() + static_cast<std::ptrdiff_t>(std::min(
+                                                                       cfg.profile_check.k, sel.candidates.size())));
+    }
     std::vector<Eigen::Vector3d> positions;
-    for (std::size_t i = 0; i < n; ++i) positions.push_back(sel.candidates[i].position_map);
+    for (const auto& c : pool) positions.push_back(c.position_map);
     const double sigma = std::sqrt(std::max(r.noise.variance, 0.0)) * cfg.noise.max_range_m;
-    pc = profile_check(range_image_points(image, map.lidar_model), sigma, map.lidar_model.min_range_m,
-                       cfg.noise.max_range_m, positions, *matcher, cfg.profile_check, r.map_before_stamp);
+    pc =
+        profile_check(range_image_points(image, map.lidar_model), sigma, map.lidar_model.min_range_m,
+                      cfg.noise.max_range_m, positions, *matcher, cfg.profile_check, r.map_before_stamp, heights.get());
     if (!pc.attempted) return pc;
     std::vector<FusedCandidate> out;
     for (const auto& e : pc.entries) {
-      FusedCandidate c = sel.candidates[e.input_rank];
+      FusedCandidate c = pool[e.input_rank];
       c.position_map = e.position;
       out.push_back(c);
     }
-    for (std::size_t i = n; i < sel.candidates.size(); ++i) out.push_back(sel.candidates[i]);
+    // Behind them, the rest of K_f in its order (without the radio's candidates just checked).
+    const auto checked = [&](const FusedCandidate& c) {
+      if (!from_wifi) return false;
+      for (const FusedCandidate& p : pool)
+        if ((p.wifi_rank >= 0 && p.wifi_rank == c.wifi_rank) || (p.lidar_rank >= 0 && p.lidar_rank == c.lidar_rank))
+          return true;
+      return false;
+    };
+    for (std::size_t i = from_wifi ? 0 : pool.size(); i < sel.candidates.size(); ++i)
+      if (!checked(sel.candidates[i])) out.push_back(sel.candidates[i]);
     sel.candidates = std::move(out);
     return pc;
   }
@@ -412,6 +449,7 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
                        std::to_string(v));
   impl_->cfg = cfg;
   if (!(impl_->cfg.noise.max_range_m > 0)) impl_->cfg.noise.max_range_m = map.lidar_model.max_range_m;
+  if (!(impl_->cfg.profile_check.range_m > 0)) impl_->cfg.profile_check.range_m = impl_->cfg.noise.max_range_m;
   impl_->extractor = make_extractor(map.extractor_name, map.lidar_model, map.extractor_params_json);
   impl_->places = std::make_unique<PlaceIndex>(q_vectors(map.descriptors));
   impl_->wifi = std::make_unique<WifiIndex>(map.fingerprints, cfg.wifi);
@@ -435,6 +473,9 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
       if (impl_->cfg.planar_levels > 0) vc.levels = impl_->cfg.planar_levels;
     }
     impl_->matcher = std::make_unique<ScanMatcher>(impl_->map.map_cloud, vc, impl_->map.map_cloud_stamps);
+    if (impl_->cfg.run_profile_check &&
+        impl_->cfg.profile_check.off_horizon_max_deg > impl_->cfg.profile_check.max_elevation_deg)
+      impl_->heights = std::make_unique<ColumnHeights>(impl_->map.map_cloud, impl_->map.map_cloud_stamps);
   }
   if (impl_->map.map_cloud_stamps.empty()) {
     // The registration target (downsampled map, k-d tree, covariances) is built once here, not on every query; the

@@ -177,8 +177,8 @@ TEST(Relocalizer, DoesNotVerifyWithANoisyScan) {
   EXPECT_NE(r.verification.reason.find("noisy"), std::string::npos) << r.verification.reason;
 }
 
-// A noisy scan with a weak radio (two APs heard): both lists are flagged, and the profile check re-orders the ranked
-// union's first candidates by the scan's wall distances; off, the union's order stands.
+// A noisy scan with a weak radio (two APs heard): both lists are flagged, and the profile check orders the radio's
+// first candidates (and here the LiDAR's first 3) by the scan's wall distances; off, the ranked union's order stands.
 // The range image of a scan from (x, y, yaw) with the noise protocol's Gaussian (variance 0.015 of the normalised
 // range, clamped to the sensor's range; fixed seed).
 RangeImage noisy_image(const World& w, double x, double y, double yaw) {
@@ -198,19 +198,74 @@ TEST(Relocalizer, ChecksTheProfileOfANoisyScanWhereTheRadioIsWeak) {
   const RangeImage img = noisy_image(w, x, y, yaw);
   WifiScan two = radio(x, y);
   two.readings.resize(2);
+  // In this room the noisy scan's descriptor still ranks keyframes near the truth first, and the two APs heard
+  // place it along a contour: the LiDAR's first 3 join the radio's first 10 (not the default: on the example
+  // sites a noisy descriptor places few queries, evaluation.md).
+  cfg.profile_check_lidar_k = 3;
   const Relocalizer engine(w.map, cfg);
   const QueryResult r = engine.query(img, range_image_points(img, w.model), two);
   ASSERT_TRUE(r.noise.noisy);
   ASSERT_TRUE(r.weak.weak);
   ASSERT_EQ(r.selection.branch, Branch::kUnionFallback);
   ASSERT_TRUE(r.profile_check.attempted) << r.profile_check.reason;
-  EXPECT_EQ(r.profile_check.entries.size(), std::min(cfg.profile_check.k, r.selection.candidates.size()));
+  // The candidates checked are the radio's first k (K_w) at their fingerprints' positions, then the LiDAR's first
+  // profile_check_lidar_k (K_l) not within the search radius of one already listed; behind them K_f goes on
+  // without them.
+  std::vector<Eigen::Vector3d> expected;
+  std::vector<std::pair<long, long>> ranks;  // (wifi_rank, lidar_rank)
+  for (std::size_t j = 0; j < r.wifi.size() && j < cfg.profile_check.k; ++j) {
+    expected.push_back(r.wifi[j].position_map);
+    ranks.emplace_back(static_cast<long>(j), -1);
+  }
+  for (std::size_t j = 0; j < r.lidar.size() && j < cfg.profile_check_lidar_k; ++j) {
+    bool near = false;
+    for (const auto& p : expected)
+      near = near || (p - r.lidar[j].position_map).head<2>().norm() <= cfg.profile_check.search_radius_m;
+    if (near) continue;
+    expected.push_back(r.lidar[j].position_map);
+    ranks.emplace_back(-1, static_cast<long>(j));
+  }
+  ASSERT_GT(expected.size(), std::min(cfg.profile_check.k, r.wifi.size()));  // a LiDAR candidate joined
+  ASSERT_EQ(r.profile_check.entries.size(), expected.size());
+  for (const auto& e : r.profile_check.entries) EXPECT_EQ(e.seed_position, expected[e.input_rank]) << e.input_rank;
+  const std::size_t n_checked = r.profile_check.entries.size();
+  for (std::size_t i = 0; i < r.selection.candidates.size(); ++i) {
+    const auto& c = r.selection.candidates[i];
+    if (i < n_checked) {
+      EXPECT_EQ(std::make_pair(c.wifi_rank, c.lidar_rank), ranks[r.profile_check.entries[i].input_rank]) << i;
+      continue;
+    }
+    for (const auto& [wr, lr] : ranks)
+      EXPECT_FALSE((wr >= 0 && c.wifi_rank == wr) || (lr >= 0 && c.lidar_rank == lr)) << i << " listed twice";
+  }
   EXPECT_NEAR(r.profile_check.sigma_m, std::sqrt(r.noise.variance) * w.model.max_range_m, 1e-9);
   const Eigen::Vector3d truth(x, y, 0);
   EXPECT_LT((r.selection.candidates.front().position_map - truth).head<2>().norm(), 1.5);
   EXPECT_EQ(r.selection.candidates.front().position_map, r.profile_check.entries.front().position);
   EXPECT_LT(std::abs(std::remainder(r.T_map_robot_guess.linear().eulerAngles(0, 1, 2).z() - yaw, 2 * kPi)),
             5.0 * kPi / 180);
+  // The default, the radio's first k alone.
+  {
+    RelocConfig w_cfg = cfg;
+    w_cfg.profile_check_lidar_k = 0;
+    const QueryResult a = Relocalizer(w.map, w_cfg).query(img, range_image_points(img, w.model), two);
+    ASSERT_TRUE(a.profile_check.attempted);
+    ASSERT_EQ(a.profile_check.entries.size(), std::min(cfg.profile_check.k, a.wifi.size()));
+    for (const auto& e : a.profile_check.entries) EXPECT_EQ(e.seed_position, a.wifi[e.input_rank].position_map);
+  }
+  // K_f's first k instead (profile_check_wifi_candidates off): the union's places are checked, the rest follow.
+  {
+    RelocConfig sel_cfg = cfg;
+    sel_cfg.profile_check_wifi_candidates = false;
+    const Relocalizer by_sel(w.map, sel_cfg);
+    const QueryResult s = by_sel.query(img, range_image_points(img, w.model), two);
+    const SelectionResult union_order = by_sel.reselect(s, true, true);
+    ASSERT_TRUE(s.profile_check.attempted);
+    ASSERT_EQ(s.profile_check.entries.size(), std::min(cfg.profile_check.k, union_order.candidates.size()));
+    for (const auto& e : s.profile_check.entries)
+      EXPECT_EQ(e.seed_position, union_order.candidates[e.input_rank].position_map) << e.input_rank;
+    EXPECT_EQ(s.selection.candidates.size(), union_order.candidates.size());
+  }
   // Off: the ranked union's own order, whose first candidate is elsewhere.
   cfg.run_profile_check = false;
   const QueryResult off = Relocalizer(w.map, cfg).query(img, range_image_points(img, w.model), two);

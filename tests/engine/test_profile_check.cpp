@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "radiomap/angles.hpp"
@@ -128,6 +129,7 @@ TEST(ProfileCheck, FindsThePlaceAndHeadingOfAScanUnderTwelveMetresOfNoise) {
   const LidarModel m = model();
   const double sigma = std::sqrt(0.015) * m.max_range_m;  // the protocol's variance on the normalised image: 12.2 m
   ProfileCheckConfig cfg;
+  cfg.range_m = m.max_range_m;  // the Relocalizer's default
   for (const auto& [x, y, yaw] :
        std::vector<std::array<double, 3>>{{1.25, 2.6, -0.4}, {-6.5, -1.0, 2.1}, {10.0, 5.5, 1.0}}) {
     const auto pts = noisy_points(scene, x, y, yaw, sigma, 7);
@@ -177,6 +179,127 @@ TEST(ProfileCheck, FindsThePlaceAndHeadingOfAScanUnderTwelveMetresOfNoise) {
   EXPECT_NE(none.reason.find("horizon"), std::string::npos) << none.reason;
   cfg.azimuths = 4;
   EXPECT_THROW(profile_check(pts, sigma, m.min_range_m, m.max_range_m, {{0, 0, 0}}, matcher, cfg), UsageError);
+}
+
+/// The scene's floor and ceiling sampled every 0.25 m over the room.
+std::vector<Eigen::Vector3f> floor_and_ceiling(const test::Scene& scene, double ceil_z) {
+  std::vector<Eigen::Vector3f> cloud;
+  for (double x = scene.xmin; x <= scene.xmax + 1e-9; x += 0.25)
+    for (double y = scene.ymin; y <= scene.ymax + 1e-9; y += 0.25) {
+      cloud.emplace_back(x, y, scene.floor_z);
+      cloud.emplace_back(x, y, ceil_z);
+    }
+  return cloud;
+}
+
+TEST(ColumnHeights, HoldsEachCellsLowestAndHighestPointAndItsFirstStamp) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-6.0, 6.0), t(0.0, 100.0);
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<double> stamps;
+  for (int i = 0; i < 3000; ++i) {
+    pts.emplace_back(static_cast<float>(u(rng)), static_cast<float>(u(rng)), static_cast<float>(u(rng)));
+    stamps.push_back(t(rng));
+  }
+  pts.emplace_back(std::nanf(""), 0.0f, 0.0f);  // skipped
+  stamps.push_back(0.0);
+  const ColumnHeights h(pts, stamps, 1.5);
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Vector3d p(u(rng), u(rng), 0.0);
+    const double before = t(rng);
+    // Brute force: the points over p's cell.
+    const auto cell = [](double v) { return std::floor(v / 1.5); };
+    float lo = 1e9f, hi = -1e9f;
+    double first = 1e9;
+    for (std::size_t i = 0; i + 1 < pts.size(); ++i)
+      if (cell(pts[i].x()) == cell(p.x()) && cell(pts[i].y()) == cell(p.y())) {
+        lo = std::min(lo, pts[i].z()), hi = std::max(hi, pts[i].z());
+        first = std::min(first, stamps[i]);
+      }
+    const ColumnHeights::Column* c = h.at(p, before);
+    if (first >= before) {
+      EXPECT_EQ(c, nullptr) << p.transpose();
+      continue;
+    }
+    ASSERT_NE(c, nullptr) << p.transpose();
+    EXPECT_EQ(c->min_z, lo);
+    EXPECT_EQ(c->max_z, hi);
+    EXPECT_EQ(c->first_stamp, first);
+  }
+  EXPECT_EQ(h.at(Eigen::Vector3d(50, 50, 0)), nullptr);  // no point over it
+  EXPECT_THROW(ColumnHeights(pts, {1.0}, 1.0), UsageError);
+  EXPECT_THROW(ColumnHeights(pts, {}, 0.0), UsageError);
+}
+
+TEST(ProfileCheck, ReadsEveryRingAgainstTheWallsTheFloorAndTheCeiling) {
+  // A low room: the rings off the horizon meet the floor (0.8 m below the sensor) within 4.5-7.6 m and the ceiling
+  // (1.6 m above) within 9-15 m, most of them before a wall.
+  test::Scene scene;
+  scene.floor_z = -0.8;
+  scene.ceil_z = 1.6;
+  std::vector<Eigen::Vector3f> cloud = surfaces(scene);
+  const ScanMatcher matcher(cloud, ScanMatchConfig{});
+  const auto heights_of = [&](double ceil_z) {
+    std::vector<Eigen::Vector3f> c = cloud;
+    for (const auto& p : floor_and_ceiling(scene, ceil_z)) c.push_back(p);
+    return ColumnHeights(c, {});
+  };
+  const ColumnHeights heights = heights_of(scene.ceil_z);
+  const LidarModel m = model();  // 16 rings over +-10 deg, 8 of them within 5 deg of the horizon
+  const double sigma = std::sqrt(0.015) * m.max_range_m;
+  ProfileCheckConfig cfg;
+  cfg.range_m = m.max_range_m;
+  cfg.off_horizon_max_deg = 25.0;  // every ring
+  const double inf = std::numeric_limits<double>::infinity();
+  const auto pts = noisy_points(scene, 1.25, 2.6, -0.4, sigma, 11);
+  const std::vector<Eigen::Vector3d> truth = {{1.25, 2.6, 0}};
+  const ProfileCheckResult band = profile_check(pts, sigma, m.min_range_m, m.max_range_m, truth, matcher, cfg);
+  const ProfileCheckResult all =
+      profile_check(pts, sigma, m.min_range_m, m.max_range_m, truth, matcher, cfg, inf, &heights);
+  ASSERT_TRUE(band.attempted && all.attempted);
+  EXPECT_EQ(all.returns, pts.size());  // every return of the 16 rings
+  EXPECT_EQ(all.rings, 9u);            // the band's 8 rings as one group, and the 8 off it
+  EXPECT_EQ(band.rings, 1u);
+  EXPECT_EQ(band.returns * 2, pts.size());
+  // The model explains every ring at the true pose. Read against a ceiling 3 m too high, or with no floor and
+  // ceiling (every ring read as the walls'), the rings off the horizon are explained worse: the true pose's cost,
+  // -2 log-likelihood (sigma^2 units), is higher by more than 10.
+  ASSERT_EQ(all.cells, band.cells + 8 * 360u);
+  EXPECT_LT(all.chi2_per_bin, 1.2) << band.chi2_per_bin;
+  const auto excess = [&](const ProfileCheckResult& r) {
+    return (r.chi2_per_bin - all.chi2_per_bin) * static_cast<double>(all.cells);
+  };
+  const ColumnHeights high = heights_of(scene.ceil_z + 3.0);
+  const ProfileCheckResult off =
+      profile_check(pts, sigma, m.min_range_m, m.max_range_m, truth, matcher, cfg, inf, &high);
+  EXPECT_GT(excess(off), 10.0);
+  const ColumnHeights walls_only(cloud, {});  // columns with no floor below and no ceiling above the sensor
+  const ProfileCheckResult flat =
+      profile_check(pts, sigma, m.min_range_m, m.max_range_m, truth, matcher, cfg, inf, &walls_only);
+  EXPECT_GT(excess(flat), 10.0);
+  // It finds the place and the heading, and the other places are less likely than the band alone finds them (twice
+  // the returns read).
+  for (const auto& [x, y, yaw] :
+       std::vector<std::array<double, 3>>{{1.25, 2.6, -0.4}, {-6.5, -1.0, 2.1}, {10.0, 5.5, 1.0}}) {
+    const auto q = noisy_points(scene, x, y, yaw, sigma, 7);
+    std::vector<Eigen::Vector3d> cands = {{-9, 7, 0}, {12, -3, 0}, {x + 1.0, y - 1.0, 0}, {-3, 6.5, 0}, {6, -3.5, 0}};
+    const ProfileCheckResult r =
+        profile_check(q, sigma, m.min_range_m, m.max_range_m, cands, matcher, cfg, inf, &heights);
+    const ProfileCheckResult rb = profile_check(q, sigma, m.min_range_m, m.max_range_m, cands, matcher, cfg);
+    ASSERT_TRUE(r.attempted && rb.attempted) << r.reason;
+    EXPECT_EQ(r.entries.front().input_rank, 2u) << x << ", " << y;
+    EXPECT_LT((r.entries.front().position - Eigen::Vector3d(x, y, 0)).head<2>().norm(), 1.5);  // a grid step
+    EXPECT_LT(std::abs(angle_diff(r.entries.front().yaw_rad, yaw)), 6.0 * kPi / 180) << r.entries.front().yaw_rad;
+    EXPECT_LT(r.entries[1].log_likelihood, rb.entries[1].log_likelihood) << x << ", " << y;
+  }
+  // off_horizon_max_deg at or below the band: the heights change nothing.
+  cfg.off_horizon_max_deg = 5.0;
+  const ProfileCheckResult same =
+      profile_check(pts, sigma, m.min_range_m, m.max_range_m, truth, matcher, cfg, inf, &heights);
+  EXPECT_EQ(same.returns, band.returns);
+  EXPECT_EQ(same.chi2_per_bin, band.chi2_per_bin);
+  cfg.off_horizon_max_deg = 90.0;
+  EXPECT_THROW(profile_check(pts, sigma, m.min_range_m, m.max_range_m, truth, matcher, cfg, inf, &heights), UsageError);
 }
 
 }  // namespace

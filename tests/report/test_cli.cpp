@@ -256,6 +256,26 @@ TEST(EvalCli, EvaluatesLidarOnlyAndWifiOnlyRuns) {
   EXPECT_EQ(sh(kExe + " -q eval " + store + " --queries " + wo.string() + " --wifi-kernel-width 0 --out " +
                (f / "ev_wifi_kw0").string() + " > /dev/null 2>&1"),
             2);
+  // The profile check's options reach eval.json's config (defaults: the radio's candidates, no LiDAR ones, rays to
+  // the sensor's range, the near-horizontal band only); out of range, a usage error.
+  const json& pd = ew["config"]["profile_check"];
+  EXPECT_EQ(pd["candidates"], "wifi");
+  EXPECT_EQ(pd["lidar_k"].get<int>(), 0);
+  EXPECT_DOUBLE_EQ(pd["range_m"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(pd["off_horizon_max_deg"].get<double>(), 0.0);
+  ASSERT_EQ(sh(kExe + " -q eval " + store + " --queries " + wo.string() +
+               " --profile-check-selection --profile-check-lidar-k 2 --profile-check-range 30"
+               " --profile-check-off-horizon 10 --out " +
+               (f / "ev_wifi_pc").string() + " > /dev/null"),
+            0);
+  const json pc = json::parse(read_bytes(f / "ev_wifi_pc/eval.json"))["config"]["profile_check"];
+  EXPECT_EQ(pc["candidates"], "selection");
+  EXPECT_EQ(pc["lidar_k"].get<int>(), 2);
+  EXPECT_DOUBLE_EQ(pc["range_m"].get<double>(), 30.0);
+  EXPECT_DOUBLE_EQ(pc["off_horizon_max_deg"].get<double>(), 10.0);
+  EXPECT_EQ(sh(kExe + " -q eval " + store + " --queries " + wo.string() + " --profile-check-off-horizon 95 --out " +
+               (f / "ev_wifi_pc2").string() + " > /dev/null 2>&1"),
+            2);
 
   // build --run: the same keyframes and fingerprints as the fixture's store built from the explicit inputs.
   const fs::path st2 = f / "map_run.store";

@@ -235,6 +235,11 @@ struct EvalConfigRecord {
     std::optional<double> max_elevation_deg, range_m, search_radius_m, search_step_m;
     std::optional<int> azimuths;
     std::optional<double> spread_m;  ///< RelocConfig::profile_check_spread_m (absent in documents before it)
+    /// ProfileCheckConfig::off_horizon_max_deg (absent in documents before it)
+    std::optional<double> off_horizon_max_deg;
+    /// the candidates checked: "wifi" (K_w) or "selection" (K_f) (absent in documents before the choice: K_f)
+    std::optional<std::string> candidates;
+    std::optional<std::size_t> lidar_k;  ///< RelocConfig::profile_check_lidar_k (absent in documents before it)
   };
   std::optional<ProfileCheck> profile_check;
 };

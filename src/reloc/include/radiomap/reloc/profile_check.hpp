@@ -11,17 +11,23 @@
 /// next) even under the 12-15 m of noise of the evaluation's degradation protocol.
 ///
 /// The contract:
-/// - Query: the points (robot frame, z up) within max_elevation_deg of the horizon, binned by azimuth into
-///   `azimuths` bins (bin b centred on 360 b / azimuths deg from +x towards +y); per bin the count n_b and the
-///   mean range o_b (the 3-D range of each point).
+/// - Query: the points (robot frame, z up) within max_elevation_deg of the horizon, and, with `heights`, those
+///   within off_horizon_max_deg of it too, grouped by elevation (the band's returns one group, each ring off it one:
+///   0.25 deg apart) and binned by azimuth into `azimuths` bins (bin b centred on 360 b / azimuths deg from +x towards
+///   +y); per group g and bin the count n_gb and the mean range o_gb (the 3-D range of each point), and the group's
+///   mean elevation theta_g.
 /// - Noise model: a return reads clamp(r + e, min_range_m, max_range_m), e ~ N(0, sigma_m^2), r the true range; so
-///   a wall at horizontal distance d is expected to read the censored mean E[clamp(d + e)] (closed form).
+///   a surface at range r is expected to read the censored mean E[clamp(r + e)] (closed form, tabulated every 5 mm).
 /// - Map: ScanMatcher::horizontal_profile() from a position (its slice: the map's vertical surfaces within the
-///   matcher's band of the candidate's height), `azimuths` rays; a ray that hits nothing within range_m reads
-///   range_m.
-/// - Cost of a pose (position p, yaw = an integer bin shift s): sum over the bins with returns of
-///   n_b (o_b - E[clamp(d_p(b + s))])^2; its log-likelihood -cost / (2 sigma_m^2), relative to the best pose of all
-///   candidates (the best scores 0).
+///   matcher's band of the candidate's height), `azimuths` rays, d_p(k) the wall's horizontal distance; a ray that
+///   hits nothing within range_m reads range_m. The walls are taken as vertical: a beam of elevation theta meets
+///   the wall at range d / cos(theta), unless it meets the floor or the ceiling first (`heights` at p: the beam
+///   reaches the floor at horizontal distance (z_p - floor) / tan|theta|, the ceiling at (ceiling - z_p) / tan
+///   theta; the band's group (theta 0), or a position whose column has no floor below / no ceiling above the
+///   sensor, meets neither). Expected range r_g(k) = min(d_p(k), c_g) / cos(theta_g).
+/// - Cost of a pose (position p, yaw = an integer bin shift s): sum over the groups and bins with returns of
+///   n_gb (o_gb - E[clamp(r_g(b + s))])^2; its log-likelihood -cost / (2 sigma_m^2), relative to the best pose of
+///   all candidates (the best scores 0).
 /// - Per candidate: every position of a search_step_m grid within search_radius_m of it (the candidate itself
 ///   included), every yaw; the candidate's best pose (ties: the first position in row order, then the lowest shift).
 /// - Entries: the candidates in order of log-likelihood, best first (ties: input order), each with its best
@@ -29,32 +35,69 @@
 /// Deterministic; thread-safe.
 #include <Eigen/Core>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace radiomap::reloc {
 
 class ScanMatcher;
 
+/// The map's floor and ceiling over a horizontal grid: per cell of cell_m a side, the lowest and the highest map
+/// point over it (a column of free space has the floor and the ceiling as its extremes), and the earliest stamp of
+/// its points. Built once per map; the profile check reads the column under a candidate.
+class ColumnHeights {
+ public:
+  ColumnHeights() = default;
+  /// `stamps`: empty or one per point [s]. Throws UsageError for a non-positive cell or a stamp count that is
+  /// neither 0 nor the points'. Non-finite points are skipped.
+  ColumnHeights(const std::vector<Eigen::Vector3f>& points, const std::vector<double>& stamps, double cell_m = 1.0);
+  struct Column {
+    float min_z = 0;                                                ///< [m] the lowest map point over the cell
+    float max_z = 0;                                                ///< [m] the highest
+    double first_stamp = -std::numeric_limits<double>::infinity();  ///< [s] its earliest point's stamp
+  };
+  /// The column over (x, y) of p; null when no point lies over that cell, or its first point was observed at or
+  /// after `before_stamp` (a map searched as it was before a time knows a column from its first observation on;
+  /// its extremes are those of all its points: a floor and a ceiling do not move).
+  const Column* at(const Eigen::Vector3d& p, double before_stamp = std::numeric_limits<double>::infinity()) const;
+  std::size_t size() const { return cells_.size(); }
+  double cell_m() const { return cell_m_; }
+
+ private:
+  double cell_m_ = 1.0;
+  std::unordered_map<std::int64_t, Column> cells_;
+};
+
 struct ProfileCheckConfig {
   std::size_t k = 10;              ///< [-] candidates of K_f checked (its first k)
-  double max_elevation_deg = 5.0;  ///< [deg] returns within this of the horizon are read (walls, not floors)
-  int azimuths = 360;              ///< [-] azimuth bins of the query and rays of the map profile (yaw step)
-  double range_m = 40.0;           ///< [m] the map profile's reach; a ray with no wall within it reads this
-  double search_radius_m = 2.0;    ///< [m] positions searched around each candidate
-  double search_step_m = 1.0;      ///< [m] their grid step
+  double max_elevation_deg = 5.0;  ///< [deg] returns within this of the horizon are read as the walls' (slice)
+  /// [deg] with the map's ColumnHeights, the returns up to this far off the horizon are read too, each ring's
+  /// expected range the wall's or the floor's / ceiling's, whichever its beam meets first (<= max_elevation_deg:
+  /// none)
+  double off_horizon_max_deg = 0.0;
+  int azimuths = 360;  ///< [-] azimuth bins of the query and rays of the map profile (yaw step)
+  /// [m] the map profile's reach; a ray with no wall within it reads this. 0 (the Relocalizer's default): the
+  /// LiDAR's max range (LidarNoiseConfig::max_range_m), so that a drift's far end is not read at 40 m; profile_check()
+  /// itself needs it > 0
+  double range_m = 0.0;
+  double search_radius_m = 2.0;  ///< [m] positions searched around each candidate
+  double search_step_m = 1.0;    ///< [m] their grid step
 };
 
 struct ProfileCheckResult {
   bool attempted = false;
   std::string reason;       ///< why not attempted; "" when attempted
   double sigma_m = 0;       ///< [m] the noise standard deviation of the model
-  std::size_t returns = 0;  ///< query returns within the elevation band
+  std::size_t returns = 0;  ///< query returns read (within the elevation bands)
+  std::size_t rings = 0;    ///< elevation groups they fall in (the band's one, and one per ring off it)
+  std::size_t cells = 0;    ///< (group, bin) cells with returns: the terms of a pose's cost
   std::size_t bins = 0;     ///< azimuth bins with at least one of them
   std::size_t poses_scored = 0;
-  /// [-] the best pose's cost over bins x sigma_m^2: about 1 where the slice model explains the scan, more where the
-  /// site departs from it (glass, clutter off the slice); scales the log-likelihoods' trust
+  /// [-] the best pose's cost over the (ring, bin) cells with returns x sigma_m^2: about 1 where the model explains
+  /// the scan, more where the site departs from it (glass, clutter off the slice); scales the log-likelihoods' trust
   double chi2_per_bin = 0;
   struct Entry {
     std::size_t input_rank = 0;                               ///< the candidate's index in the input positions
@@ -70,11 +113,13 @@ struct ProfileCheckResult {
 double censored_mean(double d, double sigma, double lo, double hi);
 
 /// Checks `positions` (map frame; z = the sensor's height there) against the query points `points_robot` under the
-/// noise model above. Not attempted (reason) when sigma_m <= 0, no position is given, or no point lies in the
-/// elevation band. Throws UsageError for an invalid configuration.
+/// noise model above. `heights`: the map's floor and ceiling (null: only the returns within max_elevation_deg are
+/// read). Not attempted (reason) when sigma_m <= 0, no position is given, or no point lies in the elevation band.
+/// Throws UsageError for an invalid configuration.
 ProfileCheckResult profile_check(const std::vector<Eigen::Vector3f>& points_robot, double sigma_m, double min_range_m,
                                  double max_range_m, const std::vector<Eigen::Vector3d>& positions,
                                  const ScanMatcher& map, const ProfileCheckConfig& cfg,
-                                 double before_stamp = std::numeric_limits<double>::infinity());
+                                 double before_stamp = std::numeric_limits<double>::infinity(),
+                                 const ColumnHeights* heights = nullptr);
 
 }  // namespace radiomap::reloc

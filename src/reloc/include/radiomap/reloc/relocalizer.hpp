@@ -163,12 +163,13 @@ struct RelocConfig {
   // verify_wifi_weak_weight on the same ("A weak radio's support"), verify_local_radio_* on the same ("The map's radio
   // at each matched place").
   /// Where the LiDAR is flagged noisy and the radio weak (the union_fallback branch of both flags), the profile check
-  /// (profile_check.hpp) re-orders K_f's first profile_check.k by the noisy scan's near-horizontal ranges against
-  /// the map slice's wall distances, and moves each to its best position (its noise sigma: the noise test's
-  /// variance x noise.max_range_m). Neither modality is trusted alone there; the radio's candidates spread over
-  /// the places one AP cannot tell apart, and the check tells them apart by their walls. Measured on every example
-  /// site x 3 seeds (docs/evaluation.md, "A noisy scan's range profile"); where the radio is neither weak nor
-  /// scattered (profile_check_spread_m) it is not run: there its candidates are right more often than the check.
+  /// (profile_check.hpp) orders the radio's first profile_check.k candidates (profile_check_wifi_candidates) by the
+  /// noisy scan's near-horizontal ranges against the map slice's wall distances, and moves each to its best position
+  /// (its noise sigma: the noise test's variance x noise.max_range_m). Neither modality is trusted alone there; the
+  /// radio's candidates spread over the places one AP cannot tell apart, and the check tells them apart by their walls.
+  /// Measured on every example site x 3 seeds (docs/evaluation.md, "A noisy scan's range profile"); where the radio is
+  /// neither weak nor scattered (profile_check_spread_m) it is not run: there its candidates are right more often than
+  /// the check.
   bool run_profile_check = true;
   /// [m] the profile check also runs on a noisy scan whose radio is not weak but cannot place it: its Wi-Fi
   /// candidates spread (wifi_spread_m over selection.agree_spread_k) wider than this, so K_w holds places this far
@@ -177,6 +178,14 @@ struct RelocConfig {
   /// radio; chosen against 3, 7, 10 and 20 m on every example site x 3 seeds (docs/evaluation.md, "A scattered
   /// radio's noisy scans").
   double profile_check_spread_m = 5.0;
+  /// The profile check re-orders the radio's first profile_check.k candidates (K_w), not K_f's (where the query
+  /// has radio): on the noisy scans it runs on, the LiDAR's candidates are mostly the noise's, and K_f's union
+  /// gives every other of its first places to them (docs/evaluation.md, "The profile check's candidates and reach").
+  bool profile_check_wifi_candidates = true;
+  /// [-] with profile_check_wifi_candidates, the LiDAR's first this many candidates (K_l) are checked too, each
+  /// unless a radio candidate lies within profile_check.search_radius_m of it. 0 by default: 3 lost 0.5 points of
+  /// the noise mean on the example sites (corridors -2.1), a noisy scan's descriptor placing few queries there
+  std::size_t profile_check_lidar_k = 0;
   ProfileCheckConfig profile_check;
   RegistrationConfig registration;  ///< max_move_m / max_turn_deg apply only from a verified pose
   bool run_registration = true;     ///< false: the pose is the candidate keyframe's pose with the yaw prior
