@@ -82,7 +82,7 @@ struct Relocalizer::Impl {
   std::unique_ptr<PlaceIndex> places;
   std::unique_ptr<WifiIndex> wifi;
   std::unique_ptr<ScanMatcher> matcher;    ///< null when the map has no cloud or verification is off
-  std::unique_ptr<ColumnHeights> heights;  ///< the profile check's floor and ceiling (null: the check is off)
+  std::unique_ptr<ColumnHeights> heights;  ///< the profile check's floor and ceiling (null: it reads the band only)
   RegistrationTarget target;               ///< the GICP target, built once (empty when the map has no cloud or is
                                            ///< stamped: then built per query from the map before its stamp)
   std::vector<double> reg_stamps;          ///< stamped maps: the registration target's stamps (increasing)
