@@ -7,6 +7,7 @@
 #include <map>
 #include <numeric>
 
+#include "cell_key.hpp"
 #include "radiomap/angles.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/reloc/scan_match.hpp"
@@ -31,10 +32,8 @@ ColumnHeights::ColumnHeights(const std::vector<Eigen::Vector3f>& points, const s
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3f& q = points[i];
     if (!q.allFinite()) continue;
-    const auto ix = static_cast<std::int64_t>(std::floor(q.x() / cell_m_));
-    const auto iy = static_cast<std::int64_t>(std::floor(q.y() / cell_m_));
     const double t = stamps.empty() ? -std::numeric_limits<double>::infinity() : stamps[i];
-    const auto [it, added] = cells_.try_emplace(ix * 4294967311LL + iy, Column{q.z(), q.z(), t});
+    const auto [it, added] = cells_.try_emplace(key_of(q.x(), q.y()), Column{q.z(), q.z(), t});
     if (added) continue;
     Column& c = it->second;
     c.min_z = std::min(c.min_z, q.z());
@@ -43,11 +42,14 @@ ColumnHeights::ColumnHeights(const std::vector<Eigen::Vector3f>& points, const s
   }
 }
 
+std::int64_t ColumnHeights::key_of(double x, double y) const {
+  return detail::cell_key(static_cast<std::int64_t>(std::floor(x / cell_m_)),
+                          static_cast<std::int64_t>(std::floor(y / cell_m_)));
+}
+
 const ColumnHeights::Column* ColumnHeights::at(const Eigen::Vector3d& p, double before_stamp) const {
   if (!p.allFinite()) return nullptr;
-  const auto ix = static_cast<std::int64_t>(std::floor(p.x() / cell_m_));
-  const auto iy = static_cast<std::int64_t>(std::floor(p.y() / cell_m_));
-  const auto it = cells_.find(ix * 4294967311LL + iy);  // a prime past 2^32: distinct for |ix|, |iy| < 2^31
+  const auto it = cells_.find(key_of(p.x(), p.y()));
   if (it == cells_.end() || !(it->second.first_stamp < before_stamp)) return nullptr;
   return &it->second;
 }

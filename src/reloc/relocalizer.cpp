@@ -1,5 +1,6 @@
 // The online relocalization pipeline of method.md (A-D) over plain map data.
 #include "radiomap/reloc/relocalizer.hpp"
+
 #include "radiomap/angles.hpp"
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "cell_key.hpp"
 #include "radiomap/error.hpp"
 #include "radiomap/reloc/extractors.hpp"
 #include "radiomap/voxel.hpp"
@@ -733,9 +735,7 @@ FingerprintGrid::FingerprintGrid(const std::vector<Fingerprint>& fingerprints, d
   }
 }
 
-std::int64_t FingerprintGrid::key(std::int64_t ix, std::int64_t iy) const {
-  return ix * 4294967311LL + iy;  // a prime past 2^32: distinct for |ix|, |iy| < 2^31
-}
+std::int64_t FingerprintGrid::key(std::int64_t ix, std::int64_t iy) const { return detail::cell_key(ix, iy); }
 
 std::vector<std::size_t> FingerprintGrid::within(const Eigen::Vector3d& p, double radius_m) const {
   std::vector<std::size_t> out;

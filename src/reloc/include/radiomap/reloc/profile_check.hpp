@@ -67,6 +67,7 @@ class ColumnHeights {
   double cell_m() const { return cell_m_; }
 
  private:
+  std::int64_t key_of(double x, double y) const;  ///< the key of the cell holding (x, y)
   double cell_m_ = 1.0;
   std::unordered_map<std::int64_t, Column> cells_;
 };
