@@ -12,6 +12,9 @@ void EngineSwitches::apply(reloc::RelocConfig& cfg) const {
   cfg.use_weak_test = !no_weak_test;
   cfg.run_profile_check = !no_profile_check;
   cfg.profile_check_wifi_candidates = !profile_check_selection;
+  cfg.profile_check.fit_sigma = !profile_check_scan_sigma;
+  cfg.profile_check.model = profile_check_model == "mean" ? reloc::ProfileCheckConfig::Model::kCensoredMean
+                                                          : reloc::ProfileCheckConfig::Model::kCensoredLikelihood;
 }
 
 void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& cfg) {
@@ -193,6 +196,14 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
                   "the map's walls, floor and ceiling (at most the near-horizontal band's 5 deg: only that band)")
       ->check(CLI::Range(0.0, 89.0))
       ->capture_default_str();
+  sub->add_option("--profile-check-model", sw.profile_check_model,
+                  "How the profile check scores a pose: likelihood (every return's, a return read at the sensor's "
+                  "min or max range as censored) or mean (each degree's mean range against its expected mean)")
+      ->check(CLI::IsMember({"likelihood", "mean"}))
+      ->capture_default_str();
+  sub->add_flag("--profile-check-scan-sigma", sw.profile_check_scan_sigma,
+                "The profile check keeps the noise test's noise level instead of refitting it to the returns at the "
+                "best pose it finds (the noise test reads about 0.7 of the true level off a clamped image)");
   sub->add_flag("--no-noise-test", sw.no_noise_test, "Never discard the LiDAR candidates");
   sub->add_flag("--no-weak-test", sw.no_weak_test, "Never discard the Wi-Fi candidates");
 }

@@ -15,7 +15,9 @@ namespace radiomap::cli {
 struct EngineSwitches {
   std::string scorer = "sorensen";
   bool no_registration = false, no_verification = false, no_map_score = false, no_noise_test = false,
-       no_weak_test = false, no_profile_check = false, profile_check_selection = false;
+       no_weak_test = false, no_profile_check = false, profile_check_selection = false,
+       profile_check_scan_sigma = false;
+  std::string profile_check_model = "likelihood";  ///< --profile-check-model
   /// Writes the switches into `cfg`.
   void apply(reloc::RelocConfig& cfg) const;
 };

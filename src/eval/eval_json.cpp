@@ -105,9 +105,11 @@ void fields(Io& io, ProfileCheckRecord& p) {
   io("attempted", p.attempted);
   io("reason", p.reason);
   io("sigma_m", p.sigma_m);
+  io("scan_sigma_m", p.scan_sigma_m);
   io("returns", p.returns);
   io("bins", p.bins);
   io("poses_scored", p.poses_scored);
+  io("clamped_cells", p.clamped_cells);
   io("chi2_per_bin", p.chi2_per_bin);
   io("entries", p.entries);
 }
@@ -236,6 +238,8 @@ void fields(Io& io, EvalConfigRecord::ProfileCheck& p) {
   io("off_horizon_max_deg", p.off_horizon_max_deg);
   io("candidates", p.candidates);
   io("lidar_k", p.lidar_k);
+  io("model", p.model);
+  io("fit_sigma", p.fit_sigma);
 }
 template <class Io>
 void fields(Io& io, EvalConfigRecord& c) {
@@ -542,7 +546,11 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
     pc.returns = r.profile_check.returns;
     pc.bins = r.profile_check.bins;
     pc.poses_scored = r.profile_check.poses_scored;
-    if (r.profile_check.attempted) pc.chi2_per_bin = r.profile_check.chi2_per_bin;
+    if (r.profile_check.attempted) {
+      pc.chi2_per_bin = r.profile_check.chi2_per_bin;
+      pc.clamped_cells = r.profile_check.clamped_cells;
+      pc.scan_sigma_m = r.profile_check.scan_sigma_m;
+    }
     for (const auto& e : r.profile_check.entries)
       pc.entries.push_back(
           {e.input_rank, e.seed_position, e.position, rad_to_deg(e.yaw_rad), e.log_likelihood, err(e.position)});
@@ -658,17 +666,19 @@ EvalDocument to_document(const EvalResult& r) {
   }
   k.run_profile_check = c.reloc.run_profile_check;
   const auto& pc = c.reloc.profile_check;
-  k.profile_check =
-      EvalConfigRecord::ProfileCheck{pc.k,
-                                     pc.max_elevation_deg,
-                                     pc.range_m,
-                                     pc.search_radius_m,
-                                     pc.search_step_m,
-                                     pc.azimuths,
-                                     c.reloc.profile_check_spread_m,
-                                     pc.off_horizon_max_deg,
-                                     std::string(c.reloc.profile_check_wifi_candidates ? "wifi" : "selection"),
-                                     c.reloc.profile_check_lidar_k};
+  k.profile_check = EvalConfigRecord::ProfileCheck{
+      pc.k,
+      pc.max_elevation_deg,
+      pc.range_m,
+      pc.search_radius_m,
+      pc.search_step_m,
+      pc.azimuths,
+      c.reloc.profile_check_spread_m,
+      pc.off_horizon_max_deg,
+      std::string(c.reloc.profile_check_wifi_candidates ? "wifi" : "selection"),
+      c.reloc.profile_check_lidar_k,
+      std::string(pc.model == reloc::ProfileCheckConfig::Model::kCensoredMean ? "mean" : "likelihood"),
+      pc.fit_sigma};
   auto& modes = d.modes.emplace();
   for (const auto& [name, s] : r.modes) {
     ModeRecord& m = modes[name];

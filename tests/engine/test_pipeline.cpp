@@ -238,7 +238,12 @@ TEST(Relocalizer, ChecksTheProfileOfANoisyScanWhereTheRadioIsWeak) {
     for (const auto& [wr, lr] : ranks)
       EXPECT_FALSE((wr >= 0 && c.wifi_rank == wr) || (lr >= 0 && c.lidar_rank == lr)) << i << " listed twice";
   }
-  EXPECT_NEAR(r.profile_check.sigma_m, std::sqrt(r.noise.variance) * w.model.max_range_m, 1e-9);
+  // The check starts from the noise test's level (read off the clamped image: about 0.78 of the true one here) and
+  // refits it to the returns: within 5 % of the 12.2 m the scan was degraded with.
+  EXPECT_NEAR(r.profile_check.scan_sigma_m, std::sqrt(r.noise.variance) * w.model.max_range_m, 1e-9);
+  const double sigma_true = std::sqrt(0.015) * w.model.max_range_m;
+  EXPECT_LT(r.profile_check.scan_sigma_m, 0.85 * sigma_true);
+  EXPECT_NEAR(r.profile_check.sigma_m, sigma_true, 0.05 * sigma_true);
   const Eigen::Vector3d truth(x, y, 0);
   EXPECT_LT((r.selection.candidates.front().position_map - truth).head<2>().norm(), 1.5);
   EXPECT_EQ(r.selection.candidates.front().position_map, r.profile_check.entries.front().position);

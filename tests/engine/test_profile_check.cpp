@@ -28,11 +28,10 @@ LidarModel model() {
   return m;
 }
 
-/// The query points of a scan of `scene` from (x, y, yaw), its range image degraded as the evaluation's noise
-/// protocol does: each range + N(0, sigma^2), clamped to the sensor's range.
+/// The query points of a scan of `scene` from (x, y, yaw) by the sensor `m`, its range image degraded as the
+/// evaluation's noise protocol does: each range + N(0, sigma^2), clamped to the sensor's range.
 std::vector<Eigen::Vector3f> noisy_points(const test::Scene& scene, double x, double y, double yaw, double sigma,
-                                          unsigned seed) {
-  const LidarModel m = model();
+                                          unsigned seed, const LidarModel& m = model()) {
   const auto ex = make_extractor("fourier", m);
   RangeImage img = ex->project(test::cast_scan(scene, m, x, y, yaw));
   std::mt19937 rng(seed);
@@ -181,6 +180,124 @@ TEST(ProfileCheck, FindsThePlaceAndHeadingOfAScanUnderTwelveMetresOfNoise) {
   EXPECT_THROW(profile_check(pts, sigma, m.min_range_m, m.max_range_m, {{0, 0, 0}}, matcher, cfg), UsageError);
 }
 
+TEST(LogNormalCdf, MatchesTheErfcInExtendedPrecision) {
+  // Reference: log(erfc(-x / sqrt 2) / 2) in long double, whose range holds Phi(-60) ~ 1e-784 (a double's does not).
+  for (const double x : {-60.0, -40.0, -30.5, -30.0, -29.5, -12.0, -3.0, -0.5, 0.0, 1.0, 4.0, 8.0}) {
+    const long double ref = std::log(0.5L * std::erfc(-static_cast<long double>(x) / std::sqrt(2.0L)));
+    EXPECT_NEAR(log_normal_cdf(x), static_cast<double>(ref), 1e-9 * std::max(1.0, std::abs(static_cast<double>(ref))))
+        << x;
+  }
+  EXPECT_TRUE(std::isfinite(log_normal_cdf(-1e6)));
+}
+
+/// -2 sigma^2 log-likelihood of the query's returns within 5 deg of the horizon at a pose (position, yaw), each
+/// return on its own (a brute force of the profile check's models): `censored` reads each return with the censored
+/// Gaussian's density or clamp probability against the map wall of its bin; otherwise each bin's mean range against
+/// its censored mean, weighted by its count (the squared deviation).
+double brute_cost(const std::vector<Eigen::Vector3f>& pts, const ScanMatcher& matcher, const Eigen::Vector3d& pos,
+                  double yaw, double sigma, double lo, double hi, double range, bool censored) {
+  const int A = 360;
+  const std::vector<float> prof = matcher.horizontal_profile(pos, A, range);
+  int s = static_cast<int>(std::lround(yaw / (2 * kPi) * A));
+  s = ((s % A) + A) % A;
+  const auto log_phi = [](long double x) {
+    return static_cast<double>(std::log(0.5L * std::erfc(-x / std::sqrt(2.0L))));
+  };
+  std::vector<double> sum(A, 0.0), cnt(A, 0.0), truth(A, 0.0);
+  double cost = 0;
+  for (const auto& p : pts) {
+    if (std::abs(std::atan2(p.z(), std::hypot(p.x(), p.y()))) > 5.0 * kPi / 180) continue;
+    int b = static_cast<int>(std::floor(std::atan2(p.y(), p.x()) / (2 * kPi) * A + 0.5));
+    b = ((b % A) + A) % A;
+    const float d = prof[static_cast<std::size_t>((b + s) % A)];
+    const double r = std::isnan(d) ? range : d, o = p.norm();
+    sum[b] += o, cnt[b] += 1, truth[b] = r;
+    if (!censored) continue;
+    if (o <= lo + 1e-3)
+      cost += -2 * sigma * sigma * log_phi((lo - r) / sigma);
+    else if (o >= hi - 1e-3)
+      cost += -2 * sigma * sigma * log_phi((r - hi) / sigma);
+    else
+      cost += (o - r) * (o - r);
+  }
+  if (!censored)
+    for (int b = 0; b < A; ++b)
+      if (cnt[b] > 0) cost += cnt[b] * std::pow(sum[b] / cnt[b] - censored_mean(truth[b], sigma, lo, hi), 2);
+  return cost;
+}
+
+TEST(ProfileCheck, ScoresEveryReturnByTheCensoredGaussiansLikelihood) {
+  // A sensor that reads 1-20 m in the 27 x 14 m room under 12.2 m of noise: about a third of the returns read at
+  // the near clamp and, off the far walls, many at the far one.
+  const test::Scene scene;
+  const ScanMatcher matcher(surfaces(scene), ScanMatchConfig{});
+  LidarModel m = model();
+  m.min_range_m = 1.0;
+  m.max_range_m = 20.0;
+  const double sigma = 12.2;
+  ProfileCheckConfig cfg;
+  cfg.range_m = m.max_range_m;
+  cfg.fit_sigma = false;  // scored at the sigma given (the refit: below)
+  const std::vector<Eigen::Vector3d> cands = {{-9, 7, 0}, {12, -3, 0}, {2.25, 1.6, 0}, {-3, 6.5, 0}, {6, -3.5, 0}};
+  const auto pts = noisy_points(scene, 1.25, 2.6, -0.4, sigma, 5, m);
+  std::size_t at_lo = 0, at_hi = 0;
+  for (const auto& p : pts) {
+    if (std::abs(std::atan2(p.z(), std::hypot(p.x(), p.y()))) > 5.0 * kPi / 180) continue;
+    at_lo += p.norm() <= m.min_range_m + 1e-3;
+    at_hi += p.norm() >= m.max_range_m - 1e-3;
+  }
+  ASSERT_GT(at_lo, 1000u);
+  ASSERT_GT(at_hi, 200u);
+  for (const auto model : {ProfileCheckConfig::Model::kCensoredLikelihood, ProfileCheckConfig::Model::kCensoredMean}) {
+    cfg.model = model;
+    const bool censored = model == ProfileCheckConfig::Model::kCensoredLikelihood;
+    const ProfileCheckResult r = profile_check(pts, sigma, m.min_range_m, m.max_range_m, cands, matcher, cfg);
+    ASSERT_TRUE(r.attempted) << r.reason;
+    ASSERT_EQ(r.entries.size(), cands.size());
+    EXPECT_GT(r.clamped_cells, r.cells / 2);
+    EXPECT_EQ(r.entries.front().input_rank, 2u);  // the candidate 1.4 m from the truth
+    // Every candidate's log-likelihood, relative to the best's, is the brute force's at the poses it reports.
+    const auto& e0 = r.entries.front();
+    const double c0 =
+        brute_cost(pts, matcher, e0.position, e0.yaw_rad, sigma, m.min_range_m, m.max_range_m, cfg.range_m, censored);
+    for (std::size_t i = 1; i < r.entries.size(); ++i) {
+      const auto& e = r.entries[i];
+      const double ci =
+          brute_cost(pts, matcher, e.position, e.yaw_rad, sigma, m.min_range_m, m.max_range_m, cfg.range_m, censored);
+      const double ll = -(ci - c0) / (2 * sigma * sigma);
+      EXPECT_NEAR(e.log_likelihood, ll, 1e-4 * std::abs(ll) + 1e-3) << i << (censored ? " censored" : " mean");
+    }
+    // chi2_per_bin reads every return's mean against its censored mean at the best pose, whichever the model.
+    const double chi2 =
+        brute_cost(pts, matcher, e0.position, e0.yaw_rad, sigma, m.min_range_m, m.max_range_m, cfg.range_m, false);
+    EXPECT_NEAR(r.chi2_per_bin, chi2 / (static_cast<double>(r.cells) * sigma * sigma), 1e-6 * r.chi2_per_bin);
+  }
+  // The refit noise level. Given 0.7 of the true sigma (what the noise test reads off a clamped image), the check
+  // recovers it to 5 %, and it is the brute force's most likely sigma at the pose found: its log-likelihood beats
+  // sigma 2 % either side.
+  cfg.fit_sigma = true;
+  cfg.model = ProfileCheckConfig::Model::kCensoredLikelihood;
+  const ProfileCheckResult fit = profile_check(pts, 0.7 * sigma, m.min_range_m, m.max_range_m, cands, matcher, cfg);
+  ASSERT_TRUE(fit.attempted);
+  EXPECT_EQ(fit.scan_sigma_m, 0.7 * sigma);
+  EXPECT_NEAR(fit.sigma_m, sigma, 0.05 * sigma);
+  EXPECT_EQ(fit.entries.front().input_rank, 2u);
+  const auto& e = fit.entries.front();
+  const auto log_lik = [&](double sg) {
+    // -2 sg^2 log L leaves out the density's -log sg per return between the clamps: added back.
+    const double c =
+        brute_cost(pts, matcher, e.position, e.yaw_rad, sg, m.min_range_m, m.max_range_m, cfg.range_m, true);
+    double inner = 0;
+    for (const auto& p : pts)
+      if (std::abs(std::atan2(p.z(), std::hypot(p.x(), p.y()))) <= 5.0 * kPi / 180 && p.norm() > m.min_range_m + 1e-3 &&
+          p.norm() < m.max_range_m - 1e-3)
+        inner += 1;
+    return -c / (2 * sg * sg) - inner * std::log(sg);
+  };
+  EXPECT_GT(log_lik(fit.sigma_m), log_lik(0.98 * fit.sigma_m));
+  EXPECT_GT(log_lik(fit.sigma_m), log_lik(1.02 * fit.sigma_m));
+}
+
 /// The scene's floor and ceiling sampled every 0.25 m over the room.
 std::vector<Eigen::Vector3f> floor_and_ceiling(const test::Scene& scene, double ceil_z) {
   std::vector<Eigen::Vector3f> cloud;
@@ -250,6 +367,9 @@ TEST(ProfileCheck, ReadsEveryRingAgainstTheWallsTheFloorAndTheCeiling) {
   ProfileCheckConfig cfg;
   cfg.range_m = m.max_range_m;
   cfg.off_horizon_max_deg = 25.0;  // every ring
+  // The reading off the horizon is tested on the censored mean, which places a scan of this analytic room more
+  // finely than the likelihood (docs/evaluation.md: the profile check's model); the places are the same.
+  cfg.model = ProfileCheckConfig::Model::kCensoredMean;
   const double inf = std::numeric_limits<double>::infinity();
   const auto pts = noisy_points(scene, 1.25, 2.6, -0.4, sigma, 11);
   const std::vector<Eigen::Vector3d> truth = {{1.25, 2.6, 0}};

@@ -263,9 +263,11 @@ TEST(EvalCli, EvaluatesLidarOnlyAndWifiOnlyRuns) {
   EXPECT_EQ(pd["lidar_k"].get<int>(), 0);
   EXPECT_DOUBLE_EQ(pd["range_m"].get<double>(), 0.0);
   EXPECT_DOUBLE_EQ(pd["off_horizon_max_deg"].get<double>(), 0.0);
+  EXPECT_EQ(pd["model"], "likelihood");
+  EXPECT_EQ(pd["fit_sigma"], true);
   ASSERT_EQ(sh(kExe + " -q eval " + store + " --queries " + wo.string() +
                " --profile-check-selection --profile-check-lidar-k 2 --profile-check-range 30"
-               " --profile-check-off-horizon 10 --out " +
+               " --profile-check-off-horizon 10 --profile-check-model mean --profile-check-scan-sigma --out " +
                (f / "ev_wifi_pc").string() + " > /dev/null"),
             0);
   const json pc = json::parse(read_bytes(f / "ev_wifi_pc/eval.json"))["config"]["profile_check"];
@@ -273,6 +275,11 @@ TEST(EvalCli, EvaluatesLidarOnlyAndWifiOnlyRuns) {
   EXPECT_EQ(pc["lidar_k"].get<int>(), 2);
   EXPECT_DOUBLE_EQ(pc["range_m"].get<double>(), 30.0);
   EXPECT_DOUBLE_EQ(pc["off_horizon_max_deg"].get<double>(), 10.0);
+  EXPECT_EQ(pc["model"], "mean");
+  EXPECT_EQ(pc["fit_sigma"], false);
+  EXPECT_EQ(sh(kExe + " -q eval " + store + " --queries " + wo.string() + " --profile-check-model median --out " +
+               (f / "ev_wifi_pc3").string() + " > /dev/null 2>&1"),
+            2);
   EXPECT_EQ(sh(kExe + " -q eval " + store + " --queries " + wo.string() + " --profile-check-off-horizon 95 --out " +
                (f / "ev_wifi_pc2").string() + " > /dev/null 2>&1"),
             2);

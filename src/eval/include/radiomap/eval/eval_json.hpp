@@ -95,9 +95,11 @@ struct ProfileCheckEntryRecord {
 struct ProfileCheckRecord {
   bool attempted = false;
   std::string reason;
-  double sigma_m = 0.0;  ///< [m] the noise model's standard deviation
+  double sigma_m = 0.0;  ///< [m] the noise model's standard deviation (refit: ProfileCheckConfig::fit_sigma)
+  std::optional<double> scan_sigma_m;  ///< [m] the noise test's, given to the check (absent in documents before it)
   std::size_t returns = 0, bins = 0, poses_scored = 0;
-  std::optional<double> chi2_per_bin;  ///< [-] the best pose's cost per bin over sigma_m^2 (ProfileCheckResult)
+  std::optional<std::size_t> clamped_cells;  ///< cells with a return at a clamp (absent in documents before it)
+  std::optional<double> chi2_per_bin;        ///< [-] the best pose's cost per bin over sigma_m^2 (ProfileCheckResult)
   std::vector<ProfileCheckEntryRecord> entries;
 };
 
@@ -240,6 +242,9 @@ struct EvalConfigRecord {
     /// the candidates checked: "wifi" (K_w) or "selection" (K_f) (absent in documents before the choice: K_f)
     std::optional<std::string> candidates;
     std::optional<std::size_t> lidar_k;  ///< RelocConfig::profile_check_lidar_k (absent in documents before it)
+    /// ProfileCheckConfig::model: "likelihood" or "mean" (absent in documents before the choice: "mean")
+    std::optional<std::string> model;
+    std::optional<bool> fit_sigma;  ///< ProfileCheckConfig::fit_sigma (absent in documents before it: false)
   };
   std::optional<ProfileCheck> profile_check;
 };

@@ -16,8 +16,9 @@
 ///   0.25 deg apart) and binned by azimuth into `azimuths` bins (bin b centred on 360 b / azimuths deg from +x towards
 ///   +y); per group g and bin the count n_gb and the mean range o_gb (the 3-D range of each point), and the group's
 ///   mean elevation theta_g.
-/// - Noise model: a return reads clamp(r + e, min_range_m, max_range_m), e ~ N(0, sigma_m^2), r the true range; so
-///   a surface at range r is expected to read the censored mean E[clamp(r + e)] (closed form, tabulated every 5 mm).
+/// - Noise model: a return reads clamp(r + e, min_range_m, max_range_m), e ~ N(0, sigma_m^2), r the true range
+///   (a censored, "Tobit", Gaussian). A return read between the clamps has the density N(o; r, sigma_m^2); one read
+///   at a clamp (to within float rounding) the probability P(r + e <= min_range_m), or P(r + e >= max_range_m).
 /// - Map: ScanMatcher::horizontal_profile() from a position (its slice: the map's vertical surfaces within the
 ///   matcher's band of the candidate's height), `azimuths` rays, d_p(k) the wall's horizontal distance; a ray that
 ///   hits nothing within range_m reads range_m. The walls are taken as vertical: a beam of elevation theta meets
@@ -25,11 +26,21 @@
 ///   reaches the floor at horizontal distance (z_p - floor) / tan|theta|, the ceiling at (ceiling - z_p) / tan
 ///   theta; the band's group (theta 0), or a position whose column has no floor below / no ceiling above the
 ///   sensor, meets neither). Expected range r_g(k) = min(d_p(k), c_g) / cos(theta_g).
-/// - Cost of a pose (position p, yaw = an integer bin shift s): sum over the groups and bins with returns of
-///   n_gb (o_gb - E[clamp(r_g(b + s))])^2; its log-likelihood -cost / (2 sigma_m^2), relative to the best pose of
-///   all candidates (the best scores 0).
+/// - Cost of a pose (position p, yaw = an integer bin shift s), with the default model (kCensoredLikelihood): minus
+///   2 sigma^2 times the log-likelihood of every return, i.e. the sum over the groups and bins with returns of
+///   m_gb (u_gb - r)^2 - 2 sigma_m^2 [l_gb log P(r + e <= min_range_m) + h_gb log P(r + e >= max_range_m)], r =
+///   r_g(b + s), m_gb and u_gb the count and mean of the returns between the clamps, l_gb and h_gb the counts at the
+///   near and the far clamp (up to a constant of the scan: the spread of the returns about their mean). A cell's
+///   many clamped returns say as much as its others: under 12 m of noise a wall 3 m away sends a third of them to
+///   the near clamp. With kCensoredMean (the check before 2026-12-25): n_gb (o_gb - E[clamp(r + e)])^2, n_gb, o_gb
+///   the count and mean of all its returns, E[clamp] the censored mean (closed form, tabulated every 5 mm), which
+///   weighs every cell alike whatever its clamping. The pose's log-likelihood: -cost / (2 sigma_m^2), relative to
+///   the best pose of all candidates (the best scores 0).
 /// - Per candidate: every position of a search_step_m grid within search_radius_m of it (the candidate itself
 ///   included), every yaw; the candidate's best pose (ties: the first position in row order, then the lowest shift).
+/// - The noise level (fit_sigma, default): sigma_m as given scores a first pass; the sigma that maximises the
+///   censored Gaussian's likelihood of the returns at its best pose scores the second, whose poses are the entries
+///   (ProfileCheckResult::sigma_m; scan_sigma_m the one given). The map's rays are cast once for both.
 /// - Entries: the candidates in order of log-likelihood, best first (ties: input order), each with its best
 ///   position and yaw.
 /// Deterministic; thread-safe.
@@ -73,6 +84,14 @@ class ColumnHeights {
 };
 
 struct ProfileCheckConfig {
+  /// How a pose's cost reads the returns (the contract above): the exact likelihood of the censored Gaussian, or
+  /// the squared distance of each cell's mean from its censored mean
+  enum class Model { kCensoredLikelihood, kCensoredMean };
+  Model model = Model::kCensoredLikelihood;
+  /// Refit the noise level: the sigma_m given (the noise test's, read off the clamped range image: under the
+  /// protocol about 0.7 of the true one, the clamps hide the tails) is replaced by the one that makes the returns most
+  /// likely under the censored Gaussian at the best pose it finds, and the candidates are scored again with it
+  bool fit_sigma = true;
   std::size_t k = 10;              ///< [-] candidates of K_f checked (its first k)
   double max_elevation_deg = 5.0;  ///< [deg] returns within this of the horizon are read as the walls' (slice)
   /// [deg] with the map's ColumnHeights, the returns up to this far off the horizon are read too, each ring's
@@ -90,14 +109,17 @@ struct ProfileCheckConfig {
 
 struct ProfileCheckResult {
   bool attempted = false;
-  std::string reason;       ///< why not attempted; "" when attempted
-  double sigma_m = 0;       ///< [m] the noise standard deviation of the model
-  std::size_t returns = 0;  ///< query returns read (within the elevation bands)
-  std::size_t rings = 0;    ///< elevation groups they fall in (the band's one, and one per ring off it)
-  std::size_t cells = 0;    ///< (group, bin) cells with returns: the terms of a pose's cost
-  std::size_t bins = 0;     ///< azimuth bins with at least one of them
-  std::size_t poses_scored = 0;
-  /// [-] the best pose's cost over the (ring, bin) cells with returns x sigma_m^2: about 1 where the model explains
+  std::string reason;             ///< why not attempted; "" when attempted
+  double sigma_m = 0;             ///< [m] the noise standard deviation of the model (refit with fit_sigma)
+  double scan_sigma_m = 0;        ///< [m] the one given (the scan's noise estimate)
+  std::size_t returns = 0;        ///< query returns read (within the elevation bands)
+  std::size_t rings = 0;          ///< elevation groups they fall in (the band's one, and one per ring off it)
+  std::size_t cells = 0;          ///< (group, bin) cells with returns: the terms of a pose's cost
+  std::size_t bins = 0;           ///< azimuth bins with at least one of them
+  std::size_t clamped_cells = 0;  ///< cells with a return read at a clamp (min_range_m or max_range_m)
+  std::size_t poses_scored = 0;   ///< (position, yaw) poses costed, over both passes with fit_sigma
+  /// [-] at the best pose, sum over the (ring, bin) cells with returns of n (o - E[clamp(r + e)])^2 (every return's
+  /// mean against its censored mean, whichever the model), over cells x sigma_m^2: about 1 where the model explains
   /// the scan, more where the site departs from it (glass, clutter off the slice); scales the log-likelihoods' trust
   double chi2_per_bin = 0;
   struct Entry {
@@ -112,6 +134,9 @@ struct ProfileCheckResult {
 
 /// The censored mean E[clamp(d + e, lo, hi)], e ~ N(0, sigma^2) (sigma > 0, lo < hi).
 double censored_mean(double d, double sigma, double lo, double hi);
+
+/// log Phi(x), Phi the standard normal CDF; finite for every finite x (an asymptotic series below -30).
+double log_normal_cdf(double x);
 
 /// Checks `positions` (map frame; z = the sensor's height there) against the query points `points_robot` under the
 /// noise model above. `heights`: the map's floor and ceiling (null: only the returns within max_elevation_deg are
