@@ -54,3 +54,9 @@ add_test(NAME format_check
   COMMAND sh -c "find src maps render tools tests examples benchmarks fuzz \\( -name '*.cpp' -o -name '*.hpp' \\) | sort | xargs '${RADIOMAP_CLANG_FORMAT}' --dry-run --Werror"
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(format_check PROPERTIES LABELS core)
+
+# BENCHMARKS.md is assembled from docs/benchmarks/*.md: a result written into it directly would be lost the next time
+# it is regenerated (as 700 lines once were), so the suite fails until the pages hold it.
+add_test(NAME benchmarks_md_in_sync COMMAND bash scripts/make-benchmarks-md.sh --check
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(benchmarks_md_in_sync PROPERTIES LABELS core)
