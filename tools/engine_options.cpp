@@ -13,8 +13,7 @@ void EngineSwitches::apply(reloc::RelocConfig& cfg) const {
   cfg.run_profile_check = !no_profile_check;
   cfg.profile_check_wifi_candidates = !profile_check_selection;
   cfg.profile_check.fit_sigma = !profile_check_scan_sigma;
-  cfg.profile_check.model = profile_check_model == "mean" ? reloc::ProfileCheckConfig::Model::kCensoredMean
-                                                          : reloc::ProfileCheckConfig::Model::kCensoredLikelihood;
+  cfg.profile_check.model = reloc::model_from_name(profile_check_model);
 }
 
 void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& cfg) {

@@ -666,19 +666,19 @@ EvalDocument to_document(const EvalResult& r) {
   }
   k.run_profile_check = c.reloc.run_profile_check;
   const auto& pc = c.reloc.profile_check;
-  k.profile_check = EvalConfigRecord::ProfileCheck{
-      pc.k,
-      pc.max_elevation_deg,
-      pc.range_m,
-      pc.search_radius_m,
-      pc.search_step_m,
-      pc.azimuths,
-      c.reloc.profile_check_spread_m,
-      pc.off_horizon_max_deg,
-      std::string(c.reloc.profile_check_wifi_candidates ? "wifi" : "selection"),
-      c.reloc.profile_check_lidar_k,
-      std::string(pc.model == reloc::ProfileCheckConfig::Model::kCensoredMean ? "mean" : "likelihood"),
-      pc.fit_sigma};
+  k.profile_check =
+      EvalConfigRecord::ProfileCheck{pc.k,
+                                     pc.max_elevation_deg,
+                                     pc.range_m,
+                                     pc.search_radius_m,
+                                     pc.search_step_m,
+                                     pc.azimuths,
+                                     c.reloc.profile_check_spread_m,
+                                     pc.off_horizon_max_deg,
+                                     std::string(c.reloc.profile_check_wifi_candidates ? "wifi" : "selection"),
+                                     c.reloc.profile_check_lidar_k,
+                                     reloc::model_name(pc.model),
+                                     pc.fit_sigma};
   auto& modes = d.modes.emplace();
   for (const auto& [name, s] : r.modes) {
     ModeRecord& m = modes[name];

@@ -23,6 +23,16 @@ double censored_mean(double d, double sigma, double lo, double hi) {
   return lo * Phi(a) + d * (Phi(b) - Phi(a)) + sigma * (phi(a) - phi(b)) + hi * (1.0 - Phi(b));
 }
 
+std::string model_name(ProfileCheckConfig::Model model) {
+  return model == ProfileCheckConfig::Model::kCensoredMean ? "mean" : "likelihood";
+}
+
+ProfileCheckConfig::Model model_from_name(const std::string& name) {
+  if (name == "likelihood") return ProfileCheckConfig::Model::kCensoredLikelihood;
+  if (name == "mean") return ProfileCheckConfig::Model::kCensoredMean;
+  throw UsageError("profile check model '" + name + "': expected likelihood or mean");
+}
+
 double log_normal_cdf(double x) {
   // Below -30 the erfc underflows long before the log does: the asymptotic series (relative error < 1e-8 there).
   if (x < -30.0) {
@@ -179,7 +189,7 @@ ProfileCheckResult profile_check(const std::vector<Eigen::Vector3f>& points_robo
       flat.push_back(exact ? Flat{base, ring.inner_cnt[ub], ring.inner_mean[ub], ring.at_lo[ub], ring.at_hi[ub]}
                            : Flat{base, ring.cnt[ub], ring.mean[ub], 0.0, 0.0});
     }
-  for (const Ring& g : rings) res.cells += g.bins.size();
+  res.cells = flat.size();
 
   // The search grid's offsets, in row order; every candidate's positions and their map profiles, cast once for
   // both passes below.

@@ -99,7 +99,9 @@ struct ProfileCheckRecord {
   std::optional<double> scan_sigma_m;  ///< [m] the noise test's, given to the check (absent in documents before it)
   std::size_t returns = 0, bins = 0, poses_scored = 0;
   std::optional<std::size_t> clamped_cells;  ///< cells with a return at a clamp (absent in documents before it)
-  std::optional<double> chi2_per_bin;        ///< [-] the best pose's cost per bin over sigma_m^2 (ProfileCheckResult)
+  /// [-] at the best pose, each cell's mean range against its censored mean, per cell over sigma_m^2
+  /// (ProfileCheckResult::chi2_per_bin)
+  std::optional<double> chi2_per_bin;
   std::vector<ProfileCheckEntryRecord> entries;
 };
 

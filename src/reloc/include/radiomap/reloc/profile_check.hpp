@@ -135,6 +135,11 @@ struct ProfileCheckResult {
 /// The censored mean E[clamp(d + e, lo, hi)], e ~ N(0, sigma^2) (sigma > 0, lo < hi).
 double censored_mean(double d, double sigma, double lo, double hi);
 
+/// The model's name on the command line and in eval.json: "likelihood" (kCensoredLikelihood) or "mean".
+std::string model_name(ProfileCheckConfig::Model model);
+/// The model named `name`; throws UsageError naming it when it is neither.
+ProfileCheckConfig::Model model_from_name(const std::string& name);
+
 /// log Phi(x), Phi the standard normal CDF; finite for every finite x (an asymptotic series below -30).
 double log_normal_cdf(double x);
 
