@@ -198,13 +198,14 @@ void register_query(CLI::App& app, Registry& reg) {
     }
     if (r.profile_check.attempted) {
       std::printf(
-          "profile check (noisy scan, weak radio): %zu candidates, %zu returns near the horizon in %zu azimuth "
+          "profile check (noisy scan): %zu candidates, %zu returns near the horizon in %zu azimuth "
           "bins, noise sigma %.1f m\n",
           r.profile_check.entries.size(), r.profile_check.returns, r.profile_check.bins, r.profile_check.sigma_m);
       for (const auto& e : r.profile_check.entries)
-        std::printf("  selection #%zu (%.2f, %.2f) -> (%.2f, %.2f) heading %.0f deg: log-likelihood %.1f\n",
-                    e.input_rank + 1, e.seed_position.x(), e.seed_position.y(), e.position.x(), e.position.y(),
-                    rad_to_deg(e.yaw_rad), e.log_likelihood);
+        std::printf(
+            "  candidate #%zu (%.2f, %.2f) -> (%.2f, %.2f) heading %.0f deg: log-likelihood %.1f, log prior %.1f\n",
+            e.input_rank + 1, e.seed_position.x(), e.seed_position.y(), e.position.x(), e.position.y(),
+            rad_to_deg(e.yaw_rad), e.log_likelihood, e.log_prior);
     } else if (!r.profile_check.reason.empty()) {
       std::printf("profile check: not done (%s)\n", r.profile_check.reason.c_str());
     }

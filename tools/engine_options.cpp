@@ -14,6 +14,8 @@ void EngineSwitches::apply(reloc::RelocConfig& cfg) const {
   cfg.profile_check_wifi_candidates = !profile_check_selection;
   cfg.profile_check.fit_sigma = !profile_check_scan_sigma;
   cfg.profile_check.model = reloc::model_from_name(profile_check_model);
+  cfg.radio_answer_at_wifi_position = !radio_answer_best_match;
+  cfg.radio_answer_refine = !no_radio_answer_refine;
 }
 
 void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& cfg) {
@@ -200,9 +202,24 @@ void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& c
                   "min or max range as censored) or mean (each degree's mean range against its expected mean)")
       ->check(CLI::IsMember({"likelihood", "mean"}))
       ->capture_default_str();
+  sub->add_option("--profile-check-rank-prior", cfg.profile_check.rank_prior,
+                  "The candidates' order (the radio's) as the profile check's prior: the i-th has prior probability "
+                  "(1 + i)^-this (0 = the scan's likelihood alone orders them)")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
   sub->add_flag("--profile-check-scan-sigma", sw.profile_check_scan_sigma,
                 "The profile check keeps the noise test's noise level instead of refitting it to the returns at the "
                 "best pose it finds (the noise test reads about 0.7 of the true level off a clamped image)");
+  sub->add_flag("--no-radio-answer-refine", sw.no_radio_answer_refine,
+                "Where the radio alone answers a noisy scan, keep its Wi-Fi position estimate instead of moving it to "
+                "the scan's most likely position nearby (the profile check within --radio-answer-refine-radius)");
+  sub->add_option("--radio-answer-refine-radius", cfg.radio_answer_refine_radius_m,
+                  "How far the profile check may move the radio's answer to a noisy scan [m]")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  sub->add_flag("--radio-answer-best-match", sw.radio_answer_best_match,
+                "Where the radio alone answers a noisy scan (neither verified nor profile-checked), answer with its "
+                "best match's fingerprint instead of the Wi-Fi position estimate");
   sub->add_flag("--no-noise-test", sw.no_noise_test, "Never discard the LiDAR candidates");
   sub->add_flag("--no-weak-test", sw.no_weak_test, "Never discard the Wi-Fi candidates");
 }

@@ -16,7 +16,7 @@ struct EngineSwitches {
   std::string scorer = "sorensen";
   bool no_registration = false, no_verification = false, no_map_score = false, no_noise_test = false,
        no_weak_test = false, no_profile_check = false, profile_check_selection = false,
-       profile_check_scan_sigma = false;
+       profile_check_scan_sigma = false, radio_answer_best_match = false, no_radio_answer_refine = false;
   std::string profile_check_model = "likelihood";  ///< --profile-check-model
   /// Writes the switches into `cfg`.
   void apply(reloc::RelocConfig& cfg) const;
@@ -24,7 +24,7 @@ struct EngineSwitches {
 
 /// Adds the engine's options to `sub`: --scorer, --agree-radius, --noise-threshold, --verify-k, --verify-radius,
 /// --no-registration, --no-verification, --no-map-score, --no-noise-test, --no-weak-test,
-/// --no-profile-check, --profile-check-*. They write into `sw`
+/// --no-profile-check, --profile-check-*, --radio-answer-*. They write into `sw`
 /// and `cfg`, which must outlive parsing.
 void add_engine_options(CLI::App* sub, EngineSwitches& sw, reloc::RelocConfig& cfg);
 

@@ -98,6 +98,7 @@ void fields(Io& io, ProfileCheckEntryRecord& e) {
   io("position", e.position);
   io("yaw_deg", e.yaw_deg);
   io("log_likelihood", e.log_likelihood);
+  io("log_prior", e.log_prior);
   io("error_m", e.error_m);
 }
 template <class Io>
@@ -240,6 +241,7 @@ void fields(Io& io, EvalConfigRecord::ProfileCheck& p) {
   io("lidar_k", p.lidar_k);
   io("model", p.model);
   io("fit_sigma", p.fit_sigma);
+  io("rank_prior", p.rank_prior);
 }
 template <class Io>
 void fields(Io& io, EvalConfigRecord& c) {
@@ -281,6 +283,8 @@ void fields(Io& io, EvalConfigRecord& c) {
   io("verify_local_radio_cap_db", c.verify_local_radio_cap_db);
   io("planar_yaw_window_deg", c.planar_yaw_window_deg);
   io("planar_yaw_step_deg", c.planar_yaw_step_deg);
+  io("radio_answer", c.radio_answer);
+  io("radio_answer_refine_radius_m", c.radio_answer_refine_radius_m);
   io("horizontal", c.horizontal);
   io("queries_kind", c.queries_kind);
   io("protocol", c.protocol);
@@ -551,9 +555,11 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
       pc.clamped_cells = r.profile_check.clamped_cells;
       pc.scan_sigma_m = r.profile_check.scan_sigma_m;
     }
-    for (const auto& e : r.profile_check.entries)
+    for (const auto& e : r.profile_check.entries) {
       pc.entries.push_back(
           {e.input_rank, e.seed_position, e.position, rad_to_deg(e.yaw_rad), e.log_likelihood, err(e.position)});
+      pc.entries.back().log_prior = e.log_prior;
+    }
   }
   RegistrationRecord& reg = q.registration.emplace();
   if (r.has_pose) reg.T_map_robot = r.registration.T_map_robot.matrix();
@@ -637,6 +643,9 @@ EvalDocument to_document(const EvalResult& r) {
   k.verify_local_radio_cap_db = c.reloc.verify_local_radio_cap_db;
   k.planar_yaw_window_deg = c.reloc.planar_yaw_window_deg;
   k.planar_yaw_step_deg = c.reloc.planar_yaw_step_deg;
+  k.radio_answer = c.reloc.radio_answer_at_wifi_position ? "wifi_position" : "best_match";
+  if (c.reloc.radio_answer_at_wifi_position && c.reloc.radio_answer_refine)
+    k.radio_answer_refine_radius_m = c.reloc.radio_answer_refine_radius_m;
   if (c.horizontal) k.horizontal = true;
   if (r.kind != RunKind::kLidarWifi) k.queries_kind = run_kind_name(r.kind);
   if (!r.protocol.name.empty()) {
@@ -678,7 +687,8 @@ EvalDocument to_document(const EvalResult& r) {
                                      std::string(c.reloc.profile_check_wifi_candidates ? "wifi" : "selection"),
                                      c.reloc.profile_check_lidar_k,
                                      reloc::model_name(pc.model),
-                                     pc.fit_sigma};
+                                     pc.fit_sigma,
+                                     pc.rank_prior};
   auto& modes = d.modes.emplace();
   for (const auto& [name, s] : r.modes) {
     ModeRecord& m = modes[name];

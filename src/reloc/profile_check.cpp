@@ -79,10 +79,11 @@ ProfileCheckResult profile_check(const std::vector<Eigen::Vector3f>& points_robo
                                  const ScanMatcher& map, const ProfileCheckConfig& cfg, double before_stamp,
                                  const ColumnHeights* heights) {
   if (cfg.azimuths < 8 || !(cfg.max_elevation_deg > 0) || !(cfg.range_m > 0) || !(cfg.search_radius_m >= 0) ||
-      !(cfg.search_step_m > 0) || !(max_range_m > min_range_m) || !(cfg.off_horizon_max_deg < 90))
+      !(cfg.search_step_m > 0) || !(max_range_m > min_range_m) || !(cfg.off_horizon_max_deg < 90) ||
+      !(cfg.rank_prior >= 0) || !std::isfinite(cfg.rank_prior))
     throw UsageError(
         "ProfileCheckConfig: azimuths >= 8; max_elevation_deg, range_m, search_step_m > 0; search_radius_m >= 0; "
-        "off_horizon_max_deg < 90; max_range_m > min_range_m required");
+        "off_horizon_max_deg < 90; rank_prior >= 0 and finite; max_range_m > min_range_m required");
   ProfileCheckResult res;
   res.sigma_m = res.scan_sigma_m = sigma_m;
   if (!(sigma_m > 0)) {
@@ -380,10 +381,13 @@ ProfileCheckResult profile_check(const std::vector<Eigen::Vector3f>& points_robo
       }
     res.chi2_per_bin = chi2 / (static_cast<double>(res.cells) * sigma * sigma);
   }
-  for (std::size_t i = 0; i < positions.size(); ++i)
+  for (std::size_t i = 0; i < positions.size(); ++i) {
     entries[i].log_likelihood = -(ps.cost[i] - best) / (2.0 * sigma * sigma);
-  std::stable_sort(entries.begin(), entries.end(),
-                   [](const auto& a, const auto& b) { return a.log_likelihood > b.log_likelihood; });
+    entries[i].log_prior = -cfg.rank_prior * std::log1p(static_cast<double>(i));
+  }
+  std::stable_sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) {
+    return a.log_likelihood + a.log_prior > b.log_likelihood + b.log_prior;
+  });
   res.entries = std::move(entries);
   return res;
 }

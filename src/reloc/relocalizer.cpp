@@ -202,6 +202,29 @@ struct Relocalizer::Impl {
     return out;
   }
 
+  /// RelocConfig::radio_answer_at_wifi_position: a wifi_only K_f that no scan placed (neither verified nor
+  /// profile-checked) gets K_f[0] at the Wi-Fi position estimate. Returns whether it moved it.
+  bool place_radio_answer(SelectionResult& sel, const QueryResult& r, bool scan_placed) const {
+    if (!cfg.radio_answer_at_wifi_position || sel.branch != Branch::kWifiOnly || scan_placed ||
+        sel.candidates.empty() || !r.wifi_position.valid)
+      return false;
+    sel.candidates.front().position_map = r.wifi_position.position;
+    sel.reason += "; the answer at the Wi-Fi position estimate";
+    return true;
+  }
+
+  /// RelocConfig::radio_answer_refine: the profile check of K_f[0] alone (the radio's answer at the estimate), within
+  /// radio_answer_refine_radius_m of it; K_f[0] moves to its best position.
+  ProfileCheckResult refine_radio_answer(SelectionResult& sel, const QueryResult& r, const RangeImage& image) const {
+    ProfileCheckResult pc = check_profile(sel, r, image, /*first_only=*/true);
+    if (pc.attempted) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, ", refined by the profile check within %g m", cfg.radio_answer_refine_radius_m);
+      sel.reason += buf;
+    }
+    return pc;
+  }
+
   /// Whether a query's scan is checked by its range profile: a noisy scan whose radio is weak or scattered
   /// (RelocConfig::profile_check_spread_m).
   bool wants_profile_check(const QueryResult& r, bool noisy, bool weak) const {
@@ -211,8 +234,10 @@ struct Relocalizer::Impl {
   }
 
   /// The profile check of a noisy scan (RelocConfig::run_profile_check): the radio's first profile_check.k (or K_f's)
-  /// re-ordered by it, each moved to its best position; the rest of K_f keeps its order behind them.
-  ProfileCheckResult check_profile(SelectionResult& sel, const QueryResult& r, const RangeImage& image) const {
+  /// re-ordered by it, each moved to its best position; the rest of K_f keeps its order behind them. `first_only`:
+  /// K_f[0] alone, searched within radio_answer_refine_radius_m (refine_radio_answer()).
+  ProfileCheckResult check_profile(SelectionResult& sel, const QueryResult& r, const RangeImage& image,
+                                   bool first_only = false) const {
     ProfileCheckResult pc;
     if (!cfg.run_profile_check) {
       pc.reason = "profile check disabled";
@@ -230,7 +255,7 @@ struct Relocalizer::Impl {
     // profile_check_wifi_candidates is off. A noisy scan's own LiDAR candidates are mostly the noise's, and in the
     // union K_f they take every other place of the first k.
     std::vector<FusedCandidate> pool;
-    const bool from_wifi = cfg.profile_check_wifi_candidates && !r.wifi.empty();
+    const bool from_wifi = !first_only && cfg.profile_check_wifi_candidates && !r.wifi.empty();
     if (from_wifi) {
       for (std::size_t j = 0; j < r.wifi.size() && j < cfg.profile_check.k; ++j) {
         FusedCandidate c;
@@ -250,15 +275,17 @@ struct Relocalizer::Impl {
         pool.push_back(c);
       }
     } else {
-      pool.assign(sel.candidates.begin(), sel.candidates.begin() + static_cast<std::ptrdiff_t>(std::min(
-                                                                       cfg.profile_check.k, sel.candidates.size())));
+      const std::size_t n = first_only ? 1 : cfg.profile_check.k;
+      pool.assign(sel.candidates.begin(),
+                  sel.candidates.begin() + static_cast<std::ptrdiff_t>(std::min(n, sel.candidates.size())));
     }
     std::vector<Eigen::Vector3d> positions;
     for (const auto& c : pool) positions.push_back(c.position_map);
     const double sigma = std::sqrt(std::max(r.noise.variance, 0.0)) * cfg.noise.max_range_m;
-    pc =
-        profile_check(range_image_points(image, map.lidar_model), sigma, map.lidar_model.min_range_m,
-                      cfg.noise.max_range_m, positions, *matcher, cfg.profile_check, r.map_before_stamp, heights.get());
+    ProfileCheckConfig pcc = cfg.profile_check;
+    if (first_only) pcc.search_radius_m = cfg.radio_answer_refine_radius_m;
+    pc = profile_check(range_image_points(image, map.lidar_model), sigma, map.lidar_model.min_range_m,
+                       cfg.noise.max_range_m, positions, *matcher, pcc, r.map_before_stamp, heights.get());
     if (!pc.attempted) return pc;
     std::vector<FusedCandidate> out;
     for (const auto& e : pc.entries) {
@@ -449,6 +476,10 @@ Relocalizer::Relocalizer(MapData map, const RelocConfig& cfg) : impl_(std::make_
     if (!(v >= 0) || !std::isfinite(v))
       throw UsageError(std::string("RelocConfig: ") + name + " must be a finite number >= 0 (0 = off), not " +
                        std::to_string(v));
+  if (cfg.radio_answer_refine &&
+      (!(cfg.radio_answer_refine_radius_m >= 0) || !std::isfinite(cfg.radio_answer_refine_radius_m)))
+    throw UsageError("RelocConfig: radio_answer_refine_radius_m must be a finite number >= 0, not " +
+                     std::to_string(cfg.radio_answer_refine_radius_m));
   impl_->cfg = cfg;
   if (!(impl_->cfg.noise.max_range_m > 0)) impl_->cfg.noise.max_range_m = map.lidar_model.max_range_m;
   if (!(impl_->cfg.profile_check.range_m > 0)) impl_->cfg.profile_check.range_m = impl_->cfg.noise.max_range_m;
@@ -569,6 +600,9 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
   t0 = Clock::now();
   r.verification = m.verify(r.selection, r, image, wifi, noisy);
   if (m.wants_profile_check(r, noisy, weak)) r.profile_check = m.check_profile(r.selection, r, image);
+  const bool at_estimate = m.place_radio_answer(
+      r.selection, r, (r.verification.attempted && !r.verification.entries.empty()) || r.profile_check.attempted);
+  if (at_estimate && noisy && cfg.radio_answer_refine) r.profile_check = m.refine_radio_answer(r.selection, r, image);
   r.time_ms.verification = ms_since(t0);
 
   // (D) yaw prior from w, GICP around the best candidate (from its verified pose when there is one).
@@ -589,6 +623,8 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
     } else {
       r.T_map_robot_guess =
           m.map.keyframe_poses[r.anchor_keyframe] * Eigen::AngleAxisd(r.yaw_prior_rad, Eigen::Vector3d::UnitZ());
+      // The radio's estimate lies between map places: the guess is there, at its nearest keyframe's height.
+      if (at_estimate) r.T_map_robot_guess.translation().head<2>() = best.position_map.head<2>();
     }
     // A stamped map: the target is the map before the query's stamp (all of it without a bound).
     RegistrationTarget prefix;
@@ -706,8 +742,15 @@ SelectionResult Relocalizer::reselect(const QueryResult& r, bool lidar_noisy, bo
 SelectionResult Relocalizer::reselect(const QueryResult& r, const RangeImage& image, const WifiScan& wifi,
                                       bool lidar_noisy, bool wifi_weak) const {
   SelectionResult s = impl_->select(r, lidar_noisy, wifi_weak);
-  if (r.has_lidar) impl_->verify(s, r, image, wifi, lidar_noisy);
-  if (r.has_lidar && impl_->wants_profile_check(r, lidar_noisy, wifi_weak)) impl_->check_profile(s, r, image);
+  bool placed = false;
+  if (r.has_lidar) {
+    const VerificationResult v = impl_->verify(s, r, image, wifi, lidar_noisy);
+    placed = v.attempted && !v.entries.empty();
+  }
+  if (r.has_lidar && impl_->wants_profile_check(r, lidar_noisy, wifi_weak))
+    placed = impl_->check_profile(s, r, image).attempted || placed;
+  if (impl_->place_radio_answer(s, r, placed) && lidar_noisy && impl_->cfg.radio_answer_refine)
+    impl_->refine_radio_answer(s, r, image);
   return s;
 }
 

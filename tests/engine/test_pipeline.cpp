@@ -177,6 +177,91 @@ TEST(Relocalizer, DoesNotVerifyWithANoisyScan) {
   EXPECT_NE(r.verification.reason.find("noisy"), std::string::npos) << r.verification.reason;
 }
 
+// Where the radio alone answers a scan (noisy, so not verified; a radio neither weak nor scattered, so not
+// profile-checked), the answer is the Wi-Fi position estimate, as a Wi-Fi-only query's is, refined by the scan: the
+// most likely of the check's grid positions within 1 m of it (the reference: the profile check of those positions
+// themselves, searched no further and with no prior). Without the refinement it is the estimate itself, and the
+// registration's guess is there at its nearest keyframe's height; without either, the best match's fingerprint.
+TEST(Relocalizer, AnswersANoisyScanWithTheWifiPositionEstimateWhereOnlyTheRadioPlacesIt) {
+  const World w;
+  RelocConfig cfg;
+  cfg.run_registration = false;
+  cfg.profile_check_spread_m = 0.0;            // only a weak radio is checked: this one is not
+  const double x = 1.75, y = 4.0, yaw = -0.4;  // between the map's rows of places
+  RangeImage img = make_extractor("fourier", w.model)->project(test::cast_scan(w.scene, w.model, x, y, yaw));
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, std::sqrt(0.015) * w.model.max_range_m);
+  for (float& v : img.range)
+    if (v >= 0) v = static_cast<float>(std::clamp(v + n(rng), w.model.min_range_m, w.model.max_range_m));
+  const std::vector<Eigen::Vector3f> pts = range_image_points(img, w.model);
+
+  // The defaults: the estimate, refined within 1 m.
+  const QueryResult r = Relocalizer(w.map, cfg).query(img, pts, radio(x, y));
+  ASSERT_TRUE(r.noise.noisy) << r.noise.variance;
+  ASSERT_FALSE(r.weak.weak) << r.weak.reason;
+  ASSERT_EQ(r.selection.branch, Branch::kWifiOnly);
+  EXPECT_FALSE(r.verification.attempted);
+  ASSERT_TRUE(r.wifi_position.valid);
+  const Eigen::Vector3d est = r.wifi_position.position;
+  ASSERT_TRUE(r.profile_check.attempted) << r.profile_check.reason;
+  ASSERT_EQ(r.profile_check.entries.size(), 1u);
+  EXPECT_EQ(r.profile_check.entries[0].seed_position, est);
+  EXPECT_NE(r.selection.reason.find("refined by the profile check within 1 m"), std::string::npos)
+      << r.selection.reason;
+  ScanMatchConfig vc = cfg.verification;
+  vc.fov_deg = std::clamp(std::min(vc.fov_deg, w.model.azimuth_fov_deg), 1.0, 360.0);
+  const ScanMatcher matcher(w.map.map_cloud, vc);
+  ProfileCheckConfig pc = cfg.profile_check;
+  pc.range_m = w.model.max_range_m;
+  pc.search_radius_m = 0.0;
+  pc.rank_prior = 0.0;
+  const std::vector<Eigen::Vector3d> grid = {est, est + Eigen::Vector3d(1, 0, 0), est - Eigen::Vector3d(1, 0, 0),
+                                             est + Eigen::Vector3d(0, 1, 0), est - Eigen::Vector3d(0, 1, 0)};
+  const ProfileCheckResult ref =
+      profile_check(pts, r.profile_check.scan_sigma_m, w.model.min_range_m, w.model.max_range_m, grid, matcher, pc);
+  ASSERT_TRUE(ref.attempted) << ref.reason;
+  const FusedCandidate& a = r.selection.candidates.at(0);
+  EXPECT_TRUE(a.position_map.isApprox(ref.entries[0].position, 1e-9)) << a.position_map.transpose();
+  EXPECT_NEAR(r.profile_check.entries[0].yaw_rad, ref.entries[0].yaw_rad, 1e-9);
+  EXPECT_LE((a.position_map - est).norm(), 1.0 + 1e-9);
+  EXPECT_EQ(a.wifi_id, r.wifi[0].fingerprint);
+  EXPECT_TRUE(r.T_map_robot_guess.translation().isApprox(a.position_map, 1e-9));
+
+  // Not refined: the estimate itself, which lies between the map's places (no fingerprint there).
+  cfg.radio_answer_refine = false;
+  const QueryResult u = Relocalizer(w.map, cfg).query(img, pts, radio(x, y));
+  EXPECT_FALSE(u.profile_check.attempted);
+  ASSERT_GE(u.selection.candidates.size(), 2u);
+  const FusedCandidate& b = u.selection.candidates[0];
+  EXPECT_EQ(b.position_map, est);
+  for (const Fingerprint& f : w.map.fingerprints) EXPECT_GT((f.position_map - b.position_map).norm(), 1e-3);
+  EXPECT_EQ(u.selection.candidates[1].position_map, w.map.fingerprints[u.wifi[1].fingerprint].position_map);
+  EXPECT_NE(u.selection.reason.find("Wi-Fi position estimate"), std::string::npos) << u.selection.reason;
+  // The guess (the answer without registration): the estimate's x and y, its nearest keyframe's z.
+  std::size_t kf = 0;
+  for (std::size_t i = 0; i < w.map.keyframe_poses.size(); ++i)
+    if ((w.map.keyframe_poses[i].translation() - b.position_map).squaredNorm() <
+        (w.map.keyframe_poses[kf].translation() - b.position_map).squaredNorm())
+      kf = i;
+  EXPECT_EQ(u.anchor_keyframe, kf);
+  EXPECT_DOUBLE_EQ(u.T_map_robot_guess.translation().x(), b.position_map.x());
+  EXPECT_DOUBLE_EQ(u.T_map_robot_guess.translation().y(), b.position_map.y());
+  EXPECT_DOUBLE_EQ(u.T_map_robot_guess.translation().z(), w.map.keyframe_poses[kf].translation().z());
+
+  // Neither: the best match's fingerprint and its keyframe's pose.
+  cfg.radio_answer_at_wifi_position = false;
+  cfg.radio_answer_refine = true;  // acts on the estimate only
+  const QueryResult c = Relocalizer(w.map, cfg).query(img, pts, radio(x, y));
+  EXPECT_FALSE(c.profile_check.attempted);
+  ASSERT_FALSE(c.selection.candidates.empty());
+  EXPECT_EQ(c.selection.candidates[0].position_map, w.map.fingerprints[c.wifi[0].fingerprint].position_map);
+  EXPECT_TRUE(c.T_map_robot_guess.translation().isApprox(w.map.keyframe_poses[c.anchor_keyframe].translation()));
+  // A refinement reach that is not a distance is refused.
+  cfg.radio_answer_at_wifi_position = true;
+  cfg.radio_answer_refine_radius_m = -1.0;
+  EXPECT_THROW(Relocalizer(w.map, cfg), UsageError);
+}
+
 // A noisy scan with a weak radio (two APs heard): both lists are flagged, and the profile check orders the radio's
 // first candidates (and here the LiDAR's first 3) by the scan's wall distances; off, the ranked union's order stands.
 // The range image of a scan from (x, y, yaw) with the noise protocol's Gaussian (variance 0.015 of the normalised
@@ -280,8 +365,13 @@ TEST(Relocalizer, ChecksTheProfileOfANoisyScanWhereTheRadioIsWeak) {
   ASSERT_FALSE(plain.candidates.empty());
   EXPECT_EQ(off.selection.candidates.front().position_map, plain.candidates.front().position_map);
   EXPECT_GT((plain.candidates.front().position_map - truth).head<2>().norm(), 3.0);
-  // A clean scan or a radio that is not weak: not considered.
-  EXPECT_FALSE(engine.query(img, range_image_points(img, w.model), radio(x, y)).profile_check.attempted);
+  // A radio that is not weak (nor scattered): its candidates are not checked; its answer, the Wi-Fi position
+  // estimate, is only refined (one entry, seeded there).
+  const QueryResult nw = engine.query(img, range_image_points(img, w.model), radio(x, y));
+  ASSERT_EQ(nw.selection.branch, Branch::kWifiOnly);
+  ASSERT_TRUE(nw.profile_check.attempted);
+  ASSERT_EQ(nw.profile_check.entries.size(), 1u);
+  EXPECT_EQ(nw.profile_check.entries[0].seed_position, nw.wifi_position.position);
   // query.json carries the check, and reads back to the same document.
   const std::string text = query_to_json(r);
   const QueryRecord q = read_query_json(text, "query.json");
@@ -304,6 +394,7 @@ TEST(Relocalizer, ChecksTheProfileOfANoisyScanWhereTheRadioIsScattered) {
   RelocConfig cfg;
   cfg.run_registration = false;
   cfg.profile_check_spread_m = 0.0;
+  cfg.radio_answer_refine = false;  // what checks the radio's candidates, not what refines its answer
   const QueryResult plain = Relocalizer(w.map, cfg).query(img, range_image_points(img, w.model), radio(x, y));
   ASSERT_TRUE(plain.noise.noisy);
   ASSERT_FALSE(plain.weak.weak);

@@ -143,7 +143,8 @@ TEST(ProfileCheck, FindsThePlaceAndHeadingOfAScanUnderTwelveMetresOfNoise) {
     EXPECT_LT(std::abs(angle_diff(r.entries.front().yaw_rad, yaw)), 6.0 * kPi / 180) << r.entries.front().yaw_rad;
     EXPECT_EQ(r.entries.front().log_likelihood, 0.0);
     for (std::size_t i = 1; i < r.entries.size(); ++i)
-      EXPECT_LE(r.entries[i].log_likelihood, r.entries[i - 1].log_likelihood);
+      EXPECT_LE(r.entries[i].log_likelihood + r.entries[i].log_prior,
+                r.entries[i - 1].log_likelihood + r.entries[i - 1].log_prior);
     EXPECT_LT(r.entries[1].log_likelihood, -10.0);  // the other places are far less likely
     // The same inputs give the same answer.
     const ProfileCheckResult again = profile_check(pts, sigma, m.min_range_m, m.max_range_m, cands, matcher, cfg);
@@ -296,6 +297,58 @@ TEST(ProfileCheck, ScoresEveryReturnByTheCensoredGaussiansLikelihood) {
   };
   EXPECT_GT(log_lik(fit.sigma_m), log_lik(0.98 * fit.sigma_m));
   EXPECT_GT(log_lik(fit.sigma_m), log_lik(1.02 * fit.sigma_m));
+}
+
+// The input order's prior: (1 + i)^-rank_prior. The log-likelihoods do not depend on it; the order is by their sum
+// with -rank_prior log(1 + i), so a prior just strong enough to bridge the gap between the most likely candidate and
+// one ranked before it puts that one first, and one just too weak does not.
+TEST(ProfileCheck, OrdersTheCandidatesByLikelihoodTimesTheInputOrdersPrior) {
+  const test::Scene scene;
+  const ScanMatcher matcher(surfaces(scene), ScanMatchConfig{});
+  const LidarModel m = model();
+  const double sigma = std::sqrt(0.015) * m.max_range_m;
+  ProfileCheckConfig cfg;
+  cfg.range_m = m.max_range_m;
+  cfg.rank_prior = 0.0;
+  // The truth is 1.4 m from the fourth candidate; the second is 2.5 m from it, the others far.
+  const std::vector<Eigen::Vector3d> cands = {{-9, 7, 0}, {3.5, 3.5, 0}, {12, -3, 0}, {2.25, 1.6, 0}, {6, -3.5, 0}};
+  const auto pts = noisy_points(scene, 1.25, 2.6, -0.4, sigma, 7);
+  const ProfileCheckResult flat = profile_check(pts, sigma, m.min_range_m, m.max_range_m, cands, matcher, cfg);
+  ASSERT_TRUE(flat.attempted) << flat.reason;
+  ASSERT_EQ(flat.entries.front().input_rank, 3u);
+  std::vector<double> ll(cands.size());
+  for (const auto& e : flat.entries) {
+    ll[e.input_rank] = e.log_likelihood;
+    EXPECT_EQ(e.log_prior, 0.0);
+  }
+  // The prior that makes candidate j (ranked before the most likely one) tie with it: gap / log((1 + 3) / (1 + j)).
+  std::size_t j = 0;
+  double bridge = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double need = -ll[i] / std::log(4.0 / (1.0 + static_cast<double>(i)));
+    if (need < bridge) bridge = need, j = i;
+  }
+  ASSERT_TRUE(std::isfinite(bridge));
+  for (const double lambda : {0.99 * bridge, 1.01 * bridge, 5.0}) {
+    cfg.rank_prior = lambda;
+    const ProfileCheckResult r = profile_check(pts, sigma, m.min_range_m, m.max_range_m, cands, matcher, cfg);
+    ASSERT_TRUE(r.attempted);
+    ASSERT_EQ(r.entries.size(), cands.size());
+    std::vector<std::size_t> want(cands.size());
+    for (std::size_t i = 0; i < want.size(); ++i) want[i] = i;
+    const auto post = [&](std::size_t i) { return ll[i] - lambda * std::log(1.0 + static_cast<double>(i)); };
+    std::stable_sort(want.begin(), want.end(), [&](std::size_t a, std::size_t b) { return post(a) > post(b); });
+    for (std::size_t i = 0; i < r.entries.size(); ++i) {
+      const auto& e = r.entries[i];
+      EXPECT_EQ(e.input_rank, want[i]) << "lambda " << lambda << ", entry " << i;
+      EXPECT_NEAR(e.log_likelihood, ll[e.input_rank], 1e-9 * (1 + std::abs(ll[e.input_rank])));
+      EXPECT_NEAR(e.log_prior, -lambda * std::log(1.0 + static_cast<double>(e.input_rank)), 1e-12);
+    }
+    if (lambda < bridge) EXPECT_EQ(r.entries.front().input_rank, 3u) << lambda;
+    if (lambda > bridge && lambda != 5.0) EXPECT_EQ(r.entries.front().input_rank, j) << lambda;
+  }
+  cfg.rank_prior = -1.0;
+  EXPECT_THROW(profile_check(pts, sigma, m.min_range_m, m.max_range_m, cands, matcher, cfg), UsageError);
 }
 
 /// The scene's floor and ceiling sampled every 0.25 m over the room.

@@ -265,9 +265,12 @@ TEST(EvalCli, EvaluatesLidarOnlyAndWifiOnlyRuns) {
   EXPECT_DOUBLE_EQ(pd["off_horizon_max_deg"].get<double>(), 0.0);
   EXPECT_EQ(pd["model"], "likelihood");
   EXPECT_EQ(pd["fit_sigma"], true);
+  EXPECT_DOUBLE_EQ(pd["rank_prior"].get<double>(), 5.0);
+  EXPECT_EQ(ew["config"]["radio_answer"], "wifi_position");
   ASSERT_EQ(sh(kExe + " -q eval " + store + " --queries " + wo.string() +
                " --profile-check-selection --profile-check-lidar-k 2 --profile-check-range 30"
-               " --profile-check-off-horizon 10 --profile-check-model mean --profile-check-scan-sigma --out " +
+               " --profile-check-off-horizon 10 --profile-check-model mean --profile-check-scan-sigma"
+               " --profile-check-rank-prior 0.5 --radio-answer-best-match --out " +
                (f / "ev_wifi_pc").string() + " > /dev/null"),
             0);
   const json pc = json::parse(read_bytes(f / "ev_wifi_pc/eval.json"))["config"]["profile_check"];
@@ -277,6 +280,11 @@ TEST(EvalCli, EvaluatesLidarOnlyAndWifiOnlyRuns) {
   EXPECT_DOUBLE_EQ(pc["off_horizon_max_deg"].get<double>(), 10.0);
   EXPECT_EQ(pc["model"], "mean");
   EXPECT_EQ(pc["fit_sigma"], false);
+  EXPECT_DOUBLE_EQ(pc["rank_prior"].get<double>(), 0.5);
+  EXPECT_EQ(json::parse(read_bytes(f / "ev_wifi_pc/eval.json"))["config"]["radio_answer"], "best_match");
+  EXPECT_EQ(sh(kExe + " -q eval " + store + " --queries " + wo.string() + " --profile-check-rank-prior -1 --out " +
+               (f / "ev_wifi_pc4").string() + " > /dev/null 2>&1"),
+            2);
   EXPECT_EQ(sh(kExe + " -q eval " + store + " --queries " + wo.string() + " --profile-check-model median --out " +
                (f / "ev_wifi_pc3").string() + " > /dev/null 2>&1"),
             2);

@@ -87,10 +87,11 @@ struct VerificationRecord {
 
 /// The profile check of a noisy scan with a weak radio (profile_check.hpp); written only for the queries it ran on.
 struct ProfileCheckEntryRecord {
-  std::size_t input_rank = 0;  ///< the candidate's rank in K_f before the check
+  std::size_t input_rank = 0;  ///< the candidate's rank in the list checked (K_w or K_f) before the check
   Eigen::Vector3d seed_position = Eigen::Vector3d::Zero(), position = Eigen::Vector3d::Zero();  ///< [m]
   double yaw_deg = 0.0, log_likelihood = 0.0;
-  std::optional<double> error_m;  ///< [m] of position
+  std::optional<double> error_m;    ///< [m] of position
+  std::optional<double> log_prior;  ///< [-] the input order's (absent in documents before it: 0)
 };
 struct ProfileCheckRecord {
   bool attempted = false;
@@ -219,6 +220,11 @@ struct EvalConfigRecord {
       verify_local_radio_tolerance_db, verify_local_radio_cap_db;
   std::optional<double> planar_yaw_window_deg;  ///< [deg] RelocConfig::planar_yaw_window_deg
   std::optional<double> planar_yaw_step_deg;    ///< [deg] RelocConfig::planar_yaw_step_deg
+  /// where the radio alone answers a scan: "wifi_position" (the estimate) or "best_match" (its fingerprint);
+  /// RelocConfig::radio_answer_at_wifi_position (absent in documents before the choice: "best_match")
+  std::optional<std::string> radio_answer;
+  /// [m] RelocConfig::radio_answer_refine_radius_m, written when the radio's answer is refined (radio_answer_refine)
+  std::optional<double> radio_answer_refine_radius_m;
   /// Written only when they differ from the defaults (so an evaluation of a paired run reads as before):
   std::optional<bool> horizontal;            ///< errors are horizontal distances (written when true)
   std::optional<std::string> queries_kind;   ///< "lidar" or "wifi" (written when not "lidar+wifi", queries.hpp)
@@ -246,7 +252,8 @@ struct EvalConfigRecord {
     std::optional<std::size_t> lidar_k;  ///< RelocConfig::profile_check_lidar_k (absent in documents before it)
     /// ProfileCheckConfig::model: "likelihood" or "mean" (absent in documents before the choice: "mean")
     std::optional<std::string> model;
-    std::optional<bool> fit_sigma;  ///< ProfileCheckConfig::fit_sigma (absent in documents before it: false)
+    std::optional<bool> fit_sigma;     ///< ProfileCheckConfig::fit_sigma (absent in documents before it: false)
+    std::optional<double> rank_prior;  ///< ProfileCheckConfig::rank_prior (absent in documents before it: 0)
   };
   std::optional<ProfileCheck> profile_check;
 };

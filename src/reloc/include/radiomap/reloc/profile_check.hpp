@@ -41,8 +41,11 @@
 /// - The noise level (fit_sigma, default): sigma_m as given scores a first pass; the sigma that maximises the
 ///   censored Gaussian's likelihood of the returns at its best pose scores the second, whose poses are the entries
 ///   (ProfileCheckResult::sigma_m; scan_sigma_m the one given). The map's rays are cast once for both.
-/// - Entries: the candidates in order of log-likelihood, best first (ties: input order), each with its best
-///   position and yaw.
+/// - Prior: the candidates' input order is a ranking (the radio's, or the selection's), and the i-th (0-based) has
+///   the prior probability (1 + i)^-rank_prior up to a constant: log prior -rank_prior log(1 + i).
+/// - Entries: the candidates in order of log-posterior (log-likelihood + log prior), best first (ties: input
+///   order), each with its best position and yaw. The noise level is refit at the most likely pose, whatever the
+///   prior.
 /// Deterministic; thread-safe.
 #include <Eigen/Core>
 #include <cstddef>
@@ -105,6 +108,14 @@ struct ProfileCheckConfig {
   double range_m = 0.0;
   double search_radius_m = 2.0;  ///< [m] positions searched around each candidate
   double search_step_m = 1.0;    ///< [m] their grid step
+  /// [-] >= 0: the exponent of the input order's prior, (1 + i)^-rank_prior for the i-th candidate (0 = the
+  /// likelihood alone orders them). Its log, -rank_prior log(1 + i), is a few units where the likelihood's gaps run
+  /// to hundreds: the scan decides, and the radio's order breaks its near-ties (the second candidate needs 3.5 more
+  /// than the first, the tenth 12). Chosen among 0, 1, 2, 3, 4, 5, 6, 7, 8, 10, 20, 40 and 80 on every example
+  /// site x 3 seeds under the noise protocol (4 and 5 best, 5 with the better worst site), then checked on the
+  /// held-out grid (docs/evaluation.md, "The radio's answer to a noisy scan, and its order as the profile check's
+  /// prior").
+  double rank_prior = 5.0;
 };
 
 struct ProfileCheckResult {
@@ -128,6 +139,7 @@ struct ProfileCheckResult {
     Eigen::Vector3d position = Eigen::Vector3d::Zero();       ///< [m] its best position (z kept)
     double yaw_rad = 0;                                       ///< [rad] its best heading, in (-pi, pi]
     double log_likelihood = 0;  ///< [-] relative to the best pose of all candidates (<= 0; the best is 0)
+    double log_prior = 0;       ///< [-] -rank_prior log(1 + input_rank); the order is by the two's sum
   };
   std::vector<Entry> entries;  ///< best first
 };

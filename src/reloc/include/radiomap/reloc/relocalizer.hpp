@@ -17,6 +17,8 @@
 ///                    verify_wifi_weak_weight where the radio is weak) x the agreement of the map's own
 ///                    fingerprints there with the query's scan (verify_local_radio_*); skipped
 ///                    when the LiDAR is noisy
+///     radio answer = a noisy scan that only the radio places (wifi_only, not checked): K_f[0] at the Wi-Fi
+///                    position estimate, moved by the profile check within radio_answer_refine_radius_m
 ///     T_map_robot  = GICP(scan, map, from the verified pose of K_f[0])    (D)
 ///
 /// A Relocalizer is immutable after construction; query() is thread-safe.
@@ -187,6 +189,24 @@ struct RelocConfig {
   /// the noise mean on the example sites (corridors -2.1), a noisy scan's descriptor placing few queries there
   std::size_t profile_check_lidar_k = 0;
   ProfileCheckConfig profile_check;
+  /// Where the radio alone answers a query with a scan (the wifi_only branch: the LiDAR flagged noisy, so not
+  /// verified, and not profile-checked), K_f[0] is placed at the Wi-Fi position estimate (wifi_position), as a
+  /// Wi-Fi-only query's is (query_wifi()); its wifi_id stays the best match's, the other candidates stay at their
+  /// fingerprints. false: at the best match's fingerprint. On the degraded queries of every example site x 3 seeds
+  /// that the radio answered alone, the estimate was right in 9 more of 641 (docs/evaluation.md, "The radio's answer
+  /// to a noisy scan").
+  bool radio_answer_at_wifi_position = true;
+  /// With radio_answer_at_wifi_position, that answer is then refined by the noisy scan itself: the profile check
+  /// with the estimate its only candidate, over the positions of its grid (profile_check.search_step_m) within
+  /// radio_answer_refine_radius_m of it, at every heading; the answer is its best pose (the registration's guess
+  /// takes its heading too). A radio sure enough not to be checked is still often 3-5 m off (the misses of the
+  /// degraded queries it answered: 46 of 67 within 5 m).
+  bool radio_answer_refine = true;
+  /// [m] >= 0: the refinement's reach. 1 m (the grid's 4 neighbours): under 12-15 m of noise per return the
+  /// check's moves of 2 m took more right answers away than they brought where glass and open halls fit the slice
+  /// worst (the atrium 9 / 3, the office 7 / 5); chosen among 1, 1.5, 2 and 3 m on every example site x 3 seeds
+  /// ("The radio's answer to a noisy scan").
+  double radio_answer_refine_radius_m = 1.0;
   RegistrationConfig registration;  ///< max_move_m / max_turn_deg apply only from a verified pose
   bool run_registration = true;     ///< false: the pose is the candidate keyframe's pose with the yaw prior
   /// [-] when the verification's winner scores less than this above its runner-up (scan-match scores; a winner
