@@ -225,6 +225,24 @@ struct Relocalizer::Impl {
     return pc;
   }
 
+  /// What follows the selection, on `sel` (which may be r.selection): the verification, the profile check where it
+  /// is wanted, and the radio's answer where neither placed it (place_radio_answer(), refine_radio_answer()).
+  struct AfterSelection {
+    VerificationResult verification;
+    ProfileCheckResult profile_check;  ///< the check of the candidates, or the refinement of the radio's answer
+    bool at_estimate = false;          ///< K_f[0] is the radio's answer at the Wi-Fi position estimate
+  };
+  AfterSelection place(SelectionResult& sel, const QueryResult& r, const RangeImage& image, const WifiScan& wifi,
+                       bool noisy, bool weak) const {
+    AfterSelection a;
+    a.verification = verify(sel, r, image, wifi, noisy);
+    if (wants_profile_check(r, noisy, weak)) a.profile_check = check_profile(sel, r, image);
+    a.at_estimate = place_radio_answer(
+        sel, r, (a.verification.attempted && !a.verification.entries.empty()) || a.profile_check.attempted);
+    if (a.at_estimate && noisy && cfg.radio_answer_refine) a.profile_check = refine_radio_answer(sel, r, image);
+    return a;
+  }
+
   /// Whether a query's scan is checked by its range profile: a noisy scan whose radio is weak or scattered
   /// (RelocConfig::profile_check_spread_m).
   bool wants_profile_check(const QueryResult& r, bool noisy, bool weak) const {
@@ -598,11 +616,10 @@ QueryResult Relocalizer::query(const RangeImage& image, const std::vector<Eigen:
 
   // Verification of the first candidates by scan matching against the map.
   t0 = Clock::now();
-  r.verification = m.verify(r.selection, r, image, wifi, noisy);
-  if (m.wants_profile_check(r, noisy, weak)) r.profile_check = m.check_profile(r.selection, r, image);
-  const bool at_estimate = m.place_radio_answer(
-      r.selection, r, (r.verification.attempted && !r.verification.entries.empty()) || r.profile_check.attempted);
-  if (at_estimate && noisy && cfg.radio_answer_refine) r.profile_check = m.refine_radio_answer(r.selection, r, image);
+  Impl::AfterSelection placed = m.place(r.selection, r, image, wifi, noisy, weak);
+  r.verification = std::move(placed.verification);
+  r.profile_check = std::move(placed.profile_check);
+  const bool at_estimate = placed.at_estimate;
   r.time_ms.verification = ms_since(t0);
 
   // (D) yaw prior from w, GICP around the best candidate (from its verified pose when there is one).
@@ -742,15 +759,7 @@ SelectionResult Relocalizer::reselect(const QueryResult& r, bool lidar_noisy, bo
 SelectionResult Relocalizer::reselect(const QueryResult& r, const RangeImage& image, const WifiScan& wifi,
                                       bool lidar_noisy, bool wifi_weak) const {
   SelectionResult s = impl_->select(r, lidar_noisy, wifi_weak);
-  bool placed = false;
-  if (r.has_lidar) {
-    const VerificationResult v = impl_->verify(s, r, image, wifi, lidar_noisy);
-    placed = v.attempted && !v.entries.empty();
-  }
-  if (r.has_lidar && impl_->wants_profile_check(r, lidar_noisy, wifi_weak))
-    placed = impl_->check_profile(s, r, image).attempted || placed;
-  if (impl_->place_radio_answer(s, r, placed) && lidar_noisy && impl_->cfg.radio_answer_refine)
-    impl_->refine_radio_answer(s, r, image);
+  if (r.has_lidar) impl_->place(s, r, image, wifi, lidar_noisy, wifi_weak);
   return s;
 }
 
