@@ -555,11 +555,9 @@ QueryRecord to_record(const reloc::QueryResult& r, const QueryTruth* gt) {
       pc.clamped_cells = r.profile_check.clamped_cells;
       pc.scan_sigma_m = r.profile_check.scan_sigma_m;
     }
-    for (const auto& e : r.profile_check.entries) {
-      pc.entries.push_back(
-          {e.input_rank, e.seed_position, e.position, rad_to_deg(e.yaw_rad), e.log_likelihood, err(e.position)});
-      pc.entries.back().log_prior = e.log_prior;
-    }
+    for (const auto& e : r.profile_check.entries)
+      pc.entries.push_back({e.input_rank, e.seed_position, e.position, rad_to_deg(e.yaw_rad), e.log_likelihood,
+                            err(e.position), e.log_prior});
   }
   RegistrationRecord& reg = q.registration.emplace();
   if (r.has_pose) reg.T_map_robot = r.registration.T_map_robot.matrix();
@@ -664,7 +662,9 @@ EvalDocument to_document(const EvalResult& r) {
                                                   v.use_map_score,
                                                   {},
                                                   {},
-                                                  v.levels};
+                                                  v.levels,
+                                                  {},
+                                                  {}};
   if (v.displacement_weight_per_m > 0) {
     k.verification->displacement_weight_per_m = v.displacement_weight_per_m;
     k.verification->displacement_prior_fused_only = c.reloc.verify_displacement_prior_fused_only;

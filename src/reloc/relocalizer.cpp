@@ -380,9 +380,9 @@ struct Relocalizer::Impl {
     std::vector<std::size_t> cover;
     if (sel.branch == Branch::kLidarOnly && r.wifi.empty() && !cover_keyframes.empty())
       cover = cover_seeds(pool, r.descriptor, before);
-    for (std::size_t k : cover) {
+    for (std::size_t kf : cover) {
       FusedCandidate c;
-      c.position_map = map.keyframe_poses[k].translation();
+      c.position_map = map.keyframe_poses[kf].translation();
       pool.push_back(c);
     }
     std::vector<ScanMatchSeed> seeds;
