@@ -344,8 +344,12 @@ TEST(ProfileCheck, OrdersTheCandidatesByLikelihoodTimesTheInputOrdersPrior) {
       EXPECT_NEAR(e.log_likelihood, ll[e.input_rank], 1e-9 * (1 + std::abs(ll[e.input_rank])));
       EXPECT_NEAR(e.log_prior, -lambda * std::log(1.0 + static_cast<double>(e.input_rank)), 1e-12);
     }
-    if (lambda < bridge) EXPECT_EQ(r.entries.front().input_rank, 3u) << lambda;
-    if (lambda > bridge && lambda != 5.0) EXPECT_EQ(r.entries.front().input_rank, j) << lambda;
+    if (lambda < bridge) {
+      EXPECT_EQ(r.entries.front().input_rank, 3u) << lambda;
+    }
+    if (lambda > bridge && lambda != 5.0) {
+      EXPECT_EQ(r.entries.front().input_rank, j) << lambda;
+    }
   }
   cfg.rank_prior = -1.0;
   EXPECT_THROW(profile_check(pts, sigma, m.min_range_m, m.max_range_m, cands, matcher, cfg), UsageError);

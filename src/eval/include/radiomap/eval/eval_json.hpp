@@ -85,7 +85,8 @@ struct VerificationRecord {
   std::optional<double> wifi_floor;  ///< [-] the order's floor actually applied (VerificationResult::wifi_floor)
 };
 
-/// The profile check of a noisy scan with a weak radio (profile_check.hpp); written only for the queries it ran on.
+/// The profile check of a noisy scan (profile_check.hpp; QueryResult::profile_check: the radio's candidates checked, or
+/// its answer refined); written only for the queries it ran on.
 struct ProfileCheckEntryRecord {
   std::size_t input_rank = 0;  ///< the candidate's rank in the list checked (K_w or K_f) before the check
   Eigen::Vector3d seed_position = Eigen::Vector3d::Zero(), position = Eigen::Vector3d::Zero();  ///< [m]

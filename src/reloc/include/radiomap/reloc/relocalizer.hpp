@@ -309,7 +309,9 @@ struct QueryResult {
   WifiWeakResult weak;
   SelectionResult selection;        ///< branch, reason, K_f (after verification: re-ranked, verified positions)
   VerificationResult verification;  ///< the scan-matching step between selection and registration
-  /// the profile check of a noisy scan with a weak radio (RelocConfig::run_profile_check); not attempted otherwise
+  /// the profile check of a noisy scan whose radio is weak or scattered (RelocConfig::run_profile_check), or the
+  /// refinement of the radio's answer to one that only the radio places (radio_answer_refine: one entry, seeded at
+  /// the Wi-Fi position estimate); not attempted otherwise
   ProfileCheckResult profile_check;
   bool has_pose = false;            ///< false when there is no candidate at all
   std::size_t anchor_keyframe = 0;  ///< the keyframe whose pose seeded the registration
@@ -349,7 +351,8 @@ class Relocalizer {
   /// evaluation's "selection only" row).
   SelectionResult reselect(const QueryResult& r, bool lidar_noisy, bool wifi_weak) const;
   /// Re-runs the selection of `r` with other switches, and the verification on the query's range `image` unless
-  /// `lidar_noisy` (then the profile check where `wifi_weak` too); used by the evaluation for the "no noise test" row.
+  /// `lidar_noisy`, then what query() does after it: the profile check where wanted, the radio's answer and its
+  /// refinement; used by the evaluation for the "no noise test" row.
   SelectionResult reselect(const QueryResult& r, const RangeImage& image, const WifiScan& wifi, bool lidar_noisy,
                            bool wifi_weak) const;
 
